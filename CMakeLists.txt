@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.22)
+project(vsep VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Visual saliency-aware receding-horizon exploration engine")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VSEP_BUILD_TESTS "Build the test suite" ON)
+option(VSEP_BUILD_BENCH "Build the Google Benchmark suite (build/bench/vsep_bench)" ON)
+option(VSEP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VSEP_TSAN "Build with ThreadSanitizer (exclusive with VSEP_SANITIZE)" OFF)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(VsepWarnings)
+
+if(VSEP_SANITIZE AND VSEP_TSAN)
+  message(FATAL_ERROR "VSEP_SANITIZE and VSEP_TSAN cannot be combined")
+endif()
+if(VSEP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(VSEP_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
+# Dependencies: all from Debian 12 packages (scripts/install-deps.sh), imported targets only.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(embree 3.13 REQUIRED)
+find_package(TBB REQUIRED COMPONENTS tbb)
+find_package(VsepOpenCV REQUIRED)
+find_package(tsl-robin-map REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(octomap REQUIRED)
+
+add_subdirectory(kernels)
+add_subdirectory(engine)
+add_subdirectory(io)
+
+if(VSEP_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+if(VSEP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+# ---- Installed CMake package: find_package(vsep) ----------------------------------------
+include(CMakePackageConfigHelpers)
+install(EXPORT vsepTargets
+        NAMESPACE vsep::
+        FILE vsepTargets.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vsep)
+configure_package_config_file(cmake/vsepConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/vsepConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vsep)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vsepConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vsepConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/vsepConfigVersion.cmake
+              cmake/FindVsepOpenCV.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vsep)

@@ -1,0 +1,16 @@
+add_library(vsep_engine STATIC)
+add_library(vsep::engine ALIAS vsep_engine)
+set_target_properties(vsep_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME vsep_engine)
+
+configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+target_sources(vsep_engine PRIVATE
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+)
+target_include_directories(vsep_engine PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(vsep_engine PUBLIC vsep::kernels)
+vsep_set_warnings(vsep_engine)
+
+install(TARGETS vsep_engine EXPORT vsepTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

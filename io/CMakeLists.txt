@@ -1,0 +1,24 @@
+add_library(vsep_io STATIC)
+add_library(vsep::io ALIAS vsep_io)
+set_target_properties(vsep_io PROPERTIES EXPORT_NAME io OUTPUT_NAME vsep_io)
+
+target_sources(vsep_io PRIVATE
+  src/map_file.cpp
+)
+target_include_directories(vsep_io PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(vsep_io
+  PUBLIC vsep::engine vsep::opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json
+  PRIVATE tinyobjloader::tinyobjloader)
+vsep_set_warnings(vsep_io)
+
+install(TARGETS vsep_io EXPORT vsepTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# The command-line tool: build/vsep
+add_executable(vsep app/main.cpp)
+target_link_libraries(vsep PRIVATE vsep::io CLI11::CLI11)
+set_target_properties(vsep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+vsep_set_warnings(vsep)
+install(TARGETS vsep RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

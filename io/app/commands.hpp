@@ -1,0 +1,15 @@
+#pragma once
+// Subcommands of the `vsep` tool. Each lives in its own cmd_<name>.cpp and registers
+// itself on the CLI11 app; the callback runs the command and returns the exit code.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace vsep::cli {
+
+/// Set by the chosen subcommand's callback; main() returns it.
+using Runner = std::function<int()>;
+
+// One line per subcommand, e.g. void add_integrate(CLI::App& app, Runner& run);
+
+}  // namespace vsep::cli

@@ -1,0 +1,28 @@
+// vsep: the command-line tool.
+
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "commands.hpp"
+#include "vsep/engine/version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"vsep: visual saliency-aware receding-horizon exploration"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("vsep ") + vsep::version() + " (" + vsep::build_info() + ")");
+
+  vsep::cli::Runner run;
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    return run ? run() : 0;
+  } catch (const std::exception& e) {
+    std::cerr << "vsep: error: " << e.what() << "\n";
+    return 1;
+  }
+}

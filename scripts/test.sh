@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# The whole test suite, as CI runs it (.ci/run calls this and nothing else):
+#   1. install the Debian packages (scripts/install-deps.sh)
+#   2. Release build with -Werror, then every ctest test (labels: unit, oracle, regression,
+#      slow; see tests/CMakeLists.txt)
+#   3. AddressSanitizer + UndefinedBehaviorSanitizer build, unit tests under it
+#   4. ThreadSanitizer build, tests labelled "tsan" under it
+# Usage: scripts/test.sh [--skip-install] [--fast]   (--fast: step 2 only, without "slow")
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+skip_install=0
+fast=0
+for a in "$@"; do
+  case "$a" in
+    --skip-install) skip_install=1 ;;
+    --fast) fast=1 ;;
+    *) echo "usage: $0 [--skip-install] [--fast]" >&2; exit 2 ;;
+  esac
+done
+
+jobs=$(nproc)
+step() { printf '\n==== %s (%s)\n' "$1" "$(date +%T)"; }
+
+if [ "$skip_install" -eq 0 ]; then
+  step "install dependencies"
+  ./scripts/install-deps.sh
+fi
+
+step "Release build with -Werror"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DVSEP_WERROR=ON
+cmake --build build -j"$jobs"
+
+step "tests (Release)"
+if [ "$fast" -eq 1 ]; then
+  ctest --test-dir build --output-on-failure -j"$jobs" -LE slow
+  exit 0
+fi
+ctest --test-dir build --output-on-failure -j"$jobs"
+
+step "AddressSanitizer + UBSan build"
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_SANITIZE=ON -DVSEP_BUILD_BENCH=OFF
+cmake --build build-asan -j"$jobs"
+step "unit tests under ASan + UBSan"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --test-dir build-asan --output-on-failure -j"$jobs" -L unit
+
+if ctest --test-dir build -N -L tsan 2>/dev/null | grep -q "Total Tests: [1-9]"; then
+  step "ThreadSanitizer build"
+  cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_TSAN=ON -DVSEP_BUILD_BENCH=OFF
+  cmake --build build-tsan -j"$jobs"
+  step "tests labelled tsan under ThreadSanitizer"
+  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --test-dir build-tsan --output-on-failure -L tsan
+fi
+
+step "all test stages passed"

@@ -1,0 +1,26 @@
+include(GoogleTest)
+
+# Test support library: reference implementations and analytic scenes used by tests and
+# benchmarks (nvblox style: the CPU reference lives next to the optimised kernel's tests).
+add_library(vsep_test_support STATIC)
+target_sources(vsep_test_support PRIVATE support/test_paths.cpp)
+target_include_directories(vsep_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(vsep_test_support PUBLIC VSEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(vsep_test_support PUBLIC vsep::io octomap octomath)
+vsep_set_warnings(vsep_test_support)
+
+# vsep_add_test(<name> SOURCES ... LABELS ...): one GoogleTest binary, each test case a
+# ctest test carrying the labels. Labels in use:
+#   unit        fast, self-contained; also run under the sanitizers in CI
+#   oracle      compared against an external implementation (OctoMap) or exhaustive search
+#   regression  golden values on the fixed maps in data/
+#   slow        longer than a few seconds; CI runs them only if they fit its budget
+function(vsep_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE vsep_test_support GTest::gtest GTest::gtest_main GTest::gmock)
+  vsep_set_warnings(${name})
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+vsep_add_test(test_voxel_grid SOURCES test_voxel_grid.cpp LABELS unit)
