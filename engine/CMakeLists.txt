@@ -5,6 +5,12 @@ set_target_properties(vsep_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME vsep
 configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 target_sources(vsep_engine PRIVATE
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  src/motion.cpp
+  src/planner/collision.cpp
+  src/planner/sampling.cpp
+  src/planner/time_budget.cpp
+  src/planner/tree.cpp
+  src/planner/planner.cpp
 )
 target_include_directories(vsep_engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

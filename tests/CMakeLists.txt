@@ -24,3 +24,4 @@ function(vsep_add_test name)
 endfunction()
 
 vsep_add_test(test_voxel_grid SOURCES test_voxel_grid.cpp LABELS unit)
+vsep_add_test(test_planner_parts SOURCES test_time_budget.cpp test_sampling.cpp test_collision.cpp LABELS unit)

@@ -1,0 +1,59 @@
+#pragma once
+// Planner parameters, grouped by layer. Defaults are the paper's Table I where it gives a
+// value and DESIGN.md's decisions otherwise.
+
+#include <cstdint>
+
+#include "vsep/engine/motion.hpp"
+#include "vsep/engine/planner/collision.hpp"
+#include "vsep/engine/planner/time_budget.hpp"
+
+namespace vsep {
+
+enum class PlannerMode { kVsep, kNbvp };
+
+/// First layer: the exploration tree T^E (NBVP).
+struct ExplorationLayerConfig {
+  int n_min = 15;              // N_min^E: nodes grown before a positive gain may stop the tree
+  int n_max = 150;             // N_TOT^E
+  double edge_length_m = 2.0;  // ℓ_E
+  double lambda = 0.5;         // λ, the e^(−λ c) discount
+  /// A branch gain below this many voxels' volume (× r³) counts as no gain: exploration is
+  /// done when the best branch of a full tree stays below it.
+  double min_gain_voxels = 10.0;
+  int batch = 16;  // nodes grown between parallel gain evaluations
+};
+
+/// Second layer: the saliency-aware tree T^S inside V^S (Algorithm 1, lines 18–36).
+struct SaliencyLayerConfig {
+  int n_max = 500;                  // N_max^S
+  int n_hard_max = 1000;            // cap when no vertex has reached the local set by N_max^S
+  double local_set_radius_m = 0.4;  // the ball S_ξRH
+  double min_edge_length_m = 0.4;   // ℓ_S = max(ℓ'_E, this)
+  int batch = 32;
+  TimeBudgetConfig budget;
+};
+
+/// Post-exploration saliency-driven phase: one tree T^SD in V^E scored by saliency gain.
+struct SaliencyDrivenConfig {
+  double start_explored_fraction = 0.9;  // enter the phase at this ε even if gain remains
+  int n_max = 150;
+  double edge_length_m = 2.0;
+  int batch = 16;
+};
+
+struct PlannerConfig {
+  PlannerMode mode = PlannerMode::kVsep;
+  uint64_t seed = 1;
+  double endurance_s = 300.0;  // mission time
+  ExplorationLayerConfig exploration;
+  SaliencyLayerConfig saliency;
+  SaliencyDrivenConfig saliency_driven;
+  CollisionConfig collision;
+  MotionLimits motion;
+};
+
+/// Throws std::invalid_argument naming the offending field.
+void validate(const PlannerConfig& c);
+
+}  // namespace vsep

@@ -1,0 +1,42 @@
+#pragma once
+// A geometric random tree of robot configurations (RRT, LaValle 1998) as used by both
+// planning layers: nodes in a flat vector, parents by index, nearest neighbour by a linear
+// scan (trees here hold at most a few thousand nodes, where a scan beats a kd-tree rebuild).
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "vsep/kernels/geometry.hpp"
+
+namespace vsep {
+
+struct TreeNode {
+  State4 state;
+  int32_t parent = -1;    // -1 for the root
+  double length_m = 0.0;  // path length from the root, c(σ)
+  double time_s = 0.0;    // travel time from the root (motion model)
+  double gain = 0.0;      // the node's own viewpoint gain
+  double score = 0.0;     // branch score from the root to here
+};
+
+class Tree {
+ public:
+  void reset(const State4& root);
+  int32_t add(const TreeNode& node);
+
+  [[nodiscard]] std::size_t size() const { return nodes_.size(); }
+  [[nodiscard]] const TreeNode& operator[](std::size_t i) const { return nodes_[i]; }
+  [[nodiscard]] TreeNode& operator[](std::size_t i) { return nodes_[i]; }
+  [[nodiscard]] std::span<const TreeNode> nodes() const { return nodes_; }
+
+  /// Index of the node nearest to p (Euclidean in position; ties: lowest index).
+  [[nodiscard]] int32_t nearest(const Vec3d& p) const;
+  /// Node indices from the root to `node`, both included.
+  [[nodiscard]] std::vector<int32_t> path_to(int32_t node) const;
+
+ private:
+  std::vector<TreeNode> nodes_;
+};
+
+}  // namespace vsep

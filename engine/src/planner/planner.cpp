@@ -1,0 +1,471 @@
+#include "vsep/engine/planner/planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <numbers>
+#include <optional>
+#include <stdexcept>
+
+#include "vsep/engine/planner/sampling.hpp"
+
+namespace vsep {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+double ms_since(SteadyClock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(SteadyClock::now() - t0).count();
+}
+
+[[noreturn]] void bad(const std::string& what) {
+  throw std::invalid_argument("PlannerConfig: " + what);
+}
+
+/// splitmix64: decorrelates the per-iteration seeds.
+uint64_t mix_seed(uint64_t seed, uint64_t iteration) {
+  uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (iteration + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
+void validate(const PlannerConfig& c) {
+  const auto& e = c.exploration;
+  if (e.n_min < 1 || e.n_max < e.n_min) bad("exploration: need 1 <= n_min <= n_max");
+  if (!(e.edge_length_m > 0.0) || !std::isfinite(e.edge_length_m))
+    bad("exploration.edge_length_m must be > 0");
+  if (!(e.lambda >= 0.0) || !std::isfinite(e.lambda)) bad("exploration.lambda must be >= 0");
+  if (!(e.min_gain_voxels >= 0.0)) bad("exploration.min_gain_voxels must be >= 0");
+  if (e.batch < 1) bad("exploration.batch must be >= 1");
+  const auto& s = c.saliency;
+  if (s.n_max < 1 || s.n_hard_max < s.n_max) bad("saliency: need 1 <= n_max <= n_hard_max");
+  if (!(s.local_set_radius_m > 0.0)) bad("saliency.local_set_radius_m must be > 0");
+  if (!(s.min_edge_length_m > 0.0)) bad("saliency.min_edge_length_m must be > 0");
+  if (s.batch < 1) bad("saliency.batch must be >= 1");
+  validate(s.budget);
+  const auto& d = c.saliency_driven;
+  if (!(d.start_explored_fraction > 0.0 && d.start_explored_fraction <= 1.0))
+    bad("saliency_driven.start_explored_fraction must be in (0, 1]");
+  if (d.n_max < 1 || d.batch < 1 || !(d.edge_length_m > 0.0))
+    bad("saliency_driven: n_max, batch, edge_length_m must be positive");
+  if (!(c.endurance_s > 0.0) || !std::isfinite(c.endurance_s)) bad("endurance_s must be > 0");
+  validate(c.collision);
+  validate(c.motion);
+}
+
+const char* to_string(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kPathFound:
+      return "path found";
+    case PlanStatus::kDeadlineBestSoFar:
+      return "deadline hit, best so far";
+    case PlanStatus::kNoAdmissiblePath:
+      return "no admissible path";
+    case PlanStatus::kExplorationDone:
+      return "exploration done";
+    case PlanStatus::kMissionOver:
+      return "mission over";
+    case PlanStatus::kInvalidInput:
+      return "invalid input";
+    case PlanStatus::kInternalError:
+      return "internal error";
+  }
+  return "?";
+}
+
+const char* to_string(PlanPhase p) {
+  return p == PlanPhase::kExploration ? "exploration" : "saliency-driven";
+}
+
+/// Everything one iteration shares between its layers.
+struct Planner::Iteration {
+  const VoxelGrid& grid;
+  const GainSource& gains;
+  State4 root;
+  double t_r;  // remaining endurance
+  Deadline deadline;
+  CollisionChecker checker;
+  Rng rng;
+  Aabb sample_box;  // V^E shrunk by half the collision box
+  bool deadline_hit = false;
+  std::vector<State4> views;  // scratch for batched gains
+  std::vector<double> values;
+
+  [[nodiscard]] bool out_of_time() {
+    if (!deadline_hit && SteadyClock::now() >= deadline) deadline_hit = true;
+    return deadline_hit;
+  }
+};
+
+Planner::Planner(const PlannerConfig& config) : config_(config), budget_(config.saliency.budget) {
+  validate(config_);
+}
+
+void Planner::reset() {
+  branch_memory_.clear();
+  budget_.reset();
+  iteration_ = 0;
+  phase_ = PlanPhase::kExploration;
+}
+
+namespace {
+
+/// Extends the tree from the node nearest to `target` by at most `max_len` towards it.
+/// Returns the new node's index, or nothing when the motion collides or is degenerate.
+template <class YawFn, class AcceptFn>
+std::optional<int32_t> extend(Tree& tree, const Vec3d& target, double max_len,
+                              const CollisionChecker& checker, const MotionLimits& motion,
+                              YawFn&& yaw_of, AcceptFn&& accept) {
+  const int32_t parent = tree.nearest(target);
+  const TreeNode& p = tree[static_cast<std::size_t>(parent)];
+  Vec3d dir = target - p.state.position;
+  const double len = dir.norm();
+  if (len < 1e-6) return std::nullopt;
+  if (len > max_len) dir *= max_len / len;
+  const Vec3d pos = p.state.position + dir;
+  const double step = dir.norm();
+  if (!accept(p, pos, step)) return std::nullopt;
+  if (!checker.segment_free(p.state.position, pos)) return std::nullopt;
+  TreeNode n;
+  n.state = {pos, yaw_of(p, step)};
+  n.parent = parent;
+  n.length_m = p.length_m + step;
+  n.time_s = p.time_s + travel_time_s(p.state, n.state, motion);
+  return tree.add(n);
+}
+
+Aabb shrink(const Aabb& box, const Vec3d& half) {
+  Aabb b{box.min + half, box.max - half};
+  for (int a = 0; a < 3; ++a)
+    if (b.min[a] > b.max[a]) b.min[a] = b.max[a] = box.center()[a];
+  return b;
+}
+
+}  // namespace
+
+PlanResult Planner::plan(const VoxelGrid& grid, const GainSource& gains, const State4& state,
+                         double mission_time_s, Deadline deadline) noexcept {
+  const auto t0 = SteadyClock::now();
+  PlanResult out;
+  out.phase = phase_;
+  try {
+    if (!state.position.allFinite() || !std::isfinite(state.yaw_rad) ||
+        !std::isfinite(mission_time_s)) {
+      out.status = PlanStatus::kInvalidInput;
+      out.message = "state or mission time is not finite";
+      return out;
+    }
+    if (!grid.bounds().contains(state.position)) {
+      out.status = PlanStatus::kInvalidInput;
+      out.message = "the robot is outside the exploration bounds";
+      return out;
+    }
+    const double t_r = config_.endurance_s - mission_time_s;
+    if (t_r <= 0.0) {
+      out.status = PlanStatus::kMissionOver;
+      out.message = "endurance spent";
+      return out;
+    }
+    Iteration it{grid,
+                 gains,
+                 {state.position, wrap_angle(state.yaw_rad)},
+                 t_r,
+                 deadline,
+                 CollisionChecker(grid, config_.collision, state.position),
+                 Rng(mix_seed(config_.seed, iteration_)),
+                 shrink(grid.bounds(), 0.5 * config_.collision.box_size_m),
+                 false,
+                 {},
+                 {}};
+    ++iteration_;
+    budget_.record(mission_time_s, grid.explored_fraction());
+
+    if (phase_ == PlanPhase::kExploration) {
+      plan_exploration(it, out);
+      const bool done =
+          out.status == PlanStatus::kExplorationDone ||
+          (config_.mode == PlannerMode::kVsep &&
+           grid.explored_fraction() >= config_.saliency_driven.start_explored_fraction);
+      if (done && config_.mode == PlannerMode::kVsep) {
+        phase_ = PlanPhase::kSaliencyDriven;
+        out.path.clear();
+      } else if (config_.mode == PlannerMode::kVsep && out.has_path()) {
+        const auto ts = SteadyClock::now();
+        plan_saliency_layer(it, out);
+        out.timings.saliency_ms = ms_since(ts);
+      }
+    }
+    if (phase_ == PlanPhase::kSaliencyDriven) {
+      const auto ts = SteadyClock::now();
+      plan_saliency_driven(it, out);
+      out.timings.saliency_ms = ms_since(ts);
+    }
+    out.phase = phase_;
+    if (it.deadline_hit && out.has_path()) out.status = PlanStatus::kDeadlineBestSoFar;
+  } catch (const std::exception& e) {
+    out = PlanResult{};
+    out.status = PlanStatus::kInternalError;
+    out.message = e.what();
+  } catch (...) {
+    out = PlanResult{};
+    out.status = PlanStatus::kInternalError;
+    out.message = "unknown exception";
+  }
+  out.timings.total_ms = ms_since(t0);
+  return out;
+}
+
+// --- first layer: exploration (NBVP) -----------------------------------------------------
+
+void Planner::plan_exploration(Iteration& it, PlanResult& out) {
+  const auto t0 = SteadyClock::now();
+  const ExplorationLayerConfig& c = config_.exploration;
+  Tree& tree = out.exploration_tree;
+  tree.reset(it.root);
+  const double radius = it.grid.bounds().size().norm();
+  const double r3 = std::pow(it.grid.resolution(), 3);
+  const double min_gain = c.min_gain_voxels * r3;
+  const int max_attempts = 50 * c.n_max;
+  int attempts = 0;
+  int32_t best = -1;
+  double best_score = 0.0;
+
+  auto uniform_yaw = [&](const TreeNode&, double) { return it.rng.uniform(-kPi, kPi); };
+  auto any = [](const TreeNode&, const Vec3d&, double) { return true; };
+  std::vector<int32_t> pending;
+
+  // NBVP's re-use: the remainder of the previous best branch seeds the tree (its yaws kept).
+  for (const State4& s : branch_memory_) {
+    const double yaw = s.yaw_rad;
+    if (const auto n = extend(
+            tree, s.position, c.edge_length_m, it.checker, config_.motion,
+            [yaw](const TreeNode&, double) { return yaw; }, any))
+      pending.push_back(*n);
+  }
+  branch_memory_.clear();
+
+  for (;;) {
+    while (static_cast<int>(pending.size()) < c.batch &&
+           static_cast<int>(tree.size()) - 1 < c.n_max && attempts < max_attempts) {
+      ++attempts;
+      // Sample in the ball around the root with the diagonal of V^E as radius, inside V^E
+      // (NBVP's sampling, which does not bias the tree towards the centre of the volume).
+      const Vec3d p = it.root.position + radius * it.rng.in_unit_ball();
+      if (!it.sample_box.contains(p)) continue;
+      if (const auto n =
+              extend(tree, p, c.edge_length_m, it.checker, config_.motion, uniform_yaw, any))
+        pending.push_back(*n);
+    }
+    if (pending.empty()) break;
+    it.views.clear();
+    for (const int32_t i : pending)
+      it.views.push_back(tree[static_cast<std::size_t>(i)].state);
+    it.values.assign(it.views.size(), 0.0);
+    it.gains.exploration_gains(it.views, it.values);
+    for (std::size_t j = 0; j < pending.size(); ++j) {
+      TreeNode& n = tree[static_cast<std::size_t>(pending[j])];
+      n.gain = it.values[j];
+      // Branch gain with NBVP's discount on the path length from the root.
+      n.score = tree[static_cast<std::size_t>(n.parent)].score +
+                n.gain * std::exp(-c.lambda * n.length_m);
+      if (n.time_s <= it.t_r && n.score > best_score) {
+        best_score = n.score;
+        best = pending[j];
+      }
+    }
+    pending.clear();
+    const int nodes = static_cast<int>(tree.size()) - 1;
+    if ((nodes >= c.n_min && best_score > min_gain) || nodes >= c.n_max || attempts >= max_attempts)
+      break;
+    if (it.out_of_time()) break;
+  }
+  out.timings.exploration_ms = ms_since(t0);
+  out.exploration_gain = best_score;
+  out.best_exploration_node = best;
+
+  if (best < 0) {
+    const bool any_gain = std::any_of(tree.nodes().begin() + 1, tree.nodes().end(),
+                                      [](const TreeNode& n) { return n.score > 0.0; });
+    if (tree.size() <= 1) {
+      out.status = it.deadline_hit ? PlanStatus::kDeadlineBestSoFar : PlanStatus::kNoAdmissiblePath;
+      out.message = "no collision-free motion from the current state";
+    } else if (any_gain) {
+      out.status = PlanStatus::kNoAdmissiblePath;
+      out.message = "no branch with gain fits the remaining endurance";
+    } else {
+      out.status = it.deadline_hit ? PlanStatus::kDeadlineBestSoFar : PlanStatus::kExplorationDone;
+      out.message = "no positive exploration gain";
+    }
+    return;
+  }
+  if (best_score <= min_gain && !it.deadline_hit) {
+    out.status = PlanStatus::kExplorationDone;
+    out.message = "best exploration gain below the threshold";
+    return;
+  }
+  // ExtractBestPathSegment: the first edge of the best branch; keep the rest as a seed.
+  const std::vector<int32_t> branch = tree.path_to(best);
+  for (std::size_t j = 2; j < branch.size(); ++j)
+    branch_memory_.push_back(tree[static_cast<std::size_t>(branch[j])].state);
+  out.path = {it.root, tree[static_cast<std::size_t>(branch[1])].state};
+  out.t_E_s = travel_time_s(out.path[0], out.path[1], config_.motion);
+  out.status = PlanStatus::kPathFound;
+}
+
+// --- second layer: saliency-aware path to ξ_RH -------------------------------------------
+
+void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
+  const SaliencyLayerConfig& c = config_.saliency;
+  const State4 xi_0 = it.root;
+  const State4 xi_RH = out.path.back();
+  const double straight_len = (xi_RH.position - xi_0.position).norm();
+  out.t_E_s = travel_time_s(xi_0, xi_RH, config_.motion);
+  out.zeta = c.budget.mode == TimeBudgetConfig::Mode::kAdaptive
+                 ? budget_.zeta(it.t_r, it.grid.explored_fraction())
+                 : 0.0;
+  out.t_S_max_s = budget_.max_time_s(out.t_E_s, it.t_r, it.grid.explored_fraction());
+  const double d_S_max = std::max(straight_len, config_.motion.speed_m_s * out.t_S_max_s);
+
+  // The straight edge σ_RH^E is always a candidate.
+  it.views.assign(1, xi_RH);
+  it.values.assign(1, 0.0);
+  it.gains.saliency_gains(it.views, it.values);
+  const double gain_RH = it.values[0];
+  out.straight_saliency_gain = gain_RH;
+  out.saliency_gain = gain_RH;
+  out.admissible_branches = 1;
+  if (!it.gains.any_salient() || d_S_max <= straight_len + 1e-9) return;
+
+  Tree& tree = out.saliency_tree;
+  tree.reset(xi_0);
+  const ProlateSpheroid V_S(xi_0.position, xi_RH.position, d_S_max);
+  const double l_S = std::max(straight_len, c.min_edge_length_m);  // ℓ_S = ℓ'_E
+  const MotionLimits& m = config_.motion;
+  auto bounded_yaw = [&](const TreeNode& parent, double step) {
+    const double max_turn = std::min(kPi, m.yaw_rate_max_rad_s * step / m.speed_m_s);
+    return wrap_angle(parent.state.yaw_rad + it.rng.uniform(-max_turn, max_turn));
+  };
+  // A node from which ξ_RH cannot be reached within the length budget is useless.
+  auto within_budget = [&](const TreeNode& parent, const Vec3d& pos, double step) {
+    return parent.length_m + step + (xi_RH.position - pos).norm() <= d_S_max;
+  };
+
+  std::vector<int32_t> best_branch;  // empty: the straight edge
+  double best_score = gain_RH;
+  bool reached = false;
+  int attempts = 0;
+  const int max_attempts = 50 * c.n_hard_max;
+  std::vector<int32_t> pending;
+  for (;;) {
+    while (static_cast<int>(pending.size()) < c.batch &&
+           static_cast<int>(tree.size()) - 1 < c.n_hard_max && attempts < max_attempts) {
+      ++attempts;
+      const Vec3d p = V_S.sample(it.rng);
+      if (!it.sample_box.contains(p)) continue;
+      if (const auto n = extend(tree, p, l_S, it.checker, m, bounded_yaw, within_budget))
+        pending.push_back(*n);
+    }
+    if (pending.empty()) break;
+    it.views.clear();
+    for (const int32_t i : pending)
+      it.views.push_back(tree[static_cast<std::size_t>(i)].state);
+    it.values.assign(it.views.size(), 0.0);
+    it.gains.saliency_gains(it.views, it.values);
+    for (std::size_t j = 0; j < pending.size(); ++j) {
+      TreeNode& n = tree[static_cast<std::size_t>(pending[j])];
+      n.gain = it.values[j];
+      n.score =
+          tree[static_cast<std::size_t>(n.parent)].score + n.gain;  // eq. (11): sum over vertices
+      if ((n.state.position - xi_RH.position).norm() > c.local_set_radius_m) continue;
+      reached = true;
+      // Admissible: the extra connection to exactly ξ_RH is free and the whole branch fits.
+      const double total = n.length_m + (xi_RH.position - n.state.position).norm();
+      if (total > d_S_max + 1e-9 || !it.checker.segment_free(n.state.position, xi_RH.position))
+        continue;
+      ++out.admissible_branches;
+      const double score = n.score + gain_RH;
+      if (score > best_score) {
+        best_score = score;
+        best_branch = tree.path_to(pending[j]);
+      }
+    }
+    pending.clear();
+    const int nodes = static_cast<int>(tree.size()) - 1;
+    if ((nodes >= c.n_max && reached) || nodes >= c.n_hard_max || attempts >= max_attempts) break;
+    if (it.out_of_time()) break;
+  }
+  out.saliency_gain = best_score;
+  if (best_branch.empty()) return;  // the straight edge stays
+  out.path.clear();
+  for (const int32_t i : best_branch)
+    out.path.push_back(tree[static_cast<std::size_t>(i)].state);
+  out.path.push_back(xi_RH);
+}
+
+// --- after exploration: the saliency-driven phase ------------------------------------------
+
+void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
+  const SaliencyDrivenConfig& c = config_.saliency_driven;
+  out.path.clear();
+  if (!it.gains.any_salient()) {
+    out.status = PlanStatus::kMissionOver;
+    out.message = "no salient voxel left";
+    return;
+  }
+  Tree& tree = out.saliency_tree;
+  tree.reset(it.root);
+  const double radius = it.grid.bounds().size().norm();
+  auto uniform_yaw = [&](const TreeNode&, double) { return it.rng.uniform(-kPi, kPi); };
+  auto any = [](const TreeNode&, const Vec3d&, double) { return true; };
+  int32_t best = -1;
+  double best_score = 0.0;
+  int attempts = 0;
+  const int max_attempts = 50 * c.n_max;
+  std::vector<int32_t> pending;
+  for (;;) {
+    while (static_cast<int>(pending.size()) < c.batch &&
+           static_cast<int>(tree.size()) - 1 < c.n_max && attempts < max_attempts) {
+      ++attempts;
+      const Vec3d p = it.root.position + radius * it.rng.in_unit_ball();
+      if (!it.sample_box.contains(p)) continue;
+      if (const auto n =
+              extend(tree, p, c.edge_length_m, it.checker, config_.motion, uniform_yaw, any))
+        pending.push_back(*n);
+    }
+    if (pending.empty()) break;
+    it.views.clear();
+    for (const int32_t i : pending)
+      it.views.push_back(tree[static_cast<std::size_t>(i)].state);
+    it.values.assign(it.views.size(), 0.0);
+    it.gains.saliency_gains(it.views, it.values);
+    for (std::size_t j = 0; j < pending.size(); ++j) {
+      TreeNode& n = tree[static_cast<std::size_t>(pending[j])];
+      n.gain = it.values[j];
+      n.score =
+          tree[static_cast<std::size_t>(n.parent)].score + n.gain;  // eq. (11) over the branch
+      if (n.time_s <= it.t_r && n.score > best_score) {
+        best_score = n.score;
+        best = pending[j];
+      }
+    }
+    pending.clear();
+    if (static_cast<int>(tree.size()) - 1 >= c.n_max || attempts >= max_attempts ||
+        it.out_of_time())
+      break;
+  }
+  out.saliency_gain = best_score;
+  if (best < 0) {
+    out.status = PlanStatus::kNoAdmissiblePath;
+    out.message = "no salient voxel visible from any admissible node";
+    return;
+  }
+  const std::vector<int32_t> branch = tree.path_to(best);
+  out.path = {it.root, tree[static_cast<std::size_t>(branch[1])].state};
+  out.status = PlanStatus::kPathFound;
+}
+
+}  // namespace vsep

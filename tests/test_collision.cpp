@@ -1,0 +1,99 @@
+#include <gtest/gtest.h>
+
+#include "vsep/engine/planner/collision.hpp"
+
+namespace vsep {
+namespace {
+
+// A 6 x 4 x 2 m room at r = 0.2 m, every voxel known: free, except the walls we add.
+class CollisionTest : public ::testing::Test {
+ protected:
+  CollisionTest() : grid_(config()) {
+    for (int32_t z = 0; z < 10; ++z)
+      for (int32_t y = 0; y < 20; ++y)
+        for (int32_t x = 0; x < 30; ++x)
+          set({x, y, z}, false);
+  }
+  static GridConfig config() {
+    GridConfig c;
+    c.resolution_m = 0.2;
+    c.bounds = {Vec3d(0, 0, 0), Vec3d(6, 4, 2)};
+    return c;
+  }
+  void set(const VoxelKey& k, bool occupied) {
+    const uint32_t b = grid_.get_or_allocate(block_of(k));
+    grid_.set_log_odds(b, local_index(k), occupied ? 2.0f : -2.0f);
+  }
+  // A wall one voxel thick at x = 15 (3.0 .. 3.2 m), full height, with an optional door.
+  void wall(bool door) {
+    for (int32_t z = 0; z < 10; ++z)
+      for (int32_t y = 0; y < 20; ++y) {
+        const bool in_door = door && y >= 8 && y < 13 && z >= 2 && z < 8;  // 1.0 m wide, 1.2 m tall
+        if (!in_door) set({15, y, z}, true);
+      }
+  }
+  VoxelGrid grid_;
+  CollisionConfig box_;  // 0.85 x 0.85 x 0.25
+};
+
+TEST_F(CollisionTest, FreeRoomIsFreeAndBoundsOfTheKnownSpaceBlock) {
+  const CollisionChecker c(grid_, box_, Vec3d(1, 1, 1));
+  EXPECT_TRUE(c.segment_free(Vec3d(1, 1, 1), Vec3d(5, 3, 1)));
+  // The box reaching past the known room (x < 0 is unknown) collides.
+  EXPECT_FALSE(c.segment_free(Vec3d(1, 1, 1), Vec3d(0.3, 1, 1)));
+  // Exactly touching the boundary of the known region is fine: 0.425 + 0.425 = 0.85 → x = 0.425.
+  EXPECT_TRUE(c.point_free(Vec3d(0.425, 2, 1)));
+  EXPECT_FALSE(c.point_free(Vec3d(0.42, 2, 1)));
+}
+
+TEST_F(CollisionTest, ThinWallBlocksEveryCrossingDirection) {
+  wall(false);
+  const CollisionChecker c(grid_, box_, Vec3d(1, 1, 1));
+  EXPECT_FALSE(c.segment_free(Vec3d(2, 2, 1), Vec3d(4, 2, 1)));
+  EXPECT_FALSE(c.segment_free(Vec3d(2, 0.6, 0.5), Vec3d(4.5, 3.4, 1.6)));  // diagonal
+  // Parallel to the wall: the box edge must keep its distance from the wall face at 3.0 m.
+  EXPECT_TRUE(c.segment_free(Vec3d(2.5, 1, 1), Vec3d(2.5, 3, 1)));   // face at 2.925
+  EXPECT_FALSE(c.segment_free(Vec3d(2.6, 1, 1), Vec3d(2.6, 3, 1)));  // face at 3.025
+}
+
+TEST_F(CollisionTest, NoPathThroughAClosedDoorButThroughAnOpenOne) {
+  wall(true);
+  const CollisionChecker open(grid_, box_, Vec3d(1, 1, 1));
+  // Door: y in [1.6, 2.6], z in [0.4, 1.6]. Centre line y = 2.1, z = 1.0 clears it.
+  EXPECT_TRUE(open.segment_free(Vec3d(2, 2.1, 1), Vec3d(4, 2.1, 1)));
+  // Too close to the door frame.
+  EXPECT_FALSE(open.segment_free(Vec3d(2, 1.9, 1), Vec3d(4, 1.9, 1)));
+  // Close the door.
+  for (int32_t z = 2; z < 8; ++z)
+    for (int32_t y = 8; y < 13; ++y)
+      set({15, y, z}, true);
+  const CollisionChecker closed(grid_, box_, Vec3d(1, 1, 1));
+  EXPECT_FALSE(closed.segment_free(Vec3d(2, 2.1, 1), Vec3d(4, 2.1, 1)));
+}
+
+TEST_F(CollisionTest, UnknownSpaceBlocks) {
+  // Forget a column of voxels by building a grid without it.
+  VoxelGrid g(config());
+  for (int32_t z = 0; z < 10; ++z)
+    for (int32_t y = 0; y < 20; ++y)
+      for (int32_t x = 0; x < 30; ++x) {
+        if (x == 20 && y == 10 && z == 5) continue;  // a single unknown voxel at (4.1, 2.1, 1.1)
+        const VoxelKey k{x, y, z};
+        g.set_log_odds(g.get_or_allocate(block_of(k)), local_index(k), -2.0f);
+      }
+  const CollisionChecker c(g, box_, Vec3d(1, 1, 1));
+  EXPECT_FALSE(c.segment_free(Vec3d(3, 2.1, 1.1), Vec3d(5, 2.1, 1.1)));
+  EXPECT_TRUE(c.segment_free(Vec3d(3, 1.0, 1.1), Vec3d(5, 1.0, 1.1)));
+}
+
+TEST_F(CollisionTest, TheRobotsOwnBoxIsExempt) {
+  // An occupied voxel inside the robot's box does not trap it; elsewhere it blocks.
+  set({5, 5, 5}, true);  // (1.1, 1.1, 1.1)
+  const CollisionChecker here(grid_, box_, Vec3d(1.1, 1.1, 1.1));
+  EXPECT_TRUE(here.segment_free(Vec3d(1.1, 1.1, 1.1), Vec3d(2.5, 1.1, 1.1)));
+  const CollisionChecker elsewhere(grid_, box_, Vec3d(3, 3, 1));
+  EXPECT_FALSE(elsewhere.segment_free(Vec3d(0.5, 1.1, 1.1), Vec3d(2.5, 1.1, 1.1)));
+}
+
+}  // namespace
+}  // namespace vsep
