@@ -25,3 +25,4 @@ endfunction()
 
 vsep_add_test(test_voxel_grid SOURCES test_voxel_grid.cpp LABELS unit)
 vsep_add_test(test_planner_parts SOURCES test_time_budget.cpp test_sampling.cpp test_collision.cpp LABELS unit)
+vsep_add_test(test_planner SOURCES test_planner.cpp LABELS unit)

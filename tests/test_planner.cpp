@@ -1,0 +1,229 @@
+// Planner logic on hand-built maps with analytic gain sources. The behaviour with the real
+// gain kernels is tested in test_planner_behaviour.cpp.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "vsep/engine/motion.hpp"
+#include "vsep/engine/planner/planner.hpp"
+
+namespace vsep {
+namespace {
+
+// Exploration gain: unknown voxels inside V^E within 2 m of the view (no visibility), × r³.
+// Saliency gain: Σ S_m e^(−0.2 z²) over salient voxels within 4.5 m (no visibility).
+class AnalyticGains : public GainSource {
+ public:
+  explicit AnalyticGains(const VoxelGrid& g) : g_(g) {}
+  void exploration_gains(std::span<const State4> views, std::span<double> out) const override {
+    const double r = g_.resolution();
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      const VoxelKey c = g_.key_of(views[i].position);
+      int n = 0;
+      for (int32_t z = c.z - 10; z <= c.z + 10; ++z)
+        for (int32_t y = c.y - 10; y <= c.y + 10; ++y)
+          for (int32_t x = c.x - 10; x <= c.x + 10; ++x) {
+            const VoxelKey k{x, y, z};
+            if (!g_.in_bounds(k) || (g_.center_of(k) - views[i].position).norm() > 2.0) continue;
+            n += g_.state(k) == VoxelState::kUnknown ? 1 : 0;
+          }
+      out[i] = n * r * r * r;
+    }
+  }
+  void saliency_gains(std::span<const State4> views, std::span<double> out) const override {
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      double s = 0.0;
+      for (const VoxelKey& k : g_.salient_voxels()) {
+        const double z = (g_.center_of(k) - views[i].position).norm();
+        if (z <= 4.5) s += 200.0 * std::exp(-0.2 * z * z);
+      }
+      out[i] = s;
+    }
+  }
+  bool any_salient() const override { return !g_.salient_voxels().empty(); }
+
+ private:
+  const VoxelGrid& g_;
+};
+
+GridConfig room() {
+  GridConfig c;
+  c.resolution_m = 0.2;
+  c.bounds = {Vec3d(0, 0, 0), Vec3d(8, 6, 2)};
+  return c;
+}
+
+void set(VoxelGrid& g, const VoxelKey& k, float lo) {
+  g.set_log_odds(g.get_or_allocate(block_of(k)), local_index(k), lo);
+}
+
+/// Free up to x < x_known, unknown beyond: the robot has explored the left part.
+VoxelGrid half_known(double x_known) {
+  VoxelGrid g(room());
+  for (int32_t z = 0; z < 10; ++z)
+    for (int32_t y = 0; y < 30; ++y)
+      for (int32_t x = 0; x < 40; ++x)
+        if ((x + 0.5) * 0.2 < x_known) set(g, {x, y, z}, -2.0f);
+  return g;
+}
+
+PlannerConfig config(PlannerMode mode, uint64_t seed) {
+  PlannerConfig c;
+  c.mode = mode;
+  c.seed = seed;
+  return c;
+}
+
+double path_length(const std::vector<State4>& p) {
+  double l = 0.0;
+  for (std::size_t i = 1; i < p.size(); ++i)
+    l += (p[i].position - p[i - 1].position).norm();
+  return l;
+}
+
+TEST(Planner, ExplorationStepIsOneCollisionFreeEdgeTowardsTheUnknown) {
+  const VoxelGrid g = half_known(4.0);
+  const AnalyticGains gains(g);
+  Planner p(config(PlannerMode::kNbvp, 3));
+  const State4 s{Vec3d(1.0, 3.0, 1.0), 0.0};
+  const PlanResult r = p.plan(g, gains, s, 0.0, no_deadline());
+  ASSERT_EQ(r.status, PlanStatus::kPathFound) << r.message;
+  ASSERT_EQ(r.path.size(), 2u);
+  EXPECT_EQ(r.path[0].position, s.position);
+  EXPECT_LE(path_length(r.path), p.config().exploration.edge_length_m + 1e-9);
+  EXPECT_GT(r.exploration_gain, 0.0);
+  EXPECT_TRUE(
+      CollisionChecker(g, {}, s.position).segment_free(r.path[0].position, r.path[1].position));
+  // The unknown is at x > 4: the best branch heads there.
+  EXPECT_GT(r.path[1].position.x(), s.position.x());
+  EXPECT_GE(r.exploration_tree.size(), static_cast<std::size_t>(p.config().exploration.n_min) + 1);
+}
+
+TEST(Planner, SameSeedSameResultDifferentSeedDifferentTree) {
+  const VoxelGrid g = half_known(4.0);
+  const AnalyticGains gains(g);
+  Planner a(config(PlannerMode::kVsep, 9)), b(config(PlannerMode::kVsep, 9)),
+      c(config(PlannerMode::kVsep, 10));
+  const State4 s{Vec3d(1.0, 3.0, 1.0), 0.3};
+  const PlanResult ra = a.plan(g, gains, s, 0.0, no_deadline());
+  const PlanResult rb = b.plan(g, gains, s, 0.0, no_deadline());
+  const PlanResult rc = c.plan(g, gains, s, 0.0, no_deadline());
+  ASSERT_EQ(ra.path.size(), rb.path.size());
+  for (std::size_t i = 0; i < ra.path.size(); ++i) {
+    EXPECT_EQ(ra.path[i].position, rb.path[i].position);
+    EXPECT_EQ(ra.path[i].yaw_rad, rb.path[i].yaw_rad);
+  }
+  EXPECT_NE(ra.exploration_tree[1].state.position, rc.exploration_tree[1].state.position);
+}
+
+TEST(Planner, SecondLayerBranchesAreAdmissible) {
+  VoxelGrid g = half_known(5.0);
+  // Salient voxels on a "poster" at y = 5.8, x in [1, 2], z in [0.8, 1.4], off the straight line.
+  for (int32_t x = 5; x < 10; ++x)
+    for (int32_t z = 4; z < 7; ++z) {
+      const VoxelKey k{x, 29, z};
+      set(g, k, 2.0f);
+      g.set_saliency(g.get_or_allocate(block_of(k)), local_index(k), 220.f, SaliencyState::kSalient,
+                     0.f);
+    }
+  const AnalyticGains gains(g);
+  int bent = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    PlannerConfig cfg = config(PlannerMode::kVsep, seed);
+    Planner p(cfg);
+    const State4 s{Vec3d(1.0, 2.0, 1.0), 0.0};
+    const PlanResult r = p.plan(g, gains, s, 0.0, no_deadline());
+    ASSERT_TRUE(r.has_path()) << to_string(r.status) << " " << r.message;
+    const double d_S_max = cfg.motion.speed_m_s * r.t_S_max_s;
+    const State4 xi_RH = r.path.back();
+    EXPECT_EQ(r.path.front().position, s.position);
+    // Length budget (eq. 10 → d_S^max), never shorter than the straight edge.
+    EXPECT_LE(path_length(r.path), std::max(d_S_max, (xi_RH.position - s.position).norm()) + 1e-9);
+    // Every edge collision-free; the exact connection ends on ξ_RH from inside the local set.
+    const CollisionChecker cc(g, cfg.collision, s.position);
+    for (std::size_t i = 1; i < r.path.size(); ++i)
+      EXPECT_TRUE(cc.segment_free(r.path[i - 1].position, r.path[i].position));
+    if (r.path.size() > 2) {
+      ++bent;
+      EXPECT_LE((r.path[r.path.size() - 2].position - xi_RH.position).norm(),
+                cfg.saliency.local_set_radius_m + 1e-9);
+      EXPECT_GE(r.saliency_gain, r.straight_saliency_gain);
+    }
+    // Yaw changes within ψ̇_max × edge time on the tree's edges.
+    for (std::size_t i = 1; i + 1 < r.path.size(); ++i) {
+      const double len = (r.path[i].position - r.path[i - 1].position).norm();
+      const double turn = std::abs(wrap_angle(r.path[i].yaw_rad - r.path[i - 1].yaw_rad));
+      EXPECT_LE(turn, cfg.motion.yaw_rate_max_rad_s * len / cfg.motion.speed_m_s + 1e-9);
+    }
+  }
+  EXPECT_GT(bent, 0) << "no seed produced a saliency-aware detour";
+}
+
+TEST(Planner, WithoutSalientVoxelsTheSecondLayerKeepsTheStraightEdge) {
+  const VoxelGrid g = half_known(4.0);
+  const AnalyticGains gains(g);
+  Planner p(config(PlannerMode::kVsep, 5));
+  const PlanResult r = p.plan(g, gains, {Vec3d(1.0, 3.0, 1.0), 0.0}, 0.0, no_deadline());
+  ASSERT_EQ(r.status, PlanStatus::kPathFound);
+  EXPECT_EQ(r.path.size(), 2u);
+  EXPECT_EQ(r.saliency_tree.size(), 0u);
+}
+
+TEST(Planner, ExplorationDoneEndsNbvpAndStartsTheSaliencyDrivenPhase) {
+  VoxelGrid g = half_known(100.0);  // everything known
+  const AnalyticGains gains(g);
+  Planner nbvp(config(PlannerMode::kNbvp, 1));
+  const State4 s{Vec3d(2.0, 3.0, 1.0), 0.0};
+  EXPECT_EQ(nbvp.plan(g, gains, s, 10.0, no_deadline()).status, PlanStatus::kExplorationDone);
+
+  Planner vsep(config(PlannerMode::kVsep, 1));
+  const PlanResult none = vsep.plan(g, gains, s, 10.0, no_deadline());
+  EXPECT_EQ(vsep.phase(), PlanPhase::kSaliencyDriven);
+  EXPECT_EQ(none.status, PlanStatus::kMissionOver);  // no salient voxel at all
+
+  const VoxelKey k{30, 29, 5};
+  set(g, k, 2.0f);
+  g.set_saliency(g.get_or_allocate(block_of(k)), local_index(k), 220.f, SaliencyState::kSalient,
+                 0.f);
+  const PlanResult sd = vsep.plan(g, gains, s, 10.0, no_deadline());
+  ASSERT_EQ(sd.status, PlanStatus::kPathFound) << sd.message;
+  EXPECT_EQ(sd.phase, PlanPhase::kSaliencyDriven);
+  EXPECT_EQ(sd.path.size(), 2u);
+  EXPECT_GT(sd.saliency_gain, 0.0);
+}
+
+TEST(Planner, StatusesForBadInputAndSpentEndurance) {
+  const VoxelGrid g = half_known(4.0);
+  const AnalyticGains gains(g);
+  Planner p(config(PlannerMode::kVsep, 1));
+  EXPECT_EQ(p.plan(g, gains, {Vec3d(NAN, 1, 1), 0.0}, 0.0, no_deadline()).status,
+            PlanStatus::kInvalidInput);
+  EXPECT_EQ(p.plan(g, gains, {Vec3d(-5, 1, 1), 0.0}, 0.0, no_deadline()).status,
+            PlanStatus::kInvalidInput);
+  EXPECT_EQ(p.plan(g, gains, {Vec3d(1, 3, 1), 0.0}, 301.0, no_deadline()).status,
+            PlanStatus::kMissionOver);
+  // Boxed in by unknown space: nothing is collision-free.
+  const VoxelGrid unknown(room());
+  const AnalyticGains g2(unknown);
+  EXPECT_EQ(p.plan(unknown, g2, {Vec3d(4, 3, 1), 0.0}, 0.0, no_deadline()).status,
+            PlanStatus::kNoAdmissiblePath);
+}
+
+TEST(Planner, ADeadlineInThePastReturnsPromptly) {
+  const VoxelGrid g = half_known(4.0);
+  const AnalyticGains gains(g);
+  PlannerConfig cfg = config(PlannerMode::kVsep, 2);
+  cfg.exploration.n_min = 100;  // the tree cannot finish in its first batch
+  Planner p(cfg);
+  const auto t0 = SteadyClock::now();
+  const PlanResult r = p.plan(g, gains, {Vec3d(1, 3, 1), 0.0}, 0.0, t0);
+  const double ms = std::chrono::duration<double, std::milli>(SteadyClock::now() - t0).count();
+  EXPECT_LT(ms, 50.0);  // one batch at most; the Engine test checks the 5 ms contract
+  EXPECT_TRUE(r.status == PlanStatus::kDeadlineBestSoFar ||
+              r.status == PlanStatus::kNoAdmissiblePath)
+      << to_string(r.status);
+}
+
+}  // namespace
+}  // namespace vsep
