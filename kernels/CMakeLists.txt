@@ -6,6 +6,10 @@ target_sources(vsep_kernels PRIVATE
   src/geometry.cpp
   src/voxel_grid.cpp
   src/depth_integration.cpp
+  src/map_scene.cpp
+  src/map_scene_device.cpp
+  src/map_scene_quads.cpp
+  src/map_scene_user.cpp
 )
 target_include_directories(vsep_kernels PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -24,3 +24,5 @@ function(vsep_add_test name)
 endfunction()
 
 vsep_add_test(test_voxel_grid SOURCES test_voxel_grid.cpp LABELS unit)
+target_sources(vsep_test_support PRIVATE support/mapping_scenes.cpp)
+vsep_add_test(test_map_scene SOURCES test_map_scene.cpp LABELS unit oracle)

@@ -1,0 +1,138 @@
+#pragma once
+// The Embree scene of the map: the occupied voxels of a VoxelGrid as ray-tracing geometry,
+// so that a ray stops at the first occupied voxel and reports which voxel it hit.
+//
+// Used for saliency projection (rays through the saliency image pixels), for the frustum
+// rays of the exploration gain (rays cut at the first occupied voxel) and for occlusion
+// tests of salient voxels (saliency gain).
+//
+// Representations (chosen by measurement, see bench/README.md "Map scene"):
+//   kBlockMasks   one Embree user primitive per grid block, bounded by the box of its
+//                 occupied voxels; the intersect callback marches the block's 8^3
+//                 occupancy bit mask with a DDA. Update = new masks + a rebuild of the
+//                 small BVH over blocks. The default.
+//   kBlockQuads   one quad geometry per block holding the exposed faces of its occupied
+//                 voxels, all in one dynamic scene (Embree rebuilds only the BVHs of
+//                 committed geometries, then the top level).
+//   kVoxelBoxes   one user geometry per block, one box primitive per occupied voxel.
+// All answer the same queries with the same results (up to ties where a ray meets two
+// voxels at the same distance, across an edge or a corner; see tests/test_map_scene.cpp).
+//
+// Query semantics: rays are [origin, origin + t dir], t in [0, t_max], dir of unit length
+// (so t is metres). The hit is the occupied voxel entered first and the distance at which
+// the ray enters it. Rays should start outside occupied voxels: from inside one, kBlockMasks
+// and kVoxelBoxes report that voxel at distance 0 (as the DDA does) while kBlockQuads, which
+// has no inside, reports the next exposed face.
+// Precision: Embree works in single precision; distances are accurate to about 1e-6 of the
+// distance from the world origin, so answers can differ from a double-precision DDA only
+// where the ray passes within that of a voxel edge or corner.
+//
+// Threading: queries are const and may run concurrently from any number of threads.
+// build() and update() need exclusive access (no query at the same time). Batched
+// *_parallel queries use TBB; run them inside a tbb::task_arena to bound the threads.
+// Lifetime and invalidation: the scene copies what it needs from the grid (block keys and
+// occupancy masks) and holds no reference to it, so the grid may change or be destroyed.
+// Queries answer for the grid as it was at the last build()/update(); after the grid's
+// occupancy changes, call update() with the changed blocks (IntegrationResult::
+// blocks_changed). A grid that was clear()ed (VoxelGrid::generation() changed) or that
+// is a different grid makes update() fall back to build().
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "vsep/kernels/voxel_grid.hpp"
+
+namespace vsep {
+
+class EmbreeDevice;
+
+enum class MapSceneRepresentation : uint8_t { kBlockMasks = 0, kBlockQuads, kVoxelBoxes };
+
+[[nodiscard]] const char* to_string(MapSceneRepresentation r);
+
+struct MapSceneConfig {
+  MapSceneRepresentation representation = MapSceneRepresentation::kBlockMasks;
+  /// kBlockQuads only: cull faces between occupied voxels of neighbouring blocks. Then a
+  /// block whose boundary layer changed also rebuilds the neighbour across that boundary.
+  /// Off: faces on block boundaries are always emitted (more quads, no neighbour rebuilds).
+  bool cull_faces_across_blocks = true;
+  /// Embree device configuration string (e.g. "threads=1"); empty for Embree's defaults.
+  std::string embree_config;
+};
+
+/// Throws std::invalid_argument naming the bad field.
+void validate(const MapSceneConfig& config);
+
+/// A ray in world coordinates, in single precision as Embree takes it.
+struct MapRay {
+  Vec3f origin_W = Vec3f::Zero();
+  Vec3f dir_W = Vec3f::UnitZ();  // unit length
+  float t_max_m = 0.0f;
+};
+
+struct MapHit {
+  VoxelKey key;
+  float distance_m = 0.0f;  // where the ray enters the voxel
+  friend bool operator==(const MapHit&, const MapHit&) = default;
+};
+
+struct MapSceneStats {
+  std::size_t blocks_with_geometry = 0;
+  std::size_t primitives = 0;  // quads, boxes or blocks
+  std::size_t occupied_voxels = 0;
+  std::size_t blocks_rebuilt_last_update = 0;  // incl. neighbours (kBlockQuads)
+};
+
+class MapScene {
+ public:
+  /// Validates the config; creates its own Embree device.
+  explicit MapScene(const MapSceneConfig& config = {});
+  ~MapScene();
+  MapScene(MapScene&&) noexcept;
+  MapScene& operator=(MapScene&&) noexcept;
+  MapScene(const MapScene&) = delete;
+  MapScene& operator=(const MapScene&) = delete;
+
+  [[nodiscard]] const MapSceneConfig& config() const;
+  [[nodiscard]] const EmbreeDevice& device() const;
+
+  /// Builds the scene from every block of the grid. Throws std::runtime_error on an
+  /// Embree error (out of memory).
+  void build(const VoxelGrid& grid);
+  /// Rebuilds the blocks in `changed_blocks` (grid block indices; any order, duplicates
+  /// fine) and, where needed, their neighbours. Blocks allocated since the last build or
+  /// update are picked up if listed.
+  void update(const VoxelGrid& grid, std::span<const uint32_t> changed_blocks);
+
+  /// The first occupied voxel along the ray, or nullopt.
+  [[nodiscard]] std::optional<MapHit> first_hit(const MapRay& ray) const;
+  [[nodiscard]] std::optional<MapHit> first_hit(const Vec3d& origin_W, const Vec3d& dir_W,
+                                                double t_max_m) const;
+  /// Batched first_hit on the calling thread (Embree ray streams); out.size() == rays.size().
+  void first_hits(std::span<const MapRay> rays, std::span<std::optional<MapHit>> out) const;
+  /// Same, split across TBB threads. Results do not depend on the thread count.
+  void first_hits_parallel(std::span<const MapRay> rays,
+                           std::span<std::optional<MapHit>> out) const;
+
+  /// True when an occupied voxel other than the one containing `to` lies on the segment
+  /// from `from` to the point where it enters that voxel; the target voxel never occludes
+  /// itself. Voxels entered at the same distance as the target (a ray through an edge of
+  /// the target) do not occlude it.
+  [[nodiscard]] bool occluded(const Vec3d& from, const Vec3d& to) const;
+  /// Batched: out[i] = occluded(from, targets[i]) as 0/1, on the calling thread.
+  void occluded(const Vec3d& from, std::span<const Vec3d> targets, std::span<uint8_t> out) const;
+  /// Same, split across TBB threads.
+  void occluded_parallel(const Vec3d& from, std::span<const Vec3d> targets,
+                         std::span<uint8_t> out) const;
+
+  [[nodiscard]] MapSceneStats stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vsep
