@@ -358,6 +358,7 @@ TEST_P(MapSceneOracle, EmptyAndUnbuiltScenesMiss) {
 
 INSTANTIATE_TEST_SUITE_P(Representations, MapSceneOracle,
                          ::testing::Values(MapSceneRepresentation::kBlockMasks,
+                                           MapSceneRepresentation::kBrickMasks,
                                            MapSceneRepresentation::kBlockQuads,
                                            MapSceneRepresentation::kVoxelBoxes),
                          [](const ::testing::TestParamInfo<MapSceneRepresentation>& p) {

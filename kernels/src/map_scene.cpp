@@ -92,6 +92,8 @@ const char* to_string(MapSceneRepresentation r) {
   switch (r) {
     case MapSceneRepresentation::kBlockMasks:
       return "block_masks";
+    case MapSceneRepresentation::kBrickMasks:
+      return "brick_masks";
     case MapSceneRepresentation::kBlockQuads:
       return "block_quads";
     case MapSceneRepresentation::kVoxelBoxes:
@@ -103,6 +105,7 @@ const char* to_string(MapSceneRepresentation r) {
 void validate(const MapSceneConfig& c) {
   switch (c.representation) {
     case MapSceneRepresentation::kBlockMasks:
+    case MapSceneRepresentation::kBrickMasks:
     case MapSceneRepresentation::kBlockQuads:
     case MapSceneRepresentation::kVoxelBoxes:
       return;
@@ -124,13 +127,17 @@ struct MapScene::Impl {
   void reset() {
     switch (config.representation) {
       case MapSceneRepresentation::kBlockMasks:
-        backend = detail::make_block_masks(device.handle());
+        backend = detail::make_block_masks(device.handle(), config.fast_build);
+        break;
+      case MapSceneRepresentation::kBrickMasks:
+        backend = detail::make_brick_masks(device.handle(), config.fast_build);
         break;
       case MapSceneRepresentation::kBlockQuads:
-        backend = detail::make_block_quads(device.handle(), config.cull_faces_across_blocks);
+        backend = detail::make_block_quads(device.handle(), config.cull_faces_across_blocks,
+                                           config.fast_build);
         break;
       case MapSceneRepresentation::kVoxelBoxes:
-        backend = detail::make_voxel_boxes(device.handle());
+        backend = detail::make_voxel_boxes(device.handle(), config.fast_build);
         break;
     }
     table = {};

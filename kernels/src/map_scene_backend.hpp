@@ -64,10 +64,12 @@ class SceneBackend {
   [[nodiscard]] virtual std::size_t primitives() const = 0;
 };
 
-[[nodiscard]] std::unique_ptr<SceneBackend> make_block_masks(RTCDevice device);
-[[nodiscard]] std::unique_ptr<SceneBackend> make_voxel_boxes(RTCDevice device);
+[[nodiscard]] std::unique_ptr<SceneBackend> make_block_masks(RTCDevice device, bool fast_build);
+[[nodiscard]] std::unique_ptr<SceneBackend> make_brick_masks(RTCDevice device, bool fast_build);
+[[nodiscard]] std::unique_ptr<SceneBackend> make_voxel_boxes(RTCDevice device, bool fast_build);
 [[nodiscard]] std::unique_ptr<SceneBackend> make_block_quads(RTCDevice device,
-                                                             bool cull_across_blocks);
+                                                             bool cull_across_blocks,
+                                                             bool fast_build);
 
 /// Neighbour direction d in 0..5: -x, +x, -y, +y, -z, +z.
 inline constexpr std::array<std::array<int, 3>, 6> kFaceDirs{

@@ -94,11 +94,15 @@ void make_mesh(const VoxelGrid& grid, const SlotTable& table, uint32_t slot, boo
 
 class BlockQuads final : public SceneBackend {
  public:
-  BlockQuads(RTCDevice device, bool cull_across)
-      : device_(device), cull_across_(cull_across), scene_(rtcNewScene(device)) {
+  BlockQuads(RTCDevice device, bool cull_across, bool fast_build)
+      : device_(device),
+        cull_across_(cull_across),
+        fast_build_(fast_build),
+        scene_(rtcNewScene(device)) {
     // ROBUST: rays through shared edges and vertices of neighbouring quads must not slip
     // through (watertight traversal).
     rtcSetSceneFlags(scene_.get(), RTC_SCENE_FLAG_DYNAMIC | RTC_SCENE_FLAG_ROBUST);
+    if (fast_build_) rtcSetSceneBuildQuality(scene_.get(), RTC_BUILD_QUALITY_LOW);
   }
 
   [[nodiscard]] RTCScene scene() const override { return scene_.get(); }
@@ -123,7 +127,10 @@ class BlockQuads final : public SceneBackend {
         continue;
       }
       const bool fresh = !g;
-      if (fresh) g.reset(rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_QUAD));
+      if (fresh) {
+        g.reset(rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_QUAD));
+        if (fast_build_) rtcSetGeometryBuildQuality(g.get(), RTC_BUILD_QUALITY_LOW);
+      }
       const std::size_t nv = q.vertices.size() / 3;
       auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
           g.get(), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
@@ -153,6 +160,7 @@ class BlockQuads final : public SceneBackend {
  private:
   RTCDevice device_;
   bool cull_across_;
+  bool fast_build_;
   SceneHandle scene_;
   std::vector<QuadMesh> meshes_;
   std::vector<GeometryHandle> geoms_;
@@ -160,8 +168,9 @@ class BlockQuads final : public SceneBackend {
 
 }  // namespace
 
-std::unique_ptr<SceneBackend> make_block_quads(RTCDevice device, bool cull_across_blocks) {
-  return std::make_unique<BlockQuads>(device, cull_across_blocks);
+std::unique_ptr<SceneBackend> make_block_quads(RTCDevice device, bool cull_across_blocks,
+                                               bool fast_build) {
+  return std::make_unique<BlockQuads>(device, cull_across_blocks, fast_build);
 }
 
 }  // namespace vsep::detail

@@ -7,22 +7,24 @@
 // tests of salient voxels (saliency gain).
 //
 // Representations (chosen by measurement, see bench/README.md "Map scene"):
-//   kBlockMasks   one Embree user primitive per grid block, bounded by the box of its
-//                 occupied voxels; the intersect callback marches the block's 8^3
-//                 occupancy bit mask with a DDA. Update = new masks + a rebuild of the
-//                 small BVH over blocks. The default.
+//   kVoxelBoxes   one Embree user geometry per grid block, one box primitive per occupied
+//                 voxel. Fastest rays by 2-4x on room maps; an update re-commits the
+//                 changed blocks' geometries. The default.
+//   kBlockMasks   one user primitive per block, bounded by the box of its occupied voxels;
+//                 the intersect callback marches the block's 8^3 occupancy bit mask with a
+//                 DDA. Cheapest update (a BVH over blocks), slowest rays.
+//   kBrickMasks   the same with 4^3 bricks (one 64-bit mask each): in between.
 //   kBlockQuads   one quad geometry per block holding the exposed faces of its occupied
-//                 voxels, all in one dynamic scene (Embree rebuilds only the BVHs of
-//                 committed geometries, then the top level).
-//   kVoxelBoxes   one user geometry per block, one box primitive per occupied voxel.
-// All answer the same queries with the same results (up to ties where a ray meets two
-// voxels at the same distance, across an edge or a corner; see tests/test_map_scene.cpp).
+//                 voxels, all in one dynamic scene.
+// All answer the same queries with the same results up to ties, where a ray touches
+// several voxels at the same distance (edges, corners, faces it runs along); see
+// tests/test_map_scene.cpp.
 //
 // Query semantics: rays are [origin, origin + t dir], t in [0, t_max], dir of unit length
 // (so t is metres). The hit is the occupied voxel entered first and the distance at which
-// the ray enters it. Rays should start outside occupied voxels: from inside one, kBlockMasks
-// and kVoxelBoxes report that voxel at distance 0 (as the DDA does) while kBlockQuads, which
-// has no inside, reports the next exposed face.
+// the ray enters it. Rays should start outside occupied voxels: from inside one, the box and
+// mask representations report that voxel at distance 0 (as the DDA does) while kBlockQuads,
+// which has no inside, reports the next exposed face.
 // Precision: Embree works in single precision; distances are accurate to about 1e-6 of the
 // distance from the world origin, so answers can differ from a double-precision DDA only
 // where the ray passes within that of a voxel edge or corner.
@@ -34,8 +36,8 @@
 // occupancy masks) and holds no reference to it, so the grid may change or be destroyed.
 // Queries answer for the grid as it was at the last build()/update(); after the grid's
 // occupancy changes, call update() with the changed blocks (IntegrationResult::
-// blocks_changed). A grid that was clear()ed (VoxelGrid::generation() changed) or that
-// is a different grid makes update() fall back to build().
+// blocks_changed). A grid that was clear()ed (VoxelGrid::generation() changed) makes
+// update() fall back to build(); update() with a different grid is a caller error.
 
 #include <cstdint>
 #include <memory>
@@ -49,16 +51,24 @@ namespace vsep {
 
 class EmbreeDevice;
 
-enum class MapSceneRepresentation : uint8_t { kBlockMasks = 0, kBlockQuads, kVoxelBoxes };
+enum class MapSceneRepresentation : uint8_t {
+  kVoxelBoxes = 0,
+  kBlockMasks,
+  kBrickMasks,
+  kBlockQuads
+};
 
 [[nodiscard]] const char* to_string(MapSceneRepresentation r);
 
 struct MapSceneConfig {
-  MapSceneRepresentation representation = MapSceneRepresentation::kBlockMasks;
+  MapSceneRepresentation representation = MapSceneRepresentation::kVoxelBoxes;
   /// kBlockQuads only: cull faces between occupied voxels of neighbouring blocks. Then a
   /// block whose boundary layer changed also rebuilds the neighbour across that boundary.
   /// Off: faces on block boundaries are always emitted (more quads, no neighbour rebuilds).
   bool cull_faces_across_blocks = true;
+  /// Embree's low build quality (Morton builder) for the scene and its geometries: on the
+  /// room maps about 3x cheaper updates for about 10 % slower rays (bench/README.md).
+  bool fast_build = true;
   /// Embree device configuration string (e.g. "threads=1"); empty for Embree's defaults.
   std::string embree_config;
 };
