@@ -10,6 +10,8 @@ target_sources(vsep_kernels PRIVATE
   src/map_scene_device.cpp
   src/map_scene_quads.cpp
   src/map_scene_user.cpp
+  src/saliency_projection.cpp
+  src/inhibition.cpp
 )
 target_include_directories(vsep_kernels PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -1,0 +1,100 @@
+#pragma once
+// Saliency projection onto the map (paper §IV-A.2, eq. 6-7): rays through the pixels of a
+// saliency image, cut at the first occupied voxel by the MapScene, give each hit voxel the
+// mean of the pixel values that landed on it this frame (eq. 6), which updates the voxel's
+// saliency S_m (eq. 7) and its label (normal below S^thres, salient at or above it).
+//
+// Per voxel m hit by at least one ray of the frame:
+//   S_proj = (1/N) sum of the N pixel values that landed on m                   eq. (6)
+//   first observation (no saliency yet):  S_m <- S_proj
+//   later observations:                   S_m <- S_m + gamma (S_proj - S_m)     eq. (7)
+//   label: inhibited stays inhibited (final); otherwise salient iff S_m >= S^thres.
+//   salient_since: the IOR clock value of the frame in which the voxel first became
+//   salient; NaN while it never has been (see inhibition.hpp).
+//   observations: +1 per frame that hit it (saturating at 65535).
+// Free and unknown voxels carry no saliency: a ray whose voxel is not occupied in the
+// grid (the scene lags the grid) is counted and ignored.
+//
+// Pixel stride (the released system used every 5th pixel of the full-resolution image):
+// config.full_res_pixel_stride is in full-resolution pixels, and an image rendered at
+// `render_scale` times full resolution is sampled every
+//   max(1, round(full_res_pixel_stride * render_scale))
+// pixels in u and v, starting at pixel (0, 0). At the default render scale 0.25 that is
+// every pixel (320 x 180 rays, a spacing of 4 full-resolution pixels: the closest
+// achievable to 5); at full resolution every 5th pixel (256 x 144 rays).
+//
+// Determinism: rays are traced in parallel with TBB into per-thread integer accumulators
+// (sum and count of 8-bit values: exact), merged and applied in ascending key order, so the
+// map is bit-identical for any thread count. Run inside a tbb::task_arena to bound threads.
+// Threading: needs exclusive access to the grid; the scene is only read.
+// Invalid input is rejected with a status before anything is touched (map unchanged).
+
+#include <opencv2/core/mat.hpp>
+#include <string>
+
+#include "vsep/kernels/map_scene.hpp"
+#include "vsep/kernels/voxel_grid.hpp"
+
+namespace vsep {
+
+/// Unit of the inhibition-of-return clock (DESIGN.md: saliency frames by default).
+enum class IorClockUnit : uint8_t { kSaliencyFrames = 0, kSeconds };
+
+struct SaliencyMappingConfig {
+  float gamma = 0.7f;      // gamma of eq. (7), in [0, 1]
+  float s_thres = 125.0f;  // S^thres: salient at or above (0-255 scale)
+  float s_ior = 125.0f;    // S^IOR: inhibited when the decayed value falls below
+  double beta = 0.0008;    // IOR decay rate, per clock unit (Table I, per saliency frame)
+  IorClockUnit clock_unit = IorClockUnit::kSaliencyFrames;
+  int full_res_pixel_stride = 5;  // in full-resolution pixels; see the stride rule above
+  double max_range_m = 5.0;       // d_max^sensor: rays are cut here
+};
+
+/// Throws std::invalid_argument naming the bad field.
+void validate(const SaliencyMappingConfig& config);
+
+/// The stride rule above.
+[[nodiscard]] int pixel_stride_for_scale(int full_res_pixel_stride, double render_scale);
+
+/// One saliency image with its camera. `saliency` is CV_8UC1 (0-255) of the size of K;
+/// non-contiguous views are fine.
+struct SaliencyObservation {
+  cv::Mat saliency;
+  PinholeIntrinsics K;
+  Pose T_W_C = Pose::Identity();
+  double render_scale = 1.0;  // K's resolution over the camera's full resolution
+};
+
+enum class ProjectionStatus {
+  kOk = 0,
+  kInvalidConfig,
+  kInvalidPose,        // T_W_C not finite
+  kInvalidIntrinsics,  // not finite, non-positive focal length or size
+  kInvalidImage,       // empty, not CV_8UC1, or size differs from K
+  kInvalidClock,       // clock value not finite
+};
+
+[[nodiscard]] const char* to_string(ProjectionStatus s);
+
+struct ProjectionResult {
+  ProjectionStatus status = ProjectionStatus::kOk;
+  std::string message;  // empty when ok
+  int pixel_stride = 0;
+  std::size_t rays = 0;
+  std::size_t rays_hit = 0;           // stopped at an occupied voxel within range
+  std::size_t voxels_observed = 0;    // distinct voxels updated
+  std::size_t voxels_first_seen = 0;  // of which given saliency for the first time
+  std::size_t voxels_became_salient = 0;
+  std::size_t voxels_not_occupied = 0;  // hit in the scene but not occupied in the grid
+
+  [[nodiscard]] bool ok() const { return status == ProjectionStatus::kOk; }
+};
+
+/// Projects one saliency frame; `clock_now` is this frame's IOR clock value (IorClock).
+/// The scene must be up to date with the grid's occupancy (MapScene::update).
+[[nodiscard]] ProjectionResult project_saliency(VoxelGrid& grid, const MapScene& scene,
+                                                const SaliencyObservation& observation,
+                                                const SaliencyMappingConfig& config,
+                                                float clock_now);
+
+}  // namespace vsep

@@ -1,0 +1,231 @@
+#include "vsep/kernels/saliency_projection.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tsl/robin_map.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+namespace vsep {
+namespace {
+
+constexpr uint16_t kMaxObservations = std::numeric_limits<uint16_t>::max();
+constexpr std::size_t kRowsPerTask = 4;
+
+/// Integer sum and count of the pixel values that landed on one voxel: exact, so the merge
+/// order of per-thread accumulators cannot change the result.
+struct PixelSum {
+  uint64_t sum = 0;
+  uint32_t count = 0;
+};
+
+struct VoxelSum {
+  VoxelKey key;
+  PixelSum value;
+};
+
+class Accumulator {
+ public:
+  void add(const VoxelKey& k, uint8_t value) {
+    // Neighbouring pixels mostly land on the same voxel: skip the hash lookup for runs.
+    if (!(last_ != nullptr && last_key_ == k)) {
+      last_ = &map_[k];
+      last_key_ = k;
+    }
+    last_->sum += value;
+    ++last_->count;
+  }
+  void append_to(std::vector<VoxelSum>& out) const {
+    for (const auto& [k, v] : map_)
+      out.push_back({k, v});
+  }
+  std::size_t rays = 0, rays_hit = 0;
+
+ private:
+  tsl::robin_map<VoxelKey, PixelSum, KeyHash> map_;
+  VoxelKey last_key_{};
+  // Points into map_: valid until the next insertion, which always refreshes it.
+  PixelSum* last_ = nullptr;
+};
+
+ProjectionResult reject(ProjectionStatus s, std::string message) {
+  ProjectionResult r;
+  r.status = s;
+  r.message = std::move(message);
+  return r;
+}
+
+std::string check_config(const SaliencyMappingConfig& c) {
+  auto in_255 = [](float v) { return std::isfinite(v) && v >= 0.0f && v <= 255.0f; };
+  if (!(std::isfinite(c.gamma) && c.gamma >= 0.0f && c.gamma <= 1.0f))
+    return "gamma must lie in [0, 1], got " + std::to_string(c.gamma);
+  if (!in_255(c.s_thres)) return "s_thres must lie in [0, 255], got " + std::to_string(c.s_thres);
+  if (!in_255(c.s_ior)) return "s_ior must lie in [0, 255], got " + std::to_string(c.s_ior);
+  if (!(std::isfinite(c.beta) && c.beta >= 0.0))
+    return "beta must be finite and >= 0, got " + std::to_string(c.beta);
+  if (c.clock_unit != IorClockUnit::kSaliencyFrames && c.clock_unit != IorClockUnit::kSeconds)
+    return "clock_unit has an unknown value";
+  if (c.full_res_pixel_stride < 1)
+    return "full_res_pixel_stride must be >= 1, got " + std::to_string(c.full_res_pixel_stride);
+  if (!(std::isfinite(c.max_range_m) && c.max_range_m > 0.0))
+    return "max_range_m must be finite and > 0, got " + std::to_string(c.max_range_m);
+  return {};
+}
+
+}  // namespace
+
+void validate(const SaliencyMappingConfig& config) {
+  if (const std::string e = check_config(config); !e.empty())
+    throw std::invalid_argument("SaliencyMappingConfig: " + e);
+}
+
+int pixel_stride_for_scale(int full_res_pixel_stride, double render_scale) {
+  return std::max(1, static_cast<int>(std::lround(full_res_pixel_stride * render_scale)));
+}
+
+const char* to_string(ProjectionStatus s) {
+  switch (s) {
+    case ProjectionStatus::kOk:
+      return "ok";
+    case ProjectionStatus::kInvalidConfig:
+      return "invalid config";
+    case ProjectionStatus::kInvalidPose:
+      return "invalid pose";
+    case ProjectionStatus::kInvalidIntrinsics:
+      return "invalid intrinsics";
+    case ProjectionStatus::kInvalidImage:
+      return "invalid image";
+    case ProjectionStatus::kInvalidClock:
+      return "invalid clock";
+  }
+  return "?";
+}
+
+ProjectionResult project_saliency(VoxelGrid& grid, const MapScene& scene,
+                                  const SaliencyObservation& obs,
+                                  const SaliencyMappingConfig& config, float clock_now) {
+  if (const std::string e = check_config(config); !e.empty())
+    return reject(ProjectionStatus::kInvalidConfig, e);
+  if (!is_finite(obs.T_W_C))
+    return reject(ProjectionStatus::kInvalidPose, "T_W_C has non-finite entries");
+  const PinholeIntrinsics& K = obs.K;
+  if (!K.valid())
+    return reject(ProjectionStatus::kInvalidIntrinsics,
+                  "intrinsics must be finite with fx, fy > 0 and a positive size");
+  if (!(std::isfinite(obs.render_scale) && obs.render_scale > 0.0))
+    return reject(ProjectionStatus::kInvalidIntrinsics, "render_scale must be finite and > 0");
+  const cv::Mat& img = obs.saliency;
+  if (img.empty()) return reject(ProjectionStatus::kInvalidImage, "saliency image is empty");
+  if (img.type() != CV_8UC1)
+    return reject(ProjectionStatus::kInvalidImage,
+                  "saliency image must be CV_8UC1, got type " + std::to_string(img.type()));
+  if (img.cols != K.width || img.rows != K.height)
+    return reject(ProjectionStatus::kInvalidImage,
+                  "saliency image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
+                      " but the intrinsics are for " + std::to_string(K.width) + "x" +
+                      std::to_string(K.height));
+  if (!std::isfinite(clock_now))
+    return reject(ProjectionStatus::kInvalidClock, "clock value is not finite");
+
+  const int stride = pixel_stride_for_scale(config.full_res_pixel_stride, obs.render_scale);
+  const auto ustride = static_cast<std::size_t>(stride);
+  const std::size_t rows = (static_cast<std::size_t>(img.rows) + ustride - 1) / ustride;
+  const std::size_t cols = (static_cast<std::size_t>(img.cols) + ustride - 1) / ustride;
+  const Eigen::Matrix3d R = obs.T_W_C.linear();
+  const Vec3f origin = obs.T_W_C.translation().cast<float>();
+  const auto t_max = static_cast<float>(config.max_range_m);
+
+  // 1. Rays through the strided pixels, traced in parallel, eq. (6) sums per thread.
+  tbb::enumerable_thread_specific<Accumulator> local;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, kRowsPerTask),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      Accumulator& acc = local.local();
+                      std::vector<MapRay> rays;
+                      std::vector<std::optional<MapHit>> hits;
+                      std::vector<uint8_t> values;
+                      rays.reserve(range.size() * cols);
+                      values.reserve(range.size() * cols);
+                      for (std::size_t rr = range.begin(); rr < range.end(); ++rr) {
+                        const int v = static_cast<int>(rr * ustride);
+                        const uint8_t* row = img.ptr<uint8_t>(v);
+                        for (int u = 0; u < img.cols; u += stride) {
+                          const Vec3d d = R * K.unproject(u, v);
+                          rays.push_back({origin, d.normalized().cast<float>(), t_max});
+                          values.push_back(row[u]);
+                        }
+                      }
+                      hits.resize(rays.size());
+                      scene.first_hits(rays, hits);
+                      acc.rays += rays.size();
+                      for (std::size_t j = 0; j < hits.size(); ++j) {
+                        if (!hits[j]) continue;
+                        ++acc.rays_hit;
+                        acc.add(hits[j]->key, values[j]);
+                      }
+                    });
+
+  ProjectionResult result;
+  result.pixel_stride = stride;
+  std::vector<VoxelSum> sums;
+  for (const Accumulator& acc : local) {
+    acc.append_to(sums);
+    result.rays += acc.rays;
+    result.rays_hit += acc.rays_hit;
+  }
+  // 2. Merge in key order: the same voxel may have been hit from several threads.
+  std::sort(sums.begin(), sums.end(),
+            [](const VoxelSum& a, const VoxelSum& b) { return a.key < b.key; });
+  std::size_t n = 0;
+  for (std::size_t j = 0; j < sums.size(); ++j) {
+    if (n > 0 && sums[n - 1].key == sums[j].key) {
+      sums[n - 1].value.sum += sums[j].value.sum;
+      sums[n - 1].value.count += sums[j].value.count;
+    } else {
+      sums[n++] = sums[j];
+    }
+  }
+  sums.resize(n);
+
+  // 3. eq. (6)-(7) and the labels, in ascending key order.
+  const float lo_occ = grid.log_odds_occupied();
+  for (const VoxelSum& s : sums) {
+    const auto index = grid.block_index(block_of(s.key));
+    const int i = local_index(s.key);
+    if (!index) {
+      ++result.voxels_not_occupied;
+      continue;
+    }
+    VoxelBlock& b = grid.mutable_block(*index);
+    const auto ui = static_cast<std::size_t>(i);
+    if (!b.is_known(i) || b.log_odds[ui] < lo_occ) {
+      ++result.voxels_not_occupied;
+      continue;
+    }
+    const float s_proj =
+        static_cast<float>(static_cast<double>(s.value.sum) / s.value.count);  // eq. (6)
+    const SaliencyState before = b.saliency_state[ui];
+    const bool first = before == SaliencyState::kNone;
+    const float s_m =
+        first ? s_proj : b.saliency[ui] + config.gamma * (s_proj - b.saliency[ui]);  // eq. (7)
+    SaliencyState after = SaliencyState::kInhibited;                                 // final
+    if (before != SaliencyState::kInhibited)
+      after = s_m >= config.s_thres ? SaliencyState::kSalient : SaliencyState::kNormal;
+    float since = first ? std::numeric_limits<float>::quiet_NaN() : b.salient_since[ui];
+    if (after == SaliencyState::kSalient && std::isnan(since)) {
+      since = clock_now;
+      ++result.voxels_became_salient;
+    }
+    grid.set_saliency(*index, i, s_m, after, since);
+    if (b.observations[ui] < kMaxObservations) ++b.observations[ui];
+    ++result.voxels_observed;
+    result.voxels_first_seen += first ? 1 : 0;
+  }
+  return result;
+}
+
+}  // namespace vsep
