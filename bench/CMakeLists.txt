@@ -8,5 +8,6 @@ target_link_libraries(vsep_bench PRIVATE vsep::io benchmark::benchmark benchmark
 target_compile_definitions(vsep_bench PRIVATE VSEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vsep_set_warnings(vsep_bench)
 # Map scene and saliency mapping (issue #5); the analytic rooms come from the test support.
-target_sources(vsep_bench PRIVATE bench_map_scene.cpp ${PROJECT_SOURCE_DIR}/tests/support/mapping_scenes.cpp)
+target_sources(vsep_bench PRIVATE bench_map_scene.cpp bench_saliency_projection.cpp
+  ${PROJECT_SOURCE_DIR}/tests/support/mapping_scenes.cpp)
 target_include_directories(vsep_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)

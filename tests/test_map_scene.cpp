@@ -336,6 +336,7 @@ TEST_P(MapSceneOracle, OcclusionIgnoresTheTargetAndMatchesDda) {
 TEST_P(MapSceneOracle, EmptyAndUnbuiltScenesMiss) {
   MapScene scene = make_scene();
   EXPECT_FALSE(scene.first_hit(Vec3d(0, 0, 0), Vec3d(1, 0, 0), 10.0).has_value());
+  EXPECT_FALSE(scene.occluded(Vec3d(0, 0, 0), Vec3d(1, 0, 0)));
   GridConfig c;
   c.bounds = {Vec3d(0, 0, 0), Vec3d(2, 2, 2)};
   VoxelGrid g(c);

@@ -248,6 +248,7 @@ struct MapScene::Impl {
   /// The occlusion ray from `from` to where it enters the voxel containing `to`, or
   /// nullopt when nothing can occlude (from inside the target voxel, or from == to).
   std::optional<RTCRay> occlusion_ray(const Vec3d& from, const Vec3d& to) const {
+    if (table.resolution <= 0.0) return std::nullopt;  // never built: nothing occludes
     const Vec3f o = from.cast<float>();
     const Vec3d od = o.cast<double>();
     const Vec3d diff = to - od;

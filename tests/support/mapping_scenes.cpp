@@ -78,8 +78,9 @@ std::vector<Pose> survey_poses(const BoxWorld& world, int positions, int yaw_ste
   const Pose T_B_C = camera_mount(17.5 * std::numbers::pi / 180.0);
   const Vec3d lo = world.room.min, hi = world.room.max;
   for (int p = 0; p < positions; ++p) {
-    // Along a line through the room, at 1.3 m height, clear of the furniture.
-    const double f = (p + 0.5) / positions;
+    // Along a line through the room, at 1.3 m height, clear of the furniture and the
+    // partition (x = 1.8, 4.2, 6.6 m for three positions).
+    const double f = (p + 0.3) / positions;
     const Vec3d c(lo.x() + 1.0 + f * (hi.x() - lo.x() - 2.0),
                   lo.y() + 0.35 * (hi.y() - lo.y()) + 0.9 * f, 1.3);
     for (int k = 0; k < yaw_steps; ++k) {

@@ -25,9 +25,9 @@ namespace vsep {
 
 class EmbreeDevice {
  public:
-  /// Creates a device with the Embree configuration string `config` (empty: defaults;
-  /// Embree then uses the TBB threads of the calling arena). Throws std::runtime_error
-  /// when Embree cannot create a device.
+  /// Creates a device with the Embree configuration string `config` (empty: defaults).
+  /// Debian's Embree runs its BVH builds on TBB; "threads=N" caps them. Throws
+  /// std::runtime_error when Embree cannot create a device.
   explicit EmbreeDevice(const std::string& config = {});
   ~EmbreeDevice();
   EmbreeDevice(EmbreeDevice&&) noexcept;
