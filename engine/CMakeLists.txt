@@ -5,6 +5,11 @@ set_target_properties(vsep_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME vsep
 configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 target_sources(vsep_engine PRIVATE
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  src/motion.cpp
+  src/sim/texture.cpp
+  src/sim/world.cpp
+  src/sim/camera.cpp
+  src/sim/robot.cpp
 )
 target_include_directories(vsep_engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

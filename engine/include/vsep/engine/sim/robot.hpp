@@ -1,0 +1,79 @@
+#pragma once
+// The simulated robot: flies paths of waypoints with the motion model of motion.hpp and
+// takes a camera frame at a fixed rate, on simulated time only (never the wall clock).
+//
+// Frame schedule: frames are taken at t_k = t_0 + k / frame_rate_hz, k = 0, 1, 2, ...
+// (t_0 the robot's start time), each exactly once, with the exact state at t_k. A call to
+// follow() takes every frame with t_k <= the time at which it arrives at the last waypoint,
+// so the first call also takes the frame at t_0, and consecutive calls neither repeat nor skip
+// a frame. Stamps are computed from k, so they do not drift.
+//
+// Threading and lifetime: not thread-safe (one robot, one caller); keeps a reference to the
+// camera, which must outlive it. The frame sink is called synchronously, in time order.
+
+#include <cstdint>
+#include <functional>
+#include <span>
+
+#include "vsep/engine/frame.hpp"
+#include "vsep/engine/motion.hpp"
+#include "vsep/engine/sim/camera.hpp"
+
+namespace vsep::sim {
+
+struct RobotConfig {
+  MotionLimits limits;         // v_t, psi_dot_max
+  double frame_rate_hz = 4.0;  // saliency frames, as the released system
+
+  /// Throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+enum class FollowStatus {
+  kOk = 0,
+  kInvalidWaypoint,  // a waypoint is not finite: nothing flown, no frame taken
+  kInvalidDuration,  // hover: duration negative or not finite: nothing done
+};
+
+struct FollowResult {
+  FollowStatus status = FollowStatus::kOk;
+  std::size_t frames = 0;   // frames taken during this call
+  double duration_s = 0.0;  // simulated time flown
+  [[nodiscard]] bool ok() const { return status == FollowStatus::kOk; }
+};
+
+class SimRobot {
+ public:
+  using FrameSink = std::function<void(const CameraFrame&)>;
+
+  /// Validates the config and the start state (std::invalid_argument naming the field).
+  SimRobot(const SimCamera& camera, const State4& start, const RobotConfig& config,
+           double start_time_s = 0.0);
+
+  /// Flies straight segments from the current state through each waypoint in turn and
+  /// passes every frame due on the way to `sink`.
+  FollowResult follow(std::span<const State4> waypoints, const FrameSink& sink);
+  /// Stays in place for duration_s, taking the frames due.
+  FollowResult hover(double duration_s, const FrameSink& sink);
+
+  [[nodiscard]] const State4& state() const { return state_; }
+  [[nodiscard]] double time_s() const { return time_s_; }
+  [[nodiscard]] uint64_t frames_taken() const { return next_frame_; }
+  /// Stamp of the next frame to be taken.
+  [[nodiscard]] double next_frame_time_s() const;
+  [[nodiscard]] const RobotConfig& config() const { return config_; }
+
+ private:
+  /// Takes the frames due in [.., t_end] along the segment a -> b that started at t_begin.
+  std::size_t take_frames(const State4& a, const State4& b, double t_begin, double t_end,
+                          const FrameSink& sink);
+
+  const SimCamera& camera_;
+  RobotConfig config_;
+  State4 state_;
+  double start_time_s_ = 0.0;
+  double time_s_ = 0.0;
+  uint64_t next_frame_ = 0;
+};
+
+}  // namespace vsep::sim
