@@ -4,6 +4,7 @@ set_target_properties(vsep_io PROPERTIES EXPORT_NAME io OUTPUT_NAME vsep_io)
 
 target_sources(vsep_io PRIVATE
   src/map_file.cpp
+  src/scene_file.cpp
 )
 target_include_directories(vsep_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -18,6 +19,7 @@ install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # The command-line tool: build/vsep
 add_executable(vsep app/main.cpp)
+target_sources(vsep PRIVATE app/cmd_render.cpp app/cmd_scene.cpp)
 target_link_libraries(vsep PRIVATE vsep::io CLI11::CLI11)
 set_target_properties(vsep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 vsep_set_warnings(vsep)
