@@ -114,7 +114,7 @@ RenderedView render_rgbd(const WorldScene& scene, const PinholeIntrinsics& K, co
                 const Vec3f rgb = shade(scene, h, config);
                 for (int c = 0; c < 3; ++c)
                   bgr[u][2 - c] =
-                      static_cast<uint8_t>(std::lround(std::clamp(rgb[c], 0.0f, 1.0f) * 255.0f));
+                      static_cast<uint8_t>(std::clamp(rgb[c], 0.0f, 1.0f) * 255.0f + 0.5f);
                 float z = h.hit() && h.t <= max_depth ? h.t : 0.0f;
                 if (noisy && z > 0.0f) {
                   const auto pixel = static_cast<uint64_t>(v) * static_cast<uint64_t>(K.width) +

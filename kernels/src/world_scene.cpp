@@ -105,6 +105,9 @@ WorldHit to_hit(const RTCRayHit& rh, const std::vector<WorldMesh>& meshes) {
   return h;
 }
 
+Vec3f sample_texels(const uint8_t* data, int W, int H, std::size_t step, const Vec2f& uv,
+                    bool repeat);
+
 float wrap01(float x) {
   return x - std::floor(x);
 }
@@ -122,6 +125,18 @@ struct WorldScene::Embree {
 WorldScene::WorldScene(std::vector<WorldMesh> meshes) : meshes_(std::move(meshes)) {
   for (std::size_t i = 0; i < meshes_.size(); ++i)
     validate_mesh(meshes_[i], i);
+  for (const WorldMesh& m : meshes_) {
+    Surface sf;
+    sf.rgb = m.material.rgb;
+    if (!m.material.texture.empty() && !m.uv.empty()) {
+      sf.texels = m.material.texture.data;
+      sf.width = m.material.texture.cols;
+      sf.height = m.material.texture.rows;
+      sf.step = m.material.texture.step[0];
+      sf.repeat = m.material.repeat;
+    }
+    surfaces_.push_back(sf);
+  }
 
   embree_ = std::make_unique<Embree>();
   embree_->device = EmbreeDevice::shared();
@@ -235,13 +250,17 @@ Vec2f WorldScene::uv_of(const WorldHit& hit) const {
 
 Vec3f WorldScene::albedo_of(const WorldHit& hit) const {
   if (!hit.hit()) return Vec3f::Zero();
-  const SurfaceMaterial& mat = meshes_[hit.mesh].material;
-  if (mat.texture.empty() || meshes_[hit.mesh].uv.empty()) return mat.rgb;
-  return mat.rgb.cwiseProduct(sample_texture(mat.texture, uv_of(hit), mat.repeat));
+  const Surface& sf = surfaces_[hit.mesh];
+  if (sf.texels == nullptr) return sf.rgb;
+  return sf.rgb.cwiseProduct(
+      sample_texels(sf.texels, sf.width, sf.height, sf.step, uv_of(hit), sf.repeat));
 }
 
-Vec3f sample_texture(const cv::Mat& bgr, const Vec2f& uv, bool repeat) {
-  const int W = bgr.cols, H = bgr.rows;
+namespace {
+
+/// Hot in the renderer (one call per textured pixel): no libm calls, no integer division.
+Vec3f sample_texels(const uint8_t* data, int W, int H, std::size_t step, const Vec2f& uv,
+                    bool repeat) {
   float u = uv.x(), v = uv.y();
   if (repeat) {
     u = wrap01(u);
@@ -251,25 +270,40 @@ Vec3f sample_texture(const cv::Mat& bgr, const Vec2f& uv, bool repeat) {
     v = std::clamp(v, 0.0f, 1.0f);
   }
   // Texel centres at ((i + 0.5) / W, 1 - (j + 0.5) / H): row 0 is the top of the image.
+  // x, y are in [-0.5, W - 0.5], so truncating x + 1 is floor(x) + 1.
   const float x = u * static_cast<float>(W) - 0.5f;
   const float y = (1.0f - v) * static_cast<float>(H) - 0.5f;
-  const float x0f = std::floor(x), y0f = std::floor(y);
-  const float fx = x - x0f, fy = y - y0f;
-  auto index = [repeat](int i, int n) {
-    if (repeat) return ((i % n) + n) % n;
-    return std::clamp(i, 0, n - 1);
-  };
-  const int x0 = index(static_cast<int>(x0f), W), x1 = index(static_cast<int>(x0f) + 1, W);
-  const int y0 = index(static_cast<int>(y0f), H), y1 = index(static_cast<int>(y0f) + 1, H);
-  const auto* r0 = bgr.ptr<cv::Vec3b>(y0);
-  const auto* r1 = bgr.ptr<cv::Vec3b>(y1);
-  Vec3f out;
-  for (int c = 0; c < 3; ++c) {
-    const float top = (1.0f - fx) * r0[x0][c] + fx * r0[x1][c];
-    const float bottom = (1.0f - fx) * r1[x0][c] + fx * r1[x1][c];
-    out[2 - c] = ((1.0f - fy) * top + fy * bottom) * (1.0f / 255.0f);  // BGR -> RGB
+  int x0 = static_cast<int>(x + 1.0f) - 1, y0 = static_cast<int>(y + 1.0f) - 1;
+  const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
+  int x1 = x0 + 1, y1 = y0 + 1;
+  if (repeat) {
+    if (x0 < 0) x0 = W - 1;
+    if (x1 >= W) x1 = 0;
+    if (y0 < 0) y0 = H - 1;
+    if (y1 >= H) y1 = 0;
+  } else {
+    x0 = std::max(x0, 0);
+    x1 = std::min(x1, W - 1);
+    y0 = std::max(y0, 0);
+    y1 = std::min(y1, H - 1);
   }
+  const uint8_t* r0 = data + static_cast<std::size_t>(y0) * step;
+  const uint8_t* r1 = data + static_cast<std::size_t>(y1) * step;
+  const float w00 = (1.0f - fx) * (1.0f - fy), w10 = fx * (1.0f - fy);
+  const float w01 = (1.0f - fx) * fy, w11 = fx * fy;
+  const auto i0 = static_cast<std::size_t>(3 * x0), i1 = static_cast<std::size_t>(3 * x1);
+  Vec3f out;
+  for (std::size_t c = 0; c < 3; ++c)  // BGR -> RGB
+    out[static_cast<Eigen::Index>(2 - c)] =
+        (w00 * r0[i0 + c] + w10 * r0[i1 + c] + w01 * r1[i0 + c] + w11 * r1[i1 + c]) *
+        (1.0f / 255.0f);
   return out;
+}
+
+}  // namespace
+
+Vec3f sample_texture(const cv::Mat& bgr, const Vec2f& uv, bool repeat) {
+  return sample_texels(bgr.data, bgr.cols, bgr.rows, bgr.step[0], uv, repeat);
 }
 
 }  // namespace vsep

@@ -115,7 +115,16 @@ class WorldScene {
 
  private:
   struct Embree;  // device + scene handles, defined in the .cpp (keeps rtcore.h private)
+  /// What albedo_of needs per mesh, resolved once (the renderer calls it per pixel).
+  struct Surface {
+    Vec3f rgb;
+    const uint8_t* texels = nullptr;  // into material.texture, or null: untextured
+    int width = 0, height = 0;
+    std::size_t step = 0;
+    bool repeat = false;
+  };
   std::vector<WorldMesh> meshes_;
+  std::vector<Surface> surfaces_;
   std::size_t num_triangles_ = 0;
   Aabb bounds_;
   std::unique_ptr<Embree> embree_;
