@@ -1,0 +1,165 @@
+// Motion model, robot body and camera mount, and the simulated robot's frame schedule.
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "vsep/engine/motion.hpp"
+#include "vsep/engine/sim/robot.hpp"
+
+namespace vsep {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = kPi / 180.0;
+constexpr double kTimeTolerance_s = 1e-12;
+
+State4 state(double x, double y, double z, double yaw_deg) {
+  return {Vec3d(x, y, z), yaw_deg * kDeg};
+}
+
+TEST(Motion, TravelTimeIsTheSlowerOfTranslationAndTurning) {
+  const MotionLimits L;  // 0.125 m/s, 15 deg/s
+  EXPECT_NEAR(travel_time_s(state(0, 0, 1, 0), state(1, 0, 1, 0), L), 8.0, kTimeTolerance_s);
+  EXPECT_NEAR(travel_time_s(state(0, 0, 1, 0), state(0, 0, 1, 90), L), 6.0, kTimeTolerance_s);
+  EXPECT_NEAR(travel_time_s(state(0, 0, 1, 0), state(0.5, 0, 1, 90), L), 6.0,
+              kTimeTolerance_s);  // 4 s vs 6 s
+  EXPECT_NEAR(travel_time_s(state(0, 0, 1, 0), state(3, 4, 1, 10), L), 40.0, kTimeTolerance_s);
+  // The yaw difference is wrapped: 170 -> -170 degrees is a 20 degree turn.
+  EXPECT_NEAR(travel_time_s(state(0, 0, 1, 170), state(0, 0, 1, -170), L), 20.0 / 15.0, 1e-9);
+  EXPECT_EQ(travel_time_s(state(1, 2, 3, 4), state(1, 2, 3, 4), L), 0.0);
+}
+
+TEST(Motion, InterpolationNeverExceedsTheSpeedOrTheYawRate) {
+  const MotionLimits L;
+  const State4 a = state(0, 0, 1, 160),
+               b = state(0.3, -0.2, 1.1, -150);  // turns +50 deg through 180
+  const double T = travel_time_s(a, b, L);
+  constexpr int kSteps = 1000;
+  State4 prev = a;
+  double max_speed = 0, max_rate = 0;
+  for (int i = 1; i <= kSteps; ++i) {
+    const State4 s = state_at(a, b, L, T * i / kSteps);
+    max_speed = std::max(max_speed, (s.position - prev.position).norm() / (T / kSteps));
+    max_rate = std::max(max_rate, std::abs(wrap_angle(s.yaw_rad - prev.yaw_rad)) / (T / kSteps));
+    EXPECT_GT(s.yaw_rad, -kPi);
+    EXPECT_LE(s.yaw_rad, kPi);
+    prev = s;
+  }
+  std::printf(
+      "segment of %.3f s: max speed %.6f m/s (v_t %.3f), max yaw rate %.6f rad/s (limit %.6f)\n", T,
+      max_speed, L.v_t_m_s, max_rate, L.yaw_rate_max_rad_s);
+  EXPECT_LE(max_speed, L.v_t_m_s * (1 + 1e-9));
+  EXPECT_LE(max_rate, L.yaw_rate_max_rad_s * (1 + 1e-9));
+  EXPECT_NEAR(max_rate, L.yaw_rate_max_rad_s, 1e-6);  // the turn is the slower part here
+  const State4 end = state_at(a, b, L, T + 1.0);
+  EXPECT_EQ(end.position, b.position);
+  EXPECT_DOUBLE_EQ(end.yaw_rad, wrap_angle(b.yaw_rad));
+}
+
+TEST(Motion, LimitsAreValidated) {
+  MotionLimits L;
+  L.v_t_m_s = 0.0;
+  EXPECT_THROW(L.validate(), std::invalid_argument);
+  L = MotionLimits{};
+  L.yaw_rate_max_rad_s = NAN;
+  try {
+    L.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("yaw_rate_max_rad_s"), std::string::npos);
+  }
+}
+
+TEST(CameraMount, OpticalAxisFollowsYawAndPitchesDown) {
+  for (const double yaw : {0.0, 30.0, -120.0, 180.0}) {
+    const double eta = 17.5 * kDeg, psi = yaw * kDeg;
+    const Pose T_W_C = body_pose(state(1, 2, 3, yaw)) * camera_mount(eta);
+    const Eigen::Matrix3d R = T_W_C.linear();
+    const Vec3d z_expected(std::cos(psi) * std::cos(eta), std::sin(psi) * std::cos(eta),
+                           -std::sin(eta));
+    const Vec3d x_expected(std::sin(psi), -std::cos(psi), 0.0);  // image right = robot's right
+    EXPECT_TRUE(R.col(2).isApprox(z_expected, 1e-12)) << R.col(2).transpose();
+    EXPECT_TRUE(R.col(0).isApprox(x_expected, 1e-12)) << R.col(0).transpose();
+    EXPECT_LT(R.col(1).z(), 0.0);  // image down points (mostly) down in the world
+    EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
+    EXPECT_TRUE(T_W_C.translation().isApprox(Vec3d(1, 2, 3)));
+  }
+}
+
+sim::SceneSpec empty_room() {
+  sim::SceneSpec s;
+  s.name = "room";
+  s.bounds = {Vec3d(0, 0, 0), Vec3d(6, 6, 3)};
+  s.start = state(1, 1, 1, 0);
+  sim::ObjectSpec floor;
+  floor.name = "floor";
+  sim::PartSpec p;
+  p.kind = sim::ShapeKind::kBox;
+  p.size = Vec3d(6, 6, 0.1);
+  p.T_W_P.translation() = Vec3d(3, 3, -0.05);
+  floor.parts.push_back(p);
+  s.objects.push_back(floor);
+  return s;
+}
+
+TEST(SimRobot, TakesFramesAtTheRateWithExactStampsAndPoses) {
+  const sim::World world(empty_room());
+  sim::CameraConfig cc;
+  cc.render_scale = 0.0625;  // 80 x 45: the poses are under test, not the pixels
+  const sim::SimCamera camera(world, cc);
+  sim::RobotConfig rc;  // 4 Hz
+  sim::SimRobot robot(camera, world.start(), rc, /*start_time_s=*/10.0);
+
+  const std::vector<State4> path = {state(2, 1, 1, 0), state(2, 1, 1, 90)};  // 8 s, then 6 s
+  std::vector<CameraFrame> frames;
+  const auto result = robot.follow(path, [&](const CameraFrame& f) { frames.push_back(f); });
+  ASSERT_TRUE(result.ok());
+  EXPECT_NEAR(result.duration_s, 14.0, kTimeTolerance_s);
+  ASSERT_EQ(frames.size(), 57u);  // t = 10.00, 10.25, ..., 24.00
+  EXPECT_EQ(result.frames, 57u);
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const double t = 10.0 + static_cast<double>(k) / 4.0;
+    EXPECT_EQ(frames[k].stamp_s, t);
+    // The exact state at t: on the first segment until 18 s, then turning.
+    const State4 xi = t <= 18.0 ? state_at(world.start(), path[0], rc.limits, t - 10.0)
+                                : state_at(path[0], path[1], rc.limits, t - 18.0);
+    EXPECT_TRUE(frames[k].T_W_C.isApprox(camera.T_W_C(xi), 1e-12)) << "frame " << k;
+    EXPECT_EQ(frames[k].bgr.type(), CV_8UC3);
+    EXPECT_EQ(frames[k].depth_m.type(), CV_32FC1);
+    EXPECT_EQ(frames[k].bgr.cols, camera.intrinsics().width);
+  }
+  EXPECT_NEAR(frames[16].T_W_C.translation().x(), 1.5, 1e-12);  // t = 14 s: half way
+  EXPECT_NEAR(robot.time_s(), 24.0, kTimeTolerance_s);
+  EXPECT_EQ(robot.state().position, path[1].position);
+
+  // The next call neither repeats nor skips: its first frame is at 24.25 s.
+  frames.clear();
+  const auto hover = robot.hover(1.0, [&](const CameraFrame& f) { frames.push_back(f); });
+  ASSERT_TRUE(hover.ok());
+  ASSERT_EQ(frames.size(), 4u);
+  EXPECT_EQ(frames.front().stamp_s, 24.25);
+  EXPECT_EQ(frames.back().stamp_s, 25.0);
+  EXPECT_EQ(robot.frames_taken(), 61u);
+}
+
+TEST(SimRobot, RejectsInvalidWaypointsWithoutMoving) {
+  const sim::World world(empty_room());
+  sim::CameraConfig cc;
+  cc.render_scale = 0.0625;
+  const sim::SimCamera camera(world, cc);
+  sim::SimRobot robot(camera, world.start(), sim::RobotConfig{});
+  const std::vector<State4> bad = {state(2, 1, 1, 0), state(NAN, 1, 1, 0)};
+  int n = 0;
+  const auto r = robot.follow(bad, [&](const CameraFrame&) { ++n; });
+  EXPECT_EQ(r.status, sim::FollowStatus::kInvalidWaypoint);
+  EXPECT_EQ(n, 0);
+  EXPECT_EQ(robot.time_s(), 0.0);
+  EXPECT_EQ(robot.hover(-1.0, {}).status, sim::FollowStatus::kInvalidDuration);
+  sim::RobotConfig rc;
+  rc.frame_rate_hz = 0.0;
+  EXPECT_THROW(sim::SimRobot(camera, world.start(), rc), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace vsep
