@@ -87,6 +87,22 @@ TEST(CameraMount, OpticalAxisFollowsYawAndPitchesDown) {
   }
 }
 
+TEST(CameraIntrinsics, TableOneFieldOfViewSurvivesTheRenderScale) {
+  const PinholeIntrinsics full = sim::table_one_intrinsics();
+  EXPECT_NEAR(full.fov_h_rad() / kDeg, 84.5, 0.1);  // "FoV about 85 x 55 degrees"
+  EXPECT_NEAR(full.fov_v_rad() / kDeg, 54.0, 0.1);
+  const PinholeIntrinsics quarter = full.scaled(0.25);
+  EXPECT_EQ(quarter.width, 320);
+  EXPECT_EQ(quarter.height, 180);
+  EXPECT_NEAR(quarter.fx, 704.58 / 4, 1e-12);
+  EXPECT_NEAR(quarter.cx, 159.5, 1e-12);  // still the image centre (pixel centres at integers)
+  EXPECT_NEAR(quarter.fov_h_rad(), full.fov_h_rad(), 1e-12);
+  EXPECT_NEAR(quarter.fov_v_rad(), full.fov_v_rad(), 1e-12);
+  sim::CameraConfig bad;
+  bad.render_scale = 0.0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
 sim::SceneSpec empty_room() {
   sim::SceneSpec s;
   s.name = "room";

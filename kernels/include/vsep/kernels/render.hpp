@@ -47,8 +47,9 @@ struct DepthNoiseConfig {
 struct RenderConfig {
   double max_depth_m = 20.0;  // the camera's own range (not d_max^sensor, see above)
   Vec3f light_dir_W = Vec3f(0.35f, 0.2f, 1.0f).normalized();  // unit vector towards the light
-  float ambient = 0.45f;  // shade = ambient + diffuse * max(0, n . l)
-  float diffuse = 0.55f;
+  float ambient = 0.55f;  // shade = ambient + diffuse * max(0, n . l): faces away from the
+                          // light keep 55 % of their colour, so no salient object goes dark
+  float diffuse = 0.45f;
   Vec3f background_rgb = Vec3f::Zero();  // colour of pixels with no hit
   DepthNoiseConfig noise;                // all zero: noiseless
 
