@@ -11,6 +11,10 @@ target_sources(vsep_engine PRIVATE
   src/planner/time_budget.cpp
   src/planner/tree.cpp
   src/planner/planner.cpp
+  src/sim/texture.cpp
+  src/sim/world.cpp
+  src/sim/camera.cpp
+  src/sim/robot.cpp
 )
 target_include_directories(vsep_engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -135,7 +135,7 @@ TEST(Planner, SecondLayerBranchesAreAdmissible) {
     const State4 s{Vec3d(1.0, 2.0, 1.0), 0.0};
     const PlanResult r = p.plan(g, gains, s, 0.0, no_deadline());
     ASSERT_TRUE(r.has_path()) << to_string(r.status) << " " << r.message;
-    const double d_S_max = cfg.motion.speed_m_s * r.t_S_max_s;
+    const double d_S_max = cfg.motion.v_t_m_s * r.t_S_max_s;
     const State4 xi_RH = r.path.back();
     EXPECT_EQ(r.path.front().position, s.position);
     // Length budget (eq. 10 → d_S^max), never shorter than the straight edge.
@@ -154,7 +154,7 @@ TEST(Planner, SecondLayerBranchesAreAdmissible) {
     for (std::size_t i = 1; i + 1 < r.path.size(); ++i) {
       const double len = (r.path[i].position - r.path[i - 1].position).norm();
       const double turn = std::abs(wrap_angle(r.path[i].yaw_rad - r.path[i - 1].yaw_rad));
-      EXPECT_LE(turn, cfg.motion.yaw_rate_max_rad_s * len / cfg.motion.speed_m_s + 1e-9);
+      EXPECT_LE(turn, cfg.motion.yaw_rate_max_rad_s * len / cfg.motion.v_t_m_s + 1e-9);
     }
   }
   EXPECT_GT(bent, 0) << "no seed produced a saliency-aware detour";

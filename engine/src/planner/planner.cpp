@@ -54,7 +54,7 @@ void validate(const PlannerConfig& c) {
     bad("saliency_driven: n_max, batch, edge_length_m must be positive");
   if (!(c.endurance_s > 0.0) || !std::isfinite(c.endurance_s)) bad("endurance_s must be > 0");
   validate(c.collision);
-  validate(c.motion);
+  c.motion.validate();
 }
 
 const char* to_string(PlanStatus s) {
@@ -328,7 +328,7 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
                  ? budget_.zeta(it.t_r, it.grid.explored_fraction())
                  : 0.0;
   out.t_S_max_s = budget_.max_time_s(out.t_E_s, it.t_r, it.grid.explored_fraction());
-  const double d_S_max = std::max(straight_len, config_.motion.speed_m_s * out.t_S_max_s);
+  const double d_S_max = std::max(straight_len, config_.motion.v_t_m_s * out.t_S_max_s);
 
   // The straight edge σ_RH^E is always a candidate.
   it.views.assign(1, xi_RH);
@@ -346,7 +346,7 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
   const double l_S = std::max(straight_len, c.min_edge_length_m);  // ℓ_S = ℓ'_E
   const MotionLimits& m = config_.motion;
   auto bounded_yaw = [&](const TreeNode& parent, double step) {
-    const double max_turn = std::min(kPi, m.yaw_rate_max_rad_s * step / m.speed_m_s);
+    const double max_turn = std::min(kPi, m.yaw_rate_max_rad_s * step / m.v_t_m_s);
     return wrap_angle(parent.state.yaw_rad + it.rng.uniform(-max_turn, max_turn));
   };
   // A node from which ξ_RH cannot be reached within the length budget is useless.

@@ -1,24 +1,36 @@
 #pragma once
-// The robot motion model shared by the simulated robot and the planner (paper §IV: straight
-// paths at constant velocity v_t; yaw rate at most ψ̇_max).
+// The robot's motion model, shared by the simulator (which flies it) and the planner (which
+// costs paths with it).
 //
-// A segment a → b takes travel_time_s(a, b) = max(|Δp| / v_t, |wrap(Δψ)| / ψ̇_max); position
-// and yaw are interpolated linearly over that time, so neither limit is exceeded.
+// The robot state is xi = [x, y, z, psi] (paper §IV). Between two states it flies a straight
+// segment at constant speed v_t while turning at most psi_dot_max: the segment takes
+//   t = max(|p_b - p_a| / v_t, |wrap(psi_b - psi_a)| / psi_dot_max)
+// and position and yaw are interpolated linearly over that time (yaw along the shorter way
+// round), so neither the speed nor the yaw rate is ever exceeded.
+
+#include <numbers>
 
 #include "vsep/kernels/geometry.hpp"
 
 namespace vsep {
 
 struct MotionLimits {
-  double speed_m_s = 0.125;                        // v_t
-  double yaw_rate_max_rad_s = 0.2617993877991494;  // ψ̇_max = π/12
+  double v_t_m_s = 0.125;                               // v_t, Table I
+  double yaw_rate_max_rad_s = std::numbers::pi / 12.0;  // psi_dot_max, Table I
+
+  /// Throws std::invalid_argument naming the field unless both limits are finite and > 0.
+  void validate() const;
 };
 
-void validate(const MotionLimits& m);
+/// Time to fly from a to b under the limits (see above); 0 for identical states.
+[[nodiscard]] double travel_time_s(const State4& a, const State4& b, const MotionLimits& limits);
 
-[[nodiscard]] double travel_time_s(const State4& a, const State4& b, const MotionLimits& m);
-
-/// The state at fraction s in [0, 1] of the segment a → b (yaw along the shorter arc).
+/// The state a fraction s in [0, 1] of the way along the segment a -> b: position linear,
+/// yaw linear in wrap(psi_b - psi_a) and wrapped to (-pi, pi]. s is clamped to [0, 1].
 [[nodiscard]] State4 interpolate(const State4& a, const State4& b, double s);
+
+/// The state t seconds after leaving a on the segment a -> b (b once t >= travel time).
+[[nodiscard]] State4 state_at(const State4& a, const State4& b, const MotionLimits& limits,
+                              double t_s);
 
 }  // namespace vsep
