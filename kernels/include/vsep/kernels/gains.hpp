@@ -1,0 +1,151 @@
+#pragma once
+// Gain kernels of the planner: the exploration gain of a viewpoint (paper §IV-B.1, NBVP's
+// gain) and the saliency gain of eq. (11), one viewpoint at a time or many tree nodes at
+// once in parallel.
+//
+// Exploration gain of ξ = r³ (w_unmapped #unknown + w_occupied #occupied + w_free #free)
+// over the voxels visible from ξ: centre in the frustum (frustum.hpp), centre inside the
+// bounds V^E (an unknown voxel outside V^E is not explorable and counts nothing), and a
+// line of sight on which no occupied voxel lies before it. Unknown voxels do not block
+// (NBVP); a voxel never blocks itself, so the first occupied voxel along a ray is counted.
+// Visibility is a fixed ray set (ray_set.hpp) marched with the caching GridAccessor
+// through the grid and cut at the first occupied voxel; each voxel is counted once per
+// viewpoint through a per-thread stamped visited set. The exhaustive definition (every
+// voxel centre tested with its own line of sight, NBVP's method) is in
+// tests/support/gain_reference.hpp; the two agree within 2 % (tests/test_gains_maps.cpp).
+//
+// Saliency gain of a vertex, eq. (11): Σ_m S_m exp(-τ z_m² / (f_x f_y)) over the voxels m
+// that are occupied, labelled salient (not inhibited), have their centre in the frustum, and
+// are seen along a line of sight (vertex -> centre of m) through free voxels only: unknown
+// voxels block as well as occupied ones, as in the released VSEP. z_m is the distance from
+// the vertex to the centre of m. The kernel starts from VoxelGrid::salient_voxels(), keeps
+// those in range and frustum, and walks one line of sight per candidate; it never scans
+// the frustum volume. The saliency gain of a branch is the sum over its vertices.
+//
+// What the AP term means numerically: with τ = 1e5 and f_x f_y = 704.58 · 705.71 ≈ 4.97e5,
+// τ / (f_x f_y) ≈ 0.201 m⁻², so exp(-τ z²/(f_x f_y)) is a Gaussian fall-off with distance:
+// 0.82 at 1 m, 0.45 at 2 m, 0.16 at 3 m, 0.04 at 4 m, 0.017 at 4.5 m (half weight at
+// 1.86 m). A salient voxel seen from 1 m is worth 5x one seen from 3 m. (The simulation
+// preset's τ = 5e4 halves the exponent.)
+//
+// Threading: a GainEvaluator is immutable after construction; all its methods are const
+// and may be called concurrently from any threads. Each thread gets its own scratch (the
+// visited set and ray buffers), created on its first call and kept for the evaluator's
+// lifetime, so no call allocates after a thread's first one. The grid must not be mutated
+// during a call (VoxelGrid's reader/writer contract). Batched calls run a tbb::parallel_for
+// across viewpoints; run them inside a tbb::task_arena to bound the threads. Every gain is
+// computed by one thread in a fixed order, so results are bit-identical for any thread
+// count.
+//
+// Occlusion source. This round a ray is cut by the DDA itself when it enters an occupied
+// voxel. The march is split so that the cut can come from the Embree scene of occupied
+// voxels instead: per viewpoint the kernel first fills each ray's world direction and end
+// distance (range, V^E clip), then marches; a MapScene would shorten the end distances in
+// between (rtcIntersect on the ray buffer). For the exploration gain every cell up to the
+// cut is classified through the grid anyway, so the switch only pays if Embree beats the
+// occupancy bit the DDA already reads. The saliency gain's lines of sight are blocked by
+// unknown voxels too, which the Embree scene does not hold, so they stay grid walks.
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "vsep/kernels/frustum.hpp"
+#include "vsep/kernels/ray_set.hpp"
+#include "vsep/kernels/voxel_grid.hpp"
+
+namespace vsep {
+
+/// NBVP's igUnmapped, igOccupied, igFree.
+struct ExplorationWeights {
+  double unmapped = 1.0;
+  double occupied = 0.0;
+  double free = 0.0;
+};
+
+struct GainConfig {
+  CameraModel camera;          // FoV [a_v, a_h], pitch η^m, range d_max^planner
+  double resolution_m = 0.2;   // r of the grids evaluated (the ray set depends on it)
+  ExplorationWeights weights;  // defaults (1, 0, 0): unmapped volume
+  double tau = 1e5;            // τ, eq. (11)
+  double fx = 704.58;          // focal lengths in pixels, eq. (11) (1280 x 720 camera)
+  double fy = 705.71;
+};
+
+/// Throws std::invalid_argument naming the field.
+void validate(const GainConfig& config);
+
+/// Visible voxels inside V^E, by state (occupied: normal, salient and inhibited).
+struct ExplorationCounts {
+  uint32_t unknown = 0;
+  uint32_t free = 0;
+  uint32_t occupied = 0;
+  [[nodiscard]] uint32_t total() const { return unknown + free + occupied; }
+  friend bool operator==(const ExplorationCounts&, const ExplorationCounts&) = default;
+};
+
+/// r³ (w_unmapped n_unknown + w_occupied n_occupied + w_free n_free), in m³.
+[[nodiscard]] inline double exploration_volume(const ExplorationCounts& n,
+                                               const ExplorationWeights& w, double resolution_m) {
+  return resolution_m * resolution_m * resolution_m *
+         (w.unmapped * n.unknown + w.occupied * n.occupied + w.free * n.free);
+}
+
+/// One term of eq. (11): S_m exp(-τ z² / (f_x f_y)).
+[[nodiscard]] inline double saliency_term(double saliency, double z_sq_m2, double tau, double fx,
+                                          double fy) {
+  return saliency * std::exp(-tau * z_sq_m2 / (fx * fy));
+}
+
+inline constexpr double kExplorationLambda = 0.5;  // λ, Table I
+
+/// ExplorationGain(n_k) = ExplorationGain(n_{k-1}) + gain(ξ_k) e^(-λ c(σ_{k-1,k})) (paper
+/// §IV-B.1). `cost` is c(σ) as the caller defines it: the paper writes the cost of the edge;
+/// NBVP's released code passes the path length from the root.
+[[nodiscard]] inline double branch_exploration_gain(double parent_gain, double node_gain,
+                                                    double cost,
+                                                    double lambda = kExplorationLambda) {
+  return parent_gain + node_gain * std::exp(-lambda * cost);
+}
+
+struct GainScratch;  // per-thread visited set and ray buffers (gains.cpp)
+
+class GainEvaluator {
+ public:
+  /// Validates the config and builds the ray set; throws std::invalid_argument.
+  explicit GainEvaluator(const GainConfig& config);
+  ~GainEvaluator();
+  GainEvaluator(GainEvaluator&&) noexcept;
+  GainEvaluator& operator=(GainEvaluator&&) noexcept;
+  GainEvaluator(const GainEvaluator&) = delete;
+  GainEvaluator& operator=(const GainEvaluator&) = delete;
+
+  [[nodiscard]] const GainConfig& config() const;
+  [[nodiscard]] const RaySet& rays() const;
+
+  // Every call below throws std::invalid_argument when grid.resolution() differs from
+  // config().resolution_m (the ray set and visited set are built for one resolution).
+  // A viewpoint with a non-finite coordinate, or farther than d_max from the grid's extent,
+  // sees nothing: gain 0.
+
+  /// Visible voxels in V^E from ξ, by state.
+  [[nodiscard]] ExplorationCounts exploration_counts(const VoxelGrid& grid, const State4& xi) const;
+  /// Exploration gain of one viewpoint, in m³ (weighted).
+  [[nodiscard]] double exploration_gain(const VoxelGrid& grid, const State4& xi) const;
+  /// Saliency gain of one vertex, eq. (11) (inner sum).
+  [[nodiscard]] double saliency_gain(const VoxelGrid& grid, const State4& xi) const;
+
+  /// out[i] = exploration_gain(grid, xi[i]), in parallel; out.size() must equal xi.size().
+  void exploration_gains(const VoxelGrid& grid, std::span<const State4> xi,
+                         std::span<double> out) const;
+  /// out[i] = saliency_gain(grid, xi[i]), in parallel; out.size() must equal xi.size().
+  void saliency_gains(const VoxelGrid& grid, std::span<const State4> xi,
+                      std::span<double> out) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vsep

@@ -1,0 +1,113 @@
+#pragma once
+// A fixed set of ray directions per camera model and map resolution, generated once, fine
+// enough that every voxel whose centre lies in the frustum is passed through by at least one
+// ray of length d_max (when nothing occludes it). The gain kernels march these rays.
+//
+// Why it covers (the bound). A voxel of side r contains the ball of radius r/2 around its
+// centre c. If some ray direction u makes an angle θ with the direction of c, the ray passes
+// at distance |c| sin θ from c, at the ray parameter t = |c| cos θ <= |c|. So if every
+// direction in the field of view has a ray within angle
+//     R = asin(ρ / d_max),   ρ = 0.49 r   (r/2 with a 2 % margin against rounding),
+// then every voxel with |c| <= d_max is entered by a ray of length d_max: the ray's
+// distance to c is at most |c| sin R <= ρ < r/2. R is the required covering radius of the
+// direction set on the unit sphere; it is about r / (2 d_max), 0.0218 rad at Table I.
+//
+// How it is built (and why the covering radius is R). Directions are parametrised by
+// azimuth α about the camera y axis and elevation β from the camera x-z plane:
+//     u(α, β) = (cos β sin α, sin β, cos β cos α)   (optical frame: x right, y down, z fwd).
+// The frustum is |α| <= a_h/2 and |tan β| <= tan(a_v/2) cos α, so |β| <= a_v/2. Rays lie on
+// rows of constant elevation β_j spaced Δβ, each row with its own azimuth spacing Δα_j. For
+// a direction P = (α, β) take the row j with |β - β_j| <= Δβ/2 and on it the node Q with
+// |α - α_k| <= Δα_j/2. The haversine formula on this latitude-longitude chart is exact:
+//     sin²(∠PQ/2) = sin²((β - β_j)/2) + cos β cos β_j sin²((α - α_k)/2)
+//                <= sin²(Δβ/4) + c_j sin²(Δα_j/4),   c_j = cos β_j max_{β in band j} cos β.
+// Δβ is chosen so that sin²(Δβ/4) <= sin²(R/2)/2, and Δα_j so that the sum is <= sin²(R/2):
+// hence ∠PQ <= R for every P in the frustum. Each row spans only the azimuths its band of
+// elevations can reach, so the corners of the field of view cost no extra rays. The rows
+// behave like a square lattice of spacing √2 R on the sphere: about Ω / (2 R²) rays for a
+// field of view of solid angle Ω (≈ 1300 at Table I: 1.27 sr, R = 0.0218 rad).
+//
+// Cells. The same construction partitions the field of view: ray (j, k) owns the
+// directions with β in its row's band [β_j - Δβ/2, β_j + Δβ/2) and α in
+// [α_k - Δα_j/2, α_k + Δα_j/2) (the outermost rows and columns extended to cover everything).
+// Every direction lies in exactly one cell, and the cell's ray is within R of it (the proof
+// above). The gain kernels count a voxel only through the ray whose cell holds the voxel's
+// centre direction, so each voxel's visibility is decided by one ray next to its centre
+// line, as the line-of-sight definition decides it by the centre line itself.
+//
+// tests/test_gains_rays.cpp checks the covering radius by dense sampling and checks that
+// every voxel centre in the frustum is reached by the rays in an empty map.
+//
+// Threading: immutable after construction; share freely between threads.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "vsep/kernels/frustum.hpp"
+
+namespace vsep {
+
+class RaySet {
+ public:
+  /// Throws std::invalid_argument for an invalid camera or a resolution that is not finite,
+  /// not positive, or not below the range (r < d_max / 2).
+  RaySet(const CameraModel& camera, double resolution_m);
+
+  [[nodiscard]] std::size_t size() const { return directions_C_.size(); }
+  /// Unit direction of ray i in the camera optical frame.
+  [[nodiscard]] const Vec3d& direction_C(std::size_t i) const { return directions_C_[i]; }
+  /// Unit direction of ray i in the body frame (the mount pitch applied); rotate by the yaw
+  /// for the world frame.
+  [[nodiscard]] const Vec3d& direction_B(std::size_t i) const { return directions_B_[i]; }
+  [[nodiscard]] const std::vector<Vec3d>& directions_B() const { return directions_B_; }
+
+  /// Ray i's cell: the camera-frame directions d with sin β = d_y / |d| in
+  /// [sin_beta_lo, sin_beta_hi) and tan α = d_x / d_z in [tan_alpha_lo, tan_alpha_hi), d_z > 0.
+  struct Cell {
+    double sin_beta_lo, sin_beta_hi;
+    double tan_alpha_lo, tan_alpha_hi;
+  };
+  [[nodiscard]] const Cell& cell(std::size_t i) const { return cells_[i]; }
+  /// Whether camera-frame direction d_C (any length, d_C.z() > 0) lies in ray i's cell.
+  [[nodiscard]] bool in_cell(std::size_t i, const Vec3d& d_C) const {
+    const Cell& c = cells_[i];
+    const double n = d_C.norm();
+    return d_C.y() >= c.sin_beta_lo * n && d_C.y() < c.sin_beta_hi * n &&
+           d_C.x() >= c.tan_alpha_lo * d_C.z() && d_C.x() < c.tan_alpha_hi * d_C.z();
+  }
+
+  /// The ray whose cell holds camera-frame direction d_C (d_C.z() > 0), found with lookup
+  /// tables. At a cell boundary rounding may pick either neighbour; both are within R of
+  /// d_C, so the coverage argument holds for the returned ray.
+  [[nodiscard]] uint32_t owner(const Vec3d& d_C) const;
+
+  /// R: every direction in the field of view lies within this angle of some ray.
+  [[nodiscard]] double covering_radius_rad() const { return covering_radius_rad_; }
+  /// ρ: the ray set reaches every voxel whose inscribed ball of radius ρ lies within range.
+  [[nodiscard]] double inscribed_radius_m() const { return inscribed_radius_m_; }
+  [[nodiscard]] double length_m() const { return length_m_; }
+  [[nodiscard]] std::size_t rows() const { return rows_; }
+
+ private:
+  std::vector<Vec3d> directions_C_;
+  std::vector<Vec3d> directions_B_;
+  std::vector<Cell> cells_;
+  // Lookup of owner(): per table, the edges between consecutive intervals and, per bin
+  // narrower than the narrowest interval, the interval at the bin's low end.
+  struct EdgeTable {
+    std::vector<double> edges;  // upper edge of interval k, ascending
+    std::vector<uint32_t> bins;
+    double lo = 0.0, inv_bin = 0.0;
+    [[nodiscard]] uint32_t find(double v) const;
+  };
+  EdgeTable row_table_;                // sin β -> row
+  std::vector<EdgeTable> col_tables_;  // per row: tan α -> column
+  std::vector<uint32_t> row_first_;    // per row: index of its first ray
+  double covering_radius_rad_ = 0.0;
+  double inscribed_radius_m_ = 0.0;
+  double length_m_ = 0.0;
+  std::size_t rows_ = 0;
+};
+
+}  // namespace vsep

@@ -1,0 +1,431 @@
+#include "vsep/kernels/gains.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cassert>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "vsep/kernels/grid_accessor.hpp"
+
+namespace vsep {
+
+/// A salient voxel that can contribute to eq. (11): occupied, labelled salient (not
+/// inhibited), with its centre and S_m. Collected once per call (per batch for batches).
+struct SalientPoint {
+  Vec3d centre;
+  double saliency;
+  VoxelKey key;
+};
+
+// Per-thread scratch. The visited set is a dense cube of 32-bit stamps centred on the
+// viewpoint's voxel, large enough for every voxel a ray of length d_max can reach:
+//   bits 31..24 epoch (1..255): the voxel was visited in this call when it matches;
+//   bit 23      done: counted already, or can never count (outside V^E or the frustum);
+//   bits 22..21 class: unknown 0, free 1, occupied 2;
+//   bits 20..0  owner: the ray whose cell holds the voxel's centre direction.
+// The first visit reads the grid and fills the stamp; later rays read only the stamp. On
+// epoch wrap-around the cube is cleared, once every 255 calls.
+struct GainScratch {
+  std::vector<uint32_t> stamps;
+  uint32_t epoch = 0;
+  std::vector<Vec3d> dir_W;           // per ray: world direction
+  std::vector<Vec3d> inv_dir;         // per ray: 1 / direction, per axis
+  std::vector<double> t_end_m;        // per ray: march length (0: ray skipped)
+  std::vector<SalientPoint> salient;  // single saliency calls: the candidates
+
+  static constexpr uint32_t kMaxEpoch = 255;
+  void next_epoch() {
+    if (++epoch > kMaxEpoch) {
+      std::fill(stamps.begin(), stamps.end(), 0u);
+      epoch = 1;
+    }
+  }
+};
+
+namespace {
+
+constexpr int kStampMargin = 2;  // voxels beyond ceil(d_max / r) in the visited cube
+
+[[noreturn]] void fail(const std::string& what) {
+  throw std::invalid_argument("GainConfig." + what);
+}
+
+bool finite_positive(double v) {
+  return std::isfinite(v) && v > 0.0;
+}
+
+/// Distance from p to the box (0 inside).
+double distance_to_box(const Vec3d& p, const Aabb& box) {
+  const Vec3d below = (box.min - p).cwiseMax(0.0);
+  const Vec3d above = (p - box.max).cwiseMax(0.0);
+  return (below + above).norm();
+}
+
+/// Parameter where the ray o + t d (t >= 0) leaves the box, or -1 when it misses it;
+/// inv_d = 1 / d per axis (±inf where d is 0).
+double exit_parameter(const Vec3d& o, const Vec3d& d, const Vec3d& inv_d, const Vec3d& lo,
+                      const Vec3d& hi) {
+  double t_in = 0.0, t_out = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 0.0) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return -1.0;
+      continue;
+    }
+    const double inv = inv_d[a];
+    double ta = (lo[a] - o[a]) * inv, tb = (hi[a] - o[a]) * inv;
+    if (ta > tb) std::swap(ta, tb);
+    t_in = std::max(t_in, ta);
+    t_out = std::min(t_out, tb);
+  }
+  return t_in <= t_out ? t_out : -1.0;
+}
+
+constexpr uint32_t kUnknown = 0, kFree = 1, kOccupied = 2;  // voxel classes in the stamps
+
+/// Class of voxel k, read from its block (inlined; GridAccessor::state also derives the
+/// saliency label, which the marches do not need).
+inline uint32_t voxel_class(GridAccessor& acc, float log_odds_occupied, const VoxelKey& k) {
+  const VoxelBlock* b = acc.block(block_of(k));
+  if (b == nullptr) return kUnknown;
+  const int i = local_index(k);
+  if (!b->is_known(i)) return kUnknown;
+  return b->log_odds[static_cast<std::size_t>(i)] >= log_odds_occupied ? kOccupied : kFree;
+}
+
+/// One voxel step of an Amanatides-Woo walk with the per-axis state in scalars (so that it
+/// stays in registers). Ties go to x, then y, then z, as in vsep::traverse. Returns the
+/// parameter of the face crossed.
+struct Walk {
+  double tx, ty, tz;   // parameter of the next face crossing per axis
+  double dx, dy, dz;   // parameter per voxel per axis
+  int32_t kx, ky, kz;  // current key
+  int32_t sx, sy, sz;  // step per axis (-1, 0, 1)
+  int64_t idx;         // index in the visited cube
+  int64_t ix, iy, iz;  // index step per axis
+
+  /// Sets up the walk from point p (in metres) along u with 1/u = inv_u, voxels of side r.
+  void init(const Vec3d& p, const Vec3d& u, const Vec3d& inv_u, double r, const VoxelKey& k,
+            int64_t index, const int64_t stride[3]) {
+    kx = k.x, ky = k.y, kz = k.z;
+    idx = index;
+    axis(u.x(), inv_u.x(), p.x(), kx, r, stride[0], tx, dx, sx, ix);
+    axis(u.y(), inv_u.y(), p.y(), ky, r, stride[1], ty, dy, sy, iy);
+    axis(u.z(), inv_u.z(), p.z(), kz, r, stride[2], tz, dz, sz, iz);
+  }
+  static void axis(double u, double inv_u, double p, int32_t k, double r, int64_t stride, double& t,
+                   double& d, int32_t& st, int64_t& is) {
+    if (u > 0.0) {
+      st = 1, is = stride, d = r * inv_u, t = ((k + 1) * r - p) * inv_u;
+    } else if (u < 0.0) {
+      st = -1, is = -stride, d = -r * inv_u, t = (k * r - p) * inv_u;
+    } else {
+      st = 0, is = 0, d = t = std::numeric_limits<double>::infinity();
+    }
+  }
+  /// Parameter of the next face crossing (the step that next() would take).
+  [[nodiscard]] double next_t() const {
+    const double t_xy = ty < tx ? ty : tx;
+    return tz < t_xy ? tz : t_xy;
+  }
+  void next() {
+    const bool z = tz < (ty < tx ? ty : tx);
+    const bool y = !z && ty < tx;
+    const bool x = !z && !y;
+    kx += x ? sx : 0, ky += y ? sy : 0, kz += z ? sz : 0;
+    idx += x ? ix : (y ? iy : iz);
+    tx += x ? dx : 0.0, ty += y ? dy : 0.0, tz += z ? dz : 0.0;
+  }
+};
+
+inline bool key_in(const VoxelKey& k, const VoxelKey& lo, const VoxelKey& hi) {
+  return k.x >= lo.x && k.y >= lo.y && k.z >= lo.z && k.x <= hi.x && k.y <= hi.y && k.z <= hi.z;
+}
+
+}  // namespace
+
+void validate(const GainConfig& c) {
+  validate(c.camera, "GainConfig.camera");
+  if (!finite_positive(c.resolution_m)) fail("resolution_m must be finite and > 0");
+  if (c.resolution_m >= 0.5 * c.camera.max_range_m)
+    fail("resolution_m must be < camera.max_range_m / 2");
+  if (c.camera.max_range_m / c.resolution_m > 2000.0)
+    fail("camera.max_range_m / resolution_m must be <= 2000 (visited-set size)");
+  const ExplorationWeights& w = c.weights;
+  if (!std::isfinite(w.unmapped) || !std::isfinite(w.occupied) || !std::isfinite(w.free))
+    fail("weights must be finite");
+  if (!std::isfinite(c.tau) || c.tau < 0.0) fail("tau must be finite and >= 0");
+  if (!finite_positive(c.fx)) fail("fx must be finite and > 0");
+  if (!finite_positive(c.fy)) fail("fy must be finite and > 0");
+}
+
+struct GainEvaluator::Impl {
+  explicit Impl(const GainConfig& c)
+      : config(c),
+        rays(c.camera, c.resolution_m),
+        R_B_C(camera_mount(c.camera.pitch_down_rad).linear()),
+        half(static_cast<int>(std::ceil(c.camera.max_range_m / c.resolution_m)) + kStampMargin),
+        side(2 * half + 1),
+        scratch([this] {
+          GainScratch s;
+          s.stamps.assign(static_cast<std::size_t>(side) * static_cast<std::size_t>(side) *
+                              static_cast<std::size_t>(side),
+                          0u);
+          s.dir_W.resize(rays.size());
+          s.inv_dir.resize(rays.size());
+          s.t_end_m.resize(rays.size());
+          return s;
+        }) {}
+
+  void check(const VoxelGrid& grid) const {
+    if (std::abs(grid.resolution() - config.resolution_m) > 1e-9 * config.resolution_m)
+      throw std::invalid_argument(
+          "GainEvaluator: grid resolution " + std::to_string(grid.resolution()) +
+          " m differs from GainConfig.resolution_m " + std::to_string(config.resolution_m) + " m");
+  }
+
+  /// Viewpoints that cannot see any voxel of the grid (and would overflow keys).
+  bool sees_nothing(const VoxelGrid& grid, const State4& xi) const {
+    return !xi.position.allFinite() || !std::isfinite(xi.yaw_rad) ||
+           distance_to_box(xi.position, grid.extent()) > config.camera.max_range_m;
+  }
+
+  ExplorationCounts exploration(const VoxelGrid& grid, const State4& xi, GainScratch& s) const;
+  double saliency(const VoxelGrid& grid, const State4& xi, std::span<const SalientPoint> salient,
+                  GainScratch& s) const;
+  static void collect_salient(const VoxelGrid& grid, std::vector<SalientPoint>& out);
+
+  GainConfig config;
+  RaySet rays;
+  Eigen::Matrix3d R_B_C;  // camera mount
+  int half;               // visited cube: keys within ±half of the viewpoint's key
+  int side;
+  mutable tbb::enumerable_thread_specific<GainScratch> scratch;
+};
+
+ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, const State4& xi,
+                                                   GainScratch& s) const {
+  ExplorationCounts counts;
+  if (sees_nothing(grid, xi)) return counts;
+  const Frustum frustum(config.camera, R_B_C, xi);
+  const Vec3d& o = xi.position;
+  const double r = grid.resolution();
+  const double length = rays.length_m();
+
+  // Phase 1: world directions and march lengths. Rays end at d_max or where they leave the
+  // box of V^E voxels (nothing beyond can count; a ray cannot re-enter a box). A MapScene
+  // would cut t_end_m at the first occupied voxel here (see the header).
+  const VoxelKey bmin = grid.bounds_min_key(), bmax = grid.bounds_max_key();
+  const Vec3d lo(bmin.x * r, bmin.y * r, bmin.z * r);
+  const Vec3d hi((bmax.x + 1) * r, (bmax.y + 1) * r, (bmax.z + 1) * r);
+  const double cos_yaw = std::cos(xi.yaw_rad), sin_yaw = std::sin(xi.yaw_rad);
+  const std::vector<Vec3d>& dir_B = rays.directions_B();
+  for (std::size_t i = 0; i < dir_B.size(); ++i) {
+    const Vec3d& b = dir_B[i];
+    const Vec3d u(cos_yaw * b.x() - sin_yaw * b.y(), sin_yaw * b.x() + cos_yaw * b.y(), b.z());
+    s.dir_W[i] = u;
+    s.inv_dir[i] = Vec3d(1.0 / u.x(), 1.0 / u.y(), 1.0 / u.z());
+    const double t_exit = exit_parameter(o, u, s.inv_dir[i], lo, hi);
+    s.t_end_m[i] = t_exit <= 0.0 ? 0.0 : std::min(length, t_exit);
+  }
+
+  // Phase 2: march, classify each voxel on its first visit, stop at the first occupied one.
+  // A voxel is counted only by the ray whose cell holds its centre direction (ray_set.hpp):
+  // that ray passes within R of the centre line and always enters the voxel unless blocked.
+  // Letting any ray count it would also count voxels whose centre is hidden (seen through a
+  // small gap in a surface, or just past an occluder's silhouette by a ray off the centre
+  // line), which the line-of-sight definition does not.
+  s.next_epoch();
+  constexpr uint32_t kEpochShift = 24, kDone = 1u << 23, kClassShift = 21,
+                     kOwnerMask = (1u << 21) - 1;
+  const uint32_t epoch_bits = s.epoch << kEpochShift;
+  // Fast path test: visited in this call, done, class unknown or free (bit 22 clear).
+  constexpr uint32_t kFastMask = 0xFFu << kEpochShift | kDone | (2u << kClassShift);
+  const uint32_t fast_value = epoch_bits | kDone;
+  const Eigen::Matrix3d R_C_W = frustum.R_W_C().transpose();
+  const VoxelKey k0 = grid.key_of(o);
+  const int32_t bx = k0.x - half, by = k0.y - half, bz = k0.z - half;
+  const int64_t stride[3] = {1, side, static_cast<int64_t>(side) * side};
+  const int64_t idx0 = (static_cast<int64_t>(k0.z - bz) * side + (k0.y - by)) * side + (k0.x - bx);
+  uint32_t* const stamps = s.stamps.data();
+  GridAccessor acc(grid);
+  const float lo_occ = grid.log_odds_occupied();
+  uint32_t n[3] = {0, 0, 0};
+
+  for (std::size_t i = 0; i < dir_B.size(); ++i) {
+    const double t_end = s.t_end_m[i];
+    if (t_end <= 0.0) continue;
+    const Vec3d& u = s.dir_W[i];
+    const auto ray = static_cast<uint32_t>(i);
+    Walk w;  // from the viewpoint's voxel
+    w.init(o, u, s.inv_dir[i], r, k0, idx0, stride);
+    for (;;) {
+      assert(w.idx >= 0 && static_cast<std::size_t>(w.idx) < s.stamps.size());
+      uint32_t stamp = stamps[w.idx];
+      if ((stamp & kFastMask) != fast_value) {
+        if ((stamp & (0xFFu << kEpochShift)) != epoch_bits) {  // first visit in this call
+          const VoxelKey k{w.kx, w.ky, w.kz};
+          const uint32_t cls = voxel_class(acc, lo_occ, k);
+          const Vec3d c = grid.center_of(k);
+          const bool eligible = key_in(k, bmin, bmax) && frustum.contains(c);
+          stamp =
+              epoch_bits | cls << kClassShift | (eligible ? rays.owner(R_C_W * (c - o)) : kDone);
+        }
+        if ((stamp & kDone) == 0 && (stamp & kOwnerMask) == ray) {
+          ++n[stamp >> kClassShift & 3u];
+          stamp |= kDone;
+        }
+        stamps[w.idx] = stamp;
+        if ((stamp >> kClassShift & 3u) == kOccupied) break;
+      }
+      if (w.next_t() > t_end) break;
+      w.next();
+    }
+  }
+  counts.unknown = n[kUnknown];
+  counts.free = n[kFree];
+  counts.occupied = n[kOccupied];
+  return counts;
+}
+void GainEvaluator::Impl::collect_salient(const VoxelGrid& grid, std::vector<SalientPoint>& out) {
+  out.clear();
+  GridAccessor acc(grid);
+  for (const VoxelKey& m : grid.salient_voxels()) {
+    const VoxelBlock* block = acc.block(block_of(m));
+    if (block == nullptr) continue;
+    const int i = local_index(m);
+    if (grid.state_in(*block, i) != VoxelState::kOccupiedSalient)
+      continue;  // labelled but not occupied
+    out.push_back({grid.center_of(m), block->saliency[static_cast<std::size_t>(i)], m});
+  }
+}
+
+double GainEvaluator::Impl::saliency(const VoxelGrid& grid, const State4& xi,
+                                     std::span<const SalientPoint> salient, GainScratch& s) const {
+  if (sees_nothing(grid, xi)) return 0.0;
+  const Frustum frustum(config.camera, R_B_C, xi);
+  const Vec3d& o = xi.position;
+  const double range_sq = config.camera.max_range_m * config.camera.max_range_m;
+  const double inv_r = grid.inv_resolution();
+  const float lo_occ = grid.log_odds_occupied();
+  GridAccessor acc(grid);
+
+  // Voxel classes along the lines of sight are cached in the stamp cube: walks towards
+  // neighbouring salient voxels cross the same voxels. Stamp: epoch (bits 31..24) | class.
+  s.next_epoch();
+  const uint32_t epoch_bits = s.epoch << 24;
+  const VoxelKey k0 = grid.key_of(o);
+  const int32_t bx = k0.x - half, by = k0.y - half, bz = k0.z - half;
+  const int64_t stride[3] = {1, side, static_cast<int64_t>(side) * side};
+  const int64_t idx0 = (static_cast<int64_t>(k0.z - bz) * side + (k0.y - by)) * side + (k0.x - bx);
+  uint32_t* const stamps = s.stamps.data();
+  const Vec3d sv = o * inv_r;  // the DDA runs in voxel units, as vsep::traverse does
+
+  double gain = 0.0;
+  for (const SalientPoint& p : salient) {
+    const double z_sq = (p.centre - o).squaredNorm();
+    if (z_sq > range_sq || !frustum.contains(p.centre)) continue;
+    // One line of sight o -> centre of m through free voxels only; m itself does not block.
+    // Same arithmetic and tie order as vsep::traverse; it ends on entering m (the segment
+    // ends at m's centre, so it cannot pass m by).
+    const int64_t idx_m =
+        (static_cast<int64_t>(p.key.z - bz) * side + (p.key.y - by)) * side + (p.key.x - bx);
+    const Vec3d d = p.centre * inv_r - sv;
+    Walk w;  // in voxel units (r = 1) over the segment, parameter 0 .. 1
+    w.init(sv, d, Vec3d(1.0 / d.x(), 1.0 / d.y(), 1.0 / d.z()), 1.0, k0, idx0, stride);
+    bool visible = true;
+    while (w.idx != idx_m) {
+      assert(w.idx >= 0 && static_cast<std::size_t>(w.idx) < s.stamps.size());
+      uint32_t& stamp = stamps[w.idx];
+      if ((stamp & 0xFF000000u) != epoch_bits)
+        stamp = epoch_bits | voxel_class(acc, lo_occ, VoxelKey{w.kx, w.ky, w.kz});
+      if ((stamp & 3u) != kFree || w.next_t() > 1.0) {  // blocked (or rounding carried it past m)
+        visible = false;
+        break;
+      }
+      w.next();
+    }
+    if (visible)
+      gain += saliency_term(p.saliency, z_sq, config.tau, config.fx, config.fy);  // eq. (11)
+  }
+  return gain;
+}
+
+GainEvaluator::GainEvaluator(const GainConfig& config) {
+  validate(config);
+  impl_ = std::make_unique<Impl>(config);
+}
+
+GainEvaluator::~GainEvaluator() = default;
+GainEvaluator::GainEvaluator(GainEvaluator&&) noexcept = default;
+GainEvaluator& GainEvaluator::operator=(GainEvaluator&&) noexcept = default;
+
+const GainConfig& GainEvaluator::config() const {
+  return impl_->config;
+}
+const RaySet& GainEvaluator::rays() const {
+  return impl_->rays;
+}
+
+ExplorationCounts GainEvaluator::exploration_counts(const VoxelGrid& grid, const State4& xi) const {
+  impl_->check(grid);
+  return impl_->exploration(grid, xi, impl_->scratch.local());
+}
+
+double GainEvaluator::exploration_gain(const VoxelGrid& grid, const State4& xi) const {
+  return exploration_volume(exploration_counts(grid, xi), impl_->config.weights,
+                            impl_->config.resolution_m);
+}
+
+double GainEvaluator::saliency_gain(const VoxelGrid& grid, const State4& xi) const {
+  impl_->check(grid);
+  GainScratch& s = impl_->scratch.local();
+  Impl::collect_salient(grid, s.salient);
+  return impl_->saliency(grid, xi, s.salient, s);
+}
+
+namespace {
+
+void check_sizes(std::span<const State4> xi, std::span<double> out) {
+  if (xi.size() != out.size())
+    throw std::invalid_argument("GainEvaluator: " + std::to_string(xi.size()) + " viewpoints but " +
+                                std::to_string(out.size()) + " outputs");
+}
+
+}  // namespace
+
+void GainEvaluator::exploration_gains(const VoxelGrid& grid, std::span<const State4> xi,
+                                      std::span<double> out) const {
+  impl_->check(grid);
+  check_sizes(xi, out);
+  const Impl& impl = *impl_;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, xi.size()),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      GainScratch& s = impl.scratch.local();
+                      for (std::size_t i = range.begin(); i < range.end(); ++i)
+                        out[i] = exploration_volume(impl.exploration(grid, xi[i], s),
+                                                    impl.config.weights, impl.config.resolution_m);
+                    });
+}
+
+void GainEvaluator::saliency_gains(const VoxelGrid& grid, std::span<const State4> xi,
+                                   std::span<double> out) const {
+  impl_->check(grid);
+  check_sizes(xi, out);
+  const Impl& impl = *impl_;
+  std::vector<SalientPoint> salient;  // once per batch, shared read-only by the threads
+  Impl::collect_salient(grid, salient);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, xi.size()),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      GainScratch& s = impl.scratch.local();
+                      for (std::size_t i = range.begin(); i < range.end(); ++i)
+                        out[i] = impl.saliency(grid, xi[i], salient, s);
+                    });
+}
+
+}  // namespace vsep
