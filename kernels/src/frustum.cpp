@@ -42,6 +42,8 @@ Frustum::Frustum(const CameraModel& camera, const Eigen::Matrix3d& R_B_C, const 
       R_W_C_(Eigen::AngleAxisd(state.yaw_rad, Vec3d::UnitZ()).toRotationMatrix() * R_B_C),
       tan_half_h_(std::tan(0.5 * camera.fov_horizontal_rad)),
       tan_half_v_(std::tan(0.5 * camera.fov_vertical_rad)),
+      inv_norm_h_(1.0 / std::sqrt(1.0 + tan_half_h_ * tan_half_h_)),
+      inv_norm_v_(1.0 / std::sqrt(1.0 + tan_half_v_ * tan_half_v_)),
       max_range_(camera.max_range_m),
       max_range_sq_(camera.max_range_m * camera.max_range_m) {}
 

@@ -23,6 +23,18 @@ struct SalientPoint {
   VoxelKey key;
 };
 
+/// The salient points grouped by 8^3 block, each group with a bounding ball, so that a
+/// viewpoint skips groups out of range or frustum with one test.
+struct SalientIndex {
+  struct Bucket {
+    Vec3d centre;
+    double radius;
+    uint32_t begin, end;
+  };
+  std::vector<SalientPoint> points;  // sorted by block, then as in the grid's index
+  std::vector<Bucket> buckets;
+};
+
 // Per-thread scratch. The visited set is a dense cube of 32-bit stamps centred on the
 // viewpoint's voxel, large enough for every voxel a ray of length d_max can reach:
 //   bits 31..24 epoch (1..255): the voxel was visited in this call when it matches;
@@ -34,10 +46,10 @@ struct SalientPoint {
 struct GainScratch {
   std::vector<uint32_t> stamps;
   uint32_t epoch = 0;
-  std::vector<Vec3d> dir_W;           // per ray: world direction
-  std::vector<Vec3d> inv_dir;         // per ray: 1 / direction, per axis
-  std::vector<double> t_end_m;        // per ray: march length (0: ray skipped)
-  std::vector<SalientPoint> salient;  // single saliency calls: the candidates
+  std::vector<Vec3d> dir_W;     // per ray: world direction
+  std::vector<Vec3d> inv_dir;   // per ray: 1 / direction, per axis
+  std::vector<double> t_end_m;  // per ray: march length (0: ray skipped)
+  SalientIndex salient;         // single saliency calls: the candidates
 
   static constexpr uint32_t kMaxEpoch = 255;
   void next_epoch() {
@@ -196,9 +208,9 @@ struct GainEvaluator::Impl {
   }
 
   ExplorationCounts exploration(const VoxelGrid& grid, const State4& xi, GainScratch& s) const;
-  double saliency(const VoxelGrid& grid, const State4& xi, std::span<const SalientPoint> salient,
+  double saliency(const VoxelGrid& grid, const State4& xi, const SalientIndex& salient,
                   GainScratch& s) const;
-  static void collect_salient(const VoxelGrid& grid, std::vector<SalientPoint>& out);
+  static void collect_salient(const VoxelGrid& grid, SalientIndex& out);
 
   GainConfig config;
   RaySet rays;
@@ -292,21 +304,39 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, const 
   counts.occupied = n[kOccupied];
   return counts;
 }
-void GainEvaluator::Impl::collect_salient(const VoxelGrid& grid, std::vector<SalientPoint>& out) {
-  out.clear();
+void GainEvaluator::Impl::collect_salient(const VoxelGrid& grid, SalientIndex& out) {
+  out.points.clear();
+  out.buckets.clear();
   GridAccessor acc(grid);
   for (const VoxelKey& m : grid.salient_voxels()) {
     const VoxelBlock* block = acc.block(block_of(m));
     if (block == nullptr) continue;
     const int i = local_index(m);
     if (grid.state_in(*block, i) != VoxelState::kOccupiedSalient)
-      continue;  // labelled but not occupied
-    out.push_back({grid.center_of(m), block->saliency[static_cast<std::size_t>(i)], m});
+      continue;  // labelled, not occupied
+    out.points.push_back({grid.center_of(m), block->saliency[static_cast<std::size_t>(i)], m});
+  }
+  std::stable_sort(out.points.begin(), out.points.end(),
+                   [](const SalientPoint& a, const SalientPoint& b) {
+                     return block_of(a.key) < block_of(b.key);
+                   });
+  for (std::size_t j = 0; j < out.points.size();) {
+    std::size_t e = j + 1;
+    while (e < out.points.size() && block_of(out.points[e].key) == block_of(out.points[j].key))
+      ++e;
+    Aabb box{out.points[j].centre, out.points[j].centre};
+    for (std::size_t q = j; q < e; ++q) {
+      box.min = box.min.cwiseMin(out.points[q].centre);
+      box.max = box.max.cwiseMax(out.points[q].centre);
+    }
+    out.buckets.push_back({box.center(), 0.5 * box.size().norm(), static_cast<uint32_t>(j),
+                           static_cast<uint32_t>(e)});
+    j = e;
   }
 }
 
 double GainEvaluator::Impl::saliency(const VoxelGrid& grid, const State4& xi,
-                                     std::span<const SalientPoint> salient, GainScratch& s) const {
+                                     const SalientIndex& salient, GainScratch& s) const {
   if (sees_nothing(grid, xi)) return 0.0;
   const Frustum frustum(config.camera, R_B_C, xi);
   const Vec3d& o = xi.position;
@@ -319,6 +349,7 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, const State4& xi,
   // neighbouring salient voxels cross the same voxels. Stamp: epoch (bits 31..24) | class.
   s.next_epoch();
   const uint32_t epoch_bits = s.epoch << 24;
+  const uint32_t free_stamp = epoch_bits | kFree;
   const VoxelKey k0 = grid.key_of(o);
   const int32_t bx = k0.x - half, by = k0.y - half, bz = k0.z - half;
   const int64_t stride[3] = {1, side, static_cast<int64_t>(side) * side};
@@ -327,31 +358,60 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, const State4& xi,
   const Vec3d sv = o * inv_r;  // the DDA runs in voxel units, as vsep::traverse does
 
   double gain = 0.0;
-  for (const SalientPoint& p : salient) {
-    const double z_sq = (p.centre - o).squaredNorm();
-    if (z_sq > range_sq || !frustum.contains(p.centre)) continue;
-    // One line of sight o -> centre of m through free voxels only; m itself does not block.
-    // Same arithmetic and tie order as vsep::traverse; it ends on entering m (the segment
-    // ends at m's centre, so it cannot pass m by).
-    const int64_t idx_m =
-        (static_cast<int64_t>(p.key.z - bz) * side + (p.key.y - by)) * side + (p.key.x - bx);
-    const Vec3d d = p.centre * inv_r - sv;
-    Walk w;  // in voxel units (r = 1) over the segment, parameter 0 .. 1
-    w.init(sv, d, Vec3d(1.0 / d.x(), 1.0 / d.y(), 1.0 / d.z()), 1.0, k0, idx0, stride);
-    bool visible = true;
-    while (w.idx != idx_m) {
-      assert(w.idx >= 0 && static_cast<std::size_t>(w.idx) < s.stamps.size());
-      uint32_t& stamp = stamps[w.idx];
-      if ((stamp & 0xFF000000u) != epoch_bits)
-        stamp = epoch_bits | voxel_class(acc, lo_occ, VoxelKey{w.kx, w.ky, w.kz});
-      if ((stamp & 3u) != kFree || w.next_t() > 1.0) {  // blocked (or rounding carried it past m)
-        visible = false;
-        break;
+  for (const SalientIndex::Bucket& bucket : salient.buckets) {
+    if (!frustum.may_intersect_ball(bucket.centre, bucket.radius)) continue;
+    for (uint32_t q = bucket.begin; q < bucket.end; ++q) {
+      const SalientPoint& p = salient.points[q];
+      const double z_sq = (p.centre - o).squaredNorm();
+      if (z_sq > range_sq || !frustum.contains(p.centre)) continue;
+      // One line of sight o -> centre of m through free voxels only; m itself does not block.
+      // Same arithmetic and tie order as vsep::traverse; it ends on entering m (the segment
+      // ends at m's centre, so it cannot pass m by).
+      const int64_t idx_m =
+          (static_cast<int64_t>(p.key.z - bz) * side + (p.key.y - by)) * side + (p.key.x - bx);
+      const Vec3d d = p.centre * inv_r - sv;
+      // In voxel units over the segment (parameter 0 .. 1); plain scalars keep the walk in
+      // registers.
+      double tx, ty, tz, dx, dy, dz;
+      int32_t sx, sy, sz;
+      int64_t ix, iy, iz;
+      Walk::axis(d.x(), 1.0 / d.x(), sv.x(), k0.x, 1.0, stride[0], tx, dx, sx, ix);
+      Walk::axis(d.y(), 1.0 / d.y(), sv.y(), k0.y, 1.0, stride[1], ty, dy, sy, iy);
+      Walk::axis(d.z(), 1.0 / d.z(), sv.z(), k0.z, 1.0, stride[2], tz, dz, sz, iz);
+      int32_t kx = k0.x, ky = k0.y, kz = k0.z;
+      int64_t idx = idx0;
+      // The walk enters m after |Δk|_1 steps; the budget only guards against rounding.
+      int64_t budget =
+          std::abs(p.key.x - k0.x) + std::abs(p.key.y - k0.y) + std::abs(p.key.z - k0.z) + 2;
+      bool visible = true;
+      while (idx != idx_m) {
+        assert(idx >= 0 && static_cast<std::size_t>(idx) < s.stamps.size());
+        uint32_t stamp = stamps[idx];
+        if (stamp != free_stamp) {
+          if ((stamp & 0xFF000000u) != epoch_bits) {  // first visit in this call
+            stamp = epoch_bits | voxel_class(acc, lo_occ, VoxelKey{kx, ky, kz});
+            stamps[idx] = stamp;
+          }
+          if (stamp != free_stamp) {  // unknown or occupied: blocked
+            visible = false;
+            break;
+          }
+        }
+        if (--budget < 0) {
+          visible = false;
+          break;
+        }
+        if (tz < (ty < tx ? ty : tx)) {
+          kz += sz, idx += iz, tz += dz;
+        } else if (ty < tx) {
+          ky += sy, idx += iy, ty += dy;
+        } else {
+          kx += sx, idx += ix, tx += dx;
+        }
       }
-      w.next();
+      if (visible)
+        gain += saliency_term(p.saliency, z_sq, config.tau, config.fx, config.fy);  // eq. (11)
     }
-    if (visible)
-      gain += saliency_term(p.saliency, z_sq, config.tau, config.fx, config.fy);  // eq. (11)
   }
   return gain;
 }
@@ -418,7 +478,7 @@ void GainEvaluator::saliency_gains(const VoxelGrid& grid, std::span<const State4
   impl_->check(grid);
   check_sizes(xi, out);
   const Impl& impl = *impl_;
-  std::vector<SalientPoint> salient;  // once per batch, shared read-only by the threads
+  SalientIndex salient;  // once per batch, shared read-only by the threads
   Impl::collect_salient(grid, salient);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, xi.size()),
                     [&](const tbb::blocked_range<std::size_t>& range) {

@@ -66,6 +66,19 @@ class Frustum {
     return std::abs(x) <= tan_half_h_ * z && std::abs(y) <= tan_half_v_ * z;
   }
 
+  /// Conservative: false only when the ball (centre, radius) misses the frustum.
+  [[nodiscard]] bool may_intersect_ball(const Vec3d& centre, double radius) const {
+    const Vec3d d = centre - origin_;
+    const double reach = max_range_ + radius;
+    if (d.squaredNorm() > reach * reach) return false;
+    const double x = R_W_C_.col(0).dot(d), y = R_W_C_.col(1).dot(d), z = R_W_C_.col(2).dot(d);
+    // Side planes through the camera centre, inward unit normals (∓1, 0, tan) / |.|.
+    return (tan_half_h_ * z - x) * inv_norm_h_ >= -radius &&
+           (tan_half_h_ * z + x) * inv_norm_h_ >= -radius &&
+           (tan_half_v_ * z - y) * inv_norm_v_ >= -radius &&
+           (tan_half_v_ * z + y) * inv_norm_v_ >= -radius;
+  }
+
   /// A box that contains the frustum: the hull of the camera centre and the pyramid's
   /// cross-section at depth d_max (the spherical cap lies inside that pyramid), clamped to
   /// the range ball.
@@ -75,6 +88,7 @@ class Frustum {
   Vec3d origin_;
   Eigen::Matrix3d R_W_C_;
   double tan_half_h_, tan_half_v_;
+  double inv_norm_h_, inv_norm_v_;  // 1 / sqrt(1 + tan²)
   double max_range_, max_range_sq_;
 };
 
