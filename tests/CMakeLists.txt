@@ -4,6 +4,7 @@ include(GoogleTest)
 # benchmarks (nvblox style: the CPU reference lives next to the optimised kernel's tests).
 add_library(vsep_test_support STATIC)
 target_sources(vsep_test_support PRIVATE support/test_paths.cpp)
+target_sources(vsep_test_support PRIVATE support/gain_reference.cpp support/nbvp_octomap.cpp support/gain_maps.cpp)
 target_include_directories(vsep_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vsep_test_support PUBLIC VSEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vsep_test_support PUBLIC vsep::io octomap octomath)
@@ -24,3 +25,10 @@ function(vsep_add_test name)
 endfunction()
 
 vsep_add_test(test_voxel_grid SOURCES test_voxel_grid.cpp LABELS unit)
+
+# Gain kernels (issue 6). gen_gain_maps regenerates data/maps/box_room_* (see data/README.md).
+vsep_add_test(test_gains SOURCES test_gains.cpp test_gains_rays.cpp LABELS unit)
+vsep_add_test(test_gains_maps SOURCES test_gains_maps.cpp LABELS oracle regression)
+add_executable(gen_gain_maps support/gen_gain_maps.cpp)
+target_link_libraries(gen_gain_maps PRIVATE vsep_test_support)
+vsep_set_warnings(gen_gain_maps)

@@ -31,7 +31,7 @@ struct SalientIndex {
     double radius;
     uint32_t begin, end;
   };
-  std::vector<SalientPoint> points;  // sorted by block, then as in the grid's index
+  std::vector<SalientPoint> points;  // sorted by block, then by key
   std::vector<Bucket> buckets;
 };
 
@@ -316,10 +316,11 @@ void GainEvaluator::Impl::collect_salient(const VoxelGrid& grid, SalientIndex& o
       continue;  // labelled, not occupied
     out.points.push_back({grid.center_of(m), block->saliency[static_cast<std::size_t>(i)], m});
   }
-  std::stable_sort(out.points.begin(), out.points.end(),
-                   [](const SalientPoint& a, const SalientPoint& b) {
-                     return block_of(a.key) < block_of(b.key);
-                   });
+  // A total order (keys are unique), so the result is deterministic; std::sort does not allocate.
+  std::sort(out.points.begin(), out.points.end(), [](const SalientPoint& a, const SalientPoint& b) {
+    const BlockKey ba = block_of(a.key), bb = block_of(b.key);
+    return ba != bb ? ba < bb : a.key < b.key;
+  });
   for (std::size_t j = 0; j < out.points.size();) {
     std::size_t e = j + 1;
     while (e < out.points.size() && block_of(out.points[e].key) == block_of(out.points[j].key))
