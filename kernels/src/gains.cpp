@@ -274,14 +274,22 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, const 
     if (t_end <= 0.0) continue;
     const Vec3d& u = s.dir_W[i];
     const auto ray = static_cast<uint32_t>(i);
-    Walk w;  // from the viewpoint's voxel
-    w.init(o, u, s.inv_dir[i], r, k0, idx0, stride);
+    // Amanatides-Woo from the viewpoint's voxel; plain scalars keep the walk in registers.
+    double tx, ty, tz, dx, dy, dz;
+    int32_t sx, sy, sz;
+    int64_t ix, iy, iz;
+    const Vec3d& inv_u = s.inv_dir[i];
+    Walk::axis(u.x(), inv_u.x(), o.x(), k0.x, r, stride[0], tx, dx, sx, ix);
+    Walk::axis(u.y(), inv_u.y(), o.y(), k0.y, r, stride[1], ty, dy, sy, iy);
+    Walk::axis(u.z(), inv_u.z(), o.z(), k0.z, r, stride[2], tz, dz, sz, iz);
+    int32_t kx = k0.x, ky = k0.y, kz = k0.z;
+    int64_t idx = idx0;
     for (;;) {
-      assert(w.idx >= 0 && static_cast<std::size_t>(w.idx) < s.stamps.size());
-      uint32_t stamp = stamps[w.idx];
+      assert(idx >= 0 && static_cast<std::size_t>(idx) < s.stamps.size());
+      uint32_t stamp = stamps[idx];
       if ((stamp & kFastMask) != fast_value) {
         if ((stamp & (0xFFu << kEpochShift)) != epoch_bits) {  // first visit in this call
-          const VoxelKey k{w.kx, w.ky, w.kz};
+          const VoxelKey k{kx, ky, kz};
           const uint32_t cls = voxel_class(acc, lo_occ, k);
           const Vec3d c = grid.center_of(k);
           const bool eligible = key_in(k, bmin, bmax) && frustum.contains(c);
@@ -292,11 +300,20 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, const 
           ++n[stamp >> kClassShift & 3u];
           stamp |= kDone;
         }
-        stamps[w.idx] = stamp;
+        stamps[idx] = stamp;
         if ((stamp >> kClassShift & 3u) == kOccupied) break;
       }
-      if (w.next_t() > t_end) break;
-      w.next();
+      // Nearest face crossing; ties go to x, then y, then z (as in vsep::traverse).
+      if (tz < (ty < tx ? ty : tx)) {
+        if (tz > t_end) break;
+        kz += sz, idx += iz, tz += dz;
+      } else if (ty < tx) {
+        if (ty > t_end) break;
+        ky += sy, idx += iy, ty += dy;
+      } else {
+        if (tx > t_end) break;
+        kx += sx, idx += ix, tx += dx;
+      }
     }
   }
   counts.unknown = n[kUnknown];
