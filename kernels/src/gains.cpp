@@ -110,50 +110,21 @@ inline uint32_t voxel_class(GridAccessor& acc, float log_odds_occupied, const Vo
   return b->log_odds[static_cast<std::size_t>(i)] >= log_odds_occupied ? kOccupied : kFree;
 }
 
-/// One voxel step of an Amanatides-Woo walk with the per-axis state in scalars (so that it
-/// stays in registers). Ties go to x, then y, then z, as in vsep::traverse. Returns the
-/// parameter of the face crossed.
-struct Walk {
-  double tx, ty, tz;   // parameter of the next face crossing per axis
-  double dx, dy, dz;   // parameter per voxel per axis
-  int32_t kx, ky, kz;  // current key
-  int32_t sx, sy, sz;  // step per axis (-1, 0, 1)
-  int64_t idx;         // index in the visited cube
-  int64_t ix, iy, iz;  // index step per axis
-
-  /// Sets up the walk from point p (in metres) along u with 1/u = inv_u, voxels of side r.
-  void init(const Vec3d& p, const Vec3d& u, const Vec3d& inv_u, double r, const VoxelKey& k,
-            int64_t index, const int64_t stride[3]) {
-    kx = k.x, ky = k.y, kz = k.z;
-    idx = index;
-    axis(u.x(), inv_u.x(), p.x(), kx, r, stride[0], tx, dx, sx, ix);
-    axis(u.y(), inv_u.y(), p.y(), ky, r, stride[1], ty, dy, sy, iy);
-    axis(u.z(), inv_u.z(), p.z(), kz, r, stride[2], tz, dz, sz, iz);
+/// Set-up of one axis of an Amanatides-Woo walk from point p along direction component u
+/// (inv_u = 1 / u), voxels of side r, current key k: parameter t of the next face crossing,
+/// parameter d per voxel, key step st and visited-cube index step is. The walks keep their
+/// per-axis state in scalars (registers) and break ties x, then y, then z, as
+/// vsep::traverse does; with r = 1 in voxel units the arithmetic is traverse's exactly.
+inline void dda_axis(double u, double inv_u, double p, int32_t k, double r, int64_t stride,
+                     double& t, double& d, int32_t& st, int64_t& is) {
+  if (u > 0.0) {
+    st = 1, is = stride, d = r * inv_u, t = ((k + 1) * r - p) * inv_u;
+  } else if (u < 0.0) {
+    st = -1, is = -stride, d = -r * inv_u, t = (k * r - p) * inv_u;
+  } else {
+    st = 0, is = 0, d = t = std::numeric_limits<double>::infinity();
   }
-  static void axis(double u, double inv_u, double p, int32_t k, double r, int64_t stride, double& t,
-                   double& d, int32_t& st, int64_t& is) {
-    if (u > 0.0) {
-      st = 1, is = stride, d = r * inv_u, t = ((k + 1) * r - p) * inv_u;
-    } else if (u < 0.0) {
-      st = -1, is = -stride, d = -r * inv_u, t = (k * r - p) * inv_u;
-    } else {
-      st = 0, is = 0, d = t = std::numeric_limits<double>::infinity();
-    }
-  }
-  /// Parameter of the next face crossing (the step that next() would take).
-  [[nodiscard]] double next_t() const {
-    const double t_xy = ty < tx ? ty : tx;
-    return tz < t_xy ? tz : t_xy;
-  }
-  void next() {
-    const bool z = tz < (ty < tx ? ty : tx);
-    const bool y = !z && ty < tx;
-    const bool x = !z && !y;
-    kx += x ? sx : 0, ky += y ? sy : 0, kz += z ? sz : 0;
-    idx += x ? ix : (y ? iy : iz);
-    tx += x ? dx : 0.0, ty += y ? dy : 0.0, tz += z ? dz : 0.0;
-  }
-};
+}
 
 inline bool key_in(const VoxelKey& k, const VoxelKey& lo, const VoxelKey& hi) {
   return k.x >= lo.x && k.y >= lo.y && k.z >= lo.z && k.x <= hi.x && k.y <= hi.y && k.z <= hi.z;
@@ -279,9 +250,9 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, const 
     int32_t sx, sy, sz;
     int64_t ix, iy, iz;
     const Vec3d& inv_u = s.inv_dir[i];
-    Walk::axis(u.x(), inv_u.x(), o.x(), k0.x, r, stride[0], tx, dx, sx, ix);
-    Walk::axis(u.y(), inv_u.y(), o.y(), k0.y, r, stride[1], ty, dy, sy, iy);
-    Walk::axis(u.z(), inv_u.z(), o.z(), k0.z, r, stride[2], tz, dz, sz, iz);
+    dda_axis(u.x(), inv_u.x(), o.x(), k0.x, r, stride[0], tx, dx, sx, ix);
+    dda_axis(u.y(), inv_u.y(), o.y(), k0.y, r, stride[1], ty, dy, sy, iy);
+    dda_axis(u.z(), inv_u.z(), o.z(), k0.z, r, stride[2], tz, dz, sz, iz);
     int32_t kx = k0.x, ky = k0.y, kz = k0.z;
     int64_t idx = idx0;
     for (;;) {
@@ -393,9 +364,9 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, const State4& xi,
       double tx, ty, tz, dx, dy, dz;
       int32_t sx, sy, sz;
       int64_t ix, iy, iz;
-      Walk::axis(d.x(), 1.0 / d.x(), sv.x(), k0.x, 1.0, stride[0], tx, dx, sx, ix);
-      Walk::axis(d.y(), 1.0 / d.y(), sv.y(), k0.y, 1.0, stride[1], ty, dy, sy, iy);
-      Walk::axis(d.z(), 1.0 / d.z(), sv.z(), k0.z, 1.0, stride[2], tz, dz, sz, iz);
+      dda_axis(d.x(), 1.0 / d.x(), sv.x(), k0.x, 1.0, stride[0], tx, dx, sx, ix);
+      dda_axis(d.y(), 1.0 / d.y(), sv.y(), k0.y, 1.0, stride[1], ty, dy, sy, iy);
+      dda_axis(d.z(), 1.0 / d.z(), sv.z(), k0.z, 1.0, stride[2], tz, dz, sz, iz);
       int32_t kx = k0.x, ky = k0.y, kz = k0.z;
       int64_t idx = idx0;
       // The walk enters m after |Δk|_1 steps; the budget only guards against rounding.

@@ -9,18 +9,25 @@
 // line of sight on which no occupied voxel lies before it. Unknown voxels do not block
 // (NBVP); a voxel never blocks itself, so the first occupied voxel along a ray is counted.
 // Visibility is a fixed ray set (ray_set.hpp) marched with the caching GridAccessor
-// through the grid and cut at the first occupied voxel; each voxel is counted once per
-// viewpoint through a per-thread stamped visited set. The exhaustive definition (every
-// voxel centre tested with its own line of sight, NBVP's method) is in
-// tests/support/gain_reference.hpp; the two agree within 2 % (tests/test_gains_maps.cpp).
+// through the grid and cut at the first occupied voxel. A voxel counts when the ray whose
+// cell holds its centre direction (its owner, within R ≈ r / (2 d_max) of the centre line)
+// reaches it unblocked: in an empty map that is every voxel centre in the frustum, exactly;
+// elsewhere it is the line-of-sight definition up to that angular offset. Each voxel is
+// counted once per viewpoint through a per-thread stamped visited set. The exhaustive
+// definition (every voxel centre tested with its own line of sight, NBVP's method) is in
+// tests/support/gain_reference.hpp; on the fixed maps the fast kernel's mean relative error
+// is < 1 % and that of the summed gains < 0.1 %, per viewpoint at most 5 %, which is below
+// the reference's own change when the viewpoint moves by 1 cm (tests/test_gains_maps.cpp).
 //
 // Saliency gain of a vertex, eq. (11): Σ_m S_m exp(-τ z_m² / (f_x f_y)) over the voxels m
 // that are occupied, labelled salient (not inhibited), have their centre in the frustum, and
 // are seen along a line of sight (vertex -> centre of m) through free voxels only: unknown
 // voxels block as well as occupied ones, as in the released VSEP. z_m is the distance from
-// the vertex to the centre of m. The kernel starts from VoxelGrid::salient_voxels(), keeps
-// those in range and frustum, and walks one line of sight per candidate; it never scans
-// the frustum volume. The saliency gain of a branch is the sum over its vertices.
+// the vertex to the centre of m. The kernel starts from VoxelGrid::salient_voxels() (once
+// per call, or once per batch: grouped by block, each group with a bounding ball culled
+// against range and frustum), keeps the voxels in range and frustum, and walks one line of
+// sight per candidate (vsep::traverse's voxels, classes cached per call); it never scans the
+// frustum volume. The saliency gain of a branch is the sum over its vertices.
 //
 // What the AP term means numerically: with τ = 1e5 and f_x f_y = 704.58 · 705.71 ≈ 4.97e5,
 // τ / (f_x f_y) ≈ 0.201 m⁻², so exp(-τ z²/(f_x f_y)) is a Gaussian fall-off with distance:
@@ -31,11 +38,13 @@
 // Threading: a GainEvaluator is immutable after construction; all its methods are const
 // and may be called concurrently from any threads. Each thread gets its own scratch (the
 // visited set and ray buffers), created on its first call and kept for the evaluator's
-// lifetime, so no call allocates after a thread's first one. The grid must not be mutated
-// during a call (VoxelGrid's reader/writer contract). Batched calls run a tbb::parallel_for
-// across viewpoints; run them inside a tbb::task_arena to bound the threads. Every gain is
-// computed by one thread in a fixed order, so results are bit-identical for any thread
-// count.
+// lifetime, so no call allocates after a thread's first one (a saliency batch allocates
+// its candidate list once per batch). The grid must not be mutated during a call
+// (VoxelGrid's reader/writer contract). Batched calls run a tbb::parallel_for across
+// viewpoints; run them inside a tbb::task_arena to bound the threads. A viewpoint's
+// evaluation never waits on TBB, so a thread's scratch is never used by two evaluations at
+// once, nested parallelism included. Every gain is computed by one thread in a fixed order,
+// so results are bit-identical for any thread count and equal to the single-call results.
 //
 // Occlusion source. This round a ray is cut by the DDA itself when it enters an occupied
 // voxel. The march is split so that the cut can come from the Embree scene of occupied
