@@ -28,7 +28,8 @@ vsep_add_test(test_voxel_grid SOURCES test_voxel_grid.cpp LABELS unit)
 
 # Gain kernels (issue 6). gen_gain_maps regenerates data/maps/box_room_* (see data/README.md).
 vsep_add_test(test_gains SOURCES test_gains.cpp test_gains_rays.cpp LABELS unit)
-vsep_add_test(test_gains_maps SOURCES test_gains_maps.cpp LABELS oracle regression)
+vsep_add_test(test_gains_maps SOURCES test_gains_maps.cpp LABELS oracle)
+vsep_add_test(test_gains_golden SOURCES test_gains_golden.cpp LABELS regression)
 add_executable(gen_gain_maps support/gen_gain_maps.cpp)
 target_link_libraries(gen_gain_maps PRIVATE vsep_test_support)
 vsep_set_warnings(gen_gain_maps)

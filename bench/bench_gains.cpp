@@ -1,0 +1,279 @@
+// Gain kernels against the exhaustive reference and the NBVP-style OctoMap baseline.
+//
+//   build/bench/vsep_bench --benchmark_repetitions=3
+//       --benchmark_filter='BM_(ExplorationGain|SaliencyGain|GainRatios)'
+//
+// Frozen input (do not change, or results stop being comparable): the map
+// data/maps/box_room_half.vsepmap (or the path in VSEP_GAIN_BENCH_MAP), 650 free viewpoints
+// from sample_free_viewpoints(map, 650, 150500) (150 + 500: Table I's N^E_max + N^S_max),
+// Table I's camera (FoV [55°, 85°], 17.5° down, d_max^planner 4.5 m) at the map's r.
+// One iteration evaluates all 650 viewpoints; times are wall-clock (UseRealTime).
+//   vsep          GainEvaluator batch call in a tbb::task_arena of 2 threads
+//   reference     tests/support/gain_reference (one line of sight per voxel), 1 thread
+//   octomap_nbvp  tests/support/nbvp_octomap (NBVP's gain() on an OcTree), 1 thread
+//   octomap_nbvp_released  the same with the released code's per-voxel overheads
+//                 (supplementary; see nbvp_octomap.hpp)
+// BM_GainRatios, run after them in the same process, prints the ratios of the medians.
+//
+// BM_ExplorationGainScaling/<impl>/<r in mm>: the same room generated at r = 0.2 and 0.1 m
+// (gain_maps.hpp), on the first 40 of those viewpoints that are free in both maps, for the
+// (d/r)^4 claim of the paper's §IV-C; its time per viewpoint is the ms/iteration divided by 40.
+
+#include <benchmark/benchmark.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "support/gain_maps.hpp"
+#include "support/gain_reference.hpp"
+#include "support/nbvp_octomap.hpp"
+#include "support/test_paths.hpp"
+#include "vsep/io/map_file.hpp"
+
+namespace vsep {
+namespace {
+
+constexpr std::size_t kViewpoints = 650;
+constexpr uint64_t kViewpointSeed = 150500;
+constexpr int kThreads = 2;
+constexpr std::size_t kScalingViewpoints = 40;
+
+struct Fixture {
+  std::unique_ptr<VoxelGrid> grid;
+  GainConfig config;
+  std::unique_ptr<GainEvaluator> eval;
+  std::vector<State4> xi;
+  std::unique_ptr<octomap::OcTree> tree;
+  std::unique_ptr<test::NbvpOctomapGain> nbvp;
+  std::unique_ptr<test::NbvpOctomapGain> nbvp_released;
+};
+
+std::filesystem::path bench_map_path() {
+  if (const char* p = std::getenv("VSEP_GAIN_BENCH_MAP"); p != nullptr && *p != '\0') return p;
+  return test::data_path("maps/box_room_half.vsepmap");
+}
+
+Fixture make_fixture(VoxelGrid grid, std::vector<State4> xi) {
+  Fixture f;
+  f.grid = std::make_unique<VoxelGrid>(std::move(grid));
+  f.config = test::table_i_gain_config(f.grid->resolution());
+  f.eval = std::make_unique<GainEvaluator>(f.config);
+  f.xi = std::move(xi);
+  f.tree = test::to_octree(*f.grid);
+  f.nbvp = std::make_unique<test::NbvpOctomapGain>(*f.tree, *f.grid, f.config);
+  f.nbvp_released = std::make_unique<test::NbvpOctomapGain>(*f.tree, *f.grid, f.config,
+                                                            test::NbvpCosts::kAsReleased);
+  return f;
+}
+
+const Fixture& fixture() {
+  static const Fixture f = [] {
+    VoxelGrid g = io::load_map(bench_map_path());
+    std::vector<State4> xi = test::sample_free_viewpoints(g, kViewpoints, kViewpointSeed);
+    return make_fixture(std::move(g), std::move(xi));
+  }();
+  return f;
+}
+
+/// The box room at r = 0.2 and 0.1 m with common viewpoints, built on first use.
+const Fixture& scaling_fixture(int r_mm) {
+  static const std::map<int, Fixture> fixtures = [] {
+    std::map<int, VoxelGrid> grids;
+    for (const int mm : {200, 100})
+      grids.emplace(mm, test::build_box_room_map(mm / 1000.0, test::RoomCoverage::kHalfExplored));
+    std::vector<State4> common;
+    for (const State4& s : test::sample_free_viewpoints(grids.at(200), kViewpoints, kViewpointSeed))
+      if (grids.at(100).state(s.position) == VoxelState::kFree &&
+          common.size() < kScalingViewpoints)
+        common.push_back(s);
+    std::map<int, Fixture> out;
+    for (auto& [mm, g] : grids)
+      out.emplace(mm, make_fixture(std::move(g), common));
+    return out;
+  }();
+  return fixtures.at(r_mm);
+}
+
+tbb::task_arena& arena() {
+  static tbb::task_arena a(kThreads);
+  return a;
+}
+
+/// Wall time per iteration of each run, by benchmark name, for BM_GainRatios.
+std::map<std::string, std::vector<double>>& timings() {
+  static std::map<std::string, std::vector<double>> t;
+  return t;
+}
+
+template <class Body>
+void timed(benchmark::State& state, const std::string& key, std::size_t items, Body&& body) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto _ : state)
+    body();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  timings()[key].push_back(s / static_cast<double>(state.iterations()));
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * items));
+  state.counters["us_per_viewpoint"] = 1e6 * s / static_cast<double>(state.iterations() * items);
+}
+
+void BM_ExplorationGain_vsep(benchmark::State& state) {
+  const Fixture& f = fixture();
+  std::vector<double> out(f.xi.size());
+  timed(state, "explo_vsep", f.xi.size(), [&] {
+    arena().execute([&] { f.eval->exploration_gains(*f.grid, f.xi, out); });
+    benchmark::DoNotOptimize(out.data());
+  });
+}
+
+void BM_ExplorationGain_reference(benchmark::State& state) {
+  const Fixture& f = fixture();
+  double sum = 0.0;
+  timed(state, "explo_reference", f.xi.size(), [&] {
+    for (const State4& s : f.xi)
+      sum += test::reference_exploration_gain(*f.grid, f.config, s);
+  });
+  benchmark::DoNotOptimize(sum);
+}
+
+void BM_ExplorationGain_octomap_nbvp(benchmark::State& state) {
+  const Fixture& f = fixture();
+  double sum = 0.0;
+  timed(state, "explo_octomap", f.xi.size(), [&] {
+    for (const State4& s : f.xi)
+      sum += f.nbvp->gain(s);
+  });
+  benchmark::DoNotOptimize(sum);
+}
+
+void BM_ExplorationGain_octomap_nbvp_released(benchmark::State& state) {
+  const Fixture& f = fixture();
+  double sum = 0.0;
+  timed(state, "explo_octomap_released", f.xi.size(), [&] {
+    for (const State4& s : f.xi)
+      sum += f.nbvp_released->gain(s);
+  });
+  benchmark::DoNotOptimize(sum);
+}
+
+void BM_SaliencyGain_vsep(benchmark::State& state) {
+  const Fixture& f = fixture();
+  std::vector<double> out(f.xi.size());
+  timed(state, "sal_vsep", f.xi.size(), [&] {
+    arena().execute([&] { f.eval->saliency_gains(*f.grid, f.xi, out); });
+    benchmark::DoNotOptimize(out.data());
+  });
+}
+
+void BM_SaliencyGain_reference(benchmark::State& state) {
+  const Fixture& f = fixture();
+  double sum = 0.0;
+  timed(state, "sal_reference", f.xi.size(), [&] {
+    for (const State4& s : f.xi)
+      sum += test::reference_saliency_gain(*f.grid, f.config, s);
+  });
+  benchmark::DoNotOptimize(sum);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+void BM_GainRatios(benchmark::State& state) {
+  for (auto _ : state)
+    benchmark::DoNotOptimize(timings().size());
+  auto ratio = [&](const char* label, const std::string& slow, const std::string& fast,
+                   double target) {
+    const auto& t = timings();
+    if (!t.contains(slow) || !t.contains(fast)) return;
+    const double r = median(t.at(slow)) / median(t.at(fast));
+    state.counters[label] = r;
+    const std::string goal =
+        target > 0 ? "target " + std::to_string(static_cast<int>(target)) + "x" : "";
+    std::printf("%-36s %7.1fx  %-12s (medians %.4g s / %.4g s per %zu viewpoints)\n", label, r,
+                goal.c_str(), median(t.at(slow)), median(t.at(fast)), kViewpoints);
+  };
+  ratio("explo_octomap_nbvp_over_vsep", "explo_octomap", "explo_vsep", 100);
+  ratio("explo_reference_over_vsep", "explo_reference", "explo_vsep", 0);
+  ratio("explo_octomap_released_over_vsep", "explo_octomap_released", "explo_vsep", 0);
+  ratio("saliency_reference_over_vsep", "sal_reference", "sal_vsep", 20);
+}
+
+void BM_ExplorationGainScaling(benchmark::State& state, int impl) {
+  const int r_mm = static_cast<int>(state.range(0));
+  const Fixture& f = scaling_fixture(r_mm);
+  std::vector<double> out(f.xi.size());
+  double sum = 0.0;
+  static const char* const kImpl[] = {"vsep1", "reference", "octomap"};
+  timed(state, std::string("scaling_") + kImpl[impl] + "_" + std::to_string(r_mm), f.xi.size(),
+        [&] {
+          if (impl == 0) {  // one thread: the scaling of the kernel, not of the thread pool
+            for (const State4& s : f.xi)
+              sum += f.eval->exploration_gain(*f.grid, s);
+          } else if (impl == 1) {
+            for (const State4& s : f.xi)
+              sum += test::reference_exploration_gain(*f.grid, f.config, s);
+          } else {
+            for (const State4& s : f.xi)
+              sum += f.nbvp->gain(s);
+          }
+        });
+  benchmark::DoNotOptimize(sum);
+}
+
+BENCHMARK(BM_ExplorationGain_vsep)
+    ->Name("BM_ExplorationGain/vsep")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExplorationGain_reference)
+    ->Name("BM_ExplorationGain/reference")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_ExplorationGain_octomap_nbvp)
+    ->Name("BM_ExplorationGain/octomap_nbvp")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_ExplorationGain_octomap_nbvp_released)
+    ->Name("BM_ExplorationGain/octomap_nbvp_released")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_SaliencyGain_vsep)
+    ->Name("BM_SaliencyGain/vsep")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SaliencyGain_reference)
+    ->Name("BM_SaliencyGain/reference")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
+BENCHMARK(BM_GainRatios)->Iterations(1);
+BENCHMARK_CAPTURE(BM_ExplorationGainScaling, vsep_1thread, 0)
+    ->Arg(200)
+    ->Arg(100)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ExplorationGainScaling, reference, 1)
+    ->Arg(200)
+    ->Arg(100)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_ExplorationGainScaling, octomap_nbvp, 2)
+    ->Arg(200)
+    ->Arg(100)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+}  // namespace
+}  // namespace vsep

@@ -1,0 +1,61 @@
+#pragma once
+// The NBVP-style baseline of the exploration gain on OctoMap (BM_ExplorationGain/
+// octomap_nbvp): the same map copied into an octomap::OcTree voxel by voxel (same resolution
+// and key alignment, same log-odds and thresholds, pruned as a mapping server keeps it), and
+// the gain computed the way NBVP's RrtTree::gain() does (Bircher et al. 2016,
+// ethz-asl/nbvplanner):
+//   for every voxel centre in the cube of half-side d_max around the viewpoint, clipped to
+//   V^E: skip it when out of range or outside the FoV planes; otherwise look its state up in
+//   the octree and test its line of sight with OcTree::computeRayKeys, searching every key
+//   of the ray except the target's own (volumetric_mapping's getVisibility with unknown
+//   cells not blocking); add w_unmapped / w_occupied / w_free when visible; times r³.
+// Each voxel is tested whatever its state, as NBVP does (its weights only pick the sum).
+//
+// Deliberate differences from the released NBVP, each in the baseline's favour or needed to
+// count the same voxel set as the reference: the range test compares the distance with
+// d_max (NBVP compares the norm with d_max², so in effect it has no range test); the FoV
+// planes have no √2 r inward margin; the plane normals are rotated by the yaw once per
+// viewpoint instead of once per voxel; one KeyRay is reused per call (volumetric_mapping
+// constructs a fresh 100 000-key KeyRay, 600 kB zero-filled, for every voxel).
+//
+// NbvpCosts::kAsReleased keeps the same voxel set and results but pays the released code's
+// per-voxel costs as well: the FoV normals rotated by the yaw and normalised for every voxel,
+// and a fresh KeyRay per line of sight. It is a supplementary measurement of what NBVP as
+// released spends, not the baseline of record (kLean).
+//
+// Thread safety: gain() is const and allocation-free after construction apart from its
+// KeyRay; concurrent calls are safe (OcTree search is read-only) but NBVP runs it on one
+// thread, and so does the benchmark.
+
+#include <octomap/OcTree.h>
+
+#include <memory>
+
+#include "vsep/kernels/gains.hpp"
+
+namespace vsep::test {
+
+/// The grid's known voxels as an OcTree (unknown voxels absent), thresholds copied, pruned.
+[[nodiscard]] std::unique_ptr<octomap::OcTree> to_octree(const VoxelGrid& grid);
+
+enum class NbvpCosts { kLean, kAsReleased };
+
+class NbvpOctomapGain {
+ public:
+  /// `grid` only provides V^E (as voxel keys) and must match the tree's resolution.
+  NbvpOctomapGain(const octomap::OcTree& tree, const VoxelGrid& grid, const GainConfig& config,
+                  NbvpCosts costs = NbvpCosts::kLean);
+
+  [[nodiscard]] ExplorationCounts counts(const State4& xi) const;
+  [[nodiscard]] double gain(const State4& xi) const;
+
+ private:
+  const octomap::OcTree* tree_;
+  GainConfig config_;
+  VoxelKey bounds_min_, bounds_max_;
+  NbvpCosts costs_;
+  Vec3d normals_C_[4];  // inward normals of the four FoV planes, camera frame
+  Vec3d normals_B_[4];  // the same in the body frame
+};
+
+}  // namespace vsep::test

@@ -1,0 +1,320 @@
+// Gain kernels on small hand-made maps: the definitions (what blocks, what counts), the
+// formulas, errors, and bit-identical results for any thread count.
+
+#include <gtest/gtest.h>
+#include <tbb/task_arena.h>
+
+#include <cstring>
+#include <numbers>
+
+#include "support/gain_maps.hpp"
+#include "support/gain_reference.hpp"
+#include "support/test_paths.hpp"
+#include "vsep/io/map_file.hpp"
+#include "vsep/kernels/gains.hpp"
+
+namespace vsep {
+namespace {
+
+constexpr double kR = 0.2;
+
+GridConfig room_config() {
+  GridConfig c;
+  c.resolution_m = kR;
+  c.bounds = {Vec3d(0, 0, 0), Vec3d(8, 8, 4)};
+  return c;
+}
+
+GainConfig level_camera() {  // no pitch: the optical axis is the body x axis
+  GainConfig c;
+  c.resolution_m = kR;
+  c.camera.pitch_down_rad = 0.0;
+  return c;
+}
+
+void set_voxel(VoxelGrid& g, const VoxelKey& k, VoxelState s) {
+  const uint32_t b = g.get_or_allocate(block_of(k));
+  g.set_log_odds(b, local_index(k), is_occupied(s) ? g.log_odds_max() : g.log_odds_min());
+  if (s == VoxelState::kOccupiedSalient || s == VoxelState::kOccupiedInhibited)
+    g.set_saliency(
+        b, local_index(k), 200.0f,
+        s == VoxelState::kOccupiedSalient ? SaliencyState::kSalient : SaliencyState::kInhibited,
+        0.0f);
+}
+
+void fill(VoxelGrid& g, VoxelKey lo, VoxelKey hi, VoxelState s) {
+  for (int32_t z = lo.z; z <= hi.z; ++z)
+    for (int32_t y = lo.y; y <= hi.y; ++y)
+      for (int32_t x = lo.x; x <= hi.x; ++x)
+        set_voxel(g, {x, y, z}, s);
+}
+
+// Viewpoint at the centre of voxel (5, 20, 10), looking along +x.
+const State4 kXi{Vec3d(1.1, 4.1, 2.1), 0.0};
+
+TEST(ExplorationGain, AVoxelNeverBlocksItselfButShadowsWhatIsBehind) {
+  VoxelGrid g(room_config());
+  const GainEvaluator eval(level_camera());
+  const ExplorationCounts empty = eval.exploration_counts(g, kXi);
+  set_voxel(g, {15, 20, 10}, VoxelState::kOccupiedNormal);  // 2 m ahead on the optical axis
+  const ExplorationCounts fast = eval.exploration_counts(g, kXi);
+  const ExplorationCounts ref = test::reference_exploration_counts(g, level_camera(), kXi);
+  EXPECT_EQ(fast.occupied, 1u);
+  EXPECT_EQ(ref.occupied, 1u);
+  // Every voxel on the axis behind it is hidden: at least the 10 up to 4.5 m.
+  EXPECT_LE(fast.unknown + 10, empty.unknown);
+  EXPECT_LE(ref.unknown + 10, empty.unknown);
+  EXPECT_EQ(fast.free, 0u);
+}
+
+TEST(ExplorationGain, UnknownDoesNotBlockOccupiedDoes) {
+  VoxelGrid g(room_config());
+  const GainEvaluator eval(level_camera());
+  const ExplorationCounts empty = eval.exploration_counts(g, kXi);
+  // Free corridor up to x = 3 m, then unknown: everything still visible.
+  fill(g, {5, 10, 5}, {14, 30, 15}, VoxelState::kFree);
+  const ExplorationCounts corridor = eval.exploration_counts(g, kXi);
+  EXPECT_EQ(corridor.total(), empty.total());
+  EXPECT_GT(corridor.free, 0u);
+  EXPECT_EQ(corridor, test::reference_exploration_counts(g, level_camera(), kXi));
+  // A wall at x = 3.0-3.2 m covering the field of view: nothing unknown beyond it is seen.
+  fill(g, {15, 0, 0}, {15, 39, 19}, VoxelState::kOccupiedNormal);
+  const ExplorationCounts walled = eval.exploration_counts(g, kXi);
+  const ExplorationCounts ref = test::reference_exploration_counts(g, level_camera(), kXi);
+  EXPECT_EQ(walled.unknown, ref.unknown);  // the voxels around the free corridor, before the wall
+  EXPECT_EQ(walled.free, ref.free);
+  EXPECT_GT(walled.occupied, 0u);
+  EXPECT_NEAR(walled.occupied, ref.occupied,
+              0.05 * ref.occupied);  // oblique wall voxels: see gains.hpp
+  std::printf("wall voxels seen: fast %u, reference %u\n", walled.occupied, ref.occupied);
+}
+
+TEST(ExplorationGain, OnlyVoxelsInsideTheBoundsCount) {
+  // Looking out of V^E through its face at x = 8 m: unknown voxels beyond are not explorable.
+  VoxelGrid g(room_config());
+  GridConfig wide = room_config();
+  wide.bounds.max.x() = 20.0;
+  const VoxelGrid g_wide(wide);
+  const GainEvaluator eval(level_camera());
+  const State4 xi{Vec3d(6.5, 4.1, 2.1), 0.0};
+  const ExplorationCounts inside = eval.exploration_counts(g, xi);
+  const ExplorationCounts all = eval.exploration_counts(g_wide, xi);
+  EXPECT_EQ(inside, test::reference_exploration_counts(g, level_camera(), xi));
+  EXPECT_LT(inside.unknown, all.unknown / 4);
+  EXPECT_GT(inside.unknown, 0u);
+}
+
+TEST(ExplorationGain, WeightsScaleTheCountsByTheVoxelVolume) {
+  VoxelGrid g(room_config());
+  fill(g, {5, 10, 5}, {14, 30, 15}, VoxelState::kFree);
+  fill(g, {15, 0, 0}, {15, 39, 9}, VoxelState::kOccupiedNormal);  // lower half of a wall
+  GainConfig c = level_camera();
+  c.weights = {1.0, 2.0, 3.0};
+  const GainEvaluator eval(c);
+  const ExplorationCounts n = eval.exploration_counts(g, kXi);
+  ASSERT_GT(n.unknown * n.free * n.occupied, 0u);
+  EXPECT_DOUBLE_EQ(eval.exploration_gain(g, kXi),
+                   kR * kR * kR * (n.unknown + 2.0 * n.occupied + 3.0 * n.free));
+  const GainEvaluator defaults(level_camera());
+  EXPECT_DOUBLE_EQ(defaults.exploration_gain(g, kXi), kR * kR * kR * n.unknown);
+}
+
+TEST(ExplorationGain, BranchRecursionDiscountsByTheCost) {
+  EXPECT_DOUBLE_EQ(branch_exploration_gain(2.0, 3.0, 1.0), 2.0 + 3.0 * std::exp(-0.5));
+  EXPECT_DOUBLE_EQ(branch_exploration_gain(2.0, 3.0, 0.0), 5.0);
+  EXPECT_DOUBLE_EQ(branch_exploration_gain(0.0, 3.0, 2.0, 1.0), 3.0 * std::exp(-2.0));
+  // Along a branch root -> n1 -> n2 with edge costs 1.5 and 2.0.
+  const double g1 = branch_exploration_gain(0.0, 4.0, 1.5);
+  const double g2 = branch_exploration_gain(g1, 6.0, 2.0);
+  EXPECT_DOUBLE_EQ(g2, 4.0 * std::exp(-0.75) + 6.0 * std::exp(-1.0));
+}
+
+TEST(SaliencyGain, TheApTermIsAGaussianFallOffOfAboutTwoMetres) {
+  const GainConfig c;  // τ = 1e5, f_x f_y ≈ 4.97e5
+  EXPECT_NEAR(saliency_term(1.0, 1.0, c.tau, c.fx, c.fy), 0.818, 1e-3);
+  EXPECT_NEAR(saliency_term(1.0, 9.0, c.tau, c.fx, c.fy), 0.164, 1e-3);
+  EXPECT_NEAR(saliency_term(1.0, 4.5 * 4.5, c.tau, c.fx, c.fy), 0.0171, 1e-4);
+  EXPECT_NEAR(saliency_term(200.0, 1.857 * 1.857, c.tau, c.fx, c.fy), 100.0, 0.05);
+}
+
+struct SalientCase {
+  const char* what;
+  void (*setup)(VoxelGrid&);
+  bool visible;
+};
+
+const VoxelKey kTarget{15, 20, 10};  // 2 m ahead on the optical axis
+
+void clear_path(VoxelGrid& g) {
+  fill(g, {4, 19, 9}, {14, 21, 11}, VoxelState::kFree);
+}
+
+class SaliencyVisibility : public ::testing::TestWithParam<SalientCase> {};
+
+TEST_P(SaliencyVisibility, MatchesTheDefinition) {
+  VoxelGrid g(room_config());
+  GetParam().setup(g);
+  const GainEvaluator eval(level_camera());
+  const double z_sq = (g.center_of(kTarget) - kXi.position).squaredNorm();
+  const GainConfig c = level_camera();
+  const double expected = GetParam().visible ? saliency_term(200.0, z_sq, c.tau, c.fx, c.fy) : 0.0;
+  EXPECT_DOUBLE_EQ(eval.saliency_gain(g, kXi), expected) << GetParam().what;
+  EXPECT_DOUBLE_EQ(test::reference_saliency_gain(g, c, kXi), expected) << GetParam().what;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, SaliencyVisibility,
+    ::testing::Values(
+        SalientCase{"through free space",
+                    [](VoxelGrid& g) {
+                      clear_path(g);
+                      set_voxel(g, kTarget, VoxelState::kOccupiedSalient);
+                    },
+                    true},
+        SalientCase{"unknown voxels block",
+                    [](VoxelGrid& g) {  // the slab x = 10 is never updated: unknown
+                      fill(g, {4, 19, 9}, {9, 21, 11}, VoxelState::kFree);
+                      fill(g, {11, 19, 9}, {14, 21, 11}, VoxelState::kFree);
+                      set_voxel(g, kTarget, VoxelState::kOccupiedSalient);
+                    },
+                    false},
+        SalientCase{"occupied voxels block",
+                    [](VoxelGrid& g) {
+                      clear_path(g);
+                      set_voxel(g, {12, 20, 10}, VoxelState::kOccupiedNormal);
+                      set_voxel(g, kTarget, VoxelState::kOccupiedSalient);
+                    },
+                    false},
+        SalientCase{"inhibited voxels do not count",
+                    [](VoxelGrid& g) {
+                      clear_path(g);
+                      set_voxel(g, kTarget, VoxelState::kOccupiedInhibited);
+                    },
+                    false},
+        SalientCase{"a salient label on a free voxel does not count",
+                    [](VoxelGrid& g) {
+                      clear_path(g);
+                      set_voxel(g, kTarget, VoxelState::kFree);
+                      const uint32_t b = *g.block_index(block_of(kTarget));
+                      g.set_saliency(b, local_index(kTarget), 200.0f, SaliencyState::kSalient,
+                                     0.0f);
+                    },
+                    false},
+        SalientCase{"out of the field of view",
+                    [](VoxelGrid& g) {
+                      fill(g, {4, 4, 9}, {14, 36, 11}, VoxelState::kFree);
+                      set_voxel(g, {8, 35, 10}, VoxelState::kOccupiedSalient);  // 60° to the left
+                    },
+                    false},
+        SalientCase{"beyond d_max",
+                    [](VoxelGrid& g) {
+                      fill(g, {4, 19, 9}, {29, 21, 11}, VoxelState::kFree);
+                      set_voxel(g, {30, 20, 10}, VoxelState::kOccupiedSalient);  // 5 m
+                    },
+                    false}),
+    [](const auto& param_info) {
+      std::string n = param_info.param.what;
+      for (char& ch : n)
+        if (ch == ' ' || ch == '^') ch = '_';
+      return n;
+    });
+
+TEST(SaliencyGain, SumsOverVisibleSalientVoxels) {
+  VoxelGrid g(room_config());
+  fill(g, {4, 10, 5}, {16, 30, 15}, VoxelState::kFree);
+  const GainConfig c = level_camera();
+  double expected = 0.0;
+  for (const VoxelKey& k : {VoxelKey{17, 20, 10}, VoxelKey{17, 24, 11}, VoxelKey{17, 16, 8}}) {
+    set_voxel(g, k, VoxelState::kOccupiedSalient);
+    expected +=
+        saliency_term(200.0, (g.center_of(k) - kXi.position).squaredNorm(), c.tau, c.fx, c.fy);
+  }
+  const GainEvaluator eval(c);
+  EXPECT_NEAR(eval.saliency_gain(g, kXi), expected, 1e-12 * expected);
+}
+
+TEST(GainEvaluator, RejectsBadConfigsAndMismatchedInputs) {
+  auto expect_field = [](GainConfig c, const char* field) {
+    try {
+      const GainEvaluator e(c);
+      ADD_FAILURE() << "accepted bad " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  GainConfig c;
+  c.resolution_m = 0.0;
+  expect_field(c, "resolution_m");
+  c = {};
+  c.tau = -1.0;
+  expect_field(c, "tau");
+  c = {};
+  c.fx = std::nan("");
+  expect_field(c, "fx");
+  c = {};
+  c.weights.free = INFINITY;
+  expect_field(c, "weights");
+  c = {};
+  c.camera.fov_horizontal_rad = -1.0;
+  expect_field(c, "camera.fov_horizontal_rad");
+
+  const GainEvaluator eval(GainConfig{});
+  GridConfig other = room_config();
+  other.resolution_m = 0.1;
+  const VoxelGrid fine(other);
+  EXPECT_THROW((void)eval.exploration_gain(fine, kXi), std::invalid_argument);
+  EXPECT_THROW((void)eval.saliency_gain(fine, kXi), std::invalid_argument);
+  const VoxelGrid g(room_config());
+  std::vector<State4> xi(3, kXi);
+  std::vector<double> out(2);
+  EXPECT_THROW(eval.exploration_gains(g, xi, out), std::invalid_argument);
+  EXPECT_THROW(eval.saliency_gains(g, xi, out), std::invalid_argument);
+}
+
+TEST(GainEvaluator, ViewpointsThatSeeNothingGetZero) {
+  VoxelGrid g(room_config());
+  set_voxel(g, kTarget, VoxelState::kOccupiedSalient);
+  const GainEvaluator eval(GainConfig{});
+  for (const State4& xi : {State4{Vec3d(std::nan(""), 1, 1), 0.0}, State4{Vec3d(1, 1, 1), INFINITY},
+                           State4{Vec3d(1e12, 0, 0), 0.0}, State4{Vec3d(-40, 4, 2), 0.0}}) {
+    EXPECT_EQ(eval.exploration_gain(g, xi), 0.0);
+    EXPECT_EQ(eval.saliency_gain(g, xi), 0.0);
+  }
+  std::vector<double> out(1, -1.0);
+  const State4 bad{Vec3d(std::nan(""), 0, 0), 0.0};
+  eval.exploration_gains(g, std::span<const State4>(&bad, 1), out);
+  EXPECT_EQ(out[0], 0.0);
+}
+
+TEST(GainEvaluator, BatchesAreBitIdenticalForOneAndTwoThreadsAndMatchSingleCalls) {
+  const VoxelGrid grid = io::load_map(test::data_path("maps/box_room_half.vsepmap"));
+  const GainEvaluator eval(test::table_i_gain_config(grid.resolution()));
+  // More viewpoints than the 127 epochs of the visited set, so that it wraps around.
+  const std::vector<State4> xi = test::sample_free_viewpoints(grid, 300, 99);
+  auto run = [&](int threads, std::vector<double>& expl, std::vector<double>& sal) {
+    expl.assign(xi.size(), -1.0);
+    sal.assign(xi.size(), -1.0);
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      eval.exploration_gains(grid, xi, expl);
+      eval.saliency_gains(grid, xi, sal);
+    });
+  };
+  std::vector<double> e1, s1, e2, s2;
+  run(1, e1, s1);
+  run(2, e2, s2);
+  EXPECT_EQ(std::memcmp(e1.data(), e2.data(), e1.size() * sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(s1.data(), s2.data(), s1.size() * sizeof(double)), 0);
+  double total_e = 0.0, total_s = 0.0;
+  for (std::size_t i = 0; i < xi.size(); ++i) {
+    ASSERT_EQ(eval.exploration_gain(grid, xi[i]), e1[i]) << i;
+    ASSERT_EQ(eval.saliency_gain(grid, xi[i]), s1[i]) << i;
+    total_e += e1[i];
+    total_s += s1[i];
+  }
+  EXPECT_GT(total_e, 0.0);
+  EXPECT_GT(total_s, 0.0);
+}
+
+}  // namespace
+}  // namespace vsep

@@ -1,0 +1,168 @@
+// Gain kernels on the fixed maps of data/maps/ (oracle): the fast kernels against the
+// exhaustive reference at 200 random free viewpoints per map, and the OctoMap NBVP-style
+// baseline against the reference. The golden gains are in test_gains_golden.cpp.
+//
+// The maps are a parameter: add a file name to gain_test_map_paths() (gain_maps.cpp) or set
+// VSEP_GAIN_TEST_MAP to a path to run every test here on another map, e.g. the arena and
+// machine-shop maps once the simulator writes them.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+
+#include "support/gain_maps.hpp"
+#include "support/gain_reference.hpp"
+#include "support/nbvp_octomap.hpp"
+#include "support/test_paths.hpp"
+#include "vsep/io/map_file.hpp"
+
+namespace vsep {
+namespace {
+
+constexpr std::size_t kViewpoints = 200;
+constexpr uint64_t kSeed = 6;
+/// Fast kernel vs exhaustive reference (issue 6): the mean over viewpoints of the relative
+/// error, and the relative error of the summed gains.
+constexpr double kMaxRelativeError = 0.02;
+/// Per viewpoint, the ray set cannot follow every centre line exactly: a voxel's visibility is
+/// decided by a ray within R ≈ r / (2 d_max) of its centre line, and near silhouettes and
+/// grazing surfaces that flips some voxels. The reference itself is as sensitive: moving the
+/// viewpoint by kShiftM changes it by several percent at such viewpoints. The test requires
+/// the fast kernel's worst error to be no larger than max(2 %, the reference's own worst
+/// change under that shift), and prints both.
+constexpr double kShiftM = 0.01;
+/// Relative errors are taken where the reference sees at least this many voxels (or this
+/// saliency gain): below, a single voxel on an occlusion boundary is several percent. The
+/// absolute differences there are reported and bounded separately.
+constexpr uint32_t kMinVoxelsForRelative = 100;
+constexpr double kMinSaliencyForRelative = 10.0;  // ~ one salient voxel of S = 150 at 3.6 m
+constexpr uint32_t kMaxAbsoluteVoxels = 5;        // below kMinVoxelsForRelative
+constexpr double kMaxAbsoluteSaliency = 0.2;      // below kMinSaliencyForRelative
+/// OctoMap baseline vs reference: a different DDA (float coordinates, its own tie rules).
+constexpr double kMaxOctomapRelativeError = 0.01;
+constexpr std::size_t kOctomapViewpoints = 40;
+
+struct ErrorStats {
+  const char* what;
+  double worst = 0.0, sum = 0.0;
+  std::size_t n = 0;
+  double worst_abs = 0.0;
+  std::size_t n_abs = 0;
+  double ref_total = 0.0, fast_total = 0.0;
+
+  void add(double fast, double ref, double min_for_relative) {
+    ref_total += ref;
+    fast_total += fast;
+    if (ref >= min_for_relative) {
+      const double e = std::abs(fast - ref) / ref;
+      worst = std::max(worst, e);
+      sum += e;
+      ++n;
+    } else {
+      worst_abs = std::max(worst_abs, std::abs(fast - ref));
+      ++n_abs;
+    }
+  }
+  [[nodiscard]] double mean() const { return n == 0 ? 0.0 : sum / static_cast<double>(n); }
+  void print(const std::string& map) const {
+    std::printf(
+        "%s %-22s relative error worst %.4f mean %.4f over %zu viewpoints; total %.6g vs %.6g; "
+        "abs. error worst %.3g over %zu small ones\n",
+        map.c_str(), what, worst, mean(), n, fast_total, ref_total, worst_abs, n_abs);
+  }
+};
+
+class GainMaps : public ::testing::TestWithParam<std::filesystem::path> {
+ protected:
+  void SetUp() override {
+    grid_ = std::make_unique<VoxelGrid>(io::load_map(GetParam()));
+    config_ = test::table_i_gain_config(grid_->resolution());
+  }
+  std::string name() const { return GetParam().stem().string(); }
+  std::unique_ptr<VoxelGrid> grid_;
+  GainConfig config_;
+};
+
+TEST_P(GainMaps, FastKernelsAgreeWithTheExhaustiveReference) {
+  const VoxelGrid& grid = *grid_;
+  const GainEvaluator eval(config_);
+  const std::vector<State4> xi = test::sample_free_viewpoints(grid, kViewpoints, kSeed);
+  std::vector<double> fast_sal(xi.size());
+  eval.saliency_gains(grid, xi, fast_sal);
+  ErrorStats unknown{"unknown (expl. gain)"}, visible{"all visible voxels"},
+      saliency{"saliency gain"};
+  ErrorStats shifted_unknown{"reference, 1 cm shift, unknown"},
+      shifted_visible{"reference, 1 cm shift, all"};
+  std::mt19937_64 rng(kSeed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (std::size_t i = 0; i < xi.size(); ++i) {
+    const ExplorationCounts f = eval.exploration_counts(grid, xi[i]);
+    const ExplorationCounts r = test::reference_exploration_counts(grid, config_, xi[i]);
+    unknown.add(f.unknown, r.unknown, kMinVoxelsForRelative);
+    visible.add(f.total(), r.total(), kMinVoxelsForRelative);
+    saliency.add(fast_sal[i], test::reference_saliency_gain(grid, config_, xi[i]),
+                 kMinSaliencyForRelative);
+    State4 moved = xi[i];
+    moved.position += kShiftM * Vec3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const ExplorationCounts rs = test::reference_exploration_counts(grid, config_, moved);
+    shifted_unknown.add(rs.unknown, r.unknown, kMinVoxelsForRelative);
+    shifted_visible.add(rs.total(), r.total(), kMinVoxelsForRelative);
+  }
+  shifted_unknown.print(name());
+  shifted_visible.print(name());
+  const std::pair<const ErrorStats*, double> checks[] = {
+      {&unknown, std::max(kMaxRelativeError, shifted_unknown.worst)},
+      {&visible, std::max(kMaxRelativeError, shifted_visible.worst)},
+      {&saliency, kMaxRelativeError}};
+  for (const auto& [s, max_worst] : checks) {
+    s->print(name());
+    EXPECT_LE(s->mean(), kMaxRelativeError) << s->what;
+    EXPECT_LE(s->worst, max_worst) << s->what;
+    const double total_error =
+        std::abs(s->fast_total - s->ref_total) / std::max(1e-300, s->ref_total);
+    EXPECT_LE(total_error, kMaxRelativeError) << s->what;
+  }
+  EXPECT_LE(unknown.worst_abs, kMaxAbsoluteVoxels);
+  EXPECT_LE(visible.worst_abs, kMaxAbsoluteVoxels);
+  EXPECT_LE(saliency.worst_abs, kMaxAbsoluteSaliency);
+  EXPECT_GT(visible.n, kViewpoints / 2) << "too few viewpoints see enough voxels to test";
+}
+
+TEST_P(GainMaps, OctomapNbvpBaselineAgreesWithTheReference) {
+  const VoxelGrid& grid = *grid_;
+  const auto tree = test::to_octree(grid);
+  const test::NbvpOctomapGain baseline(*tree, grid, config_);
+  const std::vector<State4> xi = test::sample_free_viewpoints(grid, kOctomapViewpoints, kSeed + 1);
+  ErrorStats unknown{"octomap unknown"}, visible{"octomap all visible"};
+  for (const State4& s : xi) {
+    const ExplorationCounts b = baseline.counts(s);
+    const ExplorationCounts r = test::reference_exploration_counts(grid, config_, s);
+    unknown.add(b.unknown, r.unknown, kMinVoxelsForRelative);
+    visible.add(b.total(), r.total(), kMinVoxelsForRelative);
+  }
+  for (const ErrorStats* s : {&unknown, &visible}) {
+    s->print(name());
+    EXPECT_LE(s->worst, kMaxOctomapRelativeError) << s->what;
+  }
+  EXPECT_LE(unknown.worst_abs, kMaxAbsoluteVoxels);
+  // The released-cost variant only adds overheads: identical counts.
+  const test::NbvpOctomapGain released(*tree, grid, config_, test::NbvpCosts::kAsReleased);
+  for (std::size_t i = 0; i < 3; ++i)
+    EXPECT_EQ(released.counts(xi[i]), baseline.counts(xi[i])) << i;
+}
+
+INSTANTIATE_TEST_SUITE_P(Maps, GainMaps, ::testing::ValuesIn(test::gain_test_map_paths()),
+                         [](const auto& param_info) {
+                           std::string n = param_info.param.stem().string();
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
+
+}  // namespace
+}  // namespace vsep
