@@ -292,6 +292,7 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, const 
   counts.occupied = n[kOccupied];
   return counts;
 }
+
 void GainEvaluator::Impl::collect_salient(const VoxelGrid& grid, SalientIndex& out) {
   out.points.clear();
   out.buckets.clear();
