@@ -257,6 +257,9 @@ TEST(GainEvaluator, RejectsBadConfigsAndMismatchedInputs) {
   c = {};
   c.camera.fov_horizontal_rad = -1.0;
   expect_field(c, "camera.fov_horizontal_rad");
+  c = {};
+  c.resolution_m = 0.01;  // 4.5 m / 0.01 m = 450 voxels of range: too large a visited cube
+  expect_field(c, "max_range_m / resolution_m");
 
   const GainEvaluator eval(GainConfig{});
   GridConfig other = room_config();

@@ -62,7 +62,8 @@ struct GainScratch {
 
 namespace {
 
-constexpr int kStampMargin = 2;  // voxels beyond ceil(d_max / r) in the visited cube
+constexpr int kStampMargin = 2;              // voxels beyond ceil(d_max / r) in the visited cube
+constexpr double kMaxRangeInVoxels = 256.0;  // d_max / r; the cube is then 517^3 x 4 B
 
 [[noreturn]] void fail(const std::string& what) {
   throw std::invalid_argument("GainConfig." + what);
@@ -137,8 +138,10 @@ void validate(const GainConfig& c) {
   if (!finite_positive(c.resolution_m)) fail("resolution_m must be finite and > 0");
   if (c.resolution_m >= 0.5 * c.camera.max_range_m)
     fail("resolution_m must be < camera.max_range_m / 2");
-  if (c.camera.max_range_m / c.resolution_m > 2000.0)
-    fail("camera.max_range_m / resolution_m must be <= 2000 (visited-set size)");
+  if (c.camera.max_range_m / c.resolution_m > kMaxRangeInVoxels)
+    fail(
+        "camera.max_range_m / resolution_m must be <= 256 (the per-thread visited cube holds "
+        "(2 d/r + 5)^3 stamps)");
   const ExplorationWeights& w = c.weights;
   if (!std::isfinite(w.unmapped) || !std::isfinite(w.occupied) || !std::isfinite(w.free))
     fail("weights must be finite");

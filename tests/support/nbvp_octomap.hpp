@@ -23,6 +23,7 @@
 // and a fresh KeyRay per line of sight. It is a supplementary measurement of what NBVP as
 // released spends, not the baseline of record (kLean).
 //
+// Lifetime: NbvpOctomapGain keeps a pointer to the tree, which must outlive it.
 // Thread safety: gain() is const and allocation-free after construction apart from its
 // KeyRay; concurrent calls are safe (OcTree search is read-only) but NBVP runs it on one
 // thread, and so does the benchmark.

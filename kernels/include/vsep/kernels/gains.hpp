@@ -39,12 +39,13 @@
 // and may be called concurrently from any threads. Each thread gets its own scratch (the
 // visited set and ray buffers), created on its first call and kept for the evaluator's
 // lifetime, so no call allocates after a thread's first one (a saliency batch allocates
-// its candidate list once per batch). The grid must not be mutated during a call
-// (VoxelGrid's reader/writer contract). Batched calls run a tbb::parallel_for across
-// viewpoints; run them inside a tbb::task_arena to bound the threads. A viewpoint's
-// evaluation never waits on TBB, so a thread's scratch is never used by two evaluations at
-// once, nested parallelism included. Every gain is computed by one thread in a fixed order,
-// so results are bit-identical for any thread count and equal to the single-call results.
+// its candidate list once per batch). The scratch of a thread is a cube of (2 d/r + 5)^3
+// 4-byte stamps: 470 kB at Table I (r = 0.2 m, d_max = 4.5 m), 3.4 MB at r = 0.1 m. The grid must
+// not be mutated during a call (VoxelGrid's reader/writer contract). Batched calls run a
+// tbb::parallel_for across viewpoints; run them inside a tbb::task_arena to bound the threads. A
+// viewpoint's evaluation never waits on TBB, so a thread's scratch is never used by two evaluations
+// at once, nested parallelism included. Every gain is computed by one thread in a fixed order, so
+// results are bit-identical for any thread count and equal to the single-call results.
 //
 // Occlusion source. This round a ray is cut by the DDA itself when it enters an occupied
 // voxel. The march is split so that the cut can come from the Embree scene of occupied
@@ -82,7 +83,8 @@ struct GainConfig {
   double fy = 705.71;
 };
 
-/// Throws std::invalid_argument naming the field.
+/// Throws std::invalid_argument naming the field (also: camera.max_range_m / resolution_m
+/// must be <= 256, which bounds the per-thread scratch).
 void validate(const GainConfig& config);
 
 /// Visible voxels inside V^E, by state (occupied: normal, salient and inhibited).
@@ -122,7 +124,8 @@ struct GainScratch;  // per-thread visited set and ray buffers (gains.cpp)
 
 class GainEvaluator {
  public:
-  /// Validates the config and builds the ray set; throws std::invalid_argument.
+  /// Validates the config and builds the ray set; throws std::invalid_argument. It keeps
+  /// no reference to any grid. A moved-from evaluator may only be assigned or destroyed.
   explicit GainEvaluator(const GainConfig& config);
   ~GainEvaluator();
   GainEvaluator(GainEvaluator&&) noexcept;
