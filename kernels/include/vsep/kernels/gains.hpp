@@ -120,8 +120,6 @@ inline constexpr double kExplorationLambda = 0.5;  // λ, Table I
   return parent_gain + node_gain * std::exp(-lambda * cost);
 }
 
-struct GainScratch;  // per-thread visited set and ray buffers (gains.cpp)
-
 class GainEvaluator {
  public:
   /// Validates the config and builds the ray set; throws std::invalid_argument. It keeps

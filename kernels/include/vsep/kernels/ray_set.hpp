@@ -25,7 +25,8 @@
 // hence ∠PQ <= R for every P in the frustum. Each row spans only the azimuths its band of
 // elevations can reach, so the corners of the field of view cost no extra rays. The rows
 // behave like a square lattice of spacing √2 R on the sphere: about Ω / (2 R²) rays for a
-// field of view of solid angle Ω (≈ 1300 at Table I: 1.27 sr, R = 0.0218 rad).
+// field of view of solid angle Ω (Table I: Ω = 1.27 sr, R = 0.0218 rad, Ω / 2R² = 1338; the
+// construction makes 1432 rays in 33 rows).
 //
 // Cells. The same construction partitions the field of view: ray (j, k) owns the
 // directions with β in its row's band [β_j - Δβ/2, β_j + Δβ/2) and α in
