@@ -1,14 +1,13 @@
 # All benchmarks are one Google Benchmark binary: build/bench/vsep_bench.
 # Benchmarks that compare implementations on the same input are named BM_<Name>/<impl>.
+# References, baselines and analytic scenes come from vsep_test_support (tests/support).
 add_executable(vsep_bench)
 target_sources(vsep_bench PRIVATE
   bench_voxel_grid.cpp
   bench_render.cpp
+  bench_gains.cpp
+  bench_map_scene.cpp
+  bench_saliency_projection.cpp
 )
-target_link_libraries(vsep_bench PRIVATE vsep::io benchmark::benchmark benchmark::benchmark_main octomap octomath)
-target_compile_definitions(vsep_bench PRIVATE VSEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(vsep_bench PRIVATE vsep_test_support benchmark::benchmark benchmark::benchmark_main)
 vsep_set_warnings(vsep_bench)
-# Map scene and saliency mapping (issue #5); the analytic rooms come from the test support.
-target_sources(vsep_bench PRIVATE bench_map_scene.cpp bench_saliency_projection.cpp
-  ${PROJECT_SOURCE_DIR}/tests/support/mapping_scenes.cpp)
-target_include_directories(vsep_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -14,6 +14,9 @@ target_sources(vsep_kernels PRIVATE
   src/inhibition.cpp
   src/world_scene.cpp
   src/render.cpp
+  src/frustum.cpp
+  src/ray_set.cpp
+  src/gains.cpp
 )
 target_include_directories(vsep_kernels PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
