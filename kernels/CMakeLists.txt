@@ -6,6 +6,9 @@ target_sources(vsep_kernels PRIVATE
   src/geometry.cpp
   src/voxel_grid.cpp
   src/depth_integration.cpp
+  src/saliency.cpp
+  src/saliency_reference.cpp
+  src/saliency_stages.cpp
 )
 target_include_directories(vsep_kernels PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
