@@ -24,3 +24,5 @@ function(vsep_add_test name)
 endfunction()
 
 vsep_add_test(test_voxel_grid SOURCES test_voxel_grid.cpp LABELS unit)
+vsep_add_test(test_saliency SOURCES test_saliency.cpp LABELS unit)
+vsep_add_test(test_saliency_photos SOURCES test_saliency_photos.cpp LABELS regression)
