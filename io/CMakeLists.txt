@@ -18,6 +18,7 @@ install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # The command-line tool: build/vsep
 add_executable(vsep app/main.cpp)
+target_sources(vsep PRIVATE app/cmd_saliency.cpp)
 target_link_libraries(vsep PRIVATE vsep::io CLI11::CLI11)
 set_target_properties(vsep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 vsep_set_warnings(vsep)

@@ -11,5 +11,6 @@ namespace vsep::cli {
 using Runner = std::function<int()>;
 
 // One line per subcommand, e.g. void add_integrate(CLI::App& app, Runner& run);
+void add_saliency(CLI::App& app, Runner& run);
 
 }  // namespace vsep::cli
