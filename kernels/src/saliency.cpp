@@ -62,21 +62,23 @@ SurroundPlan plan_surround(double sigma_x) {
   return plan;
 }
 
-/// Surround buffers of one scale of one octave.
-struct OctaveSurround {
-  cv::Mat coarse, blurred;  // block means and their blur, on the coarse grid
+/// Buffers of one layer (octave o, scale s) of one channel.
+struct LayerWork {
+  cv::Mat contrast;         // |c - s|: on-off + off-on of eq. (3)
+  cv::Mat coarse, blurred;  // block means of c and their blur, on the coarse grid
   cv::Mat rows_x;           // `blurred` up-sampled along x: coarse rows x octave width
-  cv::Mat full;             // the surround when the plan's factor is 1
+  cv::Mat full;             // the surround, when the plan's factor is 1
+  std::vector<float> row_sum, row, weight_x;
+  std::vector<int> index_x;
 };
 
 /// Buffers of one octave of one channel. Sizes differ between octaves, so each octave keeps
 /// its own and nothing is reallocated after the first frame of a size.
 struct OctaveWork {
-  std::vector<cv::Mat> centre;           // [s], s = 0..n-1
-  cv::Mat contrast;                      // sum over the scales of |c - s|
-  cv::Mat fused;                         // across-scale sum of this and the coarser octaves
-  cv::Mat half;                          // the previous octave's last scale, halved or blurred
-  std::vector<OctaveSurround> surround;  // [s]
+  std::vector<cv::Mat> centre;    // [s], s = 0..n-1
+  cv::Mat half;                   // the previous octave's last scale, halved or blurred
+  cv::Mat fused;                  // across-scale sum of this and the coarser octaves
+  std::vector<LayerWork> layers;  // [s]
 };
 
 /// Buffers of one opponent channel.
@@ -84,66 +86,56 @@ struct ChannelWork {
   cv::Mat plane, base;           // base: the plane at octave first_octave
   std::vector<cv::Mat> skipped;  // octaves below first_octave
   std::vector<OctaveWork> octaves;
-  std::vector<float> row_sum, row_lerp, weight_x;  // scratch rows; octave 0 is the largest
-  std::vector<int> index_x;
   cv::Mat conspicuity;
 };
 
 /// k x k block means of `c` with replicated borders, on a grid offset by one block (so that
-/// every up-sampling tap of surround_contrast() lies inside it).
+/// every up-sampling tap of layer_contrast() lies inside it).
 void block_means(const cv::Mat& c, int k, cv::Mat& coarse, std::vector<float>& row_sum) {
   const int w = c.cols, h = c.rows;
   const int pad = k;
   const int cw = (w + 2 * k + k - 1) / k, chh = (h + 2 * k + k - 1) / k;
   coarse.create(chh, cw, CV_32FC1);
   row_sum.resize(static_cast<std::size_t>(w));
+  float* sum_row = row_sum.data();
   const float inv = 1.0f / static_cast<float>(k * k);
   for (int j = 0; j < chh; ++j) {
     std::fill(row_sum.begin(), row_sum.end(), 0.0f);
     for (int dy = 0; dy < k; ++dy) {
-      const int y = std::clamp(j * k - pad + dy, 0, h - 1);
-      const float* src = c.ptr<float>(y);
+      const float* src = c.ptr<float>(std::clamp(j * k - pad + dy, 0, h - 1));
       for (int x = 0; x < w; ++x)
-        row_sum[static_cast<std::size_t>(x)] += src[x];
+        sum_row[x] += src[x];
     }
     float* dst = coarse.ptr<float>(j);
     for (int i = 0; i < cw; ++i) {
       float sum = 0.0f;
-      for (int dx = 0; dx < k; ++dx) {
-        sum += row_sum[static_cast<std::size_t>(std::clamp(i * k - pad + dx, 0, w - 1))];
-      }
+      for (int dx = 0; dx < k; ++dx)
+        sum += sum_row[std::clamp(i * k - pad + dx, 0, w - 1)];
       dst[i] = sum * inv;
     }
   }
 }
 
-/// contrast = |c - s| (first scale of the octave) or contrast += |c - s|, s the surround of c:
-/// on-off + off-on of eq. (3).
-void add_abs_difference(const float* c, const float* s, float* contrast, int n, bool first) {
-  if (first) {
-    for (int x = 0; x < n; ++x)
-      contrast[x] = std::abs(c[x] - s[x]);
-  } else {
-    for (int x = 0; x < n; ++x)
-      contrast[x] += std::abs(c[x] - s[x]);
-  }
+void abs_difference(const float* c, const float* s, float* out, int n) {
+  for (int x = 0; x < n; ++x)
+    out[x] = std::abs(c[x] - s[x]);
 }
 
-void surround_contrast(const cv::Mat& c, const SurroundPlan& plan, bool first, cv::Mat& contrast,
-                       OctaveSurround& buffers, ChannelWork& w) {
+/// w.contrast = |c - s|, s the surround of the centre image c (eq. 2 with sigma_x of the plan).
+void layer_contrast(const cv::Mat& c, const SurroundPlan& plan, LayerWork& w) {
   const int width = c.cols, height = c.rows;
+  w.contrast.create(c.size(), CV_32FC1);
   if (plan.factor == 1) {
-    separable_blur(c, buffers.full, plan.kernel);
+    separable_blur(c, w.full, plan.kernel);
     for (int y = 0; y < height; ++y) {
-      add_abs_difference(c.ptr<float>(y), buffers.full.ptr<float>(y), contrast.ptr<float>(y), width,
-                         first);
+      abs_difference(c.ptr<float>(y), w.full.ptr<float>(y), w.contrast.ptr<float>(y), width);
     }
     return;
   }
 
   const int k = plan.factor;
-  block_means(c, k, buffers.coarse, w.row_sum);
-  separable_blur(buffers.coarse, buffers.blurred, plan.kernel);
+  block_means(c, k, w.coarse, w.row_sum);
+  separable_blur(w.coarse, w.blurred, plan.kernel);
 
   // Octave pixel x sits at coarse coordinate (x + pad - (k-1)/2) / k, pad = k. Bilinear
   // up-sampling, first along x for every coarse row, then along y per octave row.
@@ -157,40 +149,38 @@ void surround_contrast(const cv::Mat& c, const SurroundPlan& plan, bool first, c
     w.index_x[static_cast<std::size_t>(x)] = static_cast<int>(u0);
     w.weight_x[static_cast<std::size_t>(x)] = static_cast<float>(u - u0);
   }
-  const int coarse_rows = buffers.blurred.rows;
-  buffers.rows_x.create(coarse_rows, width, CV_32FC1);
+  w.rows_x.create(w.blurred.rows, width, CV_32FC1);
   const int* ix = w.index_x.data();
   const float* wx = w.weight_x.data();
-  for (int j = 0; j < coarse_rows; ++j) {
-    const float* src = buffers.blurred.ptr<float>(j);
-    float* dst = buffers.rows_x.ptr<float>(j);
+  for (int j = 0; j < w.blurred.rows; ++j) {
+    const float* src = w.blurred.ptr<float>(j);
+    float* dst = w.rows_x.ptr<float>(j);
     for (int x = 0; x < width; ++x) {
       const float a = src[ix[x]], b = src[ix[x] + 1];
       dst[x] = a + wx[x] * (b - a);
     }
   }
-  w.row_lerp.resize(static_cast<std::size_t>(width));
-  float* s = w.row_lerp.data();
+  w.row.resize(static_cast<std::size_t>(width));
+  float* s = w.row.data();
   for (int y = 0; y < height; ++y) {
     const double v = (static_cast<double>(y) + offset) * inv_k;
     const double v0 = std::floor(v);
-    const int j = static_cast<int>(v0);
     const float wy = static_cast<float>(v - v0);
-    const float* r0 = buffers.rows_x.ptr<float>(j);
-    const float* r1 = buffers.rows_x.ptr<float>(j + 1);
+    const float* r0 = w.rows_x.ptr<float>(static_cast<int>(v0));
+    const float* r1 = w.rows_x.ptr<float>(static_cast<int>(v0) + 1);
     for (int x = 0; x < width; ++x)
       s[x] = r0[x] + wy * (r1[x] - r0[x]);
-    add_abs_difference(c.ptr<float>(y), s, contrast.ptr<float>(y), width, first);
+    abs_difference(c.ptr<float>(y), s, w.contrast.ptr<float>(y), width);
   }
 }
 
 }  // namespace
 
 struct SaliencyModel::Workspace {
-  cv::Mat resized;  // the input at the processing size, when it differs from the input size
+  cv::Mat resized;             // the input at the processing size, when it differs from it
   std::array<cv::Mat, 3> bgr;  // planes of the processing image (views of it if grey)
   std::array<ChannelWork, kSaliencyChannels> channels;
-  std::array<cv::Mat, kSaliencyChannels> conspicuity;  // shallow views of channels[].conspicuity
+  std::array<cv::Mat, kSaliencyChannels> conspicuity;  // views of channels[].conspicuity
   FinishBuffers finish;
   // Kernels and plans, fixed by the config.
   cv::Mat centre_kernel;                     // sigma_c, octave 0 scale 0
@@ -213,8 +203,37 @@ struct SaliencyModel::Workspace {
     blur_after_half = scale_sigma(config.center_sigma_px, n - 1, n) >= kMinSigmaToSampleFirst;
     next_octave_kernel = gaussian_kernel(blur_after_half ? step / 2.0 : step);
     const double sigma_x = surround_sigma(config);
-    for (int s = 0; s < n; ++s)
+    for (int s = 0; s < n; ++s) {
       surround_plans.push_back(plan_surround(scale_sigma(sigma_x, s, n)));
+    }
+  }
+
+  /// Centre scale space of one channel (eq. 2), octave by octave.
+  void centre_pyramid(ChannelWork& w, int octaves, int n) const {
+    w.octaves.resize(static_cast<std::size_t>(octaves));
+    for (int o = 0; o < octaves; ++o) {
+      OctaveWork& ow = w.octaves[static_cast<std::size_t>(o)];
+      auto& c = ow.centre;
+      c.resize(static_cast<std::size_t>(n));
+      ow.layers.resize(static_cast<std::size_t>(n));
+      if (o == 0) {
+        separable_blur(w.base, c[0], centre_kernel);
+      } else {
+        const cv::Mat& last =
+            w.octaves[static_cast<std::size_t>(o - 1)].centre[static_cast<std::size_t>(n - 1)];
+        if (blur_after_half) {
+          half_size(last, ow.half);
+          separable_blur(ow.half, c[0], next_octave_kernel);
+        } else {
+          separable_blur(last, ow.half, next_octave_kernel);
+          half_size(ow.half, c[0]);
+        }
+      }
+      for (int s = 1; s < n; ++s) {
+        separable_blur(c[static_cast<std::size_t>(s - 1)], c[static_cast<std::size_t>(s)],
+                       step_kernels[static_cast<std::size_t>(s)]);
+      }
+    }
   }
 
   void conspicuity_of(const SaliencyConfig& config, int ch) {
@@ -228,47 +247,33 @@ struct SaliencyModel::Workspace {
     }
     skip_octaves(w.plane, config, w.skipped, w.base);
     const int n = config.scales_per_octave;
-    w.octaves.resize(static_cast<std::size_t>(octaves));
+    centre_pyramid(w, octaves, n);
 
-    for (int o = 0; o < octaves; ++o) {
-      OctaveWork& ow = w.octaves[static_cast<std::size_t>(o)];
-      auto& c = ow.centre;
-      c.resize(static_cast<std::size_t>(n));
-      ow.surround.resize(static_cast<std::size_t>(n));
-      if (o == 0) {
-        separable_blur(w.base, c[0], centre_kernel);
-      } else {
-        const auto& previous = w.octaves[static_cast<std::size_t>(o - 1)].centre;
-        const cv::Mat& last = previous[static_cast<std::size_t>(n - 1)];
-        if (blur_after_half) {
-          half_size(last, ow.half);
-          separable_blur(ow.half, c[0], next_octave_kernel);
-        } else {
-          separable_blur(last, ow.half, next_octave_kernel);
-          half_size(ow.half, c[0]);
-        }
-      }
-      for (int s = 1; s < n; ++s) {
-        separable_blur(c[static_cast<std::size_t>(s - 1)], c[static_cast<std::size_t>(s)],
-                       step_kernels[static_cast<std::size_t>(s)]);
-      }
-      ow.contrast.create(c[0].size(), CV_32FC1);
-      for (int s = 0; s < n; ++s) {
-        const auto i = static_cast<std::size_t>(s);
-        surround_contrast(c[i], surround_plans[i], s == 0, ow.contrast, ow.surround[i], w);
-      }
-    }
+    // The layers are independent: one task each (each writes only its own buffers).
+    tbb::parallel_for(tbb::blocked_range<int>(0, octaves * n, 1),
+                      [&](const tbb::blocked_range<int>& r) {
+                        for (int i = r.begin(); i < r.end(); ++i) {
+                          OctaveWork& ow = w.octaves[static_cast<std::size_t>(i / n)];
+                          const auto s = static_cast<std::size_t>(i % n);
+                          layer_contrast(ow.centre[s], surround_plans[s], ow.layers[s]);
+                        }
+                      });
 
     // Eq. (4) for both polarities at once: sum the layers of each octave, up-sample octave by
     // octave from the coarsest, then divide by 2 (eq. 5, f) and by the number of layers.
-    const cv::Mat* acc = &w.octaves[static_cast<std::size_t>(octaves - 1)].contrast;
-    for (int o = octaves - 2; o >= 0; --o) {
+    for (int o = octaves - 1; o >= 0; --o) {
       OctaveWork& ow = w.octaves[static_cast<std::size_t>(o)];
-      cv::resize(*acc, ow.fused, ow.contrast.size(), 0.0, 0.0, cv::INTER_CUBIC);
-      ow.fused += ow.contrast;
-      acc = &ow.fused;
+      if (o == octaves - 1) {
+        ow.layers[0].contrast.copyTo(ow.fused);
+      } else {
+        cv::resize(w.octaves[static_cast<std::size_t>(o + 1)].fused, ow.fused, ow.centre[0].size(),
+                   0.0, 0.0, cv::INTER_CUBIC);
+        ow.fused += ow.layers[0].contrast;
+      }
+      for (int s = 1; s < n; ++s)
+        ow.fused += ow.layers[static_cast<std::size_t>(s)].contrast;
     }
-    acc->convertTo(w.conspicuity, CV_32F, 1.0 / (2.0 * octaves * n));
+    w.octaves[0].fused.convertTo(w.conspicuity, CV_32F, 1.0 / (2.0 * octaves * n));
   }
 };
 
@@ -289,7 +294,8 @@ SaliencyStatus SaliencyModel::compute(const cv::Mat& image, cv::Mat& saliency_u8
       resize_input(image, processing_size(image.size(), config_.processing_scale), ws.resized),
       ws.bgr);
 
-  // One task per channel: each map is computed by one thread, whatever the thread count.
+  // One task per channel, with one nested task per layer: every buffer is written by one
+  // task and summed in a fixed order, so the result does not depend on the thread count.
   tbb::parallel_for(tbb::blocked_range<int>(0, kSaliencyChannels, 1),
                     [&](const tbb::blocked_range<int>& r) {
                       for (int ch = r.begin(); ch < r.end(); ++ch)

@@ -41,12 +41,13 @@
 //     and as the benchmark baseline.
 //   - SaliencyModel::compute(): the camera path. Centre blurs are separable 3-sigma kernels;
 //     the scale that feeds the next octave is blurred after the 2x2 mean, at half size;
-//     each surround blur runs on a k-times coarser copy (k x k block means of the centre
-//     image with replicated borders, Gaussian with the variance left over, bilinear
-//     up-sampling fused with |c - s|); on-off + off-on = |c - s| per layer, so the
-//     conspicuity needs one map per layer; across-scale addition sums each octave's layers
-//     and up-samples octave by octave (bilinear). Buffers are reused, the three channels
-//     run as TBB tasks. Agreement with the reference is tested (tests/test_saliency.cpp).
+//     each surround blur runs on a k-times coarser grid (k x k block means of the centre
+//     image with replicated borders, a Gaussian with the variance left over, bilinear
+//     up-sampling fused with |c - s|; k = 4 for the defaults); on-off + off-on = |c - s|
+//     per layer, so eqs. (3)-(5) need one map per layer; across-scale addition sums each
+//     octave's layers and up-samples octave by octave (bicubic). Buffers are reused; the
+//     channels and, inside each, the layers run as TBB tasks. Agreement with the reference
+//     is tested (tests/test_saliency*.cpp: Pearson > 0.97, kept-pixel IoU > 0.90).
 //
 // Input: CV_8UC3 in OpenCV's BGR order (cv::imread, the simulator; see engine/frame.hpp).
 // Also handled: CV_16U (scaled by 1/65535) and CV_32F (taken as already on [0,1], must be
@@ -111,13 +112,14 @@ struct SaliencyMaps {
 /// The camera path, with buffers owned and reused across frames.
 ///
 /// Threading: one model per thread (compute() mutates the buffers). Inside compute() the
-/// three channels run as TBB tasks in the caller's arena (run it inside a tbb::task_arena to
-/// bound the threads); each channel is computed by one task, so the result is bit-identical
-/// for any number of threads.
+/// three channels, and inside each channel the surround of every layer, run as TBB tasks in
+/// the caller's arena (call it inside a tbb::task_arena to bound the threads). Every buffer
+/// is written by one task and sums run in a fixed order, so the result is bit-identical for
+/// any number of threads.
 /// Lifetime and allocation: the buffers are sized on the first frame of a given input size
-/// and processing size and reused after that (OpenCV's filter and resize calls still use
-/// small internal scratch). The maps returned by the accessors stay valid until the next
-/// compute() and are overwritten by it.
+/// (and input type) and reused after that; only OpenCV's filter and resize calls still use
+/// small internal scratch. The maps returned by the accessors stay valid until the next
+/// compute() and are overwritten by it. A moved-from model must not be used.
 class SaliencyModel {
  public:
   /// Throws std::invalid_argument for an invalid config.
