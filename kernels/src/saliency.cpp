@@ -68,7 +68,7 @@ struct LayerWork {
   cv::Mat coarse, blurred;  // block means of c and their blur, on the coarse grid
   cv::Mat rows_x;           // `blurred` up-sampled along x: coarse rows x octave width
   cv::Mat full;             // the surround, when the plan's factor is 1
-  std::vector<float> row_sum, row, weight_x;
+  std::vector<float> row_sum, weight_x;
   std::vector<int> index_x;
 };
 
@@ -160,17 +160,16 @@ void layer_contrast(const cv::Mat& c, const SurroundPlan& plan, LayerWork& w) {
       dst[x] = a + wx[x] * (b - a);
     }
   }
-  w.row.resize(static_cast<std::size_t>(width));
-  float* s = w.row.data();
   for (int y = 0; y < height; ++y) {
     const double v = (static_cast<double>(y) + offset) * inv_k;
     const double v0 = std::floor(v);
     const float wy = static_cast<float>(v - v0);
     const float* r0 = w.rows_x.ptr<float>(static_cast<int>(v0));
     const float* r1 = w.rows_x.ptr<float>(static_cast<int>(v0) + 1);
+    const float* cp = c.ptr<float>(y);
+    float* out = w.contrast.ptr<float>(y);
     for (int x = 0; x < width; ++x)
-      s[x] = r0[x] + wy * (r1[x] - r0[x]);
-    abs_difference(c.ptr<float>(y), s, w.contrast.ptr<float>(y), width);
+      out[x] = std::abs(cp[x] - (r0[x] + wy * (r1[x] - r0[x])));
   }
 }
 
@@ -261,19 +260,41 @@ struct SaliencyModel::Workspace {
 
     // Eq. (4) for both polarities at once: sum the layers of each octave, up-sample octave by
     // octave from the coarsest, then divide by 2 (eq. 5, f) and by the number of layers.
+    const auto scale = static_cast<float>(1.0 / (2.0 * octaves * n));
     for (int o = octaves - 1; o >= 0; --o) {
       OctaveWork& ow = w.octaves[static_cast<std::size_t>(o)];
-      if (o == octaves - 1) {
-        ow.layers[0].contrast.copyTo(ow.fused);
-      } else {
+      const bool coarsest = o == octaves - 1;
+      if (!coarsest) {
         cv::resize(w.octaves[static_cast<std::size_t>(o + 1)].fused, ow.fused, ow.centre[0].size(),
                    0.0, 0.0, cv::INTER_CUBIC);
-        ow.fused += ow.layers[0].contrast;
+      } else {
+        ow.fused.create(ow.centre[0].size(), CV_32FC1);
       }
-      for (int s = 1; s < n; ++s)
-        ow.fused += ow.layers[static_cast<std::size_t>(s)].contrast;
+      cv::Mat& out = o == 0 ? w.conspicuity : ow.fused;  // octave 0: write the result directly
+      out.create(ow.fused.size(), CV_32FC1);
+      const float factor = o == 0 ? scale : 1.0f;
+      const int cols = out.cols;
+      for (int y = 0; y < out.rows; ++y) {  // row by row, so the passes stay in L1
+        const float* up = ow.fused.ptr<float>(y);
+        const float* first = ow.layers[0].contrast.ptr<float>(y);
+        float* dst = out.ptr<float>(y);
+        if (coarsest) {
+          std::copy(first, first + cols, dst);
+        } else {
+          for (int x = 0; x < cols; ++x)
+            dst[x] = up[x] + first[x];
+        }
+        for (int s = 1; s < n; ++s) {
+          const float* layer = ow.layers[static_cast<std::size_t>(s)].contrast.ptr<float>(y);
+          for (int x = 0; x < cols; ++x)
+            dst[x] += layer[x];
+        }
+        if (factor != 1.0f) {
+          for (int x = 0; x < cols; ++x)
+            dst[x] *= factor;
+        }
+      }
     }
-    w.octaves[0].fused.convertTo(w.conspicuity, CV_32F, 1.0 / (2.0 * octaves * n));
   }
 };
 

@@ -224,19 +224,18 @@ void finish(const std::array<cv::Mat, kSaliencyChannels>& conspicuity, cv::Size 
     saliency_u8.setTo(0);
     return;
   }
-  // Min-max normalisation to [0,1], in place (clamped against rounding).
+  // Min-max normalisation to [0,1] (clamped against rounding), then the input size.
+  const bool same_size = mean.size() == input_size;
+  cv::Mat& normalized = same_size ? buffers.normalized : mean;
   const auto flo = static_cast<float>(lo);
   const auto inv = static_cast<float>(1.0 / (hi - lo));
   for (int y = 0; y < mean.rows; ++y) {
-    float* m = mean.ptr<float>(y);
+    const float* m = mean.ptr<float>(y);
+    float* n = normalized.ptr<float>(y);
     for (int x = 0; x < mean.cols; ++x)
-      m[x] = std::clamp((m[x] - flo) * inv, 0.0f, 1.0f);
+      n[x] = std::clamp((m[x] - flo) * inv, 0.0f, 1.0f);
   }
-  if (mean.size() == input_size) {
-    mean.copyTo(buffers.normalized);
-  } else {
-    cv::resize(mean, buffers.normalized, input_size, 0.0, 0.0, cv::INTER_LINEAR);
-  }
+  if (!same_size) cv::resize(mean, buffers.normalized, input_size, 0.0, 0.0, cv::INTER_LINEAR);
 
   // Released node: 8-bit, histogram equalisation, threshold-to-zero at 256 (1 - f).
   buffers.normalized.convertTo(saliency_u8, CV_8U, 255.0);
