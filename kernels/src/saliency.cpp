@@ -85,8 +85,10 @@ struct OctaveWork {
 struct ChannelWork {
   cv::Mat plane, base;           // base: the plane at octave first_octave
   std::vector<cv::Mat> skipped;  // octaves below first_octave
+  int octave_count = 0;
   std::vector<OctaveWork> octaves;
-  cv::Mat conspicuity;
+  cv::Mat conspicuity;  // assembled on request, see Workspace::assemble()
+  bool conspicuity_ready = false;
 };
 
 /// k x k block means of `c` with replicated borders, on a grid offset by one block (so that
@@ -179,7 +181,8 @@ struct SaliencyModel::Workspace {
   cv::Mat resized;             // the input at the processing size, when it differs from it
   std::array<cv::Mat, 3> bgr;  // planes of the processing image (views of it if grey)
   std::array<ChannelWork, kSaliencyChannels> channels;
-  std::array<cv::Mat, kSaliencyChannels> conspicuity;  // views of channels[].conspicuity
+  cv::Mat octave1_sum;  // sum over the channels of their octave-1 across-scale sums
+  cv::Mat up;           // an octave-1 sum up-sampled to octave 0
   FinishBuffers finish;
   // Kernels and plans, fixed by the config.
   cv::Mat centre_kernel;                     // sigma_c, octave 0 scale 0
@@ -239,11 +242,9 @@ struct SaliencyModel::Workspace {
     ChannelWork& w = channels[static_cast<std::size_t>(ch)];
     opponent_plane(bgr, static_cast<SaliencyChannel>(ch), w.plane);
     const int octaves = octave_count(w.plane.size(), config);
-    if (octaves == 0) {
-      w.conspicuity.create(w.plane.size(), CV_32FC1);
-      w.conspicuity.setTo(0.0f);
-      return;
-    }
+    w.octave_count = octaves;
+    w.conspicuity_ready = false;
+    if (octaves == 0) return;
     skip_octaves(w.plane, config, w.skipped, w.base);
     const int n = config.scales_per_octave;
     centre_pyramid(w, octaves, n);
@@ -258,44 +259,104 @@ struct SaliencyModel::Workspace {
                         }
                       });
 
-    // Eq. (4) for both polarities at once: sum the layers of each octave, up-sample octave by
-    // octave from the coarsest, then divide by 2 (eq. 5, f) and by the number of layers.
-    const auto scale = static_cast<float>(1.0 / (2.0 * octaves * n));
-    for (int o = octaves - 1; o >= 0; --o) {
+    // Eq. (4) for both polarities at once: sum the layers of each octave and up-sample octave
+    // by octave from the coarsest, down to octave 1. Octave 0 (full size) is summed over the
+    // channels at once by saliency_mean(); conspicuity maps are assembled only on request.
+    for (int o = octaves - 1; o >= 1; --o) {
       OctaveWork& ow = w.octaves[static_cast<std::size_t>(o)];
-      const bool coarsest = o == octaves - 1;
-      if (!coarsest) {
+      if (o == octaves - 1) {
+        ow.fused.create(ow.centre[0].size(), CV_32FC1);
+        ow.fused.setTo(0.0f);
+      } else {
         cv::resize(w.octaves[static_cast<std::size_t>(o + 1)].fused, ow.fused, ow.centre[0].size(),
                    0.0, 0.0, cv::INTER_CUBIC);
-      } else {
-        ow.fused.create(ow.centre[0].size(), CV_32FC1);
       }
-      cv::Mat& out = o == 0 ? w.conspicuity : ow.fused;  // octave 0: write the result directly
-      out.create(ow.fused.size(), CV_32FC1);
-      const float factor = o == 0 ? scale : 1.0f;
-      const int cols = out.cols;
-      for (int y = 0; y < out.rows; ++y) {  // row by row, so the passes stay in L1
-        const float* up = ow.fused.ptr<float>(y);
-        const float* first = ow.layers[0].contrast.ptr<float>(y);
-        float* dst = out.ptr<float>(y);
-        if (coarsest) {
-          std::copy(first, first + cols, dst);
-        } else {
-          for (int x = 0; x < cols; ++x)
-            dst[x] = up[x] + first[x];
-        }
-        for (int s = 1; s < n; ++s) {
-          const float* layer = ow.layers[static_cast<std::size_t>(s)].contrast.ptr<float>(y);
-          for (int x = 0; x < cols; ++x)
-            dst[x] += layer[x];
-        }
-        if (factor != 1.0f) {
-          for (int x = 0; x < cols; ++x)
-            dst[x] *= factor;
-        }
-      }
+      for (const LayerWork& layer : ow.layers)
+        ow.fused += layer.contrast;
     }
   }
+
+  /// dst = factor (up + sum of the octave-0 layers of `channels`), row by row; `up` may be
+  /// empty (a single octave).
+  static void sum_octave0(const cv::Mat& up, const std::vector<const LayerWork*>& layers,
+                          float factor, cv::Mat& dst) {
+    const int cols = dst.cols;
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, dst.rows, 16), [&](const tbb::blocked_range<int>& r) {
+          for (int y = r.begin(); y < r.end(); ++y) {  // row by row: the passes stay in L1
+            float* d = dst.ptr<float>(y);
+            if (up.empty()) {
+              std::fill(d, d + cols, 0.0f);
+            } else {
+              const float* u = up.ptr<float>(y);
+              std::copy(u, u + cols, d);
+            }
+            for (const LayerWork* layer : layers) {
+              const float* l = layer->contrast.ptr<float>(y);
+              for (int x = 0; x < cols; ++x)
+                d[x] += l[x];
+            }
+            for (int x = 0; x < cols; ++x)
+              d[x] *= factor;
+          }
+        });
+  }
+
+  /// Eqs. (4)-(5) at octave 0 for the mean of the three channels: one up-sampling of the
+  /// summed octave-1 maps instead of one per channel (the resize is linear).
+  void saliency_mean(const SaliencyConfig& config, cv::Mat& mean) {
+    const int octaves = channels[0].octave_count;
+    if (octaves == 0) {
+      mean.create(channels[0].plane.size(), CV_32FC1);
+      mean.setTo(0.0f);
+      return;
+    }
+    const cv::Size size = channels[0].octaves[0].centre[0].size();
+    mean.create(size, CV_32FC1);
+    if (octaves > 1) {
+      octave1_sum.create(channels[0].octaves[1].fused.size(), CV_32FC1);
+      cv::add(channels[0].octaves[1].fused, channels[1].octaves[1].fused, octave1_sum);
+      octave1_sum += channels[2].octaves[1].fused;
+      cv::resize(octave1_sum, up, size, 0.0, 0.0, cv::INTER_CUBIC);
+    }
+    layer_list.clear();
+    for (const ChannelWork& w : channels) {
+      for (const LayerWork& layer : w.octaves[0].layers)
+        layer_list.push_back(&layer);
+    }
+    sum_octave0(octaves > 1 ? up : cv::Mat(), layer_list, layer_scale(config, octaves) / 3.0f,
+                mean);
+  }
+
+  /// The conspicuity map of one channel (eq. 5, f), assembled from the kept octave sums.
+  const cv::Mat& assemble(const SaliencyConfig& config, int ch) {
+    ChannelWork& w = channels[static_cast<std::size_t>(ch)];
+    if (w.conspicuity_ready) return w.conspicuity;
+    if (w.octave_count == 0) {
+      w.conspicuity.create(w.plane.size(), CV_32FC1);
+      w.conspicuity.setTo(0.0f);
+    } else {
+      const OctaveWork& first = w.octaves[0];
+      w.conspicuity.create(first.centre[0].size(), CV_32FC1);
+      if (w.octave_count > 1) {
+        cv::resize(w.octaves[1].fused, up, first.centre[0].size(), 0.0, 0.0, cv::INTER_CUBIC);
+      }
+      layer_list.clear();
+      for (const LayerWork& layer : first.layers)
+        layer_list.push_back(&layer);
+      sum_octave0(w.octave_count > 1 ? up : cv::Mat(), layer_list,
+                  layer_scale(config, w.octave_count), w.conspicuity);
+    }
+    w.conspicuity_ready = true;
+    return w.conspicuity;
+  }
+
+  /// 1 / (2 L): the mean over the L layers (eq. 4) of the two polarities (eq. 5, f).
+  static float layer_scale(const SaliencyConfig& config, int octaves) {
+    return static_cast<float>(1.0 / (2.0 * octaves * config.scales_per_octave));
+  }
+
+  std::vector<const LayerWork*> layer_list;  // reused storage
 };
 
 SaliencyModel::SaliencyModel(const SaliencyConfig& config) : config_(config) {
@@ -322,17 +383,14 @@ SaliencyStatus SaliencyModel::compute(const cv::Mat& image, cv::Mat& saliency_u8
                       for (int ch = r.begin(); ch < r.end(); ++ch)
                         ws.conspicuity_of(config_, ch);
                     });
-  for (int ch = 0; ch < kSaliencyChannels; ++ch) {
-    ws.conspicuity[static_cast<std::size_t>(ch)] =
-        ws.channels[static_cast<std::size_t>(ch)].conspicuity;
-  }
-  finish(ws.conspicuity, image.size(), config_, ws.finish, saliency_u8);
+  ws.saliency_mean(config_, ws.finish.mean);
+  finish(ws.finish, image.size(), config_, saliency_u8);
   if (image.channels() == 1) ws.bgr = {};  // do not keep the caller's image alive
   return SaliencyStatus::kOk;
 }
 
 const cv::Mat& SaliencyModel::conspicuity(SaliencyChannel c) const {
-  return ws_->conspicuity[static_cast<std::size_t>(c)];
+  return ws_->assemble(config_, static_cast<int>(c));
 }
 
 const cv::Mat& SaliencyModel::saliency_normalized() const {

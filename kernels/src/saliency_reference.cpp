@@ -107,8 +107,9 @@ SaliencyStatus reference_saliency(const cv::Mat& image, const SaliencyConfig& co
   }
 
   FinishBuffers buffers;
+  mean_of(conspicuity, buffers.mean);
   cv::Mat out;
-  finish(conspicuity, image.size(), config, buffers, out);
+  finish(buffers, image.size(), config, out);
   saliency_u8 = out;
   if (maps != nullptr) {
     maps->conspicuity = conspicuity;

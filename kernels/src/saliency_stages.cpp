@@ -200,10 +200,7 @@ void skip_octaves(const cv::Mat& plane, const SaliencyConfig& config, std::vecto
   }
 }
 
-void finish(const std::array<cv::Mat, kSaliencyChannels>& conspicuity, cv::Size input_size,
-            const SaliencyConfig& config, FinishBuffers& buffers, cv::Mat& saliency_u8) {
-  // Eq. (5), g: arithmetic mean of the three conspicuity maps.
-  cv::Mat& mean = buffers.mean;
+void mean_of(const std::array<cv::Mat, kSaliencyChannels>& conspicuity, cv::Mat& mean) {
   mean.create(conspicuity[0].size(), CV_32FC1);
   for (int y = 0; y < mean.rows; ++y) {
     const float* a = conspicuity[0].ptr<float>(y);
@@ -213,7 +210,11 @@ void finish(const std::array<cv::Mat, kSaliencyChannels>& conspicuity, cv::Size 
     for (int x = 0; x < mean.cols; ++x)
       m[x] = (a[x] + b[x] + c[x]) * (1.0f / 3.0f);
   }
+}
 
+void finish(FinishBuffers& buffers, cv::Size input_size, const SaliencyConfig& config,
+            cv::Mat& saliency_u8) {
+  cv::Mat& mean = buffers.mean;
   double lo = 0.0, hi = 0.0;
   cv::minMaxLoc(mean, &lo, &hi);
   buffers.normalized.create(input_size, CV_32FC1);
@@ -224,7 +225,8 @@ void finish(const std::array<cv::Mat, kSaliencyChannels>& conspicuity, cv::Size 
     saliency_u8.setTo(0);
     return;
   }
-  // Min-max normalisation to [0,1] (clamped against rounding), then the input size.
+  // Min-max normalisation to [0,1] (clamped against rounding), then the input size, then
+  // 8 bits (in the same pass when no resize is needed).
   const bool same_size = mean.size() == input_size;
   cv::Mat& normalized = same_size ? buffers.normalized : mean;
   const auto flo = static_cast<float>(lo);
@@ -232,13 +234,25 @@ void finish(const std::array<cv::Mat, kSaliencyChannels>& conspicuity, cv::Size 
   for (int y = 0; y < mean.rows; ++y) {
     const float* m = mean.ptr<float>(y);
     float* n = normalized.ptr<float>(y);
+    uint8_t* u = same_size ? saliency_u8.ptr<uint8_t>(y) : nullptr;
     for (int x = 0; x < mean.cols; ++x)
       n[x] = std::clamp((m[x] - flo) * inv, 0.0f, 1.0f);
+    if (u != nullptr) {
+      for (int x = 0; x < mean.cols; ++x)
+        u[x] = cv::saturate_cast<uint8_t>(n[x] * 255.0f);
+    }
   }
-  if (!same_size) cv::resize(mean, buffers.normalized, input_size, 0.0, 0.0, cv::INTER_LINEAR);
+  if (!same_size) {
+    cv::resize(mean, buffers.normalized, input_size, 0.0, 0.0, cv::INTER_LINEAR);
+    for (int y = 0; y < input_size.height; ++y) {
+      const float* n = buffers.normalized.ptr<float>(y);
+      uint8_t* u = saliency_u8.ptr<uint8_t>(y);
+      for (int x = 0; x < input_size.width; ++x)
+        u[x] = cv::saturate_cast<uint8_t>(n[x] * 255.0f);
+    }
+  }
 
-  // Released node: 8-bit, histogram equalisation, threshold-to-zero at 256 (1 - f).
-  buffers.normalized.convertTo(saliency_u8, CV_8U, 255.0);
+  // Released node: histogram equalisation, threshold-to-zero at 256 (1 - f).
   cv::equalizeHist(saliency_u8, saliency_u8);
   // Keep v > 256 (1 - f): with f = 0.05, v > 243.2, i.e. v >= 244.
   const int keep_from = static_cast<int>(std::floor(256.0 * (1.0 - config.keep_top_fraction))) + 1;

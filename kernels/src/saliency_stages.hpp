@@ -48,15 +48,18 @@ void half_size(const cv::Mat& src, cv::Mat& dst);
 void skip_octaves(const cv::Mat& plane, const SaliencyConfig& config, std::vector<cv::Mat>& scratch,
                   cv::Mat& out);
 
+/// Eq. (5), g: the arithmetic mean of the three conspicuity maps, into `mean`.
+void mean_of(const std::array<cv::Mat, kSaliencyChannels>& conspicuity, cv::Mat& mean);
+
 /// Buffers of finish(), reused by the fast path.
 struct FinishBuffers {
-  cv::Mat mean;        // mean of the conspicuity maps, first-layer size
-  cv::Mat normalized;  // [0,1], input size
+  cv::Mat mean;        // in: the saliency before normalisation, first-layer size (overwritten)
+  cv::Mat normalized;  // out: [0,1], input size
 };
 
-/// Eq. (5) g, min-max normalisation, resize to `input_size`, 8-bit, histogram equalisation,
-/// threshold-to-zero. Writes `buffers.normalized` and `saliency_u8`.
-void finish(const std::array<cv::Mat, kSaliencyChannels>& conspicuity, cv::Size input_size,
-            const SaliencyConfig& config, FinishBuffers& buffers, cv::Mat& saliency_u8);
+/// Min-max normalisation of `buffers.mean`, resize to `input_size`, 8-bit, histogram
+/// equalisation, threshold-to-zero. Writes `buffers.normalized` and `saliency_u8`.
+void finish(FinishBuffers& buffers, cv::Size input_size, const SaliencyConfig& config,
+            cv::Mat& saliency_u8);
 
 }  // namespace vsep::saliency_detail

@@ -45,9 +45,11 @@
 //     image with replicated borders, a Gaussian with the variance left over, bilinear
 //     up-sampling fused with |c - s|; k = 4 for the defaults); on-off + off-on = |c - s|
 //     per layer, so eqs. (3)-(5) need one map per layer; across-scale addition sums each
-//     octave's layers and up-samples octave by octave (bicubic). Buffers are reused; the
-//     channels and, inside each, the layers run as TBB tasks. Agreement with the reference
-//     is tested (tests/test_saliency*.cpp: Pearson > 0.97, kept-pixel IoU > 0.90).
+//     octave's layers and up-samples octave by octave (bicubic), and at octave 0 sums the
+//     three channels at once (resizing is linear), so the per-channel conspicuity maps are
+//     assembled only when asked for. Buffers are reused; the channels and, inside each, the
+//     layers run as TBB tasks. Agreement with the reference is tested
+//     (tests/test_saliency*.cpp: Pearson >= 0.97, kept-pixel IoU >= 0.90).
 //
 // Input: CV_8UC3 in OpenCV's BGR order (cv::imread, the simulator; see engine/frame.hpp).
 // Also handled: CV_16U (scaled by 1/65535) and CV_32F (taken as already on [0,1], must be
@@ -111,7 +113,8 @@ struct SaliencyMaps {
 
 /// The camera path, with buffers owned and reused across frames.
 ///
-/// Threading: one model per thread (compute() mutates the buffers). Inside compute() the
+/// Threading: one model per thread (compute() and conspicuity() mutate the buffers). Inside
+/// compute() the
 /// three channels, and inside each channel the surround of every layer, run as TBB tasks in
 /// the caller's arena (call it inside a tbb::task_arena to bound the threads). Every buffer
 /// is written by one task and sums run in a fixed order, so the result is bit-identical for
@@ -134,7 +137,9 @@ class SaliencyModel {
   /// or type differ). Bad input: a status, `saliency_u8` and the intermediates untouched.
   [[nodiscard]] SaliencyStatus compute(const cv::Mat& image, cv::Mat& saliency_u8);
 
-  /// Intermediates of the last successful compute(), see SaliencyMaps.
+  /// Intermediates of the last successful compute(), see SaliencyMaps. A conspicuity map is
+  /// assembled on the first call after compute() (one up-sampling and sum at octave 0); the
+  /// saliency is their mean up to rounding.
   [[nodiscard]] const cv::Mat& conspicuity(SaliencyChannel c) const;
   [[nodiscard]] const cv::Mat& saliency_normalized() const;
   [[nodiscard]] const SaliencyConfig& config() const { return config_; }
