@@ -17,6 +17,9 @@ target_sources(vsep_kernels PRIVATE
   src/frustum.cpp
   src/ray_set.cpp
   src/gains.cpp
+  src/saliency.cpp
+  src/saliency_reference.cpp
+  src/saliency_stages.cpp
 )
 target_include_directories(vsep_kernels PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

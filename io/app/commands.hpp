@@ -13,5 +13,6 @@ using Runner = std::function<int()>;
 // One line per subcommand, e.g. void add_integrate(CLI::App& app, Runner& run);
 void add_render(CLI::App& app, Runner& run);
 void add_scene(CLI::App& app, Runner& run);
+void add_saliency(CLI::App& app, Runner& run);
 
 }  // namespace vsep::cli

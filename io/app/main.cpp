@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   vsep::cli::Runner run;
   vsep::cli::add_render(app, run);
   vsep::cli::add_scene(app, run);
+  vsep::cli::add_saliency(app, run);
 
   try {
     app.parse(argc, argv);
