@@ -14,6 +14,7 @@
 #include "vsep/engine/sim/camera.hpp"
 #include "vsep/engine/sim/world.hpp"
 #include "vsep/io/scene_file.hpp"
+#include "vsep/kernels/saliency.hpp"
 
 namespace vsep::cli {
 namespace {
@@ -120,8 +121,16 @@ int run_render(const RenderOptions& o) {
             static_cast<uint16_t>(std::min(view.object_ids.at<int32_t>(v, u) + 1, 65535));
     write_png(o.prefix + "_ids.png", ids);
   }
-  // TODO(lead): once the saliency model is merged, compute S = saliency(view.bgr) here and
-  // write o.prefix + "_saliency.png" (8-bit, 0-255 equalised saliency).
+  // S_l of the rendered frame, as the robot's perception pipeline computes it: the released
+  // node processed a quarter of the full camera resolution, so a frame rendered at a quarter
+  // scale is processed as it is.
+  SaliencyConfig saliency_config;
+  saliency_config.processing_scale = std::min(1.0, saliency_config.processing_scale / o.scale);
+  SaliencyModel model(saliency_config);
+  cv::Mat saliency;
+  if (const SaliencyStatus s = model.compute(view.bgr, saliency); s != SaliencyStatus::kOk)
+    throw std::runtime_error(std::string("saliency model: ") + to_string(s));
+  write_png(o.prefix + "_saliency.png", saliency);
   return 0;
 }
 
