@@ -49,6 +49,10 @@ add_subdirectory(kernels)
 add_subdirectory(engine)
 add_subdirectory(io)
 
+if(VSEP_BUILD_TESTS OR VSEP_BUILD_BENCH)
+  add_subdirectory(tests/support)
+endif()
+
 if(VSEP_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

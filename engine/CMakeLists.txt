@@ -11,6 +11,8 @@ target_sources(vsep_engine PRIVATE
   src/planner/time_budget.cpp
   src/planner/tree.cpp
   src/planner/planner.cpp
+  src/perception.cpp
+  src/engine.cpp
   src/sim/texture.cpp
   src/sim/world.cpp
   src/sim/camera.cpp
