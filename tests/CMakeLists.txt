@@ -38,3 +38,9 @@ vsep_set_warnings(gen_gain_maps)
 vsep_add_test(test_saliency SOURCES test_saliency.cpp LABELS unit)
 vsep_add_test(test_saliency_photos SOURCES test_saliency_photos.cpp LABELS regression)
 vsep_add_test(test_perception SOURCES test_perception.cpp LABELS unit)
+vsep_add_test(test_engine SOURCES test_engine.cpp LABELS unit)
+# integrate() against plan() on two threads; scripts/test.sh also runs it in a TSan build.
+vsep_add_test(test_engine_threads SOURCES test_engine_threads.cpp LABELS unit)
+vsep_add_test(test_engine_threads_tsan SOURCES test_engine_threads.cpp LABELS tsan)
+# What the ThreadSanitizer stage of scripts/test.sh builds: every test labelled tsan.
+add_custom_target(tsan_tests DEPENDS test_engine_threads_tsan)

@@ -22,13 +22,17 @@ void validate(const EngineConfig& c) {
 
 struct Engine::Impl {
   explicit Impl(const EngineConfig& c)
-      : arena(c.threads == 0 ? tbb::task_arena::automatic : c.threads),
+      : integrate_arena(c.threads == 0 ? tbb::task_arena::automatic : c.threads),
+        plan_arena(c.threads == 0 ? tbb::task_arena::automatic : c.threads),
         perception(c.perception),
         evaluator(c.gains),
         planner(c.planner),
         mission_start(c.mission_start_s) {}
 
-  tbb::task_arena arena;
+  // One arena per entry point, so that integrate() and plan() called from two threads do
+  // not queue behind each other inside one arena.
+  tbb::task_arena integrate_arena;
+  tbb::task_arena plan_arena;
   mutable std::mutex map_mutex;   // guards perception (the live map) and map_version
   mutable std::mutex plan_mutex;  // serialises plan(); guards planner and the snapshot
   Perception perception;
@@ -50,7 +54,8 @@ Engine::~Engine() = default;
 FrameResult Engine::integrate(const CameraFrame& frame) noexcept {
   try {
     std::lock_guard lock(impl_->map_mutex);
-    FrameResult r = impl_->arena.execute([&] { return impl_->perception.integrate(frame); });
+    FrameResult r =
+        impl_->integrate_arena.execute([&] { return impl_->perception.integrate(frame); });
     if (r.ok()) {
       ++impl_->map_version;
       if (!impl_->mission_start) impl_->mission_start = frame.stamp_s;
@@ -85,7 +90,7 @@ PlanResult Engine::plan(const PlanRequest& request, Deadline deadline) noexcept 
     }
     const std::shared_ptr<const VoxelGrid> map = impl_->snapshot;
     const KernelGainSource gains(impl_->evaluator, *map);
-    return impl_->arena.execute(
+    return impl_->plan_arena.execute(
         [&] { return impl_->planner.plan(*map, gains, request.state, mission_time, deadline); });
   } catch (const std::exception& e) {
     PlanResult r;

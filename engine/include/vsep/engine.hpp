@@ -17,8 +17,9 @@
 // millisecond for room-sized maps, and skipped when no frame arrived since the last plan),
 // then plans on the snapshot without the lock. So plan() sees the map as of a frame
 // boundary, never half a frame, and integrate() never waits for planning. Calls of the same
-// method from two threads are serialised. Both run inside the engine's own tbb::task_arena
-// of `threads` threads; results do not depend on that number.
+// method from two threads are serialised. Each runs inside its own tbb::task_arena of
+// `threads` threads (one for integrate(), one for plan()); results do not depend on that
+// number.
 //
 // Determinism: for a seed and the same sequence of calls, results are identical (with no
 // deadline; a deadline cuts trees where the wall clock says).
