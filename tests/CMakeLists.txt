@@ -44,3 +44,4 @@ vsep_add_test(test_engine_threads SOURCES test_engine_threads.cpp LABELS unit)
 vsep_add_test(test_engine_threads_tsan SOURCES test_engine_threads.cpp LABELS tsan)
 # What the ThreadSanitizer stage of scripts/test.sh builds: every test labelled tsan.
 add_custom_target(tsan_tests DEPENDS test_engine_threads_tsan)
+vsep_add_test(test_planner_behaviour SOURCES test_planner_behaviour.cpp LABELS unit)

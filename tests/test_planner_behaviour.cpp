@@ -1,0 +1,112 @@
+// The planner with the real gain kernels on a hand-built room: the second layer bends the
+// path towards a salient poster off the direct line, within the time budget, and keeps the
+// straight edge when nothing is salient.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "vsep/engine/gain_source.hpp"
+#include "vsep/engine/planner/planner.hpp"
+
+namespace vsep {
+namespace {
+
+constexpr double kR = 0.2;
+
+void set(VoxelGrid& g, const VoxelKey& k, float lo) {
+  g.set_log_odds(g.get_or_allocate(block_of(k)), local_index(k), lo);
+}
+
+// An 8 x 6 x 2.4 m room; walls, floor and ceiling occupied; the part x < 5 m known free,
+// the rest unknown (where the exploration layer wants to go). Optionally a 1 x 0.8 m poster
+// of salient voxels on the north wall at x in [2, 3].
+VoxelGrid room(bool poster) {
+  GridConfig c;
+  c.resolution_m = kR;
+  c.bounds = {Vec3d(0, 0, 0), Vec3d(8, 6, 2.4)};
+  VoxelGrid g(c);
+  for (int32_t z = -1; z <= 12; ++z)
+    for (int32_t y = -1; y <= 30; ++y)
+      for (int32_t x = -1; x <= 25; ++x) {
+        const bool wall = z == -1 || z == 12 || y == -1 || y == 30 || x == -1;
+        if (wall)
+          set(g, {x, y, z}, 2.0f);
+        else if (x < 25)
+          set(g, {x, y, z}, -2.0f);
+      }
+  if (poster) {
+    for (int32_t x = 10; x < 15; ++x)
+      for (int32_t z = 4; z < 8; ++z) {
+        const VoxelKey k{x, 30, z};
+        g.set_saliency(g.get_or_allocate(block_of(k)), local_index(k), 230.f,
+                       SaliencyState::kSalient, 0.f);
+      }
+  }
+  return g;
+}
+
+PlannerConfig planner_config(uint64_t seed) {
+  PlannerConfig c;
+  c.seed = seed;
+  c.saliency.budget.mode = TimeBudgetConfig::Mode::kFixedRatio;  // t_S^max = 2 t_E
+  return c;
+}
+
+double distance_to_poster(const Vec3d& p) {
+  const Vec3d lo(2.0, 6.0, 0.8), hi(3.0, 6.0, 1.6);
+  return (p - p.cwiseMax(lo).cwiseMin(hi)).norm();
+}
+
+TEST(PlannerBehaviour, TheSecondLayerBendsTowardsThePosterWithinBudget) {
+  const VoxelGrid with = room(true), without = room(false);
+  const GainEvaluator eval([] {
+    GainConfig c;
+    c.camera = CameraModel::table_i();
+    c.resolution_m = kR;
+    return c;
+  }());
+  const KernelGainSource gains_with(eval, with), gains_without(eval, without);
+  const State4 start{Vec3d(1.0, 3.0, 1.2), 0.0};
+  int bent = 0;
+  double closer = 0.0;
+  constexpr int kSeeds = 8;
+  for (uint64_t seed = 1; seed <= kSeeds; ++seed) {
+    Planner a(planner_config(seed)), b(planner_config(seed));
+    const PlanResult r = a.plan(with, gains_with, start, 0.0, no_deadline());
+    const PlanResult s = b.plan(without, gains_without, start, 0.0, no_deadline());
+    ASSERT_TRUE(r.has_path()) << to_string(r.status) << " " << r.message;
+    ASSERT_TRUE(s.has_path());
+    // Same first layer (same seed, same exploration gains: the poster is occupied-or-not
+    // only through its label, and these voxels are unknown-free either way).
+    EXPECT_EQ(r.path.back().position, s.path.back().position);
+    // Without salient voxels: the straight edge.
+    EXPECT_EQ(s.path.size(), 2u);
+    EXPECT_EQ(s.saliency_tree.size(), 0u);
+    // Within the length budget d_S^max = v_t · 2 t_E.
+    double len = 0.0;
+    for (std::size_t i = 1; i < r.path.size(); ++i)
+      len += (r.path[i].position - r.path[i - 1].position).norm();
+    EXPECT_LE(len, 0.125 * r.t_S_max_s + 1e-9);
+    EXPECT_GE(r.saliency_gain, r.straight_saliency_gain);
+    if (r.path.size() > 2) {
+      ++bent;
+      double d_path = 1e9;
+      for (const State4& v : r.path)
+        d_path = std::min(d_path, distance_to_poster(v.position));
+      const double d_straight = std::min(distance_to_poster(r.path.front().position),
+                                         distance_to_poster(r.path.back().position));
+      closer += d_straight - d_path;
+    }
+    std::printf(
+        "seed %llu: %zu waypoints, saliency gain %.1f (straight %.1f), length %.2f m of %.2f m "
+        "budget\n",
+        static_cast<unsigned long long>(seed), r.path.size(), r.saliency_gain,
+        r.straight_saliency_gain, len, 0.125 * r.t_S_max_s);
+  }
+  EXPECT_GE(bent, kSeeds / 2) << "the second layer should usually find a detour";
+  EXPECT_GT(closer, 0.0) << "detours should bring the robot closer to the poster";
+}
+
+}  // namespace
+}  // namespace vsep
