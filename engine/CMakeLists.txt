@@ -13,6 +13,8 @@ target_sources(vsep_engine PRIVATE
   src/planner/planner.cpp
   src/perception.cpp
   src/engine.cpp
+  src/mission.cpp
+  src/metrics.cpp
   src/sim/texture.cpp
   src/sim/world.cpp
   src/sim/camera.cpp

@@ -140,6 +140,8 @@ FrameResult Perception::integrate(const CameraFrame& f) {
   r.timings.ior_ms = ms_since(t);
 
   saliency_ = std::move(saliency);
+  r.explored_fraction = grid_.explored_fraction();
+  r.salient_voxels = grid_.salient_voxels().size();
   r.timings.total_ms = ms_since(t0);
   return r;
 }

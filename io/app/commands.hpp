@@ -14,5 +14,6 @@ using Runner = std::function<int()>;
 void add_render(CLI::App& app, Runner& run);
 void add_scene(CLI::App& app, Runner& run);
 void add_saliency(CLI::App& app, Runner& run);
+void add_run(CLI::App& app, Runner& run);
 
 }  // namespace vsep::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   vsep::cli::add_render(app, run);
   vsep::cli::add_scene(app, run);
   vsep::cli::add_saliency(app, run);
+  vsep::cli::add_run(app, run);
 
   try {
     app.parse(argc, argv);

@@ -78,6 +78,8 @@ struct FrameResult {
   ProjectionResult projection;
   InhibitionResult inhibition;
   float ior_clock = 0.0f;
+  double explored_fraction = 0.0;  // ε of the map after the frame
+  std::size_t salient_voxels = 0;  // voxels labelled salient after the frame
   [[nodiscard]] bool ok() const { return status == FrameStatus::kOk; }
 };
 

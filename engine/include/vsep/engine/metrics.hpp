@@ -1,0 +1,69 @@
+#pragma once
+// Evaluation of a simulated mission against the true world (paper §V, Fig. 4 and 7).
+//
+// Ground-truth salient voxels: the voxels at map resolution that hold points of the surfaces
+// of scene objects marked salient (the planner never sees this flag).
+//
+// N_V(m): the number of camera frames in which voxel m is inside the frustum (FoV, mounting
+// pitch, d_max^planner), and unoccluded in the true world: the segment from the camera to
+// m's centre meets no surface before m's own (a surface within half a voxel diagonal of the
+// centre). nv_mean is its mean over the ground-truth salient voxels; nv_per_frame_pct =
+// nv_mean / camera frames · 100. The same is reported over the voxels the map itself
+// labelled salient (or inhibited) by the end of the mission.
+//
+// Reachable volume: the voxels of V^E whose centre can be reached from the start through
+// free space (6-neighbour steps that cross no surface). Object interiors and sealed pockets
+// are not reachable; explored_reachable is the known fraction of the reachable voxels.
+//
+// Everything is recomputed from the frame records (camera poses), so the counts can be
+// checked by recounting a stored trajectory.
+
+#include <span>
+#include <vector>
+
+#include "vsep/engine/mission.hpp"
+#include "vsep/kernels/frustum.hpp"
+
+namespace vsep {
+
+/// Keys of the ground-truth salient voxels at resolution r, ascending.
+[[nodiscard]] std::vector<VoxelKey> ground_truth_salient_voxels(const sim::World& world, double resolution_m);
+
+/// N_V for each voxel, from the camera states of the frames (in parallel over voxels).
+[[nodiscard]] std::vector<uint32_t> count_views(const sim::World& world, std::span<const VoxelKey> voxels,
+                                                double resolution_m, std::span<const State4> frame_states,
+                                                const CameraModel& camera);
+
+/// Voxels of V^E reachable from `start` through free space, ascending.
+[[nodiscard]] std::vector<VoxelKey> reachable_voxels(const sim::World& world, const VoxelGrid& grid, const Vec3d& start);
+
+struct PlanningStats {
+  double mean_ms = 0.0, p95_ms = 0.0, max_ms = 0.0;
+};
+
+struct MissionMetrics {
+  double nv_mean = 0.0;           // over ground-truth salient voxels
+  double nv_per_frame_pct = 0.0;  // nv_mean / camera_frames · 100
+  double nv_mean_map_salient = 0.0;
+  double nv_per_frame_pct_map_salient = 0.0;
+  std::size_t gt_salient_voxels = 0;
+  std::size_t gt_salient_voxels_seen = 0;  // N_V > 0
+  std::size_t map_salient_voxels = 0;      // labelled salient or inhibited at the end
+  std::size_t camera_frames = 0;
+  double mission_time_s = 0.0;
+  double explored_fraction = 0.0;   // ε over V^E
+  double explored_reachable = 0.0;  // known fraction of the reachable voxels
+  double path_length_m = 0.0;
+  PlanningStats planning_ms;
+  std::size_t iterations = 0;
+  double exploration_phase_s = 0.0;
+  double saliency_driven_phase_s = 0.0;
+  double sim_over_wall = 0.0;  // simulated seconds per wall-clock second
+  std::vector<uint32_t> nv;    // per ground-truth salient voxel, same order as gt keys
+  std::vector<VoxelKey> gt_keys;
+};
+
+[[nodiscard]] MissionMetrics compute_metrics(const sim::World& world, const MissionResult& mission,
+                                             const CameraModel& camera);
+
+}  // namespace vsep

@@ -1,0 +1,102 @@
+#pragma once
+// A simulated mission: the closed loop of paper §V on one machine.
+//
+//   robot at the scene's start → (optional) a full turn on the spot to see around it, as
+//   NBVP's initialisation does → repeat: Engine::plan at the robot's state → the robot flies
+//   the returned path (all of it: the first exploration edge, or the whole second-layer path
+//   to ξ_RH, or the first edge in the saliency-driven phase) while the simulator renders its
+//   frames at the camera rate into Engine::integrate → until the mission ends.
+//
+// The mission ends when the endurance is spent (VSEP), when exploration is done (NBVP mode),
+// when the saliency-driven phase has no salient voxel left, or when the planner has found no
+// path for `max_stalls` iterations in a row (the robot hovers between them, so the map and
+// the IOR clock move on). Time is simulated time from the robot model only: planning takes
+// no simulated time, and no wall-clock deadline is used, so a mission is deterministic for a
+// seed and independent of the thread count.
+//
+// Threading: run() uses the engine's arenas and the caller's for rendering; one mission per
+// object. Lifetime: keeps a reference to the world.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vsep/engine.hpp"
+#include "vsep/engine/sim/camera.hpp"
+#include "vsep/engine/sim/robot.hpp"
+#include "vsep/engine/sim/world.hpp"
+
+namespace vsep {
+
+struct MissionConfig {
+  EngineConfig engine;  // perception.map.bounds is taken from the scene
+  sim::CameraConfig camera;
+  double frame_rate_hz = 4.0;  // camera frames (RGB-D and saliency), as the released system
+  bool initial_turn = true;
+  double stall_hover_s = 1.0;  // hover this long after an iteration without a path
+  int max_stalls = 20;
+  /// Keep every n-th saliency image in the result (0: none), for reports.
+  int keep_saliency_every = 0;
+};
+
+/// Throws std::invalid_argument naming the field.
+void validate(const MissionConfig& c);
+
+enum class MissionEnd : uint8_t { kEnduranceSpent = 0, kExplorationDone, kSaliencyDone, kStalled };
+[[nodiscard]] const char* to_string(MissionEnd e);
+
+/// One camera frame of the mission (what the metrics recount from).
+struct FrameRecord {
+  double stamp_s = 0.0;
+  State4 state;  // robot state when the frame was taken
+  Pose T_W_C = Pose::Identity();
+  FrameStatus status = FrameStatus::kOk;
+  PerceptionTimings timings;
+  double explored_fraction = 0.0;  // after the frame
+  std::size_t salient_voxels = 0;  // labelled salient in the map after the frame
+};
+
+/// One planning iteration.
+struct IterationRecord {
+  double stamp_s = 0.0;
+  State4 state;
+  PlanStatus status = PlanStatus::kPathFound;
+  PlanPhase phase = PlanPhase::kExploration;
+  std::vector<State4> path;
+  double exploration_gain = 0.0;
+  double saliency_gain = 0.0;
+  double straight_saliency_gain = 0.0;
+  double t_S_max_s = 0.0;
+  double zeta = 0.0;
+  PlanTimings timings;
+};
+
+struct MissionResult {
+  MissionEnd end = MissionEnd::kEnduranceSpent;
+  double mission_time_s = 0.0;
+  double path_length_m = 0.0;
+  double exploration_phase_s = 0.0;    // simulated time until exploration was done
+  double saliency_driven_phase_s = 0.0;
+  std::vector<FrameRecord> frames;
+  std::vector<IterationRecord> iterations;
+  std::vector<cv::Mat> saliency_images;  // every keep_saliency_every-th S_ℓ (with its frame index)
+  std::vector<std::size_t> saliency_frame_index;
+  std::shared_ptr<const VoxelGrid> map;  // the final map
+  double wall_time_s = 0.0;
+};
+
+/// Progress callback: (simulated time, explored fraction, phase), called once per iteration.
+using MissionProgress = std::function<void(double t_s, double explored, PlanPhase phase)>;
+
+class Mission {
+ public:
+  Mission(const sim::World& world, const MissionConfig& config);
+  [[nodiscard]] MissionResult run(const MissionProgress& progress = {});
+
+ private:
+  const sim::World& world_;
+  MissionConfig config_;
+};
+
+}  // namespace vsep

@@ -1,0 +1,142 @@
+#include "vsep/engine/metrics.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <set>
+
+namespace vsep {
+
+std::vector<VoxelKey> ground_truth_salient_voxels(const sim::World& world, double r) {
+  const double inv_r = 1.0 / r;
+  const double spacing = 0.25 * r;  // dense enough that every voxel a surface crosses gets a sample
+  std::set<VoxelKey> keys;
+  for (const WorldMesh& mesh : world.scene().meshes()) {
+    if (!world.is_salient(mesh.object_id)) continue;
+    for (const auto& t : mesh.triangles) {
+      const Vec3d a = mesh.vertices_W[t[0]].cast<double>(), b = mesh.vertices_W[t[1]].cast<double>(),
+                  c = mesh.vertices_W[t[2]].cast<double>();
+      const int n = std::max(1, static_cast<int>(std::ceil(std::max((b - a).norm(), (c - a).norm()) / spacing)));
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; i + j <= n; ++j) {
+          const Vec3d p = a + (b - a) * (static_cast<double>(i) / n) + (c - a) * (static_cast<double>(j) / n);
+          keys.insert(key_of(p, inv_r));
+        }
+    }
+  }
+  return {keys.begin(), keys.end()};
+}
+
+std::vector<uint32_t> count_views(const sim::World& world, std::span<const VoxelKey> voxels, double r,
+                                  std::span<const State4> states, const CameraModel& camera) {
+  const Eigen::Matrix3d R_B_C = camera_mount(camera.pitch_down_rad).linear();
+  std::vector<Frustum> frusta;
+  frusta.reserve(states.size());
+  for (const State4& s : states) frusta.emplace_back(camera, R_B_C, s);
+  const double tolerance = 0.5 * std::sqrt(3.0) * r;  // the surface lies within the voxel
+  std::vector<uint32_t> nv(voxels.size(), 0);
+  tbb::parallel_for(std::size_t{0}, voxels.size(), [&](std::size_t i) {
+    const Vec3d c = center_of(voxels[i], r);
+    uint32_t n = 0;
+    for (const Frustum& f : frusta)
+      if (f.contains(c) && world.scene().visible(f.origin(), c, tolerance)) ++n;
+    nv[i] = n;
+  });
+  return nv;
+}
+
+std::vector<VoxelKey> reachable_voxels(const sim::World& world, const VoxelGrid& grid, const Vec3d& start) {
+  const VoxelKey lo = grid.bounds_min_key(), hi = grid.bounds_max_key();
+  const int nx = hi.x - lo.x + 1, ny = hi.y - lo.y + 1, nz = hi.z - lo.z + 1;
+  auto index = [&](const VoxelKey& k) {
+    return static_cast<std::size_t>(k.x - lo.x) +
+           static_cast<std::size_t>(nx) * (static_cast<std::size_t>(k.y - lo.y) + static_cast<std::size_t>(ny) * static_cast<std::size_t>(k.z - lo.z));
+  };
+  std::vector<uint8_t> seen(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz), 0);
+  std::deque<VoxelKey> queue;
+  const VoxelKey s = grid.key_of(start);
+  if (!grid.in_bounds(s)) return {};
+  seen[index(s)] = 1;
+  queue.push_back(s);
+  std::vector<VoxelKey> out;
+  constexpr int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  while (!queue.empty()) {
+    const VoxelKey k = queue.front();
+    queue.pop_front();
+    out.push_back(k);
+    const Vec3d c = grid.center_of(k);
+    for (const auto& d : kSteps) {
+      const VoxelKey n{k.x + d[0], k.y + d[1], k.z + d[2]};
+      if (!grid.in_bounds(n) || seen[index(n)]) continue;
+      // A step is blocked when a surface lies between the two centres.
+      if (!world.scene().visible(c, grid.center_of(n), 0.0)) continue;
+      seen[index(n)] = 1;
+      queue.push_back(n);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+MissionMetrics compute_metrics(const sim::World& world, const MissionResult& mission, const CameraModel& camera) {
+  MissionMetrics m;
+  const VoxelGrid& map = *mission.map;
+  const double r = map.resolution();
+  std::vector<State4> states;
+  for (const FrameRecord& f : mission.frames)
+    if (f.status == FrameStatus::kOk) states.push_back(f.state);
+  m.camera_frames = states.size();
+
+  m.gt_keys = ground_truth_salient_voxels(world, r);
+  m.nv = count_views(world, m.gt_keys, r, states, camera);
+  m.gt_salient_voxels = m.gt_keys.size();
+  double sum = 0.0;
+  for (const uint32_t n : m.nv) {
+    sum += n;
+    m.gt_salient_voxels_seen += n > 0 ? 1 : 0;
+  }
+  m.nv_mean = m.nv.empty() ? 0.0 : sum / static_cast<double>(m.nv.size());
+  m.nv_per_frame_pct = m.camera_frames == 0 ? 0.0 : 100.0 * m.nv_mean / static_cast<double>(m.camera_frames);
+
+  std::vector<VoxelKey> labelled;
+  map.for_each_known_voxel([&](const VoxelKey& k, VoxelState s) {
+    if (s == VoxelState::kOccupiedSalient || s == VoxelState::kOccupiedInhibited) labelled.push_back(k);
+  });
+  std::sort(labelled.begin(), labelled.end());
+  m.map_salient_voxels = labelled.size();
+  const std::vector<uint32_t> nv_map = count_views(world, labelled, r, states, camera);
+  double sum_map = 0.0;
+  for (const uint32_t n : nv_map) sum_map += n;
+  m.nv_mean_map_salient = nv_map.empty() ? 0.0 : sum_map / static_cast<double>(nv_map.size());
+  m.nv_per_frame_pct_map_salient =
+      m.camera_frames == 0 ? 0.0 : 100.0 * m.nv_mean_map_salient / static_cast<double>(m.camera_frames);
+
+  m.mission_time_s = mission.mission_time_s;
+  m.explored_fraction = map.explored_fraction();
+  const std::vector<VoxelKey> reachable = reachable_voxels(world, map, world.start().position);
+  std::size_t known = 0;
+  for (const VoxelKey& k : reachable) known += map.state(k) != VoxelState::kUnknown ? 1 : 0;
+  m.explored_reachable = reachable.empty() ? 0.0 : static_cast<double>(known) / static_cast<double>(reachable.size());
+  m.path_length_m = mission.path_length_m;
+
+  std::vector<double> t;
+  for (const IterationRecord& it : mission.iterations) t.push_back(it.timings.total_ms);
+  m.iterations = t.size();
+  if (!t.empty()) {
+    double s = 0.0;
+    for (const double x : t) s += x;
+    m.planning_ms.mean_ms = s / static_cast<double>(t.size());
+    std::vector<double> sorted = t;
+    std::sort(sorted.begin(), sorted.end());
+    m.planning_ms.p95_ms = sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(sorted.size()))) - 1)];
+    m.planning_ms.max_ms = sorted.back();
+  }
+  m.exploration_phase_s = mission.exploration_phase_s;
+  m.saliency_driven_phase_s = mission.saliency_driven_phase_s;
+  m.sim_over_wall = mission.wall_time_s > 0.0 ? mission.mission_time_s / mission.wall_time_s : 0.0;
+  return m;
+}
+
+}  // namespace vsep

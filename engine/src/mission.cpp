@@ -1,0 +1,164 @@
+#include "vsep/engine/mission.hpp"
+
+#include <chrono>
+#include <numbers>
+#include <stdexcept>
+
+namespace vsep {
+
+void validate(const MissionConfig& c) {
+  c.camera.validate();
+  if (!(c.frame_rate_hz > 0.0) || !std::isfinite(c.frame_rate_hz)) throw std::invalid_argument("MissionConfig: frame_rate_hz must be > 0");
+  if (!(c.stall_hover_s > 0.0)) throw std::invalid_argument("MissionConfig: stall_hover_s must be > 0");
+  if (c.max_stalls < 1) throw std::invalid_argument("MissionConfig: max_stalls must be >= 1");
+  if (c.keep_saliency_every < 0) throw std::invalid_argument("MissionConfig: keep_saliency_every must be >= 0");
+}
+
+const char* to_string(MissionEnd e) {
+  switch (e) {
+    case MissionEnd::kEnduranceSpent: return "endurance spent";
+    case MissionEnd::kExplorationDone: return "exploration done";
+    case MissionEnd::kSaliencyDone: return "no salient voxel left";
+    case MissionEnd::kStalled: return "stalled (no path)";
+  }
+  return "?";
+}
+
+Mission::Mission(const sim::World& world, const MissionConfig& config) : world_(world), config_(config) {
+  config_.engine.perception.map.bounds = world.bounds();
+  config_.engine.perception.render_scale = config_.camera.render_scale;
+  config_.engine.mission_start_s = 0.0;
+  validate(config_);
+  validate(config_.engine);
+}
+
+namespace {
+
+/// The waypoints of `path` (path[0] is the current state) that fit into `budget_s` of
+/// flight; the last one is cut short on its segment when the budget ends inside it.
+std::vector<State4> truncate(const std::vector<State4>& path, double budget_s, const MotionLimits& m) {
+  std::vector<State4> out;
+  for (std::size_t i = 1; i < path.size() && budget_s > 0.0; ++i) {
+    const double t = travel_time_s(path[i - 1], path[i], m);
+    if (t <= budget_s) {
+      out.push_back(path[i]);
+      budget_s -= t;
+    } else {
+      out.push_back(state_at(path[i - 1], path[i], m, budget_s));
+      budget_s = 0.0;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+MissionResult Mission::run(const MissionProgress& progress) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double endurance = config_.engine.planner.endurance_s;
+  Engine engine(config_.engine);
+  sim::SimCamera camera(world_, config_.camera);
+  sim::RobotConfig robot_config;
+  robot_config.limits = config_.engine.planner.motion;
+  robot_config.frame_rate_hz = config_.frame_rate_hz;
+  sim::SimRobot robot(camera, world_.start(), robot_config, 0.0);
+
+  MissionResult out;
+  State4 last = world_.start();
+  auto sink = [&](const CameraFrame& f) {
+    if (f.stamp_s > endurance + 1e-9) return;  // the mission is over
+    const FrameResult r = engine.integrate(f);
+    FrameRecord rec;
+    rec.stamp_s = f.stamp_s;
+    rec.T_W_C = f.T_W_C;
+    const Vec3d forward = f.T_W_C.linear().col(2);  // the optical axis: heading = yaw
+    rec.state = {f.T_W_C.translation(), std::atan2(forward.y(), forward.x())};
+    rec.explored_fraction = r.explored_fraction;
+    rec.salient_voxels = r.salient_voxels;
+    rec.status = r.status;
+    rec.timings = r.timings;
+    out.frames.push_back(rec);
+    if (config_.keep_saliency_every > 0 && (out.frames.size() - 1) % static_cast<std::size_t>(config_.keep_saliency_every) == 0) {
+      out.saliency_images.push_back(engine.last_saliency());
+      out.saliency_frame_index.push_back(out.frames.size() - 1);
+    }
+  };
+  auto fly = [&](const std::vector<State4>& waypoints) {
+    const std::vector<State4> cut = truncate([&] {
+      std::vector<State4> p{robot.state()};
+      p.insert(p.end(), waypoints.begin(), waypoints.end());
+      return p;
+    }(), endurance - robot.time_s(), robot_config.limits);
+    for (const State4& w : cut) {
+      out.path_length_m += (w.position - last.position).norm();
+      last = w;
+    }
+    (void)robot.follow(cut, sink);
+  };
+
+  if (config_.initial_turn) {
+    std::vector<State4> turn;
+    for (int q = 1; q <= 4; ++q)
+      turn.push_back({world_.start().position, wrap_angle(world_.start().yaw_rad + q * 0.5 * std::numbers::pi)});
+    fly(turn);
+  } else {
+    (void)robot.hover(1e-9, sink);  // the frame at t = 0
+  }
+
+  int stalls = 0;
+  bool exploration_over = false;
+  for (;;) {
+    if (robot.time_s() >= endurance - 1e-9) {
+      out.end = MissionEnd::kEnduranceSpent;
+      break;
+    }
+    const PlanResult r = engine.plan({robot.state(), robot.time_s()});
+    IterationRecord it;
+    it.stamp_s = robot.time_s();
+    it.state = robot.state();
+    it.status = r.status;
+    it.phase = r.phase;
+    it.path = r.path;
+    it.exploration_gain = r.exploration_gain;
+    it.saliency_gain = r.saliency_gain;
+    it.straight_saliency_gain = r.straight_saliency_gain;
+    it.t_S_max_s = r.t_S_max_s;
+    it.zeta = r.zeta;
+    it.timings = r.timings;
+    out.iterations.push_back(std::move(it));
+    if (!exploration_over && r.phase == PlanPhase::kSaliencyDriven) {
+      exploration_over = true;
+      out.exploration_phase_s = robot.time_s();
+    }
+    if (progress) progress(robot.time_s(), engine.map_snapshot()->explored_fraction(), r.phase);
+
+    if (r.status == PlanStatus::kExplorationDone) {
+      out.end = MissionEnd::kExplorationDone;
+      if (!exploration_over) out.exploration_phase_s = robot.time_s();
+      break;
+    }
+    if (r.status == PlanStatus::kMissionOver) {
+      out.end = r.phase == PlanPhase::kSaliencyDriven && robot.time_s() < endurance ? MissionEnd::kSaliencyDone
+                                                                                    : MissionEnd::kEnduranceSpent;
+      break;
+    }
+    if (!r.has_path()) {
+      if (++stalls >= config_.max_stalls) {
+        out.end = MissionEnd::kStalled;
+        break;
+      }
+      (void)robot.hover(std::min(config_.stall_hover_s, endurance - robot.time_s()), sink);
+      continue;
+    }
+    stalls = 0;
+    fly(std::vector<State4>(r.path.begin() + 1, r.path.end()));
+  }
+  out.mission_time_s = robot.time_s();
+  if (!exploration_over && out.end != MissionEnd::kExplorationDone) out.exploration_phase_s = out.mission_time_s;
+  out.saliency_driven_phase_s = out.mission_time_s - out.exploration_phase_s;
+  out.map = engine.map_snapshot();
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return out;
+}
+
+}  // namespace vsep
