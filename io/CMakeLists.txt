@@ -4,6 +4,7 @@ set_target_properties(vsep_io PROPERTIES EXPORT_NAME io OUTPUT_NAME vsep_io)
 
 target_sources(vsep_io PRIVATE
   src/map_file.cpp
+  src/scan_dataset.cpp
 )
 target_include_directories(vsep_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -3,7 +3,13 @@ include(GoogleTest)
 # Test support library: reference implementations and analytic scenes used by tests and
 # benchmarks (nvblox style: the CPU reference lives next to the optimised kernel's tests).
 add_library(vsep_test_support STATIC)
-target_sources(vsep_test_support PRIVATE support/test_paths.cpp)
+target_sources(vsep_test_support PRIVATE
+  support/test_paths.cpp
+  support/room_scene.cpp
+  support/reference_dda.cpp
+  support/octomap_reference.cpp
+  support/demo_scans.cpp
+)
 target_include_directories(vsep_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vsep_test_support PUBLIC VSEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vsep_test_support PUBLIC vsep::io octomap octomath)
@@ -24,3 +30,10 @@ function(vsep_add_test name)
 endfunction()
 
 vsep_add_test(test_voxel_grid SOURCES test_voxel_grid.cpp LABELS unit)
+
+# Generator of the demo scans in data/scans/room (see data/README.md).
+add_executable(generate_room_scans tools/generate_room_scans.cpp)
+target_link_libraries(generate_room_scans PRIVATE vsep_test_support)
+vsep_set_warnings(generate_room_scans)
+
+vsep_add_test(test_dda SOURCES test_dda.cpp LABELS unit)

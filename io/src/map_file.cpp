@@ -1,14 +1,16 @@
 #include "vsep/io/map_file.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <span>
+#include <iterator>
 
 namespace vsep::io {
 namespace {
@@ -16,17 +18,11 @@ namespace {
 static_assert(std::endian::native == std::endian::little, "map files are little-endian");
 
 constexpr char kMagic[8] = {'V', 'S', 'E', 'P', 'M', 'A', 'P', '\0'};
-constexpr std::size_t kHeaderSize = 120;
-constexpr std::size_t kBlockBytes = 3 * 4 + 8 * 8 + kBlockVoxels * (4 + 4 + 1 + 4 + 2);
-
-uint64_t fnv1a(std::span<const uint8_t> bytes) {
-  uint64_t h = 1469598103934665603ULL;
-  for (const uint8_t b : bytes) {
-    h ^= b;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
+constexpr std::size_t kHeaderChecksumOffset = 120;
+constexpr std::size_t kHeaderSize = 128;
+constexpr std::size_t kBlockPayload = 3 * 4 + 8 * 8 + kBlockVoxels * (4 + 4 + 1 + 4 + 2);  // 7764
+constexpr std::size_t kBlockBytes = kBlockPayload + 8;                                     // + checksum
+constexpr std::size_t kSaliencyStateOffset = 3 * 4 + 8 * 8 + kBlockVoxels * (4 + 4);
 
 class Writer {
  public:
@@ -40,50 +36,102 @@ class Writer {
     const auto* p = reinterpret_cast<const uint8_t*>(a.data());
     out.insert(out.end(), p, p + sizeof(T) * N);
   }
+  /// Appends the checksum of everything written since byte `from`.
+  void seal(std::size_t from) { put(map_checksum(std::span<const uint8_t>(out).subspan(from))); }
   std::vector<uint8_t> out;
 };
 
+/// Reads fixed-size fields; the caller has checked that the bytes are there.
 class Reader {
  public:
-  Reader(std::span<const uint8_t> bytes, const std::string& name) : bytes_(bytes), name_(name) {}
+  explicit Reader(std::span<const uint8_t> bytes) : bytes_(bytes) {}
   template <class T>
   T get() {
     T v;
-    need(sizeof(T));
     std::memcpy(&v, bytes_.data() + pos_, sizeof(T));
     pos_ += sizeof(T);
     return v;
   }
   template <class T, std::size_t N>
   void get_array(std::array<T, N>& a) {
-    need(sizeof(T) * N);
     std::memcpy(a.data(), bytes_.data() + pos_, sizeof(T) * N);
     pos_ += sizeof(T) * N;
   }
+  void seek(std::size_t pos) { pos_ = pos; }
   [[nodiscard]] std::size_t pos() const { return pos_; }
-  [[noreturn]] void fail(const std::string& what, std::size_t offset) const {
-    throw MapFileError(name_ + ": " + what + " at byte offset " + std::to_string(offset));
-  }
 
  private:
-  void need(std::size_t n) const {
-    if (pos_ + n > bytes_.size()) fail("file is truncated (needs " + std::to_string(n) + " more bytes)", pos_);
-  }
   std::span<const uint8_t> bytes_;
-  std::string name_;
   std::size_t pos_ = 0;
 };
 
+[[noreturn]] void fail(const std::string& name, std::size_t offset, const std::string& what) {
+  throw MapFileError(name + ": byte offset " + std::to_string(offset) + ": " + what);
+}
+
+uint64_t stored_checksum(std::span<const uint8_t> bytes, std::size_t at) {
+  uint64_t v;
+  std::memcpy(&v, bytes.data() + at, sizeof v);
+  return v;
+}
+
+std::string range(std::size_t a, std::size_t b) {
+  std::string s = "[";  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on "[" + ...
+  s += std::to_string(a);
+  s += ", ";
+  s += std::to_string(b);
+  s += ")";
+  return s;
+}
+
+/// Header fields after the first 16 bytes, in file order.
+GridConfig read_config(Reader& r) {
+  GridConfig c;
+  c.resolution_m = r.get<double>();
+  for (int a = 0; a < 3; ++a) c.bounds.min[a] = r.get<double>();
+  for (int a = 0; a < 3; ++a) c.bounds.max[a] = r.get<double>();
+  c.margin_m = r.get<double>();
+  c.occupancy.prob_hit = r.get<float>();
+  c.occupancy.prob_miss = r.get<float>();
+  c.occupancy.clamp_min = r.get<float>();
+  c.occupancy.clamp_max = r.get<float>();
+  c.occupancy.occupied_threshold = r.get<float>();
+  (void)r.get<uint32_t>();
+  c.max_memory_bytes = static_cast<std::size_t>(r.get<uint64_t>());
+  return c;
+}
+
+void fsync_directory(const std::filesystem::path& dir) {
+  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;  // best effort: the rename itself has happened
+  (void)::fsync(fd);
+  ::close(fd);
+}
+
 }  // namespace
+
+uint64_t map_checksum(std::span<const uint8_t> bytes) {
+  uint64_t h = 14695981039346656037ULL;
+  constexpr uint64_t kPrime = 1099511628211ULL;
+  std::size_t i = 0;
+  for (; i + 8 <= bytes.size(); i += 8) {
+    uint64_t w;
+    std::memcpy(&w, bytes.data() + i, 8);
+    h = (h ^ w) * kPrime;
+  }
+  for (; i < bytes.size(); ++i) h = (h ^ bytes[i]) * kPrime;
+  return h;
+}
 
 std::vector<uint8_t> encode_map(const VoxelGrid& grid) {
   const GridConfig& c = grid.config();
   std::vector<uint32_t> order(grid.num_blocks());
   for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return grid.block_key(a) < grid.block_key(b); });
+  std::sort(order.begin(), order.end(),
+            [&](uint32_t a, uint32_t b) { return grid.block_key(a) < grid.block_key(b); });
 
   Writer w;
-  w.out.reserve(kHeaderSize + order.size() * kBlockBytes + 8);
+  w.out.reserve(kHeaderSize + order.size() * kBlockBytes);
   for (const char ch : kMagic) w.put(ch);
   w.put(kMapFormatVersion);
   w.put(static_cast<uint32_t>(kHeaderSize));
@@ -99,7 +147,9 @@ std::vector<uint8_t> encode_map(const VoxelGrid& grid) {
   w.put(uint32_t{0});
   w.put(static_cast<uint64_t>(c.max_memory_bytes));
   w.put(static_cast<uint64_t>(order.size()));
+  w.seal(0);
   for (const uint32_t i : order) {
+    const std::size_t start = w.out.size();
     const BlockKey& k = grid.block_key(i);
     const VoxelBlock& b = grid.block(i);
     w.put(k.x);
@@ -111,90 +161,86 @@ std::vector<uint8_t> encode_map(const VoxelGrid& grid) {
     w.put_array(b.saliency_state);
     w.put_array(b.salient_since);
     w.put_array(b.observations);
+    w.seal(start);
   }
-  w.put(fnv1a(w.out));
   return std::move(w.out);
 }
 
 VoxelGrid decode_map(std::span<const uint8_t> bytes, const std::string& name) {
-  Reader r(bytes, name);
-  if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
-    r.fail("not a vsep map file (bad magic)", 0);
-  for (std::size_t i = 0; i < sizeof(kMagic); ++i) (void)r.get<char>();
+  const std::size_t size = bytes.size();
+  const std::size_t magic_bytes = std::min(size, sizeof(kMagic));
+  if (magic_bytes > 0 && std::memcmp(bytes.data(), kMagic, magic_bytes) != 0)
+    fail(name, 0, "bad magic: not a vsep map file (expected \"VSEPMAP\\0\")");
+  if (size < 16) fail(name, size, "file is truncated inside the header (" + std::to_string(size) + " bytes)");
+  Reader r(bytes);
+  r.seek(8);
   const auto version = r.get<uint32_t>();
   if (version != kMapFormatVersion)
-    r.fail("unsupported format version " + std::to_string(version) + " (this build reads version " +
-               std::to_string(kMapFormatVersion) + ")",
-           8);
+    fail(name, 8,
+         "unsupported format version " + std::to_string(version) + " (this build reads version " +
+             std::to_string(kMapFormatVersion) + ")");
   const auto header_size = r.get<uint32_t>();
-  if (header_size != kHeaderSize) r.fail("bad header size " + std::to_string(header_size), 12);
-  if (bytes.size() < kHeaderSize + 8) r.fail("file is truncated inside the header", bytes.size());
+  if (header_size != kHeaderSize)
+    fail(name, 12, "bad header size " + std::to_string(header_size) + " (expected " + std::to_string(kHeaderSize) + ")");
+  if (size < kHeaderSize)
+    fail(name, size, "file is truncated inside the header (" + std::to_string(size) + " of " +
+                         std::to_string(kHeaderSize) + " bytes)");
+  if (stored_checksum(bytes, kHeaderChecksumOffset) != map_checksum(bytes.first(kHeaderChecksumOffset)))
+    fail(name, kHeaderChecksumOffset,
+         "header checksum mismatch: bytes " + range(0, kHeaderChecksumOffset) + " are corrupt");
 
-  GridConfig c;
-  c.resolution_m = r.get<double>();
-  for (int a = 0; a < 3; ++a) c.bounds.min[a] = r.get<double>();
-  for (int a = 0; a < 3; ++a) c.bounds.max[a] = r.get<double>();
-  c.margin_m = r.get<double>();
-  c.occupancy.prob_hit = r.get<float>();
-  c.occupancy.prob_miss = r.get<float>();
-  c.occupancy.clamp_min = r.get<float>();
-  c.occupancy.clamp_max = r.get<float>();
-  c.occupancy.occupied_threshold = r.get<float>();
-  (void)r.get<uint32_t>();
-  c.max_memory_bytes = static_cast<std::size_t>(r.get<uint64_t>());
-  const std::size_t count_offset = r.pos();
+  const GridConfig c = read_config(r);
   const auto n = r.get<uint64_t>();
-
-  const uint64_t max_blocks = (bytes.size() - kHeaderSize - 8) / kBlockBytes;
-  if (n > max_blocks)
-    r.fail("file is truncated: header says " + std::to_string(n) + " blocks but only " + std::to_string(max_blocks) +
-               " fit in " + std::to_string(bytes.size()) + " bytes",
-           count_offset);
-  const std::size_t expected = kHeaderSize + n * kBlockBytes + 8;
-  if (bytes.size() != expected)
-    r.fail("file size " + std::to_string(bytes.size()) + " does not match " + std::to_string(n) + " blocks (" +
-               std::to_string(expected) + " bytes)",
-           std::min(bytes.size(), expected));
-  uint64_t stored;
-  std::memcpy(&stored, bytes.data() + expected - 8, 8);
-  const uint64_t computed = fnv1a(bytes.first(expected - 8));
-  if (stored != computed) r.fail("checksum mismatch: the file is corrupt", expected - 8);
+  const uint64_t whole_blocks = (size - kHeaderSize) / kBlockBytes;
+  if (n > whole_blocks)
+    fail(name, kHeaderSize + whole_blocks * kBlockBytes,
+         "file is truncated: the header announces " + std::to_string(n) + " blocks of " +
+             std::to_string(kBlockBytes) + " bytes, block " + std::to_string(whole_blocks) + " is incomplete (file has " +
+             std::to_string(size) + " bytes)");
+  const std::size_t expected = kHeaderSize + static_cast<std::size_t>(n) * kBlockBytes;
+  if (size != expected)
+    fail(name, expected,
+         std::to_string(size - expected) + " unexpected bytes after the last of " + std::to_string(n) + " blocks");
 
   VoxelGrid grid = [&] {
     try {
       return VoxelGrid(c);
     } catch (const std::invalid_argument& e) {
-      r.fail(std::string("invalid grid parameters: ") + e.what(), 16);
+      fail(name, 16, std::string("invalid grid parameters: ") + e.what());
     }
   }();
   VoxelBlock tmp;
   BlockKey prev{};
   for (uint64_t j = 0; j < n; ++j) {
-    const std::size_t block_offset = r.pos();
+    const std::size_t start = r.pos();
+    const std::string which = "block " + std::to_string(j);
+    if (stored_checksum(bytes, start + kBlockPayload) != map_checksum(bytes.subspan(start, kBlockPayload)))
+      fail(name, start, which + ": checksum mismatch, bytes " + range(start, start + kBlockPayload) + " are corrupt");
     const BlockKey k{r.get<int32_t>(), r.get<int32_t>(), r.get<int32_t>()};
-    if (!grid.block_in_extent(k)) r.fail("block lies outside the map extent", block_offset);
-    if (j > 0 && !(prev < k)) r.fail("blocks are not sorted or repeat a key", block_offset);
+    if (!grid.block_in_extent(k)) fail(name, start, which + ": block key lies outside the map extent");
+    if (j > 0 && !(prev < k)) fail(name, start, which + ": blocks are not sorted by key or repeat a key");
     prev = k;
     r.get_array(tmp.known);
     r.get_array(tmp.log_odds);
     r.get_array(tmp.saliency);
-    const std::size_t state_offset = r.pos();
     r.get_array(tmp.saliency_state);
     r.get_array(tmp.salient_since);
     r.get_array(tmp.observations);
-    if (grid.would_exceed_memory(1)) r.fail("map exceeds its own max_memory_bytes", block_offset);
+    r.seek(start + kBlockBytes);
+    for (int i = 0; i < kBlockVoxels; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      const auto s = static_cast<uint8_t>(tmp.saliency_state[ui]);
+      if (s > static_cast<uint8_t>(SaliencyState::kInhibited))
+        fail(name, start + kSaliencyStateOffset + ui, which + ": invalid saliency state " + std::to_string(s));
+      if (tmp.is_known(i) && !std::isfinite(tmp.log_odds[ui]))
+        fail(name, start + 76 + 4 * ui, which + ": non-finite log-odds");
+    }
+    if (grid.would_exceed_memory(1)) fail(name, start, which + ": the map exceeds its own max_memory_bytes");
     const uint32_t index = grid.get_or_allocate(k);
     for (int i = 0; i < kBlockVoxels; ++i) {
-      const auto s = static_cast<uint8_t>(tmp.saliency_state[static_cast<std::size_t>(i)]);
-      if (s > static_cast<uint8_t>(SaliencyState::kInhibited))
-        r.fail("invalid saliency state " + std::to_string(s), state_offset + static_cast<std::size_t>(i));
-      if (tmp.is_known(i)) {
-        const float l = tmp.log_odds[static_cast<std::size_t>(i)];
-        if (!std::isfinite(l)) r.fail("non-finite log-odds", block_offset);
-        grid.set_log_odds(index, i, l);
-      }
-      grid.set_saliency(index, i, tmp.saliency[static_cast<std::size_t>(i)], tmp.saliency_state[static_cast<std::size_t>(i)],
-                        tmp.salient_since[static_cast<std::size_t>(i)]);
+      const auto ui = static_cast<std::size_t>(i);
+      if (tmp.is_known(i)) grid.set_log_odds(index, i, tmp.log_odds[ui]);
+      grid.set_saliency(index, i, tmp.saliency[ui], tmp.saliency_state[ui], tmp.salient_since[ui]);
     }
     grid.mutable_block(index).observations = tmp.observations;
   }
@@ -203,33 +249,43 @@ VoxelGrid decode_map(std::span<const uint8_t> bytes, const std::string& name) {
 
 void save_map(const VoxelGrid& grid, const std::filesystem::path& path) {
   const std::vector<uint8_t> bytes = encode_map(grid);
-  std::filesystem::path tmp = path;
-  tmp += ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw MapFileError(path.string() + ": cannot create " + tmp.string() + ": " + std::strerror(errno));
+  // A unique temporary next to the target (same file system, so the rename is atomic).
+  std::string tmpl = path.string() + ".tmp.XXXXXX";
+  const int fd = ::mkstemp(tmpl.data());
+  if (fd < 0) throw MapFileError(path.string() + ": cannot create a temporary file: " + std::strerror(errno));
+  const std::filesystem::path tmp = tmpl;
+  auto give_up = [&](const std::string& what, int err) {
+    ::close(fd);
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw MapFileError(path.string() + ": " + what + ": " + std::strerror(err) + " (the previous file, if any, is intact)");
+  };
+  if (::fchmod(fd, 0644) != 0) give_up("cannot set permissions", errno);
   std::size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      const int err = errno;
-      ::close(fd);
-      std::filesystem::remove(tmp);
-      throw MapFileError(path.string() + ": write failed after " + std::to_string(done) + " bytes: " + std::strerror(err));
+      const int err = n < 0 ? errno : ENOSPC;
+      give_up("write failed after " + std::to_string(done) + " of " + std::to_string(bytes.size()) + " bytes", err);
     }
     done += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  if (::fsync(fd) != 0) give_up("cannot flush", errno);
+  if (::close(fd) != 0) {
     const int err = errno;
-    std::filesystem::remove(tmp);
-    throw MapFileError(path.string() + ": cannot flush: " + std::strerror(err));
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw MapFileError(path.string() + ": cannot close: " + std::strerror(err));
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
-    std::filesystem::remove(tmp);
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
     throw MapFileError(path.string() + ": cannot rename the temporary file into place: " + ec.message());
   }
+  fsync_directory(path.parent_path());
 }
 
 VoxelGrid load_map(const std::filesystem::path& path) {

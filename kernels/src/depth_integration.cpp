@@ -93,8 +93,15 @@ void trace(const RayContext& c, const Vec3d& endpoint, MarkSet& marks) {
     return;
   }
   Vec3d d = endpoint - c.origin;
-  const double len = d.norm();
-  if (len < c.min_range) {
+  if (!d.allFinite()) {  // finite endpoint so far away that the difference overflows
+    ++marks.skipped;
+    return;
+  }
+  double len = d.norm();
+  if (!std::isfinite(len)) len = d.stableNorm();  // |d|^2 overflowed; |d| did not
+  // A zero-length ray has no direction: it is no measurement (OctoMap would mark the
+  // sensor's own voxel occupied).
+  if (len == 0.0 || len < c.min_range) {
     ++marks.skipped;
     return;
   }
@@ -181,6 +188,15 @@ IntegrationResult integrate(VoxelGrid& grid, std::size_t rows, TraceRows&& trace
   return result;
 }
 
+/// Rotation orthonormal with det +1, last row (0 0 0 1): a scaled or sheared pose would
+/// silently distort every ray.
+bool is_rigid(const Pose& T) {
+  constexpr double kTolerance = 1e-6;
+  const Eigen::Matrix3d R = T.linear();
+  return (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < kTolerance &&
+         R.determinant() > 0.0 && T.matrix().row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1));
+}
+
 std::string check_config(const IntegrationConfig& c) {
   if (!std::isfinite(c.max_range_m) || c.max_range_m <= 0.0) return "max_range_m must be finite and > 0";
   if (!std::isfinite(c.min_range_m) || c.min_range_m < 0.0 || c.min_range_m >= c.max_range_m)
@@ -219,6 +235,8 @@ IntegrationResult integrate_depth(VoxelGrid& grid, const cv::Mat& depth_m, const
                                   const Pose& T_W_C, const IntegrationConfig& config) {
   if (const std::string e = check_config(config); !e.empty()) return reject(IntegrationStatus::kInvalidConfig, e);
   if (!is_finite(T_W_C)) return reject(IntegrationStatus::kInvalidPose, "T_W_C has non-finite entries");
+  if (!is_rigid(T_W_C))
+    return reject(IntegrationStatus::kInvalidPose, "T_W_C is not a rigid transform (rotation not orthonormal)");
   if (!K.valid())
     return reject(IntegrationStatus::kInvalidIntrinsics, "intrinsics must be finite with fx, fy > 0 and a positive size");
   if (depth_m.empty()) return reject(IntegrationStatus::kInvalidImage, "depth image is empty");

@@ -244,7 +244,7 @@ void VoxelGrid::clear() {
   counts_ = {};
   salient_.clear();
   salient_pos_.clear();
-  ++generation_;
+  generation_.bump();
 }
 
 }  // namespace vsep

@@ -8,5 +8,9 @@
 // exactly (ties in the crossing parameter) it steps one axis at a time, x before y before z,
 // so the visited voxels are always face-connected. visit returns false to stop early.
 // traverse returns true when it reached the end voxel.
+//
+// Precondition: start and end are finite and lie within +-2^30 voxels of the origin, so the
+// keys fit in int32 (asserted). Callers with unbounded input clip the segment first, as
+// depth integration does with the map extent. A zero-length segment visits one voxel.
 
 #include "vsep/kernels/detail/dda_impl.hpp"

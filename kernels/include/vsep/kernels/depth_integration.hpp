@@ -13,7 +13,9 @@
 // unchanged: non-finite pose, invalid intrinsics, wrong image type or size, non-finite or
 // non-positive max range, a scan that would push the grid past its memory cap.
 // Individual invalid measurements (depth NaN, +-Inf, <= 0, or below min_range_m; non-finite
-// points) are skipped and counted, never integrated: a depth of 0 or NaN means "no return".
+// points; points equal to the sensor origin) are skipped and counted in rays_skipped, never
+// integrated: a depth of 0 or NaN means "no return". Finite endpoints far outside the
+// extent are fine: the ray is cut at max_range_m and clipped to the extent.
 //
 // Threading: rays are traced in parallel with TBB into per-thread mark sets that are
 // merged and applied in sorted key order, so the map is bit-identical for any thread count.
@@ -36,7 +38,7 @@ struct IntegrationConfig {
 
 enum class IntegrationStatus {
   kOk = 0,
-  kInvalidPose,        // T_W_C / origin not finite
+  kInvalidPose,        // T_W_C / origin not finite, or T_W_C not rigid
   kInvalidIntrinsics,  // not finite, non-positive focal length or size
   kInvalidImage,       // empty, not CV_32FC1, or size differs from the intrinsics
   kInvalidConfig,      // range or stride out of range

@@ -4,9 +4,10 @@
 //
 // Validity: the cached block pointer stays valid while blocks are added (they never move).
 // A cached miss ("no block here") is re-checked once the grid has allocated more blocks.
-// clear(), assignment to the grid, or its destruction invalidate the accessor; the first
-// two are detected through VoxelGrid::generation() and handled, the last is a lifetime bug.
-// One accessor per thread; it is cheap to construct.
+// clear(), copy or move assignment to the grid and moving from it replace its storage; these
+// are detected through VoxelGrid::generation() and the cache is refreshed. Destroying the
+// grid while an accessor refers to it is a lifetime bug the accessor cannot detect.
+// One accessor per thread (it is not thread-safe itself); it is cheap to construct.
 
 #include "vsep/kernels/voxel_grid.hpp"
 

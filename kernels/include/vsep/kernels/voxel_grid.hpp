@@ -13,6 +13,7 @@
 
 #include <tsl/robin_map.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <deque>
@@ -60,7 +61,13 @@ enum class VoxelState : uint8_t {
 /// Saliency label of a voxel (paper §IV-A.2-3). kNone: never given a saliency value.
 enum class SaliencyState : uint8_t { kNone = 0, kNormal, kSalient, kInhibited };
 
-/// 8^3 voxels, structure-of-arrays. 15 bytes per voxel plus 64 bytes of known-bits.
+/// 8^3 voxels, structure-of-arrays.
+///
+/// Bytes per voxel (x86-64): known 1 bit + log_odds 4 + saliency 4 + saliency_state 1 +
+/// salient_since 4 + observations 2 = 15.125 B, plus 8 B of per-block counters: 7752 B per
+/// block. With its key and hash-table entry (see VoxelGrid::memory_bytes) an allocated block
+/// costs about 7.8 kB, i.e. 15.2 bytes per allocated voxel; the static_assert below keeps this
+/// comment honest. Measured on the demo map (`vsep integrate data/scans/room`): see README.
 struct VoxelBlock {
   std::array<uint64_t, kBlockVoxels / 64> known{};  // bit i: voxel i has been updated
   std::array<float, kBlockVoxels> log_odds{};        // occupancy, log-odds
@@ -72,6 +79,32 @@ struct VoxelBlock {
   uint32_t occupancy_version = 0;                    // bumped when any voxel flips occupied
 
   [[nodiscard]] bool is_known(int i) const { return (known[i >> 6] >> (i & 63)) & 1u; }
+};
+static_assert(sizeof(VoxelBlock) == 7752, "update the bytes-per-voxel note above");
+
+/// Identifies the storage of one grid object. It changes whenever the blocks are replaced
+/// (clear(), copy or move assignment, being moved from) and never repeats for one object,
+/// so a GridAccessor can tell that its cached block pointer went stale.
+class StorageGeneration {
+ public:
+  StorageGeneration() = default;
+  StorageGeneration(const StorageGeneration& o) = default;  // a new object has no accessors
+  StorageGeneration(StorageGeneration&& o) noexcept : value_(o.value_) { ++o.value_; }
+  StorageGeneration& operator=(const StorageGeneration& o) {
+    value_ = std::max(value_, o.value_) + 1;
+    return *this;
+  }
+  StorageGeneration& operator=(StorageGeneration&& o) noexcept {
+    value_ = std::max(value_, o.value_) + 1;
+    ++o.value_;
+    return *this;
+  }
+  ~StorageGeneration() = default;
+  void bump() { ++value_; }
+  [[nodiscard]] uint64_t value() const { return value_; }
+
+ private:
+  uint64_t value_ = 0;
 };
 
 struct VoxelCounts {
@@ -160,8 +193,8 @@ class VoxelGrid {
   [[nodiscard]] const std::vector<VoxelKey>& salient_voxels() const { return salient_; }
 
   void clear();
-  /// Incremented by clear(); accessors compare it to detect a cleared grid.
-  [[nodiscard]] uint64_t generation() const { return generation_; }
+  /// Changes on clear(), assignment and move; accessors compare it to detect replaced storage.
+  [[nodiscard]] uint64_t generation() const { return generation_.value(); }
 
   [[nodiscard]] float log_odds_hit() const { return lo_hit_; }
   [[nodiscard]] float log_odds_miss() const { return lo_miss_; }
@@ -186,10 +219,15 @@ class VoxelGrid {
   VoxelCounts counts_;
   std::vector<VoxelKey> salient_;
   tsl::robin_map<VoxelKey, uint32_t, KeyHash> salient_pos_;
-  uint64_t generation_ = 0;
+  StorageGeneration generation_;
 };
 
-[[nodiscard]] inline float logit(float p) { return std::log(p / (1.0f - p)); }
+/// Log-odds of a probability, computed in double and rounded once (as OctoMap's logodds()),
+/// so both maps use bit-identical update constants.
+[[nodiscard]] inline float logit(float p) {
+  const double q = p;
+  return static_cast<float>(std::log(q / (1.0 - q)));
+}
 [[nodiscard]] inline float inv_logit(float l) { return 1.0f / (1.0f + std::exp(-l)); }
 
 }  // namespace vsep

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cassert>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -12,6 +13,7 @@ template <class Visit>
 bool traverse(const Vec3d& start, const Vec3d& end, double inv_resolution, Visit&& visit) {
   const Vec3d s = start * inv_resolution;  // in voxel units
   const Vec3d e = end * inv_resolution;
+  assert(s.allFinite() && e.allFinite() && s.cwiseAbs().maxCoeff() < 0x1p30 && e.cwiseAbs().maxCoeff() < 0x1p30);
   int32_t key[3] = {static_cast<int32_t>(std::floor(s.x())), static_cast<int32_t>(std::floor(s.y())),
                     static_cast<int32_t>(std::floor(s.z()))};
   const int32_t end_key[3] = {static_cast<int32_t>(std::floor(e.x())), static_cast<int32_t>(std::floor(e.y())),
