@@ -37,3 +37,5 @@ target_link_libraries(generate_room_scans PRIVATE vsep_test_support)
 vsep_set_warnings(generate_room_scans)
 
 vsep_add_test(test_dda SOURCES test_dda.cpp LABELS unit)
+vsep_add_test(test_depth_integration SOURCES test_depth_integration.cpp LABELS unit)
+vsep_add_test(test_octomap_oracle SOURCES test_octomap_oracle.cpp LABELS oracle)

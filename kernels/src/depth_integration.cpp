@@ -5,6 +5,8 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
+#include <deque>
 #include <limits>
 
 #include "vsep/kernels/dda.hpp"
@@ -15,51 +17,64 @@ namespace {
 constexpr uint8_t kMarkFree = 1;
 constexpr uint8_t kMarkOccupied = 2;
 
-/// Voxel marks of one scan, in sparse 8^3 blocks, with a cache of the last block.
+/// Voxel marks of one scan, in sparse 8^3 blocks (one byte per voxel). Blocks live in a
+/// deque so that the pointer a ray walk holds stays valid while new blocks are added.
 class MarkSet {
  public:
-  void mark(const VoxelKey& k, uint8_t bit) {
-    const BlockKey b = block_of(k);
-    if (last_ == kNone || !(b == last_key_)) {
-      const auto [it, inserted] = index_.try_emplace(b, static_cast<uint32_t>(keys_.size()));
-      if (inserted) {
-        keys_.push_back(b);
-        marks_.emplace_back();
-        marks_.back().fill(0);
-      }
-      last_ = it->second;
-      last_key_ = b;
+  using Marks = std::array<uint8_t, kBlockVoxels>;
+
+  [[nodiscard]] uint8_t* block(const BlockKey& b) {
+    const auto [it, inserted] = index_.try_emplace(b, static_cast<uint32_t>(keys_.size()));
+    if (inserted) {
+      keys_.push_back(b);
+      marks_.emplace_back().fill(0);
     }
-    marks_[last_][static_cast<std::size_t>(local_index(k))] |= bit;
+    return marks_[it->second].data();
   }
 
   void merge_into(MarkSet& out) const {
     for (std::size_t j = 0; j < keys_.size(); ++j) {
-      const auto [it, inserted] = out.index_.try_emplace(keys_[j], static_cast<uint32_t>(out.keys_.size()));
-      if (inserted) {
-        out.keys_.push_back(keys_[j]);
-        out.marks_.push_back(marks_[j]);
-      } else {
-        auto& dst = out.marks_[it->second];
-        for (int i = 0; i < kBlockVoxels; ++i) dst[static_cast<std::size_t>(i)] |= marks_[j][static_cast<std::size_t>(i)];
-      }
+      uint8_t* dst = out.block(keys_[j]);
+      for (std::size_t i = 0; i < kBlockVoxels; ++i) dst[i] |= marks_[j][i];
     }
   }
 
   [[nodiscard]] std::size_t size() const { return keys_.size(); }
   [[nodiscard]] const BlockKey& key(std::size_t j) const { return keys_[j]; }
-  [[nodiscard]] const std::array<uint8_t, kBlockVoxels>& marks(std::size_t j) const { return marks_[j]; }
+  [[nodiscard]] const Marks& marks(std::size_t j) const { return marks_[j]; }
 
   std::size_t rays = 0, skipped = 0, clipped_range = 0, clipped_extent = 0;
 
  private:
-  static constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
   tsl::robin_map<BlockKey, uint32_t, KeyHash> index_;
   std::vector<BlockKey> keys_;
-  std::vector<std::array<uint8_t, kBlockVoxels>> marks_;
-  BlockKey last_key_{};
-  uint32_t last_ = kNone;
+  std::deque<Marks> marks_;
 };
+
+/// The DDA of traverse() (same walk, so the same voxels), marking into the block-local
+/// arrays directly: the block is looked up only when the walk crosses a block face.
+void walk_and_mark(const Vec3d& a, const Vec3d& b, double inv_r, uint8_t end_mark, MarkSet& marks) {
+  constexpr int kStride[3] = {1, kBlockSide, kBlockSide * kBlockSide};
+  detail::DdaWalk w(a, b, inv_r);
+  BlockKey bk = block_of(w.current());
+  uint8_t* blk = marks.block(bk);
+  int local[3] = {w.key[0] & kBlockMask, w.key[1] & kBlockMask, w.key[2] & kBlockMask};
+  int li = local_index(w.current());
+  while (w.remaining > 0) {
+    blk[li] |= kMarkFree;  // not the end voxel: the ray passes through it
+    const int ax = w.advance();
+    local[ax] += w.step[ax];
+    if (static_cast<unsigned>(local[ax]) > static_cast<unsigned>(kBlockMask)) {
+      local[ax] &= kBlockMask;
+      (&bk.x)[ax] += w.step[ax];
+      blk = marks.block(bk);
+      li = local[0] | (local[1] << kBlockShift) | (local[2] << (2 * kBlockShift));
+    } else {
+      li += w.step[ax] * kStride[ax];
+    }
+  }
+  blk[li] |= end_mark;
+}
 
 /// Segment [o, o + t d], t in [t0, t1], clipped to a box (slab method).
 bool clip_to_box(const Vec3d& o, const Vec3d& d, const Vec3d& lo, const Vec3d& hi, double& t0, double& t1) {
@@ -120,18 +135,10 @@ void trace(const RayContext& c, const Vec3d& endpoint, MarkSet& marks) {
   if (end_cut || t0 > 0.0) ++marks.clipped_extent;
   const Vec3d a = c.origin + t0 * d;
   const Vec3d b = c.origin + t1 * d;
-  const VoxelKey end_key = key_of(b, c.inv_r);
   // The end voxel: occupied for a measured endpoint; excluded for a range cut (OctoMap);
   // free when the ray leaves the extent there (it passes through it).
   const uint8_t end_mark = end_cut ? kMarkFree : (range_cut ? uint8_t{0} : kMarkOccupied);
-  traverse(a, b, c.inv_r, [&](const VoxelKey& k) {
-    if (k == end_key) {
-      if (end_mark != 0) marks.mark(k, end_mark);
-    } else {
-      marks.mark(k, kMarkFree);
-    }
-    return true;
-  });
+  walk_and_mark(a, b, c.inv_r, end_mark, marks);
 }
 
 IntegrationResult reject(IntegrationStatus s, std::string message) {

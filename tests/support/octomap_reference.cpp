@@ -60,7 +60,7 @@ MapAgreement compare_in_bounds(const VoxelGrid& grid, const octomap::OcTree& tre
 
 std::string MapAgreement::summary() const {
   std::ostringstream os;
-  os.precision(4);
+  os.precision(6);
   os << "agreement " << 100.0 * fraction() << " % of " << compared << " voxels known to either map (only vsep "
      << only_vsep << ", only OctoMap " << only_octomap << ", vsep free / OctoMap occupied " << free_vs_occupied
      << ", vsep occupied / OctoMap free " << occupied_vs_free << ")";

@@ -8,58 +8,73 @@
 #include "vsep/kernels/voxel_key.hpp"
 
 namespace vsep {
+namespace detail {
+
+/// State of one Amanatides-Woo walk in voxel units. Shared by traverse() and the depth
+/// integration kernel, so both visit exactly the same voxels.
+struct DdaWalk {
+  int32_t key[3];
+  int32_t end_key[3];
+  int32_t step[3];
+  double t_max[3];    // segment parameter of the next face crossing per axis (inf: axis done)
+  double t_delta[3];  // parameter advance per voxel per axis
+  int64_t remaining;  // face crossings left: the L1 distance between the keys
+
+  DdaWalk(const Vec3d& start, const Vec3d& end, double inv_resolution) {
+    const Vec3d s = start * inv_resolution;  // in voxel units
+    const Vec3d e = end * inv_resolution;
+    assert(s.allFinite() && e.allFinite() && s.cwiseAbs().maxCoeff() < 0x1p30 && e.cwiseAbs().maxCoeff() < 0x1p30);
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    remaining = 0;
+    for (int a = 0; a < 3; ++a) {
+      key[a] = static_cast<int32_t>(std::floor(s[a]));
+      end_key[a] = static_cast<int32_t>(std::floor(e[a]));
+      remaining += std::abs(static_cast<int64_t>(end_key[a]) - key[a]);
+      const double d = e[a] - s[a];
+      if (d > 0.0) {
+        step[a] = 1;
+        t_delta[a] = 1.0 / d;
+        t_max[a] = (key[a] + 1.0 - s[a]) * t_delta[a];
+      } else if (d < 0.0) {
+        step[a] = -1;
+        t_delta[a] = -1.0 / d;
+        t_max[a] = (s[a] - key[a]) * t_delta[a];
+      } else {
+        step[a] = 0;
+        t_delta[a] = kInf;
+        t_max[a] = kInf;
+      }
+      // A straight segment crosses exactly |end_key - key| faces per axis. An axis that has
+      // reached its end key takes no further steps; this absorbs the rounding of t_max near
+      // the end (the end voxel is then reached through the other axes).
+      if (key[a] == end_key[a]) t_max[a] = kInf;
+    }
+  }
+
+  /// Steps into the next voxel (requires remaining > 0) and returns the axis it crossed.
+  /// Ties (edges, corners) go to x before y before z: the first minimal t_max.
+  int advance() {
+    const int a = t_max[0] <= t_max[1] ? (t_max[0] <= t_max[2] ? 0 : 2) : (t_max[1] <= t_max[2] ? 1 : 2);
+    key[a] += step[a];
+    t_max[a] = key[a] == end_key[a] ? std::numeric_limits<double>::infinity() : t_max[a] + t_delta[a];
+    --remaining;
+    return a;
+  }
+
+  [[nodiscard]] VoxelKey current() const { return {key[0], key[1], key[2]}; }
+};
+
+}  // namespace detail
 
 template <class Visit>
 bool traverse(const Vec3d& start, const Vec3d& end, double inv_resolution, Visit&& visit) {
-  const Vec3d s = start * inv_resolution;  // in voxel units
-  const Vec3d e = end * inv_resolution;
-  assert(s.allFinite() && e.allFinite() && s.cwiseAbs().maxCoeff() < 0x1p30 && e.cwiseAbs().maxCoeff() < 0x1p30);
-  int32_t key[3] = {static_cast<int32_t>(std::floor(s.x())), static_cast<int32_t>(std::floor(s.y())),
-                    static_cast<int32_t>(std::floor(s.z()))};
-  const int32_t end_key[3] = {static_cast<int32_t>(std::floor(e.x())), static_cast<int32_t>(std::floor(e.y())),
-                              static_cast<int32_t>(std::floor(e.z()))};
-  if (!visit(VoxelKey{key[0], key[1], key[2]})) return false;
-
-  const Vec3d d = e - s;
-  int32_t step[3];
-  double t_max[3];
-  double t_delta[3];
-  int64_t remaining = 0;  // face crossings left: the L1 distance between the keys
-  for (int a = 0; a < 3; ++a) {
-    remaining += std::abs(static_cast<int64_t>(end_key[a]) - key[a]);
-    if (d[a] > 0.0) {
-      step[a] = 1;
-      t_delta[a] = 1.0 / d[a];
-      t_max[a] = (key[a] + 1.0 - s[a]) * t_delta[a];
-    } else if (d[a] < 0.0) {
-      step[a] = -1;
-      t_delta[a] = -1.0 / d[a];
-      t_max[a] = (s[a] - key[a]) * t_delta[a];
-    } else {
-      step[a] = 0;
-      t_delta[a] = std::numeric_limits<double>::infinity();
-      t_max[a] = std::numeric_limits<double>::infinity();
-    }
+  detail::DdaWalk w(start, end, inv_resolution);
+  if (!visit(w.current())) return false;
+  while (w.remaining > 0) {
+    (void)w.advance();
+    if (!visit(w.current())) return false;
   }
-  // Each step crosses one face. The crossing count is bounded by the L1 key distance; we
-  // also stop on an axis that has already reached its end key, which absorbs the rounding
-  // of t_max near the end (the end voxel is then reached through the other axes).
-  while (remaining > 0) {
-    int a = 0;
-    double best = std::numeric_limits<double>::infinity();
-    for (int c = 0; c < 3; ++c) {
-      if (key[c] != end_key[c] && t_max[c] < best) {
-        best = t_max[c];
-        a = c;
-      }
-    }
-    if (best == std::numeric_limits<double>::infinity()) break;
-    key[a] += step[a];
-    t_max[a] += t_delta[a];
-    --remaining;
-    if (!visit(VoxelKey{key[0], key[1], key[2]})) return false;
-  }
-  return key[0] == end_key[0] && key[1] == end_key[1] && key[2] == end_key[2];
+  return true;
 }
 
 }  // namespace vsep
