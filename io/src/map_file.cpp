@@ -20,7 +20,7 @@ static_assert(std::endian::native == std::endian::little, "map files are little-
 constexpr char kMagic[8] = {'V', 'S', 'E', 'P', 'M', 'A', 'P', '\0'};
 constexpr std::size_t kHeaderChecksumOffset = 120;
 constexpr std::size_t kHeaderSize = 128;
-constexpr std::size_t kBlockPayload = 3 * 4 + 8 * 8 + kBlockVoxels * (4 + 4 + 1 + 4 + 2);  // 7764
+constexpr std::size_t kBlockPayload = 3 * 4 + 8 * 8 + kBlockVoxels * (4 + 4 + 1 + 4 + 2);  // 7756
 constexpr std::size_t kBlockBytes = kBlockPayload + 8;                                     // + checksum
 constexpr std::size_t kSaliencyStateOffset = 3 * 4 + 8 * 8 + kBlockVoxels * (4 + 4);
 
@@ -209,6 +209,7 @@ VoxelGrid decode_map(std::span<const uint8_t> bytes, const std::string& name) {
       fail(name, 16, std::string("invalid grid parameters: ") + e.what());
     }
   }();
+  r.seek(kHeaderSize);
   VoxelBlock tmp;
   BlockKey prev{};
   for (uint64_t j = 0; j < n; ++j) {

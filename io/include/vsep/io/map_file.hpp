@@ -13,11 +13,11 @@
 //        104   u64      max_memory_bytes
 //        112   u64      block count N
 //        120   u64      checksum of bytes [0, 120)
-//        128   blocks, N times, sorted by block key (z, y, x), 7772 bytes each:
+//        128   blocks, N times, sorted by block key (z, y, x), 7764 bytes each:
 //                 i32[3] block key, u64[8] known bits, f32[512] log-odds, f32[512] saliency,
 //                 u8[512] saliency state, f32[512] salient-since, u16[512] observations,
-//                 u64 checksum of the block's preceding 7764 bytes
-//   file size = 128 + 7772 N exactly.
+//                 u64 checksum of the block's preceding 7756 bytes
+//   file size = 128 + 7764 N exactly.
 // Checksum: FNV-1a 64 over the bytes read as little-endian u64 words (offset basis
 // 14695981039346656037, prime 1099511628211; h = (h ^ word) * prime), then over the 0-7
 // remaining bytes one at a time. A single changed word is always detected, and the per-block
