@@ -91,6 +91,34 @@ TEST(GridAccessor, SeesBlocksAllocatedAfterACachedMiss) {
   EXPECT_EQ(acc.state(k), VoxelState::kUnknown);
 }
 
+// Regression: the accessor compared a generation that assignment copied from the source
+// grid, so after `g = other` it kept a pointer into g's replaced storage.
+TEST(GridAccessor, SeesTheNewContentAfterTheGridIsAssigned) {
+  VoxelGrid g(room_config()), other(room_config());
+  const VoxelKey a{1, 1, 1}, b{9, 1, 1};  // different blocks, same local index
+  ASSERT_EQ(local_index(a), local_index(b));
+  (void)g.update_occupancy(g.get_or_allocate(block_of(a)), local_index(a), false);
+  const uint32_t ob = other.get_or_allocate(block_of(b));
+  for (int i = 0; i < 3; ++i) (void)other.update_occupancy(ob, local_index(b), true);
+  GridAccessor acc(g);
+  ASSERT_EQ(acc.state(a), VoxelState::kFree);
+  g = other;  // block 0 of g now holds other's block at b
+  EXPECT_EQ(acc.state(a), VoxelState::kUnknown);
+  EXPECT_EQ(acc.state(b), VoxelState::kOccupiedNormal);
+  VoxelGrid moved = std::move(g);
+  EXPECT_EQ(GridAccessor(moved).state(b), VoxelState::kOccupiedNormal);
+  EXPECT_EQ(acc.state(b), VoxelState::kUnknown);  // g was moved from: empty, not stale
+}
+
+TEST(VoxelGrid, MemoryBytesGrowsWithBlocksAndBytesPerVoxelIsAsDocumented) {
+  VoxelGrid g(room_config());
+  const std::size_t empty = g.memory_bytes();
+  for (int32_t x = 0; x < 3; ++x) (void)g.get_or_allocate(BlockKey{x, 0, 0});
+  EXPECT_GE(g.memory_bytes() - empty, 3 * sizeof(VoxelBlock));
+  const double per_voxel = static_cast<double>(VoxelGrid::bytes_per_block()) / kBlockVoxels;
+  EXPECT_NEAR(per_voxel, 15.16, 0.01);  // the note in voxel_grid.hpp
+}
+
 TEST(GridConfig, RejectsBadResolutionAndBounds) {
   GridConfig c = room_config();
   for (double r : {0.0, -0.2, std::nan(""), 1e-5, 50.0}) {
