@@ -18,7 +18,9 @@ install(TARGETS vsep_io EXPORT vsepTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_L
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # The command-line tool: build/vsep
-add_executable(vsep app/main.cpp)
+add_executable(vsep app/main.cpp
+  app/cmd_integrate.cpp
+)
 target_link_libraries(vsep PRIVATE vsep::io CLI11::CLI11)
 set_target_properties(vsep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 vsep_set_warnings(vsep)

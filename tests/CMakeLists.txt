@@ -41,3 +41,11 @@ vsep_add_test(test_depth_integration SOURCES test_depth_integration.cpp LABELS u
 vsep_add_test(test_octomap_oracle SOURCES test_octomap_oracle.cpp LABELS oracle)
 vsep_add_test(test_map_file SOURCES test_map_file.cpp LABELS unit)
 vsep_add_test(test_scan_dataset SOURCES test_scan_dataset.cpp LABELS unit)
+
+# The installed package: cmake --install into a temporary prefix, then build and run
+# tests/consumer against it with find_package(vsep).
+add_test(NAME package.find_package_consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DGENERATOR=${CMAKE_GENERATOR}
+                 -DBUILD_TYPE=$<IF:$<CONFIG:>,Release,$<CONFIG>> -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(package.find_package_consumer PROPERTIES LABELS package TIMEOUT 600)

@@ -10,6 +10,7 @@ namespace vsep::cli {
 /// Set by the chosen subcommand's callback; main() returns it.
 using Runner = std::function<int()>;
 
-// One line per subcommand, e.g. void add_integrate(CLI::App& app, Runner& run);
+// One line per subcommand.
+void add_integrate(CLI::App& app, Runner& run);  // cmd_integrate.cpp
 
 }  // namespace vsep::cli

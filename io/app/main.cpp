@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("vsep ") + vsep::version() + " (" + vsep::build_info() + ")");
 
   vsep::cli::Runner run;
+  vsep::cli::add_integrate(app, run);
 
   try {
     app.parse(argc, argv);
