@@ -9,6 +9,7 @@ target_sources(vsep_test_support PRIVATE
   support/reference_dda.cpp
   support/octomap_reference.cpp
   support/demo_scans.cpp
+  support/reference_integration.cpp
 )
 target_include_directories(vsep_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vsep_test_support PUBLIC VSEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -8,6 +8,7 @@
 #include <map>
 
 #include "support/demo_scans.hpp"
+#include "support/reference_integration.hpp"
 #include "support/room_scene.hpp"
 #include "vsep/io/map_file.hpp"
 #include "vsep/kernels/depth_integration.hpp"
@@ -224,6 +225,34 @@ TEST(Integration, DepthImageAndPointCloudPathsGiveTheSameMap) {
     ASSERT_TRUE(integrate_points(b, pts, T.translation(), range(demo().meta.max_range_m)).ok());
   }
   EXPECT_EQ(io::encode_map(a), io::encode_map(b));
+}
+
+// The fast kernel (slab walks, rays of a pixel tile sharing their walk) against the slow
+// reference (per-ray traverse() into a std::map). They may differ only where a ray passes
+// within rounding of a cell face or edge.
+TEST(Integration, FastKernelMatchesThePerRayDdaReference) {
+  constexpr double kMaxDifferentFraction = 1e-4;
+  uint64_t compared = 0, differ = 0;
+  for (const bool stride2 : {false, true}) {
+    VoxelGrid fast(demo().grid_config()), ref(demo().grid_config());
+    IntegrationConfig ic = range(demo().meta.max_range_m);
+    ic.pixel_stride = stride2 ? 2 : 1;
+    for (std::size_t i = 0; i < demo().depth.size(); ++i) {
+      const Pose& T = demo().meta.scans[i].T_W_C;
+      ASSERT_TRUE(integrate_depth(fast, demo().depth[i], demo().meta.K, T, ic).ok());
+      cv::Mat strided = demo().depth[i].clone();
+      for (int v = 0; v < strided.rows; ++v)
+        for (int u = 0; u < strided.cols; ++u)
+          if (u % ic.pixel_stride || v % ic.pixel_stride) strided.at<float>(v, u) = 0.0f;
+      test::reference_integrate_points(ref, test::unproject_depth(strided, demo().meta.K, T), T.translation(), ic);
+    }
+    const test::VoxelDiff d = test::diff_maps(fast, ref);
+    compared += d.compared;
+    differ += d.differ;
+  }
+  std::printf("[ reference] fast kernel vs per-ray DDA: %llu of %llu voxels differ\n",
+              static_cast<unsigned long long>(differ), static_cast<unsigned long long>(compared));
+  EXPECT_LE(static_cast<double>(differ), kMaxDifferentFraction * static_cast<double>(compared));
 }
 
 TEST(Integration, MapIsBitIdenticalForOneAndTwoThreads) {

@@ -51,29 +51,121 @@ class MarkSet {
   std::deque<Marks> marks_;
 };
 
-/// The DDA of traverse() (same walk, so the same voxels), marking into the block-local
-/// arrays directly: the block is looked up only when the walk crosses a block face.
-void walk_and_mark(const Vec3d& a, const Vec3d& b, double inv_r, uint8_t end_mark, MarkSet& marks) {
-  constexpr int kStride[3] = {1, kBlockSide, kBlockSide * kBlockSide};
-  detail::DdaWalk w(a, b, inv_r);
-  BlockKey bk = block_of(w.current());
-  uint8_t* blk = marks.block(bk);
-  int local[3] = {w.key[0] & kBlockMask, w.key[1] & kBlockMask, w.key[2] & kBlockMask};
-  int li = local_index(w.current());
-  while (w.remaining > 0) {
-    blk[li] |= kMarkFree;  // not the end voxel: the ray passes through it
-    const int ax = w.advance();
-    local[ax] += w.step[ax];
-    if (static_cast<unsigned>(local[ax]) > static_cast<unsigned>(kBlockMask)) {
-      local[ax] &= kBlockMask;
-      (&bk.x)[ax] += w.step[ax];
-      blk = marks.block(bk);
-      li = local[0] | (local[1] << kBlockShift) | (local[2] << (2 * kBlockShift));
-    } else {
-      li += w.step[ax] * kStride[ax];
+/// Marks voxels into a MarkSet, caching the block it wrote last.
+class Marker {
+ public:
+  explicit Marker(MarkSet& marks) : marks_(marks) {}
+  void mark(const int32_t key[3], uint8_t bits) {
+    const BlockKey b{key[0] >> kBlockShift, key[1] >> kBlockShift, key[2] >> kBlockShift};
+    if (blk_ == nullptr || !(b == block_)) {
+      block_ = b;
+      blk_ = marks_.block(b);
     }
+    blk_[(key[0] & kBlockMask) | ((key[1] & kBlockMask) << kBlockShift) | ((key[2] & kBlockMask) << (2 * kBlockShift))] |=
+        bits;
   }
-  blk[li] |= end_mark;
+  [[nodiscard]] MarkSet& marks() { return marks_; }
+
+ private:
+  MarkSet& marks_;
+  BlockKey block_{};
+  uint8_t* blk_ = nullptr;
+};
+
+/// floor() for |x| < 2^31 without a libm call (baseline x86-64 has no roundsd).
+inline int32_t ifloor(double x) {
+  const auto i = static_cast<int32_t>(x);
+  return i - (x < static_cast<double>(i) ? 1 : 0);
+}
+
+/// Cell of coordinate v = p(X) on a slab's exit face X, p moving with sign `along` as the
+/// walk advances. When v is exactly on a cell face the p crossing ties with the m crossing;
+/// like traverse() the lower axis goes first, so the slab keeps the cell before the crossing
+/// when m < p (`m_first`) and the one after it otherwise.
+/// The result never moves against the walk from the entry cell `k_in` (and at most one cell
+/// along it): a ray that starts exactly on a face crosses nothing there.
+inline int32_t cell_on_exit_face(double v, double along, bool m_first, int32_t k_in) {
+  int32_t k = ifloor(v);
+  if (v == static_cast<double>(k) && ((along > 0.0 && m_first) || (along < 0.0 && !m_first))) --k;
+  if (along > 0.0) return std::clamp(k, k_in, k_in + 1);
+  if (along < 0.0) return std::clamp(k, k_in - 1, k_in);
+  return k_in;
+}
+
+/// The walking axis m of a slab walk and the two others, p < q (so ties go to p first).
+struct Axes {
+  int m, p, q;
+};
+
+inline Axes axes_for(int m) { return m == 0 ? Axes{0, 1, 2} : (m == 1 ? Axes{1, 0, 2} : Axes{2, 0, 1}); }
+
+inline int dominant_axis(const Vec3d& d) {
+  const Vec3d a = d.cwiseAbs();
+  return a.x() >= a.y() ? (a.x() >= a.z() ? 0 : 2) : (a.y() >= a.z() ? 1 : 2);
+}
+
+/// Slab walk of the segment a -> b (voxel units) along axis m, for |d_p|, |d_q| <= |d_m|:
+/// inside each unit slab of m the segment changes its p and q cells at most once each, so
+/// the voxels of a slab follow from p and q on its two faces (Amanatides-Woo's voxel set,
+/// computed per slab instead of per face crossing: fewer, more predictable branches).
+/// Starts at slab i, entered in cell (kp, kq); every voxel is marked free except the end
+/// voxel floor(b), which gets end_mark. slope_p = d_p / d_m, slope_q = d_q / d_m.
+void walk_slabs(const Axes& ax, const Vec3d& a, const Vec3d& b, double slope_p, double slope_q, int32_t i, int32_t kp,
+                int32_t kq, uint8_t end_mark, Marker& mk) {
+  const int m = ax.m, p = ax.p, q = ax.q;
+  const int32_t sigma = b[m] >= a[m] ? 1 : -1;
+  const int32_t i_end = ifloor(b[m]);
+  const double along_p = slope_p * sigma, along_q = slope_q * sigma;
+  const bool mp = m < p, mq = m < q;
+  // Where p or q crosses a face, relative to a[m]: (face - a) / slope, as a multiply.
+  const double inv_p = slope_p != 0.0 ? 1.0 / slope_p : 0.0, inv_q = slope_q != 0.0 ? 1.0 / slope_q : 0.0;
+  int32_t key[3];
+  // Slabs before the last, branch-free: the entry cell, the cell between the p and q
+  // crossings (a duplicate unless both change) and the exit cell, all free.
+  for (; i != i_end; i += sigma) {
+    const double X = sigma > 0 ? i + 1.0 : static_cast<double>(i);  // the slab's exit face
+    const int32_t kp_out = cell_on_exit_face(a[p] + (X - a[m]) * slope_p, along_p, mp, kp);
+    const int32_t kq_out = cell_on_exit_face(a[q] + (X - a[m]) * slope_q, along_q, mq, kq);
+    const double xp = (std::max(kp, kp_out) - a[p]) * inv_p, xq = (std::max(kq, kq_out) - a[q]) * inv_q;
+    const bool dp = kp_out != kp, dq = kq_out != kq;
+    const bool p_first = dp & (!dq | (sigma * xp <= sigma * xq));  // ties: p (the lower axis)
+    key[m] = i;
+    key[p] = kp;
+    key[q] = kq;
+    mk.mark(key, kMarkFree);
+    key[p] = p_first ? kp_out : kp;
+    key[q] = p_first ? kq : kq_out;
+    mk.mark(key, kMarkFree);
+    key[p] = kp_out;
+    key[q] = kq_out;
+    mk.mark(key, kMarkFree);
+    kp = kp_out;
+    kq = kq_out;
+  }
+  // The last slab ends in the end voxel floor(b), which gets end_mark instead of free.
+  const int32_t kp_out = ifloor(b[p]), kq_out = ifloor(b[q]);
+  const bool dp = kp_out != kp, dq = kq_out != kq;
+  key[m] = i;
+  key[p] = kp;
+  key[q] = kq;
+  if (dp || dq) mk.mark(key, kMarkFree);
+  if (dp && dq) {
+    const double xp = (std::max(kp, kp_out) - a[p]) * inv_p, xq = (std::max(kq, kq_out) - a[q]) * inv_q;
+    if (sigma * xp <= sigma * xq) key[p] = kp_out; else key[q] = kq_out;
+    mk.mark(key, kMarkFree);
+  }
+  key[p] = kp_out;
+  key[q] = kq_out;
+  if (end_mark != 0) mk.mark(key, end_mark);
+}
+
+/// The whole segment a -> b along its own dominant axis.
+void walk_segment(const Vec3d& a, const Vec3d& b, uint8_t end_mark, Marker& mk) {
+  const Vec3d d = b - a;
+  const Axes ax = axes_for(dominant_axis(d));
+  const double dm = d[ax.m];
+  const double slope_p = dm == 0.0 ? 0.0 : d[ax.p] / dm, slope_q = dm == 0.0 ? 0.0 : d[ax.q] / dm;
+  walk_slabs(ax, a, b, slope_p, slope_q, ifloor(a[ax.m]), ifloor(a[ax.p]), ifloor(a[ax.q]), end_mark, mk);
 }
 
 /// Segment [o, o + t d], t in [t0, t1], clipped to a box (slab method).
@@ -100,17 +192,25 @@ struct RayContext {
   double max_range;
   double min_range;
   Vec3d box_lo, box_hi;  // the extent, shrunk by a hair so clipped points stay inside
+  bool origin_inside;    // origin inside [box_lo, box_hi]: rays start at the origin
 };
 
-void trace(const RayContext& c, const Vec3d& endpoint, MarkSet& marks) {
+/// A measured ray after range cut and extent clipping, in voxel units.
+struct Segment {
+  Vec3d a, b;
+  uint8_t end_mark = 0;
+};
+
+/// Range cut and extent clip of the ray origin -> endpoint; false when it stores nothing.
+bool prepare(const RayContext& c, const Vec3d& endpoint, MarkSet& marks, Segment& seg) {
   if (!endpoint.allFinite()) {
     ++marks.skipped;
-    return;
+    return false;
   }
   Vec3d d = endpoint - c.origin;
   if (!d.allFinite()) {  // finite endpoint so far away that the difference overflows
     ++marks.skipped;
-    return;
+    return false;
   }
   double len = d.norm();
   if (!std::isfinite(len)) len = d.stableNorm();  // |d|^2 overflowed; |d| did not
@@ -118,7 +218,7 @@ void trace(const RayContext& c, const Vec3d& endpoint, MarkSet& marks) {
   // sensor's own voxel occupied).
   if (len == 0.0 || len < c.min_range) {
     ++marks.skipped;
-    return;
+    return false;
   }
   ++marks.rays;
   const bool range_cut = len > c.max_range;
@@ -127,18 +227,25 @@ void trace(const RayContext& c, const Vec3d& endpoint, MarkSet& marks) {
     ++marks.clipped_range;
   }
   double t0 = 0.0, t1 = 1.0;
-  if (!clip_to_box(c.origin, d, c.box_lo, c.box_hi, t0, t1)) {
+  const Vec3d end = c.origin + d;
+  const bool inside = c.origin_inside && (end.array() >= c.box_lo.array()).all() && (end.array() <= c.box_hi.array()).all();
+  if (!inside && !clip_to_box(c.origin, d, c.box_lo, c.box_hi, t0, t1)) {
     ++marks.clipped_extent;
-    return;
+    return false;
   }
   const bool end_cut = t1 < 1.0;
   if (end_cut || t0 > 0.0) ++marks.clipped_extent;
-  const Vec3d a = c.origin + t0 * d;
-  const Vec3d b = c.origin + t1 * d;
+  seg.a = (t0 > 0.0 ? Vec3d(c.origin + t0 * d) : c.origin) * c.inv_r;
+  seg.b = (end_cut ? Vec3d(c.origin + t1 * d) : end) * c.inv_r;
   // The end voxel: occupied for a measured endpoint; excluded for a range cut (OctoMap);
   // free when the ray leaves the extent there (it passes through it).
-  const uint8_t end_mark = end_cut ? kMarkFree : (range_cut ? uint8_t{0} : kMarkOccupied);
-  walk_and_mark(a, b, c.inv_r, end_mark, marks);
+  seg.end_mark = end_cut ? kMarkFree : (range_cut ? uint8_t{0} : kMarkOccupied);
+  return true;
+}
+
+void trace(const RayContext& c, const Vec3d& endpoint, Marker& mk) {
+  Segment seg;
+  if (prepare(c, endpoint, mk.marks(), seg)) walk_segment(seg.a, seg.b, seg.end_mark, mk);
 }
 
 IntegrationResult reject(IntegrationStatus s, std::string message) {
@@ -216,13 +323,185 @@ RayContext make_context(const VoxelGrid& grid, const Vec3d& origin, const Integr
   const double r = grid.resolution();
   const double hair = 1e-6 * r;
   const VoxelKey lo = grid.extent_min_key(), hi = grid.extent_max_key();
-  return RayContext{origin,
-                    grid.inv_resolution(),
-                    config.max_range_m,
-                    config.min_range_m,
-                    Vec3d(lo.x * r + hair, lo.y * r + hair, lo.z * r + hair),
-                    Vec3d((hi.x + 1) * r - hair, (hi.y + 1) * r - hair, (hi.z + 1) * r - hair)};
+  RayContext c{origin,
+               grid.inv_resolution(),
+               config.max_range_m,
+               config.min_range_m,
+               Vec3d(lo.x * r + hair, lo.y * r + hair, lo.z * r + hair),
+               Vec3d((hi.x + 1) * r - hair, (hi.y + 1) * r - hair, (hi.z + 1) * r - hair),
+               false};
+  c.origin_inside = (origin.array() >= c.box_lo.array()).all() && (origin.array() <= c.box_hi.array()).all();
+  return c;
 }
+
+// ---- depth images: rays of a pixel tile share their walk near the camera ---------------
+//
+// All rays of a depth image start at the camera. Over a rectangle of pixels the rays'
+// slopes d_p / d_m are linear-fractional in (u, v), so their extremes over the rectangle are
+// at its corner pixels; where the four corner rays lie in the same cell on both faces of a
+// slab (and at most one of p, q changes inside it), every ray of the rectangle visits
+// exactly those voxels of the slab. A quadtree over 16 x 16 pixel tiles walks such shared
+// slabs once per node, for as long as every ray of the node is known to be longer (min
+// length from a pyramid, min cos of the walking axis from the corners), then splits; single
+// pixels finish with their own slab walk. The voxels marked are those of the per-ray slab
+// walk (up to rounding at cell faces); near the camera one node stands for hundreds of rays.
+
+constexpr int kTileLevels = 4;
+constexpr int kTile = 1 << kTileLevels;  // 16 x 16 lattice pixels per root node
+
+struct DepthScan {
+  const cv::Mat& depth;
+  const PinholeIntrinsics& K;
+  Eigen::Matrix3d R;
+  int stride;
+  int lattice_w, lattice_h;  // pixels integrated per row and column
+  RayContext ctx;
+  Vec3d s;  // the camera in voxel units
+
+  /// Ray direction of lattice pixel (iu, iv) in the world (voxel units and metres alike).
+  [[nodiscard]] Vec3d direction(int iu, int iv) const { return R * K.unproject(iu * stride, iv * stride); }
+};
+
+/// The rays of one root tile and their min-length pyramid (squared, in voxel units).
+struct TileRays {
+  std::array<Segment, kTile * kTile> seg;
+  std::array<uint8_t, kTile * kTile> valid{};
+  std::array<float, kTile * kTile + 64 + 16 + 4 + 1> min_len2{};  // levels 0..4
+  static constexpr int kLevelOffset[kTileLevels + 1] = {0, kTile * kTile, kTile * kTile + 64, kTile * kTile + 80,
+                                                        kTile * kTile + 84};
+  [[nodiscard]] float& len2(int level, int x, int y) { return min_len2[static_cast<std::size_t>(kLevelOffset[level] + y * (kTile >> level) + x)]; }
+};
+
+class TileWalker {
+ public:
+  TileWalker(const DepthScan& scan, int tile_x, int tile_y, Marker& mk)
+      : scan_(scan), u0_(tile_x * kTile), v0_(tile_y * kTile), mk_(mk) {}
+
+  void run() {
+    gather();
+    node(kTileLevels, 0, 0, -1, 0, 0, 0);
+  }
+
+ private:
+  void gather() {
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    const Vec3d o = scan_.ctx.origin;
+    for (int y = 0; y < kTile; ++y) {
+      for (int x = 0; x < kTile; ++x) {
+        const int iu = u0_ + x, iv = v0_ + y;
+        const std::size_t j = static_cast<std::size_t>(y * kTile + x);
+        t_.valid[j] = 0;
+        t_.len2(0, x, y) = kInf;
+        if (iu >= scan_.lattice_w || iv >= scan_.lattice_h) continue;
+        const int u = iu * scan_.stride, v = iv * scan_.stride;
+        const double z = scan_.depth.ptr<float>(v)[u];
+        if (!std::isfinite(z) || z <= 0.0) {
+          ++mk_.marks().skipped;
+          continue;
+        }
+        const Vec3d p_C = scan_.K.unproject(u, v) * z;
+        if (!prepare(scan_.ctx, o + scan_.R * p_C, mk_.marks(), t_.seg[j])) continue;
+        t_.valid[j] = 1;
+        const double l2 = (t_.seg[j].b - scan_.s).squaredNorm();
+        t_.len2(0, x, y) = std::nextafter(static_cast<float>(l2), 0.0f);  // rounded down: a lower bound
+      }
+    }
+    for (int level = 1; level <= kTileLevels; ++level) {
+      const int n = kTile >> level;
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x)
+          t_.len2(level, x, y) = std::min(std::min(t_.len2(level - 1, 2 * x, 2 * y), t_.len2(level - 1, 2 * x + 1, 2 * y)),
+                                          std::min(t_.len2(level - 1, 2 * x, 2 * y + 1),
+                                                   t_.len2(level - 1, 2 * x + 1, 2 * y + 1)));
+    }
+  }
+
+  /// Node (x, y) at `level` (2^level pixels square). m < 0: no shared walk yet (the rays are
+  /// at the camera); otherwise they share walking axis m and enter slab i in cell (kp, kq).
+  void node(int level, int x, int y, int m, int32_t i, int32_t kp, int32_t kq) {
+    if (t_.len2(level, x, y) == std::numeric_limits<float>::infinity()) return;  // no valid ray
+    const int size = 1 << level;
+    const int ax0 = x * size, ay0 = y * size;  // in the tile
+    if (level == 0) {
+      const Segment& sg = t_.seg[static_cast<std::size_t>(ay0 * kTile + ax0)];
+      if (m < 0) {
+        walk_segment(sg.a, sg.b, sg.end_mark, mk_);
+      } else {
+        const Axes ax = axes_for(m);
+        const Vec3d d = sg.b - sg.a;
+        walk_slabs(ax, sg.a, sg.b, d[ax.p] / d[ax.m], d[ax.q] / d[ax.m], i, kp, kq, sg.end_mark, mk_);
+      }
+      return;
+    }
+    if (scan_.ctx.origin_inside) shared_walk(level, x, y, m, i, kp, kq);
+    for (int c = 0; c < 4; ++c) node(level - 1, 2 * x + (c & 1), 2 * y + (c >> 1), m, i, kp, kq);
+  }
+
+  /// Walks the slabs all rays of the node share; leaves m, i, kp, kq where they diverge.
+  void shared_walk(int level, int x, int y, int& m, int32_t& i, int32_t& kp, int32_t& kq) {
+    const int size = 1 << level;
+    const int iu0 = u0_ + x * size, iv0 = v0_ + y * size;
+    const int iu1 = std::min(iu0 + size, scan_.lattice_w) - 1, iv1 = std::min(iv0 + size, scan_.lattice_h) - 1;
+    const Vec3d c[4] = {scan_.direction(iu0, iv0), scan_.direction(iu1, iv0), scan_.direction(iu0, iv1),
+                        scan_.direction(iu1, iv1)};
+    const Vec3d& s = scan_.s;
+    int mm = m;
+    if (mm < 0) mm = dominant_axis(c[0] + c[1] + c[2] + c[3]);
+    const Axes ax = axes_for(mm);
+    const double sign = c[0][ax.m] > 0.0 ? 1.0 : -1.0;
+    double sp[4], sq[4], min_cos2 = 1.0;
+    for (int k = 0; k < 4; ++k) {
+      const double dm = c[k][ax.m];
+      if (!(dm * sign > 0.0)) return;  // the walking axis changes sign over the node
+      sp[k] = c[k][ax.p] / dm;
+      sq[k] = c[k][ax.q] / dm;
+      if (std::abs(sp[k]) > 1.0 || std::abs(sq[k]) > 1.0) return;  // m is not dominant for all
+      min_cos2 = std::min(min_cos2, 1.0 / (1.0 + sp[k] * sp[k] + sq[k] * sq[k]));
+    }
+    if (m < 0) {  // start at the camera
+      m = mm;
+      i = ifloor(s[ax.m]);
+      kp = ifloor(s[ax.p]);
+      kq = ifloor(s[ax.q]);
+    }
+    constexpr double kMargin = 1.0 - 1e-9;
+    // Every ray of the node extends at least this far along m (squared, voxel units).
+    const double reach2 = static_cast<double>(t_.len2(level, x, y)) * min_cos2 * kMargin;
+    const auto sigma = static_cast<int32_t>(sign);
+    int32_t key[3];
+    for (;;) {
+      const double X = sigma > 0 ? i + 1.0 : static_cast<double>(i);
+      const double dist = sign * (X - s[ax.m]);
+      if (!(dist * dist < reach2)) return;  // some ray may end in this slab
+      const bool mp = ax.m < ax.p, mq = ax.m < ax.q;
+      const int32_t kp_out = cell_on_exit_face(s[ax.p] + (X - s[ax.m]) * sp[0], sp[0] * sign, mp, kp);
+      const int32_t kq_out = cell_on_exit_face(s[ax.q] + (X - s[ax.m]) * sq[0], sq[0] * sign, mq, kq);
+      for (int k = 1; k < 4; ++k)
+        if (cell_on_exit_face(s[ax.p] + (X - s[ax.m]) * sp[k], sp[k] * sign, mp, kp) != kp_out ||
+            cell_on_exit_face(s[ax.q] + (X - s[ax.m]) * sq[k], sq[k] * sign, mq, kq) != kq_out)
+          return;  // the rays part in this slab
+      const bool dp = kp_out != kp, dq = kq_out != kq;
+      if ((dp && dq) || std::abs(kp_out - kp) > 1 || std::abs(kq_out - kq) > 1) return;
+      key[ax.m] = i;
+      key[ax.p] = kp;
+      key[ax.q] = kq;
+      mk_.mark(key, kMarkFree);
+      if (dp || dq) {
+        key[ax.p] = kp_out;
+        key[ax.q] = kq_out;
+        mk_.mark(key, kMarkFree);
+      }
+      kp = kp_out;
+      kq = kq_out;
+      i += sigma;
+    }
+  }
+
+  const DepthScan& scan_;
+  int u0_, v0_;  // the tile's first lattice pixel
+  Marker& mk_;
+  TileRays t_;
+};
 
 }  // namespace
 
@@ -255,24 +534,20 @@ IntegrationResult integrate_depth(VoxelGrid& grid, const cv::Mat& depth_m, const
                   "depth image is " + std::to_string(depth_m.cols) + "x" + std::to_string(depth_m.rows) +
                       " but the intrinsics are for " + std::to_string(K.width) + "x" + std::to_string(K.height));
 
-  const RayContext ctx = make_context(grid, T_W_C.translation(), config);
-  const Eigen::Matrix3d R = T_W_C.linear();
-  const auto stride = static_cast<std::size_t>(config.pixel_stride);
-  const std::size_t rows = (static_cast<std::size_t>(depth_m.rows) + stride - 1) / stride;
-  return integrate(grid, rows, [&](std::size_t r0, std::size_t r1, MarkSet& marks) {
-    for (std::size_t rr = r0; rr < r1; ++rr) {
-      const int v = static_cast<int>(rr * stride);
-      const float* row = depth_m.ptr<float>(v);
-      for (int u = 0; u < depth_m.cols; u += config.pixel_stride) {
-        const double z = row[u];
-        if (!std::isfinite(z) || z <= 0.0) {
-          ++marks.skipped;
-          continue;
-        }
-        const Vec3d p_C = K.unproject(u, v) * z;
-        trace(ctx, ctx.origin + R * p_C, marks);
-      }
-    }
+  const int stride = config.pixel_stride;
+  const DepthScan scan{depth_m,
+                       K,
+                       T_W_C.linear(),
+                       stride,
+                       (depth_m.cols + stride - 1) / stride,
+                       (depth_m.rows + stride - 1) / stride,
+                       make_context(grid, T_W_C.translation(), config),
+                       T_W_C.translation() * grid.inv_resolution()};
+  const int tiles_x = (scan.lattice_w + kTile - 1) / kTile, tiles_y = (scan.lattice_h + kTile - 1) / kTile;
+  return integrate(grid, static_cast<std::size_t>(tiles_x * tiles_y), [&](std::size_t t0, std::size_t t1, MarkSet& marks) {
+    Marker mk(marks);
+    for (std::size_t t = t0; t < t1; ++t)
+      TileWalker(scan, static_cast<int>(t) % tiles_x, static_cast<int>(t) / tiles_x, mk).run();
   });
 }
 
@@ -284,8 +559,9 @@ IntegrationResult integrate_points(VoxelGrid& grid, std::span<const Vec3d> point
   constexpr std::size_t kChunk = 256;
   const std::size_t rows = (points_W.size() + kChunk - 1) / kChunk;
   return integrate(grid, rows, [&](std::size_t r0, std::size_t r1, MarkSet& marks) {
+    Marker mk(marks);
     const std::size_t end = std::min(points_W.size(), r1 * kChunk);
-    for (std::size_t i = r0 * kChunk; i < end; ++i) trace(ctx, points_W[i], marks);
+    for (std::size_t i = r0 * kChunk; i < end; ++i) trace(ctx, points_W[i], mk);
   });
 }
 
