@@ -481,11 +481,25 @@ class TileWalker {
             cell_on_exit_face(s[ax.q] + (X - s[ax.m]) * sq[k], sq[k] * sign, mq, kq) != kq_out)
           return;  // the rays part in this slab
       const bool dp = kp_out != kp, dq = kq_out != kq;
-      if ((dp && dq) || std::abs(kp_out - kp) > 1 || std::abs(kq_out - kq) > 1) return;
+      if (std::abs(kp_out - kp) > 1 || std::abs(kq_out - kq) > 1) return;
+      bool p_first = dp;
+      if (dp && dq) {
+        // Both change inside the slab. (face_p - s_p) sq - (face_q - s_q) sp is linear in the
+        // slopes, whose signs are fixed over the node: if the corners agree on which crossing
+        // comes first, so do all rays of the node.
+        const double fp = std::max(kp, kp_out) - s[ax.p], fq = std::max(kq, kq_out) - s[ax.q];
+        p_first = sign * fp / sp[0] <= sign * fq / sq[0];
+        for (int k = 1; k < 4; ++k)
+          if ((sign * fp / sp[k] <= sign * fq / sq[k]) != p_first) return;
+      }
       key[ax.m] = i;
       key[ax.p] = kp;
       key[ax.q] = kq;
       mk_.mark(key, kMarkFree);
+      if (dp && dq) {
+        if (p_first) key[ax.p] = kp_out; else key[ax.q] = kq_out;
+        mk_.mark(key, kMarkFree);
+      }
       if (dp || dq) {
         key[ax.p] = kp_out;
         key[ax.q] = kq_out;
