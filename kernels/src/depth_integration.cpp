@@ -65,11 +65,52 @@ class Marker {
         bits;
   }
   [[nodiscard]] MarkSet& marks() { return marks_; }
+  /// The marks of block b, through the cache.
+  [[nodiscard]] uint8_t* block(const BlockKey& b) {
+    if (blk_ == nullptr || !(b == block_)) {
+      block_ = b;
+      blk_ = marks_.block(b);
+    }
+    return blk_;
+  }
 
  private:
   MarkSet& marks_;
   BlockKey block_{};
   uint8_t* blk_ = nullptr;
+};
+
+/// A walk's position in the mark blocks (block pointer, local coordinates): a step of one
+/// voxel looks a block up only when it leaves the current one.
+class Cursor {
+ public:
+  Cursor(Marker& mk, const int32_t key[3]) : mk_(mk) {
+    for (int a = 0; a < 3; ++a) {
+      local_[a] = key[a] & kBlockMask;
+      block_[a] = key[a] >> kBlockShift;
+    }
+    blk_ = mk_.block(BlockKey{block_[0], block_[1], block_[2]});
+    index();
+  }
+  /// Moves by delta in {-1, 0, 1} along axis a.
+  void step(int a, int32_t delta) {
+    local_[a] += delta;
+    if (static_cast<unsigned>(local_[a]) > static_cast<unsigned>(kBlockMask)) {
+      local_[a] &= kBlockMask;
+      block_[a] += delta;
+      blk_ = mk_.block(BlockKey{block_[0], block_[1], block_[2]});
+    }
+    index();
+  }
+  void mark(uint8_t bits) { blk_[li_] |= bits; }
+
+ private:
+  void index() { li_ = local_[0] | (local_[1] << kBlockShift) | (local_[2] << (2 * kBlockShift)); }
+  Marker& mk_;
+  int32_t local_[3];
+  int32_t block_[3];
+  uint8_t* blk_;
+  int32_t li_ = 0;
 };
 
 /// floor() for |x| < 2^31 without a libm call (baseline x86-64 has no roundsd).
@@ -120,27 +161,29 @@ void walk_slabs(const Axes& ax, const Vec3d& a, const Vec3d& b, double slope_p, 
   // Where p or q crosses a face, relative to a[m]: (face - a) / slope, as a multiply.
   const double inv_p = slope_p != 0.0 ? 1.0 / slope_p : 0.0, inv_q = slope_q != 0.0 ? 1.0 / slope_q : 0.0;
   int32_t key[3];
-  // Slabs before the last, branch-free: the entry cell, the cell between the p and q
-  // crossings (a duplicate unless both change) and the exit cell, all free.
-  for (; i != i_end; i += sigma) {
-    const double X = sigma > 0 ? i + 1.0 : static_cast<double>(i);  // the slab's exit face
-    const int32_t kp_out = cell_on_exit_face(a[p] + (X - a[m]) * slope_p, along_p, mp, kp);
-    const int32_t kq_out = cell_on_exit_face(a[q] + (X - a[m]) * slope_q, along_q, mq, kq);
-    const double xp = (std::max(kp, kp_out) - a[p]) * inv_p, xq = (std::max(kq, kq_out) - a[q]) * inv_q;
-    const bool dp = kp_out != kp, dq = kq_out != kq;
-    const bool p_first = dp & (!dq | (sigma * xp <= sigma * xq));  // ties: p (the lower axis)
+  if (i != i_end) {
+    // Slabs before the last, branch-free: the entry cell, the cell between the p and q
+    // crossings (a duplicate unless both change) and the exit cell, all free.
     key[m] = i;
     key[p] = kp;
     key[q] = kq;
-    mk.mark(key, kMarkFree);
-    key[p] = p_first ? kp_out : kp;
-    key[q] = p_first ? kq : kq_out;
-    mk.mark(key, kMarkFree);
-    key[p] = kp_out;
-    key[q] = kq_out;
-    mk.mark(key, kMarkFree);
-    kp = kp_out;
-    kq = kq_out;
+    Cursor cur(mk, key);
+    for (; i != i_end; i += sigma) {
+      const double X = sigma > 0 ? i + 1.0 : static_cast<double>(i);  // the slab's exit face
+      const int32_t kp_out = cell_on_exit_face(a[p] + (X - a[m]) * slope_p, along_p, mp, kp);
+      const int32_t kq_out = cell_on_exit_face(a[q] + (X - a[m]) * slope_q, along_q, mq, kq);
+      const double xp = (std::max(kp, kp_out) - a[p]) * inv_p, xq = (std::max(kq, kq_out) - a[q]) * inv_q;
+      const bool dp = kp_out != kp, dq = kq_out != kq;
+      const bool p_first = dp & (!dq | (sigma * xp <= sigma * xq));  // ties: p (the lower axis)
+      cur.mark(kMarkFree);
+      cur.step(p_first ? p : q, p_first ? kp_out - kp : kq_out - kq);
+      cur.mark(kMarkFree);
+      cur.step(p_first ? q : p, p_first ? kq_out - kq : kp_out - kp);
+      cur.mark(kMarkFree);
+      cur.step(m, sigma);
+      kp = kp_out;
+      kq = kq_out;
+    }
   }
   // The last slab ends in the end voxel floor(b), which gets end_mark instead of free.
   const int32_t kp_out = ifloor(b[p]), kq_out = ifloor(b[q]);
