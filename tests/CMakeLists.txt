@@ -31,6 +31,9 @@ function(vsep_add_test name)
 endfunction()
 
 vsep_add_test(test_voxel_grid SOURCES test_voxel_grid.cpp LABELS unit)
+target_sources(vsep_test_support PRIVATE support/mapping_scenes.cpp)
+vsep_add_test(test_map_scene SOURCES test_map_scene.cpp LABELS unit oracle)
+vsep_add_test(test_saliency_mapping SOURCES test_saliency_mapping.cpp LABELS unit)
 
 # Generator of the demo scans in data/scans/room (see data/README.md).
 add_executable(generate_room_scans tools/generate_room_scans.cpp)
