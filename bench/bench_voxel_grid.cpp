@@ -67,5 +67,27 @@ void BM_VoxelLookup_ray(benchmark::State& state) {
 }
 BENCHMARK(BM_VoxelLookup_ray)->Name("BM_VoxelLookup/ray_accessor");
 
+// The same rays through VoxelGrid::state() (a hash lookup per voxel): what the accessor saves.
+void BM_VoxelLookup_ray_hash(benchmark::State& state) {
+  const VoxelGrid g = make_filled_grid();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.05, 9.95), w(0.05, 2.95);
+  std::vector<std::pair<Vec3d, Vec3d>> rays(256);
+  for (auto& r : rays) r = {Vec3d(u(rng), u(rng), w(rng)), Vec3d(u(rng), u(rng), w(rng))};
+  std::size_t visited = 0, occupied = 0;
+  for (auto _ : state) {
+    for (const auto& [a, b] : rays) {
+      traverse(a, b, g.inv_resolution(), [&](const VoxelKey& k) {
+        ++visited;
+        occupied += is_occupied(g.state(k)) ? 1 : 0;
+        return true;
+      });
+    }
+  }
+  benchmark::DoNotOptimize(occupied);
+  state.SetItemsProcessed(static_cast<int64_t>(visited));
+}
+BENCHMARK(BM_VoxelLookup_ray_hash)->Name("BM_VoxelLookup/ray_hash");
+
 }  // namespace
 }  // namespace vsep

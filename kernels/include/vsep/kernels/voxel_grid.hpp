@@ -67,7 +67,8 @@ enum class SaliencyState : uint8_t { kNone = 0, kNormal, kSalient, kInhibited };
 /// salient_since 4 + observations 2 = 15.125 B, plus 8 B of per-block counters: 7752 B per
 /// block. With its key and hash-table entry (see VoxelGrid::memory_bytes) an allocated block
 /// costs about 7.8 kB, i.e. 15.2 bytes per allocated voxel; the static_assert below keeps this
-/// comment honest. Measured on the demo map (`vsep integrate data/scans/room`): see README.
+/// comment honest. Measured through memory_bytes() on the demo map (`vsep integrate
+/// data/scans/room`: 44 blocks, 336.2 KiB): 15.28 bytes per allocated voxel, 27.2 per known.
 struct VoxelBlock {
   std::array<uint64_t, kBlockVoxels / 64> known{};  // bit i: voxel i has been updated
   std::array<float, kBlockVoxels> log_odds{};        // occupancy, log-odds
