@@ -61,16 +61,22 @@ void integrate_vsep(benchmark::State& state, int threads) {
   state.counters["rays"] = static_cast<double>(s.points.size());
 }
 
-void BM_IntegrateScan_vsep(benchmark::State& state) { integrate_vsep(state, 2); }
-void BM_IntegrateScan_vsep_1thread(benchmark::State& state) { integrate_vsep(state, 1); }
+void BM_IntegrateScan_vsep(benchmark::State& state) {
+  integrate_vsep(state, 2);
+}
+void BM_IntegrateScan_vsep_1thread(benchmark::State& state) {
+  integrate_vsep(state, 1);
+}
 
 void BM_IntegrateScan_octomap(benchmark::State& state) {
   const FrozenScan& s = frozen();
   octomap::Pointcloud cloud;
   for (const Vec3d& p : s.points)
-    cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+    cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                    static_cast<float>(p.z()));
   const Vec3d o = s.T_W_C.translation();
-  const octomap::point3d origin(static_cast<float>(o.x()), static_cast<float>(o.y()), static_cast<float>(o.z()));
+  const octomap::point3d origin(static_cast<float>(o.x()), static_cast<float>(o.y()),
+                                static_cast<float>(o.z()));
   std::size_t leaves = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -87,12 +93,18 @@ void BM_IntegrateScan_octomap(benchmark::State& state) {
   state.counters["rays"] = static_cast<double>(cloud.size());
 }
 
-BENCHMARK(BM_IntegrateScan_vsep)->Name("BM_IntegrateScan/vsep")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_IntegrateScan_vsep)
+    ->Name("BM_IntegrateScan/vsep")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_IntegrateScan_vsep_1thread)
     ->Name("BM_IntegrateScan/vsep_1thread")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK(BM_IntegrateScan_octomap)->Name("BM_IntegrateScan/octomap")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_IntegrateScan_octomap)
+    ->Name("BM_IntegrateScan/octomap")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace vsep

@@ -53,13 +53,15 @@ void BM_SaveLoad_decode(benchmark::State& state) {
 
 void BM_SaveLoad_file(benchmark::State& state) {
   const VoxelGrid& g = frozen_map();
-  const auto path = std::filesystem::temp_directory_path() / ("vsep_bench_" + std::to_string(::getpid()) + ".vsepmap");
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("vsep_bench_" + std::to_string(::getpid()) + ".vsepmap");
   for (auto _ : state) {
     io::save_map(g, path);
     const VoxelGrid h = io::load_map(path);
     benchmark::DoNotOptimize(h.num_blocks());
   }
-  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * std::filesystem::file_size(path)));
+  state.SetBytesProcessed(
+      static_cast<int64_t>(state.iterations() * std::filesystem::file_size(path)));
   std::filesystem::remove(path);
 }
 

@@ -35,10 +35,12 @@ void BM_VoxelLookup_random(benchmark::State& state) {
   std::mt19937 rng(7);
   std::uniform_int_distribution<int32_t> xy(0, 49), z(0, 14);
   std::vector<VoxelKey> keys(4096);
-  for (auto& k : keys) k = {xy(rng), xy(rng), z(rng)};
+  for (auto& k : keys)
+    k = {xy(rng), xy(rng), z(rng)};
   std::size_t occupied = 0;
   for (auto _ : state) {
-    for (const auto& k : keys) occupied += is_occupied(g.state(k)) ? 1 : 0;
+    for (const auto& k : keys)
+      occupied += is_occupied(g.state(k)) ? 1 : 0;
   }
   benchmark::DoNotOptimize(occupied);
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * keys.size()));
@@ -50,7 +52,8 @@ void BM_VoxelLookup_ray(benchmark::State& state) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0.05, 9.95), w(0.05, 2.95);
   std::vector<std::pair<Vec3d, Vec3d>> rays(256);
-  for (auto& r : rays) r = {Vec3d(u(rng), u(rng), w(rng)), Vec3d(u(rng), u(rng), w(rng))};
+  for (auto& r : rays)
+    r = {Vec3d(u(rng), u(rng), w(rng)), Vec3d(u(rng), u(rng), w(rng))};
   std::size_t visited = 0, occupied = 0;
   for (auto _ : state) {
     GridAccessor acc(g);
@@ -73,7 +76,8 @@ void BM_VoxelLookup_ray_hash(benchmark::State& state) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0.05, 9.95), w(0.05, 2.95);
   std::vector<std::pair<Vec3d, Vec3d>> rays(256);
-  for (auto& r : rays) r = {Vec3d(u(rng), u(rng), w(rng)), Vec3d(u(rng), u(rng), w(rng))};
+  for (auto& r : rays)
+    r = {Vec3d(u(rng), u(rng), w(rng)), Vec3d(u(rng), u(rng), w(rng))};
   std::size_t visited = 0, occupied = 0;
   for (auto _ : state) {
     for (const auto& [a, b] : rays) {

@@ -33,7 +33,8 @@ TEST(Dda, OneRayAlongAnAxisVisitsEveryVoxelOnce) {
   bool reached = false;
   const auto keys = walk(Vec3d(0.125, 0.125, 0.125), Vec3d(1.125, 0.125, 0.125), kR, &reached);
   ASSERT_EQ(keys.size(), 5u);
-  for (int32_t i = 0; i < 5; ++i) EXPECT_EQ(keys[static_cast<std::size_t>(i)], (VoxelKey{i, 0, 0}));
+  for (int32_t i = 0; i < 5; ++i)
+    EXPECT_EQ(keys[static_cast<std::size_t>(i)], (VoxelKey{i, 0, 0}));
   EXPECT_TRUE(reached);
 }
 
@@ -56,7 +57,8 @@ TEST(Dda, RayAlongAVoxelBoundaryStaysInTheHalfOpenVoxelRow) {
   // y = z = 0.5 lies exactly on faces; [k r, (k + 1) r) puts the ray in row y = z = 2.
   const auto keys = walk(Vec3d(0.1, 0.5, 0.5), Vec3d(1.1, 0.5, 0.5), kR);
   ASSERT_EQ(keys.size(), 5u);
-  for (int32_t i = 0; i < 5; ++i) EXPECT_EQ(keys[static_cast<std::size_t>(i)], (VoxelKey{i, 2, 2}));
+  for (int32_t i = 0; i < 5; ++i)
+    EXPECT_EQ(keys[static_cast<std::size_t>(i)], (VoxelKey{i, 2, 2}));
 }
 
 TEST(Dda, EndpointExactlyOnAFaceEndsInTheVoxelBeyondIt) {
@@ -94,9 +96,8 @@ TEST(Dda, ThroughACornerItStepsXThenYThenZ) {
 
 TEST(Dda, VisitReturningFalseStopsTheWalk) {
   int n = 0;
-  const bool reached = traverse(Vec3d(0.1, 0.1, 0.1), Vec3d(2.1, 0.1, 0.1), 1.0 / kR, [&](const VoxelKey&) {
-    return ++n < 3;
-  });
+  const bool reached = traverse(Vec3d(0.1, 0.1, 0.1), Vec3d(2.1, 0.1, 0.1), 1.0 / kR,
+                                [&](const VoxelKey&) { return ++n < 3; });
   EXPECT_FALSE(reached);
   EXPECT_EQ(n, 3);
 }
@@ -145,7 +146,8 @@ void check_against_reference(Segment (*make)(std::mt19937_64&), uint64_t seed) {
     ASSERT_TRUE(reached);
     ASSERT_EQ(keys.front(), key_of(a, 1.0 / r));
     ASSERT_EQ(keys.back(), key_of(b, 1.0 / r));
-    for (std::size_t i = 1; i < keys.size(); ++i) ASSERT_TRUE(face_connected(keys[i - 1], keys[i])) << s;
+    for (std::size_t i = 1; i < keys.size(); ++i)
+      ASSERT_TRUE(face_connected(keys[i - 1], keys[i])) << s;
     const std::set<VoxelKey> visited(keys.begin(), keys.end());
     ASSERT_EQ(visited.size(), keys.size()) << "a voxel was visited twice, segment " << s;
 
@@ -174,11 +176,15 @@ void check_against_reference(Segment (*make)(std::mt19937_64&), uint64_t seed) {
     ++checked;
     visited_total += keys.size();
   }
-  std::printf("[ reference ] %zu segments, %zu voxels visited, %zu voxels only touched (face, edge or corner) left undecided\n", checked,
-              visited_total, graze);
+  std::printf(
+      "[ reference ] %zu segments, %zu voxels visited, %zu voxels only touched (face, edge or "
+      "corner) left undecided\n",
+      checked, visited_total, graze);
 }
 
-TEST(Dda, MatchesTheBruteForceSlabReferenceOnRandomSegments) { check_against_reference(random_segment, 20260101); }
+TEST(Dda, MatchesTheBruteForceSlabReferenceOnRandomSegments) {
+  check_against_reference(random_segment, 20260101);
+}
 
 TEST(Dda, MatchesTheBruteForceSlabReferenceOnFaceAlignedSegments) {
   check_against_reference(lattice_segment, 20260102);

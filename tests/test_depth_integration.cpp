@@ -42,13 +42,16 @@ std::map<VoxelKey, float> known_voxels(const VoxelGrid& g) {
   return out;
 }
 
-IntegrationResult integrate_one(VoxelGrid& g, const Vec3d& origin, const Vec3d& end, double max_range = 5.0) {
+IntegrationResult integrate_one(VoxelGrid& g, const Vec3d& origin, const Vec3d& end,
+                                double max_range = 5.0) {
   const std::vector<Vec3d> pts{end};
   return integrate_points(g, pts, origin, range(max_range));
 }
 
 // Voxel centres at r = 0.25: (k + 0.5) * 0.25.
-Vec3d centre(int x, int y, int z) { return Vec3d((x + 0.5) * kR, (y + 0.5) * kR, (z + 0.5) * kR); }
+Vec3d centre(int x, int y, int z) {
+  return Vec3d((x + 0.5) * kR, (y + 0.5) * kR, (z + 0.5) * kR);
+}
 
 TEST(Integration, OneRayMarksFreeAlongAndTheEndpointHit) {
   VoxelGrid g(box_config());
@@ -59,7 +62,8 @@ TEST(Integration, OneRayMarksFreeAlongAndTheEndpointHit) {
   EXPECT_EQ(res.voxels_hit, 1u);
   const auto known = known_voxels(g);
   ASSERT_EQ(known.size(), 8u);
-  for (int x = 1; x <= 7; ++x) EXPECT_EQ(known.at(VoxelKey{x, 4, 4}), g.log_odds_miss()) << x;
+  for (int x = 1; x <= 7; ++x)
+    EXPECT_EQ(known.at(VoxelKey{x, 4, 4}), g.log_odds_miss()) << x;
   EXPECT_EQ(known.at(VoxelKey{8, 4, 4}), g.log_odds_hit());
   // One hit (p = 0.65) is below the occupancy threshold 0.7; a second scan makes it occupied.
   EXPECT_EQ(g.state(VoxelKey{8, 4, 4}), VoxelState::kFree);
@@ -99,7 +103,8 @@ TEST(Integration, WallAtAKnownDistance) {
   // The wall patch seen: the frustum cross-section at 2.6 m is 1.625 x 1.19 m, about 9 x 7
   // voxels of 0.2 m; count the distinct endpoint voxels exactly.
   std::set<VoxelKey> ends;
-  for (const Vec3d& p : test::unproject_depth(depth, K, T_W_C)) ends.insert(g.key_of(p));
+  for (const Vec3d& p : test::unproject_depth(depth, K, T_W_C))
+    ends.insert(g.key_of(p));
   EXPECT_EQ(occupied, ends.size());
   EXPECT_GT(free, occupied);
 }
@@ -119,7 +124,8 @@ TEST(Integration, RayAlongAVoxelBoundaryTouchesOneRowOnly) {
 
 TEST(Integration, EndpointExactlyOnAFaceHitsTheVoxelBeyondIt) {
   VoxelGrid g(box_config());
-  ASSERT_TRUE(integrate_one(g, centre(1, 4, 4), Vec3d(2.0, 1.125, 1.125)).ok());  // x = 2.0: face of key 8
+  ASSERT_TRUE(
+      integrate_one(g, centre(1, 4, 4), Vec3d(2.0, 1.125, 1.125)).ok());  // x = 2.0: face of key 8
   const auto known = known_voxels(g);
   EXPECT_EQ(known.size(), 8u);
   EXPECT_EQ(known.at(VoxelKey{8, 4, 4}), g.log_odds_hit());
@@ -129,7 +135,8 @@ TEST(Integration, EndpointExactlyOnAFaceHitsTheVoxelBeyondIt) {
 TEST(Integration, SensorInsideAnOccupiedVoxelClearsItOncePerScan) {
   VoxelGrid g(box_config());
   // Make voxel (4, 4, 4) occupied from outside: two hits.
-  for (int i = 0; i < 2; ++i) ASSERT_TRUE(integrate_one(g, centre(1, 4, 4), centre(4, 4, 4)).ok());
+  for (int i = 0; i < 2; ++i)
+    ASSERT_TRUE(integrate_one(g, centre(1, 4, 4), centre(4, 4, 4)).ok());
   ASSERT_EQ(g.state(VoxelKey{4, 4, 4}), VoxelState::kOccupiedNormal);
   // Now the sensor sits inside it; 6 rays leave it in every direction: one miss in total.
   const std::vector<Vec3d> pts{centre(8, 4, 4), centre(0, 4, 4), centre(4, 8, 4),
@@ -160,7 +167,8 @@ TEST(Integration, MaxRangeRaysAreFreeUpToTheRangeAndMarkNothingOccupied) {
   EXPECT_EQ(res.voxels_hit, 0u);
   const auto known = known_voxels(g);
   ASSERT_EQ(known.size(), 4u);
-  for (int x = 1; x <= 4; ++x) EXPECT_EQ(known.at(VoxelKey{x, 4, 4}), g.log_odds_miss());
+  for (int x = 1; x <= 4; ++x)
+    EXPECT_EQ(known.at(VoxelKey{x, 4, 4}), g.log_odds_miss());
   // Exactly at the range the measurement counts (OctoMap: |p - o| <= maxrange).
   VoxelGrid h(box_config());
   ASSERT_TRUE(integrate_one(h, centre(1, 4, 4), centre(5, 4, 4), 1.0).ok());
@@ -184,7 +192,8 @@ TEST(Integration, RaysAreClippedToTheMapExtent) {
   ASSERT_TRUE(res.ok());
   EXPECT_EQ(res.rays_clipped_extent, 1u);
   EXPECT_EQ(res.voxels_hit, 0u);  // the endpoint is outside the extent: not stored
-  for (const auto& [k, lo] : known_voxels(g)) EXPECT_TRUE(g.in_extent(k));
+  for (const auto& [k, lo] : known_voxels(g))
+    EXPECT_TRUE(g.in_extent(k));
 }
 
 // ---- the demo room: depth images, threads, counters ------------------------------------
@@ -209,7 +218,8 @@ std::vector<std::vector<uint32_t>> integrate_demo(VoxelGrid& g) {
   std::vector<std::vector<uint32_t>> changed;
   for (std::size_t i = 0; i < demo().depth.size(); ++i) {
     const IntegrationResult res =
-        integrate_depth(g, demo().depth[i], demo().meta.K, demo().meta.scans[i].T_W_C, range(demo().meta.max_range_m));
+        integrate_depth(g, demo().depth[i], demo().meta.K, demo().meta.scans[i].T_W_C,
+                        range(demo().meta.max_range_m));
     EXPECT_TRUE(res.ok()) << res.message;
     changed.push_back(res.blocks_changed);
   }
@@ -244,7 +254,8 @@ TEST(Integration, FastKernelMatchesThePerRayDdaReference) {
       for (int v = 0; v < strided.rows; ++v)
         for (int u = 0; u < strided.cols; ++u)
           if (u % ic.pixel_stride || v % ic.pixel_stride) strided.at<float>(v, u) = 0.0f;
-      test::reference_integrate_points(ref, test::unproject_depth(strided, demo().meta.K, T), T.translation(), ic);
+      test::reference_integrate_points(ref, test::unproject_depth(strided, demo().meta.K, T),
+                                       T.translation(), ic);
     }
     const test::VoxelDiff d = test::diff_maps(fast, ref);
     compared += d.compared;
@@ -265,9 +276,10 @@ TEST(Integration, MapIsBitIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(changed_one, changed_two);
   // Block indices (allocation order) match too, not just the sorted file.
   ASSERT_EQ(one.num_blocks(), two.num_blocks());
-  for (uint32_t i = 0; i < one.num_blocks(); ++i) EXPECT_EQ(one.block_key(i), two.block_key(i));
-  std::printf("[ threads  ] %zu blocks, %zu bytes encoded, identical for 1 and 2 threads\n", one.num_blocks(),
-              bytes_one.size());
+  for (uint32_t i = 0; i < one.num_blocks(); ++i)
+    EXPECT_EQ(one.block_key(i), two.block_key(i));
+  std::printf("[ threads  ] %zu blocks, %zu bytes encoded, identical for 1 and 2 threads\n",
+              one.num_blocks(), bytes_one.size());
 }
 
 TEST(Integration, IncrementalCountsMatchAFullRecount) {
@@ -281,10 +293,12 @@ TEST(Integration, IncrementalCountsMatchAFullRecount) {
   });
   EXPECT_EQ(g.counts_in_bounds().free, recount.free);
   EXPECT_EQ(g.counts_in_bounds().occupied, recount.occupied);
-  const double eps = static_cast<double>(recount.free + recount.occupied) / static_cast<double>(g.voxels_in_bounds());
+  const double eps = static_cast<double>(recount.free + recount.occupied) /
+                     static_cast<double>(g.voxels_in_bounds());
   EXPECT_DOUBLE_EQ(g.explored_fraction(), eps);
   EXPECT_GT(eps, 0.3);
-  std::printf("[ counts   ] free %llu occupied %llu explored %.4f\n", static_cast<unsigned long long>(recount.free),
+  std::printf("[ counts   ] free %llu occupied %llu explored %.4f\n",
+              static_cast<unsigned long long>(recount.free),
               static_cast<unsigned long long>(recount.occupied), eps);
 }
 
@@ -302,7 +316,8 @@ TEST(Integration, BlocksChangedListsExactlyTheBlocksWhereOccupancyFlipped) {
       const bool was = it != before.end() && it->second;
       if (was != is_occupied(s)) expected.insert(*g.block_index(block_of(k)));
     });
-    EXPECT_EQ(std::vector<uint32_t>(expected.begin(), expected.end()), res.blocks_changed) << "scan " << i;
+    EXPECT_EQ(std::vector<uint32_t>(expected.begin(), expected.end()), res.blocks_changed)
+        << "scan " << i;
   }
 }
 
@@ -360,61 +375,72 @@ TEST_F(BadInput, ZeroAndNegativeDepthPixelsAreSkipped) {
 TEST_F(BadInput, NanPoseIsRejected) {
   Pose T = pose();
   T.translation().x() = std::nan("");
-  expect_rejected(integrate_depth(*grid_, depth(), K(), T, range(5.0)), IntegrationStatus::kInvalidPose);
+  expect_rejected(integrate_depth(*grid_, depth(), K(), T, range(5.0)),
+                  IntegrationStatus::kInvalidPose);
 }
 
 TEST_F(BadInput, InfinitePoseIsRejected) {
   Pose T = pose();
   T.linear()(1, 2) = std::numeric_limits<double>::infinity();
-  expect_rejected(integrate_depth(*grid_, depth(), K(), T, range(5.0)), IntegrationStatus::kInvalidPose);
+  expect_rejected(integrate_depth(*grid_, depth(), K(), T, range(5.0)),
+                  IntegrationStatus::kInvalidPose);
 }
 
 TEST_F(BadInput, NonRigidPoseIsRejected) {
   Pose T = pose();
   T.linear() *= 1.01;  // scaled
-  expect_rejected(integrate_depth(*grid_, depth(), K(), T, range(5.0)), IntegrationStatus::kInvalidPose);
+  expect_rejected(integrate_depth(*grid_, depth(), K(), T, range(5.0)),
+                  IntegrationStatus::kInvalidPose);
 }
 
 TEST_F(BadInput, NanSensorOriginIsRejected) {
   const std::vector<Vec3d> pts{Vec3d(1, 1, 1)};
-  expect_rejected(integrate_points(*grid_, pts, Vec3d(std::nan(""), 0, 0), range(5.0)), IntegrationStatus::kInvalidPose);
+  expect_rejected(integrate_points(*grid_, pts, Vec3d(std::nan(""), 0, 0), range(5.0)),
+                  IntegrationStatus::kInvalidPose);
 }
 
 TEST_F(BadInput, ZeroFocalLengthIsRejected) {
   PinholeIntrinsics k = K();
   k.fx = 0.0;
-  expect_rejected(integrate_depth(*grid_, depth(), k, pose(), range(5.0)), IntegrationStatus::kInvalidIntrinsics);
+  expect_rejected(integrate_depth(*grid_, depth(), k, pose(), range(5.0)),
+                  IntegrationStatus::kInvalidIntrinsics);
 }
 
 TEST_F(BadInput, NegativeFocalLengthIsRejected) {
   PinholeIntrinsics k = K();
   k.fy = -230.0;
-  expect_rejected(integrate_depth(*grid_, depth(), k, pose(), range(5.0)), IntegrationStatus::kInvalidIntrinsics);
+  expect_rejected(integrate_depth(*grid_, depth(), k, pose(), range(5.0)),
+                  IntegrationStatus::kInvalidIntrinsics);
 }
 
 TEST_F(BadInput, NonFiniteIntrinsicsAreRejected) {
   PinholeIntrinsics k = K();
   k.cx = std::nan("");
-  expect_rejected(integrate_depth(*grid_, depth(), k, pose(), range(5.0)), IntegrationStatus::kInvalidIntrinsics);
+  expect_rejected(integrate_depth(*grid_, depth(), k, pose(), range(5.0)),
+                  IntegrationStatus::kInvalidIntrinsics);
   k = K();
   k.fx = std::numeric_limits<double>::infinity();
-  expect_rejected(integrate_depth(*grid_, depth(), k, pose(), range(5.0)), IntegrationStatus::kInvalidIntrinsics);
+  expect_rejected(integrate_depth(*grid_, depth(), k, pose(), range(5.0)),
+                  IntegrationStatus::kInvalidIntrinsics);
 }
 
 TEST_F(BadInput, WrongImageSizeIsRejected) {
   cv::Mat d;
   cv::Mat(depth(), cv::Rect(0, 0, K().width - 1, K().height)).copyTo(d);
-  expect_rejected(integrate_depth(*grid_, d, K(), pose(), range(5.0)), IntegrationStatus::kInvalidImage);
+  expect_rejected(integrate_depth(*grid_, d, K(), pose(), range(5.0)),
+                  IntegrationStatus::kInvalidImage);
 }
 
 TEST_F(BadInput, WrongImageTypeIsRejected) {
   cv::Mat d;
   depth().convertTo(d, CV_16UC1, 1000.0);
-  expect_rejected(integrate_depth(*grid_, d, K(), pose(), range(5.0)), IntegrationStatus::kInvalidImage);
+  expect_rejected(integrate_depth(*grid_, d, K(), pose(), range(5.0)),
+                  IntegrationStatus::kInvalidImage);
 }
 
 TEST_F(BadInput, EmptyImageIsRejected) {
-  expect_rejected(integrate_depth(*grid_, cv::Mat(), K(), pose(), range(5.0)), IntegrationStatus::kInvalidImage);
+  expect_rejected(integrate_depth(*grid_, cv::Mat(), K(), pose(), range(5.0)),
+                  IntegrationStatus::kInvalidImage);
 }
 
 TEST_F(BadInput, EmptyCloudIsANoOp) {
@@ -425,7 +451,8 @@ TEST_F(BadInput, EmptyCloudIsANoOp) {
 }
 
 TEST_F(BadInput, NonFinitePointsAreSkipped) {
-  const std::vector<Vec3d> pts{Vec3d(std::nan(""), 1, 1), Vec3d(1, std::numeric_limits<double>::infinity(), 1)};
+  const std::vector<Vec3d> pts{Vec3d(std::nan(""), 1, 1),
+                               Vec3d(1, std::numeric_limits<double>::infinity(), 1)};
   const IntegrationResult res = integrate_points(*grid_, pts, Vec3d(1, 1, 1), range(5.0));
   EXPECT_TRUE(res.ok());
   EXPECT_EQ(res.rays_skipped, 2u);
@@ -443,23 +470,28 @@ TEST_F(BadInput, EndpointsFarOutsideTheBoundsAreCutToTheRange) {
   EXPECT_EQ(res.voxels_hit, 0u);
   // 4.1 +- 2.0: from key 10 (cut at 2.1) to key 30 (cut at 6.1), cut voxels excluded.
   EXPECT_EQ(res.voxels_miss, 19u);
-  for (int32_t x = 11; x <= 29; ++x) EXPECT_EQ(g.state(VoxelKey{x, 15, 5}), VoxelState::kFree) << x;
+  for (int32_t x = 11; x <= 29; ++x)
+    EXPECT_EQ(g.state(VoxelKey{x, 15, 5}), VoxelState::kFree) << x;
 }
 
 TEST_F(BadInput, BadRangeConfigIsRejected) {
   for (double r : {0.0, -1.0, std::nan(""), std::numeric_limits<double>::infinity()})
-    expect_rejected(integrate_depth(*grid_, depth(), K(), pose(), range(r)), IntegrationStatus::kInvalidConfig);
+    expect_rejected(integrate_depth(*grid_, depth(), K(), pose(), range(r)),
+                    IntegrationStatus::kInvalidConfig);
   IntegrationConfig c = range(5.0);
   c.pixel_stride = 0;
-  expect_rejected(integrate_depth(*grid_, depth(), K(), pose(), c), IntegrationStatus::kInvalidConfig);
+  expect_rejected(integrate_depth(*grid_, depth(), K(), pose(), c),
+                  IntegrationStatus::kInvalidConfig);
   c = range(5.0);
   c.min_range_m = 6.0;
-  expect_rejected(integrate_depth(*grid_, depth(), K(), pose(), c), IntegrationStatus::kInvalidConfig);
+  expect_rejected(integrate_depth(*grid_, depth(), K(), pose(), c),
+                  IntegrationStatus::kInvalidConfig);
 }
 
 TEST(GridConfigValidation, ResolutionZeroNegativeTinyOrAbsurdlyLargeThrowsNamingTheField) {
   GridConfig c = box_config();
-  for (double r : {0.0, -0.2, 1e-5, 3.0, 1e9, std::numeric_limits<double>::infinity(), std::nan("")}) {
+  for (double r :
+       {0.0, -0.2, 1e-5, 3.0, 1e9, std::numeric_limits<double>::infinity(), std::nan("")}) {
     c.resolution_m = r;
     try {
       VoxelGrid g(c);
@@ -475,14 +507,16 @@ TEST(MemoryCap, AScanThatWouldExceedTheCapIsRejectedAndTheMapUnchanged) {
   c.max_memory_bytes = 10 * VoxelGrid::bytes_per_block();
   VoxelGrid g(c);
   const auto empty = io::encode_map(g);
-  const IntegrationResult res = integrate_depth(g, demo().depth[0], demo().meta.K, demo().meta.scans[0].T_W_C, range(5.0));
+  const IntegrationResult res =
+      integrate_depth(g, demo().depth[0], demo().meta.K, demo().meta.scans[0].T_W_C, range(5.0));
   EXPECT_EQ(res.status, IntegrationStatus::kMemoryCapExceeded) << res.message;
   EXPECT_EQ(g.num_blocks(), 0u);
   EXPECT_EQ(io::encode_map(g), empty);
   // A cap large enough for the scan admits it, and the blocks stay within the cap.
   c.max_memory_bytes = 40 * VoxelGrid::bytes_per_block();
   VoxelGrid h(c);
-  const IntegrationResult ok = integrate_depth(h, demo().depth[0], demo().meta.K, demo().meta.scans[0].T_W_C, range(5.0));
+  const IntegrationResult ok =
+      integrate_depth(h, demo().depth[0], demo().meta.K, demo().meta.scans[0].T_W_C, range(5.0));
   ASSERT_TRUE(ok.ok()) << ok.message;
   EXPECT_LE(h.num_blocks() * VoxelGrid::bytes_per_block(), c.max_memory_bytes);
   std::printf("[ memcap   ] scan 0 needs %zu blocks (%zu bytes)\n", h.num_blocks(),

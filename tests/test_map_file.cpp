@@ -31,11 +31,14 @@ VoxelGrid sample_map() {
   c.resolution_m = d.resolution_m;
   c.bounds = d.bounds;
   VoxelGrid g(c);
-  for (std::size_t i = 0; i < 3; ++i) (void)integrate_depth(g, depth[i], d.K, d.scans[i].T_W_C, IntegrationConfig{});
+  for (std::size_t i = 0; i < 3; ++i)
+    (void)integrate_depth(g, depth[i], d.K, d.scans[i].T_W_C, IntegrationConfig{});
   int n = 0;
   for (uint32_t b = 0; b < g.num_blocks(); ++b)
     for (int i = 0; i < kBlockVoxels; i += 37, ++n) {
-      const SaliencyState s = n % 3 == 0 ? SaliencyState::kSalient : (n % 3 == 1 ? SaliencyState::kInhibited : SaliencyState::kNormal);
+      const SaliencyState s =
+          n % 3 == 0 ? SaliencyState::kSalient
+                     : (n % 3 == 1 ? SaliencyState::kInhibited : SaliencyState::kNormal);
       g.set_saliency(b, i, static_cast<float>(n % 256), s, 0.25f * static_cast<float>(n));
       g.mutable_block(b).observations[static_cast<std::size_t>(i)] = static_cast<uint16_t>(n);
     }
@@ -83,7 +86,8 @@ TEST(MapFile, RoundTripIsLossless) {
   EXPECT_EQ(h.counts_in_bounds().inhibited, g.counts_in_bounds().inhibited);
   EXPECT_EQ(h.salient_voxels().size(), g.salient_voxels().size());
   EXPECT_DOUBLE_EQ(h.explored_fraction(), g.explored_fraction());
-  EXPECT_EQ(std::filesystem::file_size(dir / "room.vsepmap"), kHeaderSize + g.num_blocks() * kBlockBytes);
+  EXPECT_EQ(std::filesystem::file_size(dir / "room.vsepmap"),
+            kHeaderSize + g.num_blocks() * kBlockBytes);
   std::filesystem::remove_all(dir);
 }
 
@@ -102,8 +106,18 @@ TEST(MapFile, EmptyMapRoundTrips) {
 
 TEST(MapFile, EveryTruncationFailsNamingTheOffset) {
   const auto& full = sample_bytes();
-  const std::vector<std::size_t> cuts = {0, 3, 8, 15, 16, 100, kHeaderSize - 1, kHeaderSize, kHeaderSize + 1,
-                                         kHeaderSize + kBlockBytes - 1, kHeaderSize + kBlockBytes + 500, full.size() - 1};
+  const std::vector<std::size_t> cuts = {0,
+                                         3,
+                                         8,
+                                         15,
+                                         16,
+                                         100,
+                                         kHeaderSize - 1,
+                                         kHeaderSize,
+                                         kHeaderSize + 1,
+                                         kHeaderSize + kBlockBytes - 1,
+                                         kHeaderSize + kBlockBytes + 500,
+                                         full.size() - 1};
   for (const std::size_t n : cuts) {
     const std::vector<uint8_t> cut(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(n));
     const std::string e = decode_error(cut);
@@ -112,14 +126,16 @@ TEST(MapFile, EveryTruncationFailsNamingTheOffset) {
   }
   // The offset names the first incomplete block.
   const std::vector<uint8_t> cut(full.begin(), full.begin() + kHeaderSize + 2 * kBlockBytes + 10);
-  EXPECT_THAT(decode_error(cut), HasSubstr("byte offset " + std::to_string(kHeaderSize + 2 * kBlockBytes) + ":"));
+  EXPECT_THAT(decode_error(cut),
+              HasSubstr("byte offset " + std::to_string(kHeaderSize + 2 * kBlockBytes) + ":"));
   std::printf("[ example  ] %s\n", decode_error(cut).c_str());
 }
 
 TEST(MapFile, TrailingBytesFail) {
   auto bytes = sample_bytes();
   bytes.push_back(0);
-  EXPECT_THAT(decode_error(bytes), HasSubstr("byte offset " + std::to_string(bytes.size() - 1) + ": 1 unexpected bytes"));
+  EXPECT_THAT(decode_error(bytes), HasSubstr("byte offset " + std::to_string(bytes.size() - 1) +
+                                             ": 1 unexpected bytes"));
 }
 
 TEST(MapFile, BadMagicFails) {
@@ -150,7 +166,8 @@ TEST(MapFile, CorruptBlockFailsNamingTheBlockAndItsOffset) {
   bytes[at] ^= 0x01;  // one bit of a log-odds value
   const std::string e = decode_error(bytes);
   const std::size_t start = kHeaderSize + block * kBlockBytes;
-  EXPECT_THAT(e, HasSubstr("byte offset " + std::to_string(start) + ": block 3: checksum mismatch"));
+  EXPECT_THAT(e,
+              HasSubstr("byte offset " + std::to_string(start) + ": block 3: checksum mismatch"));
   std::printf("[ example  ] %s\n", e.c_str());
 }
 
@@ -167,7 +184,8 @@ TEST(MapFile, EveryByteFlipIsDetected) {
 /// Rewrites the checksum of block j after editing it, to reach the semantic checks.
 void reseal_block(std::vector<uint8_t>& bytes, std::size_t j) {
   const std::size_t start = kHeaderSize + j * kBlockBytes;
-  const uint64_t sum = io::map_checksum(std::span<const uint8_t>(bytes).subspan(start, kBlockBytes - 8));
+  const uint64_t sum =
+      io::map_checksum(std::span<const uint8_t>(bytes).subspan(start, kBlockBytes - 8));
   std::memcpy(bytes.data() + start + kBlockBytes - 8, &sum, 8);
 }
 
@@ -177,10 +195,12 @@ TEST(MapFile, InvalidContentWithAValidChecksumFailsNamingTheField) {
   const std::size_t state_at = start + 76 + 512 * 8 + 5;  // saliency state of voxel 5
   bytes[state_at] = 9;
   reseal_block(bytes, 1);
-  EXPECT_THAT(decode_error(bytes), HasSubstr("byte offset " + std::to_string(state_at) + ": block 1: invalid saliency state 9"));
+  EXPECT_THAT(decode_error(bytes), HasSubstr("byte offset " + std::to_string(state_at) +
+                                             ": block 1: invalid saliency state 9"));
 
   bytes = sample_bytes();
-  std::memcpy(bytes.data() + kHeaderSize + 2 * kBlockBytes, bytes.data() + kHeaderSize + kBlockBytes, 12);  // repeat key
+  std::memcpy(bytes.data() + kHeaderSize + 2 * kBlockBytes,
+              bytes.data() + kHeaderSize + kBlockBytes, 12);  // repeat key
   reseal_block(bytes, 2);
   EXPECT_THAT(decode_error(bytes), HasSubstr("block 2: blocks are not sorted"));
 }

@@ -32,7 +32,8 @@ GridConfig config_of(const io::ScanDataset& d) {
 }
 
 std::vector<Vec3d> as_float_points(std::vector<Vec3d> pts) {
-  for (Vec3d& p : pts) p = p.cast<float>().cast<double>();
+  for (Vec3d& p : pts)
+    p = p.cast<float>().cast<double>();
   return pts;
 }
 
@@ -51,11 +52,12 @@ TEST(OctoMapOracle, DemoScansAgreeVoxelByVoxel) {
     ASSERT_TRUE(res.ok()) << res.message;
     rays += res.rays;
     cut += res.rays_clipped_range;
-    test::insert_scan_octomap(*tree, test::unproject_depth(depth, d.K, T), T.translation(), d.max_range_m);
+    test::insert_scan_octomap(*tree, test::unproject_depth(depth, d.K, T), T.translation(),
+                              d.max_range_m);
   }
   const test::MapAgreement m = test::compare_in_bounds(grid, *tree);
-  std::printf("[ oracle   ] %zu scans, %zu rays (%zu beyond the 5 m range): %s\n", d.scans.size(), rays, cut,
-              m.summary().c_str());
+  std::printf("[ oracle   ] %zu scans, %zu rays (%zu beyond the 5 m range): %s\n", d.scans.size(),
+              rays, cut, m.summary().c_str());
   EXPECT_GT(cut, 1000u) << "the scans must include max-range rays";
   EXPECT_GE(m.fraction(), kMinAgreement) << m.summary();
   EXPECT_GT(m.compared, 10000u);

@@ -16,7 +16,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-constexpr double kPoseTolerance = 1e-12;  // libm may differ in the last bit across machines
+constexpr double kPoseTolerance = 1e-12;       // libm may differ in the last bit across machines
 constexpr double kMaxOffByOneFraction = 1e-4;  // depth pixels allowed to differ by 1 mm (rounding)
 
 TEST(DemoScans, CommittedDataMatchesTheGenerator) {
@@ -31,12 +31,17 @@ TEST(DemoScans, CommittedDataMatchesTheGenerator) {
   EXPECT_EQ(committed.max_range_m, fresh.max_range_m);
   EXPECT_EQ(committed.K.width, fresh.K.width);
   EXPECT_EQ(committed.K.fx, fresh.K.fx);
-  EXPECT_TRUE(committed.bounds.min.isApprox(fresh.bounds.min) && committed.bounds.max.isApprox(fresh.bounds.max));
+  EXPECT_TRUE(committed.bounds.min.isApprox(fresh.bounds.min) &&
+              committed.bounds.max.isApprox(fresh.bounds.max));
   std::size_t pixels = 0, off_by_one = 0, worse = 0;
   for (std::size_t i = 0; i < fresh.scans.size(); ++i) {
-    EXPECT_LT((committed.scans[i].T_W_C.matrix() - fresh.scans[i].T_W_C.matrix()).cwiseAbs().maxCoeff(), kPoseTolerance);
-    const cv::Mat a = cv::imread((committed.dir / committed.scans[i].depth_file).string(), cv::IMREAD_UNCHANGED);
-    const cv::Mat b = cv::imread((fresh.dir / fresh.scans[i].depth_file).string(), cv::IMREAD_UNCHANGED);
+    EXPECT_LT(
+        (committed.scans[i].T_W_C.matrix() - fresh.scans[i].T_W_C.matrix()).cwiseAbs().maxCoeff(),
+        kPoseTolerance);
+    const cv::Mat a =
+        cv::imread((committed.dir / committed.scans[i].depth_file).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat b =
+        cv::imread((fresh.dir / fresh.scans[i].depth_file).string(), cv::IMREAD_UNCHANGED);
     ASSERT_EQ(a.size(), b.size());
     for (int v = 0; v < a.rows; ++v)
       for (int u = 0; u < a.cols; ++u) {
@@ -48,7 +53,8 @@ TEST(DemoScans, CommittedDataMatchesTheGenerator) {
   }
   EXPECT_EQ(worse, 0u);
   EXPECT_LE(static_cast<double>(off_by_one), kMaxOffByOneFraction * static_cast<double>(pixels));
-  std::printf("[ regen    ] %zu pixels, %zu differ by 1 mm, %zu by more\n", pixels, off_by_one, worse);
+  std::printf("[ regen    ] %zu pixels, %zu differ by 1 mm, %zu by more\n", pixels, off_by_one,
+              worse);
   std::filesystem::remove_all(dir);
 }
 
@@ -112,7 +118,8 @@ TEST_F(BadDataset, NotANumber) {
 }
 
 TEST_F(BadDataset, NonPositiveResolution) {
-  EXPECT_THAT(error_after("resolution_m: 0.2", "resolution_m: -0.2"), HasSubstr("key 'resolution_m' (line 4): expected a positive"));
+  EXPECT_THAT(error_after("resolution_m: 0.2", "resolution_m: -0.2"),
+              HasSubstr("key 'resolution_m' (line 4): expected a positive"));
 }
 
 TEST_F(BadDataset, BadIntrinsics) {
@@ -127,7 +134,8 @@ TEST_F(BadDataset, BadBounds) {
 
 TEST_F(BadDataset, WrongFormatOrVersion) {
   EXPECT_THAT(error_after("format: vsep-scans", "format: other"), HasSubstr("key 'format'"));
-  EXPECT_THAT(error_after("version: 1", "version: 7"), HasSubstr("key 'version' (line 3): unsupported version '7'"));
+  EXPECT_THAT(error_after("version: 1", "version: 7"),
+              HasSubstr("key 'version' (line 3): unsupported version '7'"));
 }
 
 TEST_F(BadDataset, MissingDepthFile) {
@@ -144,7 +152,8 @@ TEST_F(BadDataset, NonRigidPose) {
 }
 
 TEST_F(BadDataset, MalformedPose) {
-  EXPECT_THAT(error_after("T_W_C: [[", "T_W_C: [1, 2]\n    unused: [["), HasSubstr("scans[0].T_W_C"));
+  EXPECT_THAT(error_after("T_W_C: [[", "T_W_C: [1, 2]\n    unused: [["),
+              HasSubstr("scans[0].T_W_C"));
 }
 
 TEST_F(BadDataset, YamlSyntaxErrorNamesTheLine) {
@@ -158,7 +167,8 @@ TEST_F(BadDataset, DepthImageOfTheWrongSize) {
     (void)io::load_depth(d, 0);
     FAIL();
   } catch (const io::ScanDatasetError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("depth_000.png: image is 10x10 but intrinsics.width/height say 376x240"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("depth_000.png: image is 10x10 but intrinsics.width/height say 376x240"));
   }
 }
 

@@ -61,7 +61,8 @@ TEST(VoxelGrid, UpdatesMaintainCountsAndExploredFractionIncrementally) {
   EXPECT_EQ(g.counts_in_bounds().free, 0u);
   EXPECT_EQ(g.counts_in_bounds().occupied, 1u);
   EXPECT_DOUBLE_EQ(g.explored_fraction(), 1.0 / 1000.0);
-  for (int n = 0; n < 20; ++n) (void)g.update_occupancy(b, i, true);
+  for (int n = 0; n < 20; ++n)
+    (void)g.update_occupancy(b, i, true);
   EXPECT_NEAR(*g.probability(k), 0.97f, 1e-5f);  // clamped
 }
 
@@ -99,7 +100,8 @@ TEST(GridAccessor, SeesTheNewContentAfterTheGridIsAssigned) {
   ASSERT_EQ(local_index(a), local_index(b));
   (void)g.update_occupancy(g.get_or_allocate(block_of(a)), local_index(a), false);
   const uint32_t ob = other.get_or_allocate(block_of(b));
-  for (int i = 0; i < 3; ++i) (void)other.update_occupancy(ob, local_index(b), true);
+  for (int i = 0; i < 3; ++i)
+    (void)other.update_occupancy(ob, local_index(b), true);
   GridAccessor acc(g);
   ASSERT_EQ(acc.state(a), VoxelState::kFree);
   g = other;  // block 0 of g now holds other's block at b
@@ -113,7 +115,8 @@ TEST(GridAccessor, SeesTheNewContentAfterTheGridIsAssigned) {
 TEST(VoxelGrid, MemoryBytesGrowsWithBlocksAndBytesPerVoxelIsAsDocumented) {
   VoxelGrid g(room_config());
   const std::size_t empty = g.memory_bytes();
-  for (int32_t x = 0; x < 3; ++x) (void)g.get_or_allocate(BlockKey{x, 0, 0});
+  for (int32_t x = 0; x < 3; ++x)
+    (void)g.get_or_allocate(BlockKey{x, 0, 0});
   EXPECT_GE(g.memory_bytes() - empty, 3 * sizeof(VoxelBlock));
   const double per_voxel = static_cast<double>(VoxelGrid::bytes_per_block()) / kBlockVoxels;
   EXPECT_NEAR(per_voxel, 15.16, 0.01);  // the note in voxel_grid.hpp

@@ -10,7 +10,8 @@
 int main(int argc, char** argv) {
   CLI::App app{"vsep: visual saliency-aware receding-horizon exploration"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("vsep ") + vsep::version() + " (" + vsep::build_info() + ")");
+  app.set_version_flag("--version",
+                       std::string("vsep ") + vsep::version() + " (" + vsep::build_info() + ")");
 
   vsep::cli::Runner run;
   vsep::cli::add_integrate(app, run);

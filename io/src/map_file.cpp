@@ -21,7 +21,7 @@ constexpr char kMagic[8] = {'V', 'S', 'E', 'P', 'M', 'A', 'P', '\0'};
 constexpr std::size_t kHeaderChecksumOffset = 120;
 constexpr std::size_t kHeaderSize = 128;
 constexpr std::size_t kBlockPayload = 3 * 4 + 8 * 8 + kBlockVoxels * (4 + 4 + 1 + 4 + 2);  // 7756
-constexpr std::size_t kBlockBytes = kBlockPayload + 8;                                     // + checksum
+constexpr std::size_t kBlockBytes = kBlockPayload + 8;  // + checksum
 constexpr std::size_t kSaliencyStateOffset = 3 * 4 + 8 * 8 + kBlockVoxels * (4 + 4);
 
 class Writer {
@@ -88,8 +88,10 @@ std::string range(std::size_t a, std::size_t b) {
 GridConfig read_config(Reader& r) {
   GridConfig c;
   c.resolution_m = r.get<double>();
-  for (int a = 0; a < 3; ++a) c.bounds.min[a] = r.get<double>();
-  for (int a = 0; a < 3; ++a) c.bounds.max[a] = r.get<double>();
+  for (int a = 0; a < 3; ++a)
+    c.bounds.min[a] = r.get<double>();
+  for (int a = 0; a < 3; ++a)
+    c.bounds.max[a] = r.get<double>();
   c.margin_m = r.get<double>();
   c.occupancy.prob_hit = r.get<float>();
   c.occupancy.prob_miss = r.get<float>();
@@ -119,25 +121,30 @@ uint64_t map_checksum(std::span<const uint8_t> bytes) {
     std::memcpy(&w, bytes.data() + i, 8);
     h = (h ^ w) * kPrime;
   }
-  for (; i < bytes.size(); ++i) h = (h ^ bytes[i]) * kPrime;
+  for (; i < bytes.size(); ++i)
+    h = (h ^ bytes[i]) * kPrime;
   return h;
 }
 
 std::vector<uint8_t> encode_map(const VoxelGrid& grid) {
   const GridConfig& c = grid.config();
   std::vector<uint32_t> order(grid.num_blocks());
-  for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+  for (uint32_t i = 0; i < order.size(); ++i)
+    order[i] = i;
   std::sort(order.begin(), order.end(),
             [&](uint32_t a, uint32_t b) { return grid.block_key(a) < grid.block_key(b); });
 
   Writer w;
   w.out.reserve(kHeaderSize + order.size() * kBlockBytes);
-  for (const char ch : kMagic) w.put(ch);
+  for (const char ch : kMagic)
+    w.put(ch);
   w.put(kMapFormatVersion);
   w.put(static_cast<uint32_t>(kHeaderSize));
   w.put(c.resolution_m);
-  for (int a = 0; a < 3; ++a) w.put(c.bounds.min[a]);
-  for (int a = 0; a < 3; ++a) w.put(c.bounds.max[a]);
+  for (int a = 0; a < 3; ++a)
+    w.put(c.bounds.min[a]);
+  for (int a = 0; a < 3; ++a)
+    w.put(c.bounds.max[a]);
   w.put(c.margin_m);
   w.put(c.occupancy.prob_hit);
   w.put(c.occupancy.prob_miss);
@@ -171,7 +178,8 @@ VoxelGrid decode_map(std::span<const uint8_t> bytes, const std::string& name) {
   const std::size_t magic_bytes = std::min(size, sizeof(kMagic));
   if (magic_bytes > 0 && std::memcmp(bytes.data(), kMagic, magic_bytes) != 0)
     fail(name, 0, "bad magic: not a vsep map file (expected \"VSEPMAP\\0\")");
-  if (size < 16) fail(name, size, "file is truncated inside the header (" + std::to_string(size) + " bytes)");
+  if (size < 16)
+    fail(name, size, "file is truncated inside the header (" + std::to_string(size) + " bytes)");
   Reader r(bytes);
   r.seek(8);
   const auto version = r.get<uint32_t>();
@@ -181,11 +189,15 @@ VoxelGrid decode_map(std::span<const uint8_t> bytes, const std::string& name) {
              std::to_string(kMapFormatVersion) + ")");
   const auto header_size = r.get<uint32_t>();
   if (header_size != kHeaderSize)
-    fail(name, 12, "bad header size " + std::to_string(header_size) + " (expected " + std::to_string(kHeaderSize) + ")");
+    fail(name, 12,
+         "bad header size " + std::to_string(header_size) + " (expected " +
+             std::to_string(kHeaderSize) + ")");
   if (size < kHeaderSize)
-    fail(name, size, "file is truncated inside the header (" + std::to_string(size) + " of " +
-                         std::to_string(kHeaderSize) + " bytes)");
-  if (stored_checksum(bytes, kHeaderChecksumOffset) != map_checksum(bytes.first(kHeaderChecksumOffset)))
+    fail(name, size,
+         "file is truncated inside the header (" + std::to_string(size) + " of " +
+             std::to_string(kHeaderSize) + " bytes)");
+  if (stored_checksum(bytes, kHeaderChecksumOffset) !=
+      map_checksum(bytes.first(kHeaderChecksumOffset)))
     fail(name, kHeaderChecksumOffset,
          "header checksum mismatch: bytes " + range(0, kHeaderChecksumOffset) + " are corrupt");
 
@@ -195,12 +207,13 @@ VoxelGrid decode_map(std::span<const uint8_t> bytes, const std::string& name) {
   if (n > whole_blocks)
     fail(name, kHeaderSize + whole_blocks * kBlockBytes,
          "file is truncated: the header announces " + std::to_string(n) + " blocks of " +
-             std::to_string(kBlockBytes) + " bytes, block " + std::to_string(whole_blocks) + " is incomplete (file has " +
-             std::to_string(size) + " bytes)");
+             std::to_string(kBlockBytes) + " bytes, block " + std::to_string(whole_blocks) +
+             " is incomplete (file has " + std::to_string(size) + " bytes)");
   const std::size_t expected = kHeaderSize + static_cast<std::size_t>(n) * kBlockBytes;
   if (size != expected)
     fail(name, expected,
-         std::to_string(size - expected) + " unexpected bytes after the last of " + std::to_string(n) + " blocks");
+         std::to_string(size - expected) + " unexpected bytes after the last of " +
+             std::to_string(n) + " blocks");
 
   VoxelGrid grid = [&] {
     try {
@@ -215,11 +228,16 @@ VoxelGrid decode_map(std::span<const uint8_t> bytes, const std::string& name) {
   for (uint64_t j = 0; j < n; ++j) {
     const std::size_t start = r.pos();
     const std::string which = "block " + std::to_string(j);
-    if (stored_checksum(bytes, start + kBlockPayload) != map_checksum(bytes.subspan(start, kBlockPayload)))
-      fail(name, start, which + ": checksum mismatch, bytes " + range(start, start + kBlockPayload) + " are corrupt");
+    if (stored_checksum(bytes, start + kBlockPayload) !=
+        map_checksum(bytes.subspan(start, kBlockPayload)))
+      fail(name, start,
+           which + ": checksum mismatch, bytes " + range(start, start + kBlockPayload) +
+               " are corrupt");
     const BlockKey k{r.get<int32_t>(), r.get<int32_t>(), r.get<int32_t>()};
-    if (!grid.block_in_extent(k)) fail(name, start, which + ": block key lies outside the map extent");
-    if (j > 0 && !(prev < k)) fail(name, start, which + ": blocks are not sorted by key or repeat a key");
+    if (!grid.block_in_extent(k))
+      fail(name, start, which + ": block key lies outside the map extent");
+    if (j > 0 && !(prev < k))
+      fail(name, start, which + ": blocks are not sorted by key or repeat a key");
     prev = k;
     r.get_array(tmp.known);
     r.get_array(tmp.log_odds);
@@ -232,11 +250,13 @@ VoxelGrid decode_map(std::span<const uint8_t> bytes, const std::string& name) {
       const auto ui = static_cast<std::size_t>(i);
       const auto s = static_cast<uint8_t>(tmp.saliency_state[ui]);
       if (s > static_cast<uint8_t>(SaliencyState::kInhibited))
-        fail(name, start + kSaliencyStateOffset + ui, which + ": invalid saliency state " + std::to_string(s));
+        fail(name, start + kSaliencyStateOffset + ui,
+             which + ": invalid saliency state " + std::to_string(s));
       if (tmp.is_known(i) && !std::isfinite(tmp.log_odds[ui]))
         fail(name, start + 76 + 4 * ui, which + ": non-finite log-odds");
     }
-    if (grid.would_exceed_memory(1)) fail(name, start, which + ": the map exceeds its own max_memory_bytes");
+    if (grid.would_exceed_memory(1))
+      fail(name, start, which + ": the map exceeds its own max_memory_bytes");
     const uint32_t index = grid.get_or_allocate(k);
     for (int i = 0; i < kBlockVoxels; ++i) {
       const auto ui = static_cast<std::size_t>(i);
@@ -253,13 +273,15 @@ void save_map(const VoxelGrid& grid, const std::filesystem::path& path) {
   // A unique temporary next to the target (same file system, so the rename is atomic).
   std::string tmpl = path.string() + ".tmp.XXXXXX";
   const int fd = ::mkstemp(tmpl.data());
-  if (fd < 0) throw MapFileError(path.string() + ": cannot create a temporary file: " + std::strerror(errno));
+  if (fd < 0)
+    throw MapFileError(path.string() + ": cannot create a temporary file: " + std::strerror(errno));
   const std::filesystem::path tmp = tmpl;
   auto give_up = [&](const std::string& what, int err) {
     ::close(fd);
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
-    throw MapFileError(path.string() + ": " + what + ": " + std::strerror(err) + " (the previous file, if any, is intact)");
+    throw MapFileError(path.string() + ": " + what + ": " + std::strerror(err) +
+                       " (the previous file, if any, is intact)");
   };
   if (::fchmod(fd, 0644) != 0) give_up("cannot set permissions", errno);
   std::size_t done = 0;
@@ -268,7 +290,9 @@ void save_map(const VoxelGrid& grid, const std::filesystem::path& path) {
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       const int err = n < 0 ? errno : ENOSPC;
-      give_up("write failed after " + std::to_string(done) + " of " + std::to_string(bytes.size()) + " bytes", err);
+      give_up("write failed after " + std::to_string(done) + " of " + std::to_string(bytes.size()) +
+                  " bytes",
+              err);
     }
     done += static_cast<std::size_t>(n);
   }
@@ -284,7 +308,8 @@ void save_map(const VoxelGrid& grid, const std::filesystem::path& path) {
   if (ec) {
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
-    throw MapFileError(path.string() + ": cannot rename the temporary file into place: " + ec.message());
+    throw MapFileError(path.string() +
+                       ": cannot rename the temporary file into place: " + ec.message());
   }
   fsync_directory(path.parent_path());
 }
@@ -292,7 +317,8 @@ void save_map(const VoxelGrid& grid, const std::filesystem::path& path) {
 VoxelGrid load_map(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw MapFileError(path.string() + ": cannot open for reading");
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
   if (in.bad()) throw MapFileError(path.string() + ": read error");
   return decode_map(bytes, path.string());
 }

@@ -17,13 +17,16 @@ class YamlReader {
  public:
   explicit YamlReader(std::string file) : file_(std::move(file)) {}
 
-  [[noreturn]] void fail(const std::string& key, const YAML::Node& at, const std::string& what) const {
+  [[noreturn]] void fail(const std::string& key, const YAML::Node& at,
+                         const std::string& what) const {
     std::string where = file_ + ": key '" + key + "'";
-    if (at.IsDefined() && at.Mark().line >= 0) where += " (line " + std::to_string(at.Mark().line + 1) + ")";
+    if (at.IsDefined() && at.Mark().line >= 0)
+      where += " (line " + std::to_string(at.Mark().line + 1) + ")";
     throw ScanDatasetError(where + ": " + what);
   }
 
-  [[nodiscard]] YAML::Node child(const YAML::Node& parent, const std::string& parent_key, const std::string& k) const {
+  [[nodiscard]] YAML::Node child(const YAML::Node& parent, const std::string& parent_key,
+                                 const std::string& k) const {
     const std::string key = parent_key.empty() ? k : parent_key + "." + k;
     if (!parent.IsMap()) fail(parent_key.empty() ? k : parent_key, parent, "expected a mapping");
     const YAML::Node n = parent[k];
@@ -43,7 +46,8 @@ class YamlReader {
     return v;
   }
 
-  [[nodiscard]] double positive(const YAML::Node& parent, const std::string& parent_key, const std::string& k) const {
+  [[nodiscard]] double positive(const YAML::Node& parent, const std::string& parent_key,
+                                const std::string& k) const {
     const YAML::Node n = child(parent, parent_key, k);
     const std::string key = parent_key.empty() ? k : parent_key + "." + k;
     const double v = number(n, key);
@@ -51,16 +55,20 @@ class YamlReader {
     return v;
   }
 
-  [[nodiscard]] int positive_int(const YAML::Node& parent, const std::string& parent_key, const std::string& k) const {
+  [[nodiscard]] int positive_int(const YAML::Node& parent, const std::string& parent_key,
+                                 const std::string& k) const {
     const YAML::Node n = child(parent, parent_key, k);
     const std::string key = parent_key + "." + k;
     int v = 0;
     try {
       v = n.as<int>();
     } catch (const YAML::Exception&) {
-      fail(key, n, "expected an integer, got '" + (n.IsScalar() ? n.Scalar() : std::string("a collection")) + "'");
+      fail(key, n,
+           "expected an integer, got '" +
+               (n.IsScalar() ? n.Scalar() : std::string("a collection")) + "'");
     }
-    if (v <= 0 || v > 100000) fail(key, n, "expected an integer in [1, 100000], got " + std::to_string(v));
+    if (v <= 0 || v > 100000)
+      fail(key, n, "expected an integer in [1, 100000], got " + std::to_string(v));
     return v;
   }
 
@@ -75,18 +83,20 @@ class YamlReader {
     Eigen::Matrix4d M;
     for (std::size_t i = 0; i < 4; ++i) {
       const std::string row_key = key + "[" + std::to_string(i) + "]";
-      if (!n[i].IsSequence() || n[i].size() != 4) fail(row_key, n[i], "expected a row of 4 numbers");
+      if (!n[i].IsSequence() || n[i].size() != 4)
+        fail(row_key, n[i], "expected a row of 4 numbers");
       for (std::size_t j = 0; j < 4; ++j)
         M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
             number(n[i][j], row_key + "[" + std::to_string(j) + "]");
     }
-    if (!M.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-12)) fail(key, n, "last row must be [0, 0, 0, 1]");
+    if (!M.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-12))
+      fail(key, n, "last row must be [0, 0, 0, 1]");
     const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
     const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
     if (err > kRigidTolerance || R.determinant() <= 0.0) {
       std::ostringstream os;
-      os << "rotation is not orthonormal with det +1 (max |R^T R - I| = " << err << ", det = " << R.determinant()
-         << ")";
+      os << "rotation is not orthonormal with det +1 (max |R^T R - I| = " << err
+         << ", det = " << R.determinant() << ")";
       fail(key, n, os.str());
     }
     Pose T = Pose::Identity();
@@ -116,21 +126,24 @@ ScanDataset load_scan_dataset(const std::filesystem::path& dir_or_yaml) {
   try {
     root = YAML::LoadFile(file);
   } catch (const YAML::ParserException& e) {
-    throw ScanDatasetError(file + ": line " + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    throw ScanDatasetError(file + ": line " + std::to_string(e.mark.line + 1) +
+                           ": YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw ScanDatasetError(file + ": cannot read: " + e.what());
   }
   const YamlReader y(file);
-  if (!root.IsMap()) y.fail("(top level)", root, "expected a mapping with keys format, version, ...");
+  if (!root.IsMap())
+    y.fail("(top level)", root, "expected a mapping with keys format, version, ...");
 
   const YAML::Node format = y.child(root, "", "format");
   if (!format.IsScalar() || format.Scalar() != "vsep-scans")
-    y.fail("format", format, "expected 'vsep-scans', got '" + (format.IsScalar() ? format.Scalar() : "?") + "'");
+    y.fail("format", format,
+           "expected 'vsep-scans', got '" + (format.IsScalar() ? format.Scalar() : "?") + "'");
   const YAML::Node version = y.child(root, "", "version");
   if (!version.IsScalar() || version.Scalar() != std::to_string(kScanDatasetVersion))
     y.fail("version", version,
-           "unsupported version '" + (version.IsScalar() ? version.Scalar() : "?") + "' (this build reads " +
-               std::to_string(kScanDatasetVersion) + ")");
+           "unsupported version '" + (version.IsScalar() ? version.Scalar() : "?") +
+               "' (this build reads " + std::to_string(kScanDatasetVersion) + ")");
 
   ScanDataset d;
   d.dir = is_dir ? dir_or_yaml : yaml_path.parent_path();
@@ -152,16 +165,19 @@ ScanDataset load_scan_dataset(const std::filesystem::path& dir_or_yaml) {
   d.K.height = y.positive_int(K, "intrinsics", "height");
 
   const YAML::Node scans = y.child(root, "", "scans");
-  if (!scans.IsSequence() || scans.size() == 0) y.fail("scans", scans, "expected a non-empty list of scans");
+  if (!scans.IsSequence() || scans.size() == 0)
+    y.fail("scans", scans, "expected a non-empty list of scans");
   for (std::size_t i = 0; i < scans.size(); ++i) {
     const std::string key = "scans[" + std::to_string(i) + "]";
     const YAML::Node s = scans[i];
     ScanRecord rec;
     const YAML::Node depth = y.child(s, key, "depth");
-    if (!depth.IsScalar() || depth.Scalar().empty()) y.fail(key + ".depth", depth, "expected a file name");
+    if (!depth.IsScalar() || depth.Scalar().empty())
+      y.fail(key + ".depth", depth, "expected a file name");
     rec.depth_file = depth.Scalar();
     if (!std::filesystem::is_regular_file(d.dir / rec.depth_file))
-      y.fail(key + ".depth", depth, "file " + (d.dir / rec.depth_file).string() + " does not exist");
+      y.fail(key + ".depth", depth,
+             "file " + (d.dir / rec.depth_file).string() + " does not exist");
     rec.T_W_C = y.pose(y.child(s, key, "T_W_C"), key + ".T_W_C");
     d.scans.push_back(std::move(rec));
   }
@@ -174,23 +190,27 @@ cv::Mat load_depth(const ScanDataset& dataset, std::size_t i) {
                            std::to_string(dataset.scans.size()) + " scans)");
   const std::filesystem::path path = dataset.dir / dataset.scans[i].depth_file;
   const cv::Mat raw = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  if (raw.empty()) throw ScanDatasetError(path.string() + ": cannot read the image (missing or not a PNG)");
+  if (raw.empty())
+    throw ScanDatasetError(path.string() + ": cannot read the image (missing or not a PNG)");
   if (raw.type() != CV_16UC1)
-    throw ScanDatasetError(path.string() + ": expected a single-channel 16-bit depth PNG, got OpenCV type " +
+    throw ScanDatasetError(path.string() +
+                           ": expected a single-channel 16-bit depth PNG, got OpenCV type " +
                            std::to_string(raw.type()));
   if (raw.cols != dataset.K.width || raw.rows != dataset.K.height)
-    throw ScanDatasetError(path.string() + ": image is " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) +
-                           " but intrinsics.width/height say " + std::to_string(dataset.K.width) + "x" +
+    throw ScanDatasetError(path.string() + ": image is " + std::to_string(raw.cols) + "x" +
+                           std::to_string(raw.rows) + " but intrinsics.width/height say " +
+                           std::to_string(dataset.K.width) + "x" +
                            std::to_string(dataset.K.height));
   cv::Mat depth;
   raw.convertTo(depth, CV_32FC1, dataset.depth_scale_m);
   return depth;
 }
 
-void save_scan_dataset(const std::filesystem::path& dir, const ScanDataset& d, std::span<const cv::Mat> depth_m) {
+void save_scan_dataset(const std::filesystem::path& dir, const ScanDataset& d,
+                       std::span<const cv::Mat> depth_m) {
   if (depth_m.size() != d.scans.size())
-    throw std::invalid_argument("save_scan_dataset: " + std::to_string(depth_m.size()) + " images for " +
-                                std::to_string(d.scans.size()) + " scans");
+    throw std::invalid_argument("save_scan_dataset: " + std::to_string(depth_m.size()) +
+                                " images for " + std::to_string(d.scans.size()) + " scans");
   std::filesystem::create_directories(dir);
   std::ostringstream y;
   y << "# vsep scan dataset; format described in io/include/vsep/io/scan_dataset.hpp\n"
@@ -199,9 +219,9 @@ void save_scan_dataset(const std::filesystem::path& dir, const ScanDataset& d, s
     << "resolution_m: " << num(d.resolution_m) << "\n"
     << "max_range_m: " << num(d.max_range_m) << "\n"
     << "depth_scale_m: " << num(d.depth_scale_m) << "\n"
-    << "bounds: {min: [" << num(d.bounds.min.x()) << ", " << num(d.bounds.min.y()) << ", " << num(d.bounds.min.z())
-    << "], max: [" << num(d.bounds.max.x()) << ", " << num(d.bounds.max.y()) << ", " << num(d.bounds.max.z())
-    << "]}\n"
+    << "bounds: {min: [" << num(d.bounds.min.x()) << ", " << num(d.bounds.min.y()) << ", "
+    << num(d.bounds.min.z()) << "], max: [" << num(d.bounds.max.x()) << ", "
+    << num(d.bounds.max.y()) << ", " << num(d.bounds.max.z()) << "]}\n"
     << "intrinsics: {fx: " << num(d.K.fx) << ", fy: " << num(d.K.fy) << ", cx: " << num(d.K.cx)
     << ", cy: " << num(d.K.cy) << ", width: " << d.K.width << ", height: " << d.K.height << "}\n"
     << "scans:\n";
@@ -214,7 +234,8 @@ void save_scan_dataset(const std::filesystem::path& dir, const ScanDataset& d, s
     for (int v = 0; v < z.rows; ++v)
       for (int u = 0; u < z.cols; ++u) {
         const double units = std::round(static_cast<double>(z.at<float>(v, u)) / d.depth_scale_m);
-        png.at<uint16_t>(v, u) = (units > 0.0 && units <= 65535.0) ? static_cast<uint16_t>(units) : uint16_t{0};
+        png.at<uint16_t>(v, u) =
+            (units > 0.0 && units <= 65535.0) ? static_cast<uint16_t>(units) : uint16_t{0};
       }
     const std::filesystem::path path = dir / d.scans[i].depth_file;
     if (!cv::imwrite(path.string(), png, {cv::IMWRITE_PNG_COMPRESSION, 9}))
@@ -223,7 +244,8 @@ void save_scan_dataset(const std::filesystem::path& dir, const ScanDataset& d, s
     y << "  - depth: " << d.scans[i].depth_file.string() << "\n    T_W_C: [";
     for (int r = 0; r < 4; ++r) {
       y << (r ? ", [" : "[");
-      for (int c = 0; c < 4; ++c) y << (c ? ", " : "") << num(M(r, c));
+      for (int c = 0; c < 4; ++c)
+        y << (c ? ", " : "") << num(M(r, c));
       y << "]";
     }
     y << "]\n";

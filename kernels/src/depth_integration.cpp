@@ -35,7 +35,8 @@ class MarkSet {
   void merge_into(MarkSet& out) const {
     for (std::size_t j = 0; j < keys_.size(); ++j) {
       uint8_t* dst = out.block(keys_[j]);
-      for (std::size_t i = 0; i < kBlockVoxels; ++i) dst[i] |= marks_[j][i];
+      for (std::size_t i = 0; i < kBlockVoxels; ++i)
+        dst[i] |= marks_[j][i];
     }
   }
 
@@ -61,8 +62,8 @@ class Marker {
       block_ = b;
       blk_ = marks_.block(b);
     }
-    blk_[(key[0] & kBlockMask) | ((key[1] & kBlockMask) << kBlockShift) | ((key[2] & kBlockMask) << (2 * kBlockShift))] |=
-        bits;
+    blk_[(key[0] & kBlockMask) | ((key[1] & kBlockMask) << kBlockShift) |
+         ((key[2] & kBlockMask) << (2 * kBlockShift))] |= bits;
   }
   [[nodiscard]] MarkSet& marks() { return marks_; }
   /// The marks of block b, through the cache.
@@ -138,7 +139,9 @@ struct Axes {
   int m, p, q;
 };
 
-inline Axes axes_for(int m) { return m == 0 ? Axes{0, 1, 2} : (m == 1 ? Axes{1, 0, 2} : Axes{2, 0, 1}); }
+inline Axes axes_for(int m) {
+  return m == 0 ? Axes{0, 1, 2} : (m == 1 ? Axes{1, 0, 2} : Axes{2, 0, 1});
+}
 
 inline int dominant_axis(const Vec3d& d) {
   const Vec3d a = d.cwiseAbs();
@@ -151,15 +154,16 @@ inline int dominant_axis(const Vec3d& d) {
 /// computed per slab instead of per face crossing: fewer, more predictable branches).
 /// Starts at slab i, entered in cell (kp, kq); every voxel is marked free except the end
 /// voxel floor(b), which gets end_mark. slope_p = d_p / d_m, slope_q = d_q / d_m.
-void walk_slabs(const Axes& ax, const Vec3d& a, const Vec3d& b, double slope_p, double slope_q, int32_t i, int32_t kp,
-                int32_t kq, uint8_t end_mark, Marker& mk) {
+void walk_slabs(const Axes& ax, const Vec3d& a, const Vec3d& b, double slope_p, double slope_q,
+                int32_t i, int32_t kp, int32_t kq, uint8_t end_mark, Marker& mk) {
   const int m = ax.m, p = ax.p, q = ax.q;
   const int32_t sigma = b[m] >= a[m] ? 1 : -1;
   const int32_t i_end = ifloor(b[m]);
   const double along_p = slope_p * sigma, along_q = slope_q * sigma;
   const bool mp = m < p, mq = m < q;
   // Where p or q crosses a face, relative to a[m]: (face - a) / slope, as a multiply.
-  const double inv_p = slope_p != 0.0 ? 1.0 / slope_p : 0.0, inv_q = slope_q != 0.0 ? 1.0 / slope_q : 0.0;
+  const double inv_p = slope_p != 0.0 ? 1.0 / slope_p : 0.0,
+               inv_q = slope_q != 0.0 ? 1.0 / slope_q : 0.0;
   int32_t key[3];
   if (i != i_end) {
     // Slabs before the last, branch-free: the entry cell, the cell between the p and q
@@ -172,7 +176,8 @@ void walk_slabs(const Axes& ax, const Vec3d& a, const Vec3d& b, double slope_p, 
       const double X = sigma > 0 ? i + 1.0 : static_cast<double>(i);  // the slab's exit face
       const int32_t kp_out = cell_on_exit_face(a[p] + (X - a[m]) * slope_p, along_p, mp, kp);
       const int32_t kq_out = cell_on_exit_face(a[q] + (X - a[m]) * slope_q, along_q, mq, kq);
-      const double xp = (std::max(kp, kp_out) - a[p]) * inv_p, xq = (std::max(kq, kq_out) - a[q]) * inv_q;
+      const double xp = (std::max(kp, kp_out) - a[p]) * inv_p,
+                   xq = (std::max(kq, kq_out) - a[q]) * inv_q;
       const bool dp = kp_out != kp, dq = kq_out != kq;
       const bool p_first = dp & (!dq | (sigma * xp <= sigma * xq));  // ties: p (the lower axis)
       cur.mark(kMarkFree);
@@ -193,8 +198,12 @@ void walk_slabs(const Axes& ax, const Vec3d& a, const Vec3d& b, double slope_p, 
   key[q] = kq;
   if (dp || dq) mk.mark(key, kMarkFree);
   if (dp && dq) {
-    const double xp = (std::max(kp, kp_out) - a[p]) * inv_p, xq = (std::max(kq, kq_out) - a[q]) * inv_q;
-    if (sigma * xp <= sigma * xq) key[p] = kp_out; else key[q] = kq_out;
+    const double xp = (std::max(kp, kp_out) - a[p]) * inv_p,
+                 xq = (std::max(kq, kq_out) - a[q]) * inv_q;
+    if (sigma * xp <= sigma * xq)
+      key[p] = kp_out;
+    else
+      key[q] = kq_out;
     mk.mark(key, kMarkFree);
   }
   key[p] = kp_out;
@@ -208,11 +217,13 @@ void walk_segment(const Vec3d& a, const Vec3d& b, uint8_t end_mark, Marker& mk) 
   const Axes ax = axes_for(dominant_axis(d));
   const double dm = d[ax.m];
   const double slope_p = dm == 0.0 ? 0.0 : d[ax.p] / dm, slope_q = dm == 0.0 ? 0.0 : d[ax.q] / dm;
-  walk_slabs(ax, a, b, slope_p, slope_q, ifloor(a[ax.m]), ifloor(a[ax.p]), ifloor(a[ax.q]), end_mark, mk);
+  walk_slabs(ax, a, b, slope_p, slope_q, ifloor(a[ax.m]), ifloor(a[ax.p]), ifloor(a[ax.q]),
+             end_mark, mk);
 }
 
 /// Segment [o, o + t d], t in [t0, t1], clipped to a box (slab method).
-bool clip_to_box(const Vec3d& o, const Vec3d& d, const Vec3d& lo, const Vec3d& hi, double& t0, double& t1) {
+bool clip_to_box(const Vec3d& o, const Vec3d& d, const Vec3d& lo, const Vec3d& hi, double& t0,
+                 double& t1) {
   for (int a = 0; a < 3; ++a) {
     if (d[a] == 0.0) {
       if (o[a] < lo[a] || o[a] > hi[a]) return false;
@@ -271,7 +282,8 @@ bool prepare(const RayContext& c, const Vec3d& endpoint, MarkSet& marks, Segment
   }
   double t0 = 0.0, t1 = 1.0;
   const Vec3d end = c.origin + d;
-  const bool inside = c.origin_inside && (end.array() >= c.box_lo.array()).all() && (end.array() <= c.box_hi.array()).all();
+  const bool inside = c.origin_inside && (end.array() >= c.box_lo.array()).all() &&
+                      (end.array() <= c.box_hi.array()).all();
   if (!inside && !clip_to_box(c.origin, d, c.box_lo, c.box_hi, t0, t1)) {
     ++marks.clipped_extent;
     return false;
@@ -301,9 +313,10 @@ IntegrationResult reject(IntegrationStatus s, std::string message) {
 template <class TraceRows>
 IntegrationResult integrate(VoxelGrid& grid, std::size_t rows, TraceRows&& trace_rows) {
   tbb::enumerable_thread_specific<MarkSet> local;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 8), [&](const tbb::blocked_range<std::size_t>& range) {
-    trace_rows(range.begin(), range.end(), local.local());
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 8),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      trace_rows(range.begin(), range.end(), local.local());
+                    });
 
   IntegrationResult result;
   MarkSet merged;
@@ -316,14 +329,18 @@ IntegrationResult integrate(VoxelGrid& grid, std::size_t rows, TraceRows&& trace
   }
 
   std::vector<uint32_t> order(merged.size());
-  for (std::size_t j = 0; j < order.size(); ++j) order[j] = static_cast<uint32_t>(j);
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return merged.key(a) < merged.key(b); });
+  for (std::size_t j = 0; j < order.size(); ++j)
+    order[j] = static_cast<uint32_t>(j);
+  std::sort(order.begin(), order.end(),
+            [&](uint32_t a, uint32_t b) { return merged.key(a) < merged.key(b); });
 
   std::size_t new_blocks = 0;
-  for (const uint32_t j : order) new_blocks += grid.find_block(merged.key(j)) == nullptr ? 1 : 0;
+  for (const uint32_t j : order)
+    new_blocks += grid.find_block(merged.key(j)) == nullptr ? 1 : 0;
   if (grid.would_exceed_memory(new_blocks))
     return reject(IntegrationStatus::kMemoryCapExceeded,
-                  "scan needs " + std::to_string(new_blocks) + " new blocks, which would exceed max_memory_bytes = " +
+                  "scan needs " + std::to_string(new_blocks) +
+                      " new blocks, which would exceed max_memory_bytes = " +
                       std::to_string(grid.config().max_memory_bytes));
 
   const std::size_t blocks_before = grid.num_blocks();
@@ -355,14 +372,16 @@ bool is_rigid(const Pose& T) {
 }
 
 std::string check_config(const IntegrationConfig& c) {
-  if (!std::isfinite(c.max_range_m) || c.max_range_m <= 0.0) return "max_range_m must be finite and > 0";
+  if (!std::isfinite(c.max_range_m) || c.max_range_m <= 0.0)
+    return "max_range_m must be finite and > 0";
   if (!std::isfinite(c.min_range_m) || c.min_range_m < 0.0 || c.min_range_m >= c.max_range_m)
     return "min_range_m must be finite, >= 0 and < max_range_m";
   if (c.pixel_stride < 1) return "pixel_stride must be >= 1";
   return {};
 }
 
-RayContext make_context(const VoxelGrid& grid, const Vec3d& origin, const IntegrationConfig& config) {
+RayContext make_context(const VoxelGrid& grid, const Vec3d& origin,
+                        const IntegrationConfig& config) {
   const double r = grid.resolution();
   const double hair = 1e-6 * r;
   const VoxelKey lo = grid.extent_min_key(), hi = grid.extent_max_key();
@@ -373,7 +392,8 @@ RayContext make_context(const VoxelGrid& grid, const Vec3d& origin, const Integr
                Vec3d(lo.x * r + hair, lo.y * r + hair, lo.z * r + hair),
                Vec3d((hi.x + 1) * r - hair, (hi.y + 1) * r - hair, (hi.z + 1) * r - hair),
                false};
-  c.origin_inside = (origin.array() >= c.box_lo.array()).all() && (origin.array() <= c.box_hi.array()).all();
+  c.origin_inside =
+      (origin.array() >= c.box_lo.array()).all() && (origin.array() <= c.box_hi.array()).all();
   return c;
 }
 
@@ -402,7 +422,9 @@ struct DepthScan {
   Vec3d s;  // the camera in voxel units
 
   /// Ray direction of lattice pixel (iu, iv) in the world (voxel units and metres alike).
-  [[nodiscard]] Vec3d direction(int iu, int iv) const { return R * K.unproject(iu * stride, iv * stride); }
+  [[nodiscard]] Vec3d direction(int iu, int iv) const {
+    return R * K.unproject(iu * stride, iv * stride);
+  }
 };
 
 /// The rays of one root tile and their min-length pyramid (squared, in voxel units).
@@ -410,9 +432,11 @@ struct TileRays {
   std::array<Segment, kTile * kTile> seg;
   std::array<uint8_t, kTile * kTile> valid{};
   std::array<float, kTile * kTile + 64 + 16 + 4 + 1> min_len2{};  // levels 0..4
-  static constexpr int kLevelOffset[kTileLevels + 1] = {0, kTile * kTile, kTile * kTile + 64, kTile * kTile + 80,
-                                                        kTile * kTile + 84};
-  [[nodiscard]] float& len2(int level, int x, int y) { return min_len2[static_cast<std::size_t>(kLevelOffset[level] + y * (kTile >> level) + x)]; }
+  static constexpr int kLevelOffset[kTileLevels + 1] = {0, kTile* kTile, kTile* kTile + 64,
+                                                        kTile* kTile + 80, kTile* kTile + 84};
+  [[nodiscard]] float& len2(int level, int x, int y) {
+    return min_len2[static_cast<std::size_t>(kLevelOffset[level] + y * (kTile >> level) + x)];
+  }
 };
 
 class TileWalker {
@@ -446,16 +470,18 @@ class TileWalker {
         if (!prepare(scan_.ctx, o + scan_.R * p_C, mk_.marks(), t_.seg[j])) continue;
         t_.valid[j] = 1;
         const double l2 = (t_.seg[j].b - scan_.s).squaredNorm();
-        t_.len2(0, x, y) = std::nextafter(static_cast<float>(l2), 0.0f);  // rounded down: a lower bound
+        t_.len2(0, x, y) =
+            std::nextafter(static_cast<float>(l2), 0.0f);  // rounded down: a lower bound
       }
     }
     for (int level = 1; level <= kTileLevels; ++level) {
       const int n = kTile >> level;
       for (int y = 0; y < n; ++y)
         for (int x = 0; x < n; ++x)
-          t_.len2(level, x, y) = std::min(std::min(t_.len2(level - 1, 2 * x, 2 * y), t_.len2(level - 1, 2 * x + 1, 2 * y)),
-                                          std::min(t_.len2(level - 1, 2 * x, 2 * y + 1),
-                                                   t_.len2(level - 1, 2 * x + 1, 2 * y + 1)));
+          t_.len2(level, x, y) = std::min(
+              std::min(t_.len2(level - 1, 2 * x, 2 * y), t_.len2(level - 1, 2 * x + 1, 2 * y)),
+              std::min(t_.len2(level - 1, 2 * x, 2 * y + 1),
+                       t_.len2(level - 1, 2 * x + 1, 2 * y + 1)));
     }
   }
 
@@ -472,21 +498,24 @@ class TileWalker {
       } else {
         const Axes ax = axes_for(m);
         const Vec3d d = sg.b - sg.a;
-        walk_slabs(ax, sg.a, sg.b, d[ax.p] / d[ax.m], d[ax.q] / d[ax.m], i, kp, kq, sg.end_mark, mk_);
+        walk_slabs(ax, sg.a, sg.b, d[ax.p] / d[ax.m], d[ax.q] / d[ax.m], i, kp, kq, sg.end_mark,
+                   mk_);
       }
       return;
     }
     if (scan_.ctx.origin_inside) shared_walk(level, x, y, m, i, kp, kq);
-    for (int c = 0; c < 4; ++c) node(level - 1, 2 * x + (c & 1), 2 * y + (c >> 1), m, i, kp, kq);
+    for (int c = 0; c < 4; ++c)
+      node(level - 1, 2 * x + (c & 1), 2 * y + (c >> 1), m, i, kp, kq);
   }
 
   /// Walks the slabs all rays of the node share; leaves m, i, kp, kq where they diverge.
   void shared_walk(int level, int x, int y, int& m, int32_t& i, int32_t& kp, int32_t& kq) {
     const int size = 1 << level;
     const int iu0 = u0_ + x * size, iv0 = v0_ + y * size;
-    const int iu1 = std::min(iu0 + size, scan_.lattice_w) - 1, iv1 = std::min(iv0 + size, scan_.lattice_h) - 1;
-    const Vec3d c[4] = {scan_.direction(iu0, iv0), scan_.direction(iu1, iv0), scan_.direction(iu0, iv1),
-                        scan_.direction(iu1, iv1)};
+    const int iu1 = std::min(iu0 + size, scan_.lattice_w) - 1,
+              iv1 = std::min(iv0 + size, scan_.lattice_h) - 1;
+    const Vec3d c[4] = {scan_.direction(iu0, iv0), scan_.direction(iu1, iv0),
+                        scan_.direction(iu0, iv1), scan_.direction(iu1, iv1)};
     const Vec3d& s = scan_.s;
     int mm = m;
     if (mm < 0) mm = dominant_axis(c[0] + c[1] + c[2] + c[3]);
@@ -517,8 +546,10 @@ class TileWalker {
       const double dist = sign * (X - s[ax.m]);
       if (!(dist * dist < reach2)) return;  // some ray may end in this slab
       const bool mp = ax.m < ax.p, mq = ax.m < ax.q;
-      const int32_t kp_out = cell_on_exit_face(s[ax.p] + (X - s[ax.m]) * sp[0], sp[0] * sign, mp, kp);
-      const int32_t kq_out = cell_on_exit_face(s[ax.q] + (X - s[ax.m]) * sq[0], sq[0] * sign, mq, kq);
+      const int32_t kp_out =
+          cell_on_exit_face(s[ax.p] + (X - s[ax.m]) * sp[0], sp[0] * sign, mp, kp);
+      const int32_t kq_out =
+          cell_on_exit_face(s[ax.q] + (X - s[ax.m]) * sq[0], sq[0] * sign, mq, kq);
       for (int k = 1; k < 4; ++k)
         if (cell_on_exit_face(s[ax.p] + (X - s[ax.m]) * sp[k], sp[k] * sign, mp, kp) != kp_out ||
             cell_on_exit_face(s[ax.q] + (X - s[ax.m]) * sq[k], sq[k] * sign, mq, kq) != kq_out)
@@ -540,7 +571,10 @@ class TileWalker {
       key[ax.q] = kq;
       mk_.mark(key, kMarkFree);
       if (dp && dq) {
-        if (p_first) key[ax.p] = kp_out; else key[ax.q] = kq_out;
+        if (p_first)
+          key[ax.p] = kp_out;
+        else
+          key[ax.q] = kq_out;
         mk_.mark(key, kMarkFree);
       }
       if (dp || dq) {
@@ -564,32 +598,45 @@ class TileWalker {
 
 const char* to_string(IntegrationStatus s) {
   switch (s) {
-    case IntegrationStatus::kOk: return "ok";
-    case IntegrationStatus::kInvalidPose: return "invalid pose";
-    case IntegrationStatus::kInvalidIntrinsics: return "invalid intrinsics";
-    case IntegrationStatus::kInvalidImage: return "invalid image";
-    case IntegrationStatus::kInvalidConfig: return "invalid config";
-    case IntegrationStatus::kMemoryCapExceeded: return "memory cap exceeded";
+    case IntegrationStatus::kOk:
+      return "ok";
+    case IntegrationStatus::kInvalidPose:
+      return "invalid pose";
+    case IntegrationStatus::kInvalidIntrinsics:
+      return "invalid intrinsics";
+    case IntegrationStatus::kInvalidImage:
+      return "invalid image";
+    case IntegrationStatus::kInvalidConfig:
+      return "invalid config";
+    case IntegrationStatus::kMemoryCapExceeded:
+      return "memory cap exceeded";
   }
   return "?";
 }
 
-IntegrationResult integrate_depth(VoxelGrid& grid, const cv::Mat& depth_m, const PinholeIntrinsics& K,
-                                  const Pose& T_W_C, const IntegrationConfig& config) {
-  if (const std::string e = check_config(config); !e.empty()) return reject(IntegrationStatus::kInvalidConfig, e);
-  if (!is_finite(T_W_C)) return reject(IntegrationStatus::kInvalidPose, "T_W_C has non-finite entries");
+IntegrationResult integrate_depth(VoxelGrid& grid, const cv::Mat& depth_m,
+                                  const PinholeIntrinsics& K, const Pose& T_W_C,
+                                  const IntegrationConfig& config) {
+  if (const std::string e = check_config(config); !e.empty())
+    return reject(IntegrationStatus::kInvalidConfig, e);
+  if (!is_finite(T_W_C))
+    return reject(IntegrationStatus::kInvalidPose, "T_W_C has non-finite entries");
   if (!is_rigid(T_W_C))
-    return reject(IntegrationStatus::kInvalidPose, "T_W_C is not a rigid transform (rotation not orthonormal)");
+    return reject(IntegrationStatus::kInvalidPose,
+                  "T_W_C is not a rigid transform (rotation not orthonormal)");
   if (!K.valid())
-    return reject(IntegrationStatus::kInvalidIntrinsics, "intrinsics must be finite with fx, fy > 0 and a positive size");
+    return reject(IntegrationStatus::kInvalidIntrinsics,
+                  "intrinsics must be finite with fx, fy > 0 and a positive size");
   if (depth_m.empty()) return reject(IntegrationStatus::kInvalidImage, "depth image is empty");
   if (depth_m.type() != CV_32FC1)
-    return reject(IntegrationStatus::kInvalidImage, "depth image must be CV_32FC1 metres, got type " +
-                                                        std::to_string(depth_m.type()));
+    return reject(
+        IntegrationStatus::kInvalidImage,
+        "depth image must be CV_32FC1 metres, got type " + std::to_string(depth_m.type()));
   if (depth_m.cols != K.width || depth_m.rows != K.height)
     return reject(IntegrationStatus::kInvalidImage,
-                  "depth image is " + std::to_string(depth_m.cols) + "x" + std::to_string(depth_m.rows) +
-                      " but the intrinsics are for " + std::to_string(K.width) + "x" + std::to_string(K.height));
+                  "depth image is " + std::to_string(depth_m.cols) + "x" +
+                      std::to_string(depth_m.rows) + " but the intrinsics are for " +
+                      std::to_string(K.width) + "x" + std::to_string(K.height));
 
   const int stride = config.pixel_stride;
   const DepthScan scan{depth_m,
@@ -600,25 +647,31 @@ IntegrationResult integrate_depth(VoxelGrid& grid, const cv::Mat& depth_m, const
                        (depth_m.rows + stride - 1) / stride,
                        make_context(grid, T_W_C.translation(), config),
                        T_W_C.translation() * grid.inv_resolution()};
-  const int tiles_x = (scan.lattice_w + kTile - 1) / kTile, tiles_y = (scan.lattice_h + kTile - 1) / kTile;
-  return integrate(grid, static_cast<std::size_t>(tiles_x * tiles_y), [&](std::size_t t0, std::size_t t1, MarkSet& marks) {
-    Marker mk(marks);
-    for (std::size_t t = t0; t < t1; ++t)
-      TileWalker(scan, static_cast<int>(t) % tiles_x, static_cast<int>(t) / tiles_x, mk).run();
-  });
+  const int tiles_x = (scan.lattice_w + kTile - 1) / kTile,
+            tiles_y = (scan.lattice_h + kTile - 1) / kTile;
+  return integrate(
+      grid, static_cast<std::size_t>(tiles_x * tiles_y),
+      [&](std::size_t t0, std::size_t t1, MarkSet& marks) {
+        Marker mk(marks);
+        for (std::size_t t = t0; t < t1; ++t)
+          TileWalker(scan, static_cast<int>(t) % tiles_x, static_cast<int>(t) / tiles_x, mk).run();
+      });
 }
 
-IntegrationResult integrate_points(VoxelGrid& grid, std::span<const Vec3d> points_W, const Vec3d& origin_W,
-                                   const IntegrationConfig& config) {
-  if (const std::string e = check_config(config); !e.empty()) return reject(IntegrationStatus::kInvalidConfig, e);
-  if (!origin_W.allFinite()) return reject(IntegrationStatus::kInvalidPose, "sensor origin is not finite");
+IntegrationResult integrate_points(VoxelGrid& grid, std::span<const Vec3d> points_W,
+                                   const Vec3d& origin_W, const IntegrationConfig& config) {
+  if (const std::string e = check_config(config); !e.empty())
+    return reject(IntegrationStatus::kInvalidConfig, e);
+  if (!origin_W.allFinite())
+    return reject(IntegrationStatus::kInvalidPose, "sensor origin is not finite");
   const RayContext ctx = make_context(grid, origin_W, config);
   constexpr std::size_t kChunk = 256;
   const std::size_t rows = (points_W.size() + kChunk - 1) / kChunk;
   return integrate(grid, rows, [&](std::size_t r0, std::size_t r1, MarkSet& marks) {
     Marker mk(marks);
     const std::size_t end = std::min(points_W.size(), r1 * kChunk);
-    for (std::size_t i = r0 * kChunk; i < end; ++i) trace(ctx, points_W[i], mk);
+    for (std::size_t i = r0 * kChunk; i < end; ++i)
+      trace(ctx, points_W[i], mk);
   });
 }
 

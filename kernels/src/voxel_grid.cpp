@@ -7,12 +7,16 @@
 namespace vsep {
 namespace {
 
-constexpr double kMinResolution = 1e-3;      // 1 mm
+constexpr double kMinResolution = 1e-3;         // 1 mm
 constexpr int64_t kMaxVoxelsPerAxis = 1 << 20;  // keeps keys far inside int32
 
-[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument("GridConfig: " + what); }
+[[noreturn]] void fail(const std::string& what) {
+  throw std::invalid_argument("GridConfig: " + what);
+}
 
-int64_t voxels_along(double lo, double hi, double r) { return static_cast<int64_t>(std::ceil((hi - lo) / r)); }
+int64_t voxels_along(double lo, double hi, double r) {
+  return static_cast<int64_t>(std::ceil((hi - lo) / r));
+}
 
 }  // namespace
 
@@ -24,7 +28,8 @@ void validate(const GridConfig& c) {
   const Vec3d size = c.bounds.size();
   if (c.resolution_m > size.minCoeff())
     fail("resolution_m " + std::to_string(c.resolution_m) +
-         " m is larger than the smallest side of the bounds (" + std::to_string(size.minCoeff()) + " m)");
+         " m is larger than the smallest side of the bounds (" + std::to_string(size.minCoeff()) +
+         " m)");
   const Aabb e = c.bounds.expanded(c.margin_m);
   for (int a = 0; a < 3; ++a)
     if (voxels_along(e.min[a], e.max[a], c.resolution_m) > kMaxVoxelsPerAxis)
@@ -34,22 +39,29 @@ void validate(const GridConfig& c) {
     fail("bounds are too far from the origin for 32-bit voxel keys");
   const OccupancyParams& o = c.occupancy;
   auto prob_ok = [](float p) { return std::isfinite(p) && p > 0.0f && p < 1.0f; };
-  if (!prob_ok(o.prob_hit) || !prob_ok(o.prob_miss) || !prob_ok(o.clamp_min) || !prob_ok(o.clamp_max) ||
-      !prob_ok(o.occupied_threshold))
+  if (!prob_ok(o.prob_hit) || !prob_ok(o.prob_miss) || !prob_ok(o.clamp_min) ||
+      !prob_ok(o.clamp_max) || !prob_ok(o.occupied_threshold))
     fail("occupancy probabilities must lie in (0, 1)");
-  if (!(o.prob_hit > 0.5f && o.prob_miss < 0.5f)) fail("occupancy: prob_hit must be > 0.5 and prob_miss < 0.5");
+  if (!(o.prob_hit > 0.5f && o.prob_miss < 0.5f))
+    fail("occupancy: prob_hit must be > 0.5 and prob_miss < 0.5");
   if (!(o.clamp_min < o.occupied_threshold && o.occupied_threshold < o.clamp_max))
     fail("occupancy: need clamp_min < occupied_threshold < clamp_max");
-  if (c.max_memory_bytes < VoxelGrid::bytes_per_block()) fail("max_memory_bytes is smaller than one block");
+  if (c.max_memory_bytes < VoxelGrid::bytes_per_block())
+    fail("max_memory_bytes is smaller than one block");
 }
 
 const char* to_string(VoxelState s) {
   switch (s) {
-    case VoxelState::kUnknown: return "unknown";
-    case VoxelState::kFree: return "free";
-    case VoxelState::kOccupiedNormal: return "occupied-normal";
-    case VoxelState::kOccupiedSalient: return "occupied-salient";
-    case VoxelState::kOccupiedInhibited: return "occupied-inhibited";
+    case VoxelState::kUnknown:
+      return "unknown";
+    case VoxelState::kFree:
+      return "free";
+    case VoxelState::kOccupiedNormal:
+      return "occupied-normal";
+    case VoxelState::kOccupiedSalient:
+      return "occupied-salient";
+    case VoxelState::kOccupiedInhibited:
+      return "occupied-inhibited";
   }
   return "?";
 }
@@ -70,7 +82,8 @@ VoxelGrid::VoxelGrid(const GridConfig& config) : config_(config) {
   }
   voxels_in_bounds_ = 1;
   for (int a = 0; a < 3; ++a)
-    voxels_in_bounds_ *= static_cast<uint64_t>(std::max(0, (&bounds_max_.x)[a] - (&bounds_min_.x)[a] + 1));
+    voxels_in_bounds_ *=
+        static_cast<uint64_t>(std::max(0, (&bounds_max_.x)[a] - (&bounds_min_.x)[a] + 1));
   const OccupancyParams& o = config_.occupancy;
   lo_hit_ = logit(o.prob_hit);
   lo_miss_ = logit(o.prob_miss);
@@ -80,28 +93,31 @@ VoxelGrid::VoxelGrid(const GridConfig& config) : config_(config) {
 }
 
 bool VoxelGrid::in_bounds(const VoxelKey& k) const {
-  return k.x >= bounds_min_.x && k.y >= bounds_min_.y && k.z >= bounds_min_.z && k.x <= bounds_max_.x &&
-         k.y <= bounds_max_.y && k.z <= bounds_max_.z;
+  return k.x >= bounds_min_.x && k.y >= bounds_min_.y && k.z >= bounds_min_.z &&
+         k.x <= bounds_max_.x && k.y <= bounds_max_.y && k.z <= bounds_max_.z;
 }
 
 bool VoxelGrid::in_extent(const VoxelKey& k) const {
-  return k.x >= extent_min_.x && k.y >= extent_min_.y && k.z >= extent_min_.z && k.x <= extent_max_.x &&
-         k.y <= extent_max_.y && k.z <= extent_max_.z;
+  return k.x >= extent_min_.x && k.y >= extent_min_.y && k.z >= extent_min_.z &&
+         k.x <= extent_max_.x && k.y <= extent_max_.y && k.z <= extent_max_.z;
 }
 
 bool VoxelGrid::block_in_extent(const BlockKey& b) const {
   const VoxelKey lo = voxel_of(b, 0), hi = voxel_of(b, kBlockVoxels - 1);
-  return lo.x <= extent_max_.x && lo.y <= extent_max_.y && lo.z <= extent_max_.z && hi.x >= extent_min_.x &&
-         hi.y >= extent_min_.y && hi.z >= extent_min_.z;
+  return lo.x <= extent_max_.x && lo.y <= extent_max_.y && lo.z <= extent_max_.z &&
+         hi.x >= extent_min_.x && hi.y >= extent_min_.y && hi.z >= extent_min_.z;
 }
 
 VoxelState VoxelGrid::state_in(const VoxelBlock& b, int i) const {
   if (!b.is_known(i)) return VoxelState::kUnknown;
   if (b.log_odds[i] < lo_occ_) return VoxelState::kFree;
   switch (b.saliency_state[i]) {
-    case SaliencyState::kSalient: return VoxelState::kOccupiedSalient;
-    case SaliencyState::kInhibited: return VoxelState::kOccupiedInhibited;
-    default: return VoxelState::kOccupiedNormal;
+    case SaliencyState::kSalient:
+      return VoxelState::kOccupiedSalient;
+    case SaliencyState::kInhibited:
+      return VoxelState::kOccupiedInhibited;
+    default:
+      return VoxelState::kOccupiedNormal;
   }
 }
 
@@ -135,9 +151,10 @@ double VoxelGrid::explored_fraction() const {
 }
 
 std::size_t VoxelGrid::memory_bytes() const {
-  return blocks_.size() * bytes_per_block() + index_.bucket_count() * sizeof(std::pair<BlockKey, uint32_t>) +
-         salient_.capacity() * sizeof(VoxelKey) + salient_pos_.bucket_count() * sizeof(std::pair<VoxelKey, uint32_t>) +
-         sizeof(*this);
+  return blocks_.size() * bytes_per_block() +
+         index_.bucket_count() * sizeof(std::pair<BlockKey, uint32_t>) +
+         salient_.capacity() * sizeof(VoxelKey) +
+         salient_pos_.bucket_count() * sizeof(std::pair<VoxelKey, uint32_t>) + sizeof(*this);
 }
 
 bool VoxelGrid::would_exceed_memory(std::size_t new_blocks) const {
@@ -175,9 +192,15 @@ bool VoxelGrid::update_occupancy(uint32_t index, int i, bool hit) {
     const VoxelKey k = voxel_of(block_keys_[index], i);
     if (in_bounds(k)) {
       if (known) {
-        if (occ_before) --counts_.occupied; else --counts_.free;
+        if (occ_before)
+          --counts_.occupied;
+        else
+          --counts_.free;
       }
-      if (occ_after) ++counts_.occupied; else ++counts_.free;
+      if (occ_after)
+        ++counts_.occupied;
+      else
+        ++counts_.free;
     }
   }
   if (occ_before != occ_after) {
@@ -202,7 +225,8 @@ void VoxelGrid::set_log_odds(uint32_t index, int i, float log_odds) {
   }
 }
 
-void VoxelGrid::set_saliency(uint32_t index, int i, float value, SaliencyState state, float salient_since) {
+void VoxelGrid::set_saliency(uint32_t index, int i, float value, SaliencyState state,
+                             float salient_since) {
   VoxelBlock& b = blocks_[index];
   const SaliencyState before = b.saliency_state[i];
   b.saliency[i] = value;

@@ -20,7 +20,8 @@ int main() {
   T_W_C.translation() = vsep::Vec3d(0.5, 2.0, 1.0);
   const cv::Mat depth(K.height, K.width, CV_32FC1, cv::Scalar(2.6));
   for (int i = 0; i < 2; ++i) {
-    const vsep::IntegrationResult res = vsep::integrate_depth(grid, depth, K, T_W_C, vsep::IntegrationConfig{});
+    const vsep::IntegrationResult res =
+        vsep::integrate_depth(grid, depth, K, T_W_C, vsep::IntegrationConfig{});
     if (!res.ok()) {
       std::fprintf(stderr, "integration failed: %s\n", res.message.c_str());
       return 1;
@@ -32,9 +33,9 @@ int main() {
   std::filesystem::remove(path);
   const bool wall = vsep::is_occupied(loaded.state(vsep::Vec3d(3.1, 2.0, 1.0)));
   const bool free_space = loaded.state(vsep::Vec3d(2.0, 2.0, 1.0)) == vsep::VoxelState::kFree;
-  std::printf("vsep %s consumer: %llu occupied, %llu free, explored %.3f, wall %s, free space %s\n", vsep::version(),
-              static_cast<unsigned long long>(loaded.counts_in_bounds().occupied),
-              static_cast<unsigned long long>(loaded.counts_in_bounds().free), loaded.explored_fraction(),
-              wall ? "yes" : "no", free_space ? "yes" : "no");
+  std::printf("vsep %s consumer: %llu occupied, %llu free, explored %.3f, wall %s, free space %s\n",
+              vsep::version(), static_cast<unsigned long long>(loaded.counts_in_bounds().occupied),
+              static_cast<unsigned long long>(loaded.counts_in_bounds().free),
+              loaded.explored_fraction(), wall ? "yes" : "no", free_space ? "yes" : "no");
   return wall && free_space ? 0 : 1;
 }

@@ -26,7 +26,8 @@ std::vector<cv::Mat> render_demo_scans(const io::ScanDataset& meta) {
   constexpr double kMaxDepthM = 20.0;  // the room's diagonal is < 11 m: everything is seen
   const BoxScene room = demo_room();
   std::vector<cv::Mat> depth;
-  for (const io::ScanRecord& s : meta.scans) depth.push_back(render_depth(room, meta.K, s.T_W_C, kMaxDepthM));
+  for (const io::ScanRecord& s : meta.scans)
+    depth.push_back(render_depth(room, meta.K, s.T_W_C, kMaxDepthM));
   return depth;
 }
 

@@ -15,12 +15,13 @@ std::unique_ptr<octomap::OcTree> make_octree(const GridConfig& config) {
   return tree;
 }
 
-void insert_scan_octomap(octomap::OcTree& tree, std::span<const Vec3d> points_W, const Vec3d& origin_W,
-                         double max_range_m) {
+void insert_scan_octomap(octomap::OcTree& tree, std::span<const Vec3d> points_W,
+                         const Vec3d& origin_W, double max_range_m) {
   octomap::Pointcloud cloud;
   cloud.reserve(points_W.size());
   for (const Vec3d& p : points_W)
-    cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+    cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                    static_cast<float>(p.z()));
   const octomap::point3d origin(static_cast<float>(origin_W.x()), static_cast<float>(origin_W.y()),
                                 static_cast<float>(origin_W.z()));
   tree.insertPointCloud(cloud, origin, max_range_m, /*lazy_eval=*/false, /*discretize=*/false);
@@ -51,8 +52,10 @@ MapAgreement compare_in_bounds(const VoxelGrid& grid, const octomap::OcTree& tre
           ++m.only_vsep;
         } else {
           const bool ours_occ = is_occupied(ours), theirs_occ = tree.isNodeOccupied(node);
-          if (ours_occ == theirs_occ) ++m.agree;
-          else ++(ours_occ ? m.occupied_vs_free : m.free_vs_occupied);
+          if (ours_occ == theirs_occ)
+            ++m.agree;
+          else
+            ++(ours_occ ? m.occupied_vs_free : m.free_vs_occupied);
         }
       }
   return m;
@@ -61,9 +64,10 @@ MapAgreement compare_in_bounds(const VoxelGrid& grid, const octomap::OcTree& tre
 std::string MapAgreement::summary() const {
   std::ostringstream os;
   os.precision(6);
-  os << "agreement " << 100.0 * fraction() << " % of " << compared << " voxels known to either map (only vsep "
-     << only_vsep << ", only OctoMap " << only_octomap << ", vsep free / OctoMap occupied " << free_vs_occupied
-     << ", vsep occupied / OctoMap free " << occupied_vs_free << ")";
+  os << "agreement " << 100.0 * fraction() << " % of " << compared
+     << " voxels known to either map (only vsep " << only_vsep << ", only OctoMap " << only_octomap
+     << ", vsep free / OctoMap occupied " << free_vs_occupied << ", vsep occupied / OctoMap free "
+     << occupied_vs_free << ")";
   return os.str();
 }
 

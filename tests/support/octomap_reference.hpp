@@ -18,18 +18,20 @@ namespace vsep::test {
 
 /// octomap::OcTree::insertPointCloud(points, origin, max_range_m) (no lazy eval, no
 /// discretisation): OctoMap's per-scan semantics, with points and origin as floats.
-void insert_scan_octomap(octomap::OcTree& tree, std::span<const Vec3d> points_W, const Vec3d& origin_W,
-                         double max_range_m);
+void insert_scan_octomap(octomap::OcTree& tree, std::span<const Vec3d> points_W,
+                         const Vec3d& origin_W, double max_range_m);
 
 /// Voxel key in OctoMap's key space.
 [[nodiscard]] octomap::OcTreeKey octomap_key(const VoxelKey& k);
 
 struct MapAgreement {
-  uint64_t compared = 0;  // voxels in the bounds known to either map
-  uint64_t agree = 0;     // same state (free / occupied) in both
-  uint64_t only_vsep = 0, only_octomap = 0;         // known in one map only
+  uint64_t compared = 0;                                // voxels in the bounds known to either map
+  uint64_t agree = 0;                                   // same state (free / occupied) in both
+  uint64_t only_vsep = 0, only_octomap = 0;             // known in one map only
   uint64_t free_vs_occupied = 0, occupied_vs_free = 0;  // vsep state vs OctoMap state
-  [[nodiscard]] double fraction() const { return compared == 0 ? 1.0 : static_cast<double>(agree) / static_cast<double>(compared); }
+  [[nodiscard]] double fraction() const {
+    return compared == 0 ? 1.0 : static_cast<double>(agree) / static_cast<double>(compared);
+  }
   [[nodiscard]] std::string summary() const;
 };
 

@@ -32,7 +32,8 @@ std::vector<CrossedVoxel> crossed_voxels_reference(const Vec3d& a, const Vec3d& 
         }
         if (hit) out.push_back({VoxelKey{x, y, z}, t0, t1, half_open});
       }
-  std::sort(out.begin(), out.end(), [](const CrossedVoxel& p, const CrossedVoxel& q) { return p.t_enter < q.t_enter; });
+  std::sort(out.begin(), out.end(),
+            [](const CrossedVoxel& p, const CrossedVoxel& q) { return p.t_enter < q.t_enter; });
   return out;
 }
 

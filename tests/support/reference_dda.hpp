@@ -18,6 +18,7 @@ struct CrossedVoxel {
 };
 
 /// Voxels of resolution r met by the segment a -> b, sorted by t_enter (slow: tests only).
-[[nodiscard]] std::vector<CrossedVoxel> crossed_voxels_reference(const Vec3d& a, const Vec3d& b, double r);
+[[nodiscard]] std::vector<CrossedVoxel> crossed_voxels_reference(const Vec3d& a, const Vec3d& b,
+                                                                 double r);
 
 }  // namespace vsep::test

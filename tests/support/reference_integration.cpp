@@ -40,8 +40,10 @@ void reference_integrate_points(VoxelGrid& grid, std::span<const Vec3d> points_W
     const VoxelKey end = grid.key_of(b);
     traverse(a, b, grid.inv_resolution(), [&](const VoxelKey& k) {
       if (k == end) {
-        if (end_cut) marks.try_emplace(k, false);
-        else if (!range_cut) marks[k] = true;
+        if (end_cut)
+          marks.try_emplace(k, false);
+        else if (!range_cut)
+          marks[k] = true;
       } else {
         marks.try_emplace(k, false);
       }

@@ -9,8 +9,8 @@
 
 namespace vsep::test {
 
-void reference_integrate_points(VoxelGrid& grid, std::span<const Vec3d> points_W, const Vec3d& origin_W,
-                                const IntegrationConfig& config);
+void reference_integrate_points(VoxelGrid& grid, std::span<const Vec3d> points_W,
+                                const Vec3d& origin_W, const IntegrationConfig& config);
 
 struct VoxelDiff {
   uint64_t compared = 0;  // voxels known to either map (whole extent)

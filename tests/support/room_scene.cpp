@@ -68,12 +68,12 @@ BoxScene demo_room() {
   b.push_back(box(2.0, 5.9, 0.1, 8.4, 6.3, 2.9));
   b.push_back(box(1.0, 5.9, 2.1, 2.0, 6.3, 2.9));
   // furniture
-  b.push_back(box(2.0, 1.5, 0.1, 3.2, 2.3, 0.85));   // table
-  b.push_back(box(6.0, 4.8, 0.1, 7.9, 5.9, 2.0));    // cabinet
-  b.push_back(box(4.5, 1.0, 0.1, 5.3, 1.8, 0.9));    // crate
-  b.push_back(box(4.7, 1.2, 0.9, 5.1, 1.6, 1.3));    // smaller crate on top
-  b.push_back(box(3.9, 3.5, 0.1, 4.3, 3.9, 2.9));    // pillar
-  b.push_back(box(1.0, 4.0, 0.0, 1.6, 4.6, 0.6));    // block with faces on voxel boundaries
+  b.push_back(box(2.0, 1.5, 0.1, 3.2, 2.3, 0.85));  // table
+  b.push_back(box(6.0, 4.8, 0.1, 7.9, 5.9, 2.0));   // cabinet
+  b.push_back(box(4.5, 1.0, 0.1, 5.3, 1.8, 0.9));   // crate
+  b.push_back(box(4.7, 1.2, 0.9, 5.1, 1.6, 1.3));   // smaller crate on top
+  b.push_back(box(3.9, 3.5, 0.1, 4.3, 3.9, 2.9));   // pillar
+  b.push_back(box(1.0, 4.0, 0.0, 1.6, 4.6, 0.6));   // block with faces on voxel boundaries
   return s;
 }
 
@@ -84,11 +84,16 @@ std::vector<Pose> demo_room_poses() {
           camera_at(0.6, 3.0, 1.4, 0, 15),    camera_at(5.5, 3.2, 2.0, 180, 25)};
 }
 
-PinholeIntrinsics bench_camera() { return {460.0, 460.0, 375.5, 239.5, 752, 480}; }
+PinholeIntrinsics bench_camera() {
+  return {460.0, 460.0, 375.5, 239.5, 752, 480};
+}
 
-Pose bench_pose() { return camera_at(0.6, 3.0, 1.4, 0, 15); }
+Pose bench_pose() {
+  return camera_at(0.6, 3.0, 1.4, 0, 15);
+}
 
-cv::Mat render_depth(const BoxScene& scene, const PinholeIntrinsics& K, const Pose& T_W_C, double max_depth_m) {
+cv::Mat render_depth(const BoxScene& scene, const PinholeIntrinsics& K, const Pose& T_W_C,
+                     double max_depth_m) {
   cv::Mat depth(K.height, K.width, CV_32FC1);
   const Eigen::Matrix3d R = T_W_C.linear();
   const Vec3d o = T_W_C.translation();
@@ -103,7 +108,8 @@ cv::Mat render_depth(const BoxScene& scene, const PinholeIntrinsics& K, const Po
   return depth;
 }
 
-std::vector<Vec3d> unproject_depth(const cv::Mat& depth_m, const PinholeIntrinsics& K, const Pose& T_W_C) {
+std::vector<Vec3d> unproject_depth(const cv::Mat& depth_m, const PinholeIntrinsics& K,
+                                   const Pose& T_W_C) {
   std::vector<Vec3d> points;
   const Eigen::Matrix3d R = T_W_C.linear();
   const Vec3d o = T_W_C.translation();

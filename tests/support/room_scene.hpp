@@ -41,8 +41,8 @@ struct BoxScene {
 
 /// Exact z-depth image (CV_32FC1, metres) of the scene seen by camera K at pose T_W_C: the
 /// ray through each pixel centre, 0 where it hits nothing within max_depth_m (no return).
-[[nodiscard]] cv::Mat render_depth(const BoxScene& scene, const PinholeIntrinsics& K, const Pose& T_W_C,
-                                   double max_depth_m);
+[[nodiscard]] cv::Mat render_depth(const BoxScene& scene, const PinholeIntrinsics& K,
+                                   const Pose& T_W_C, double max_depth_m);
 
 /// World points of a depth image (pixels with depth > 0), as integrate_depth unprojects them.
 [[nodiscard]] std::vector<Vec3d> unproject_depth(const cv::Mat& depth_m, const PinholeIntrinsics& K,

@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
     const vsep::io::ScanDataset meta = vsep::test::demo_scan_metadata();
     const std::vector<cv::Mat> depth = vsep::test::render_demo_scans(meta);
     vsep::io::save_scan_dataset(argv[1], meta, depth);
-    std::printf("wrote %zu scans (%dx%d) to %s\n", depth.size(), meta.K.width, meta.K.height, argv[1]);
+    std::printf("wrote %zu scans (%dx%d) to %s\n", depth.size(), meta.K.width, meta.K.height,
+                argv[1]);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "generate_room_scans: %s\n", e.what());
     return 1;

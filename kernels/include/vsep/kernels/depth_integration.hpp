@@ -58,13 +58,13 @@ enum class IntegrationStatus {
 
 struct IntegrationResult {
   IntegrationStatus status = IntegrationStatus::kOk;
-  std::string message;  // empty when ok
-  std::size_t rays = 0;              // measurements traced
-  std::size_t rays_skipped = 0;      // invalid or too close: skipped
-  std::size_t rays_clipped_range = 0;  // longer than max range: free only
+  std::string message;                  // empty when ok
+  std::size_t rays = 0;                 // measurements traced
+  std::size_t rays_skipped = 0;         // invalid or too close: skipped
+  std::size_t rays_clipped_range = 0;   // longer than max range: free only
   std::size_t rays_clipped_extent = 0;  // leaving the map extent
-  std::size_t voxels_hit = 0;   // distinct voxels updated as occupied
-  std::size_t voxels_miss = 0;  // distinct voxels updated as free
+  std::size_t voxels_hit = 0;           // distinct voxels updated as occupied
+  std::size_t voxels_miss = 0;          // distinct voxels updated as free
   std::size_t blocks_allocated = 0;
   /// Indices of blocks in which some voxel's occupied-ness flipped, ascending.
   std::vector<uint32_t> blocks_changed;
@@ -80,6 +80,7 @@ struct IntegrationResult {
 
 /// Point cloud in world coordinates measured from sensor origin `origin_W`.
 [[nodiscard]] IntegrationResult integrate_points(VoxelGrid& grid, std::span<const Vec3d> points_W,
-                                                 const Vec3d& origin_W, const IntegrationConfig& config);
+                                                 const Vec3d& origin_W,
+                                                 const IntegrationConfig& config);
 
 }  // namespace vsep

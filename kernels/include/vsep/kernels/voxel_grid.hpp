@@ -55,7 +55,9 @@ enum class VoxelState : uint8_t {
   kOccupiedInhibited,
 };
 
-[[nodiscard]] constexpr bool is_occupied(VoxelState s) { return s >= VoxelState::kOccupiedNormal; }
+[[nodiscard]] constexpr bool is_occupied(VoxelState s) {
+  return s >= VoxelState::kOccupiedNormal;
+}
 [[nodiscard]] const char* to_string(VoxelState s);
 
 /// Saliency label of a voxel (paper §IV-A.2-3). kNone: never given a saliency value.
@@ -71,13 +73,13 @@ enum class SaliencyState : uint8_t { kNone = 0, kNormal, kSalient, kInhibited };
 /// data/scans/room`: 44 blocks, 336.2 KiB): 15.28 bytes per allocated voxel, 27.2 per known.
 struct VoxelBlock {
   std::array<uint64_t, kBlockVoxels / 64> known{};  // bit i: voxel i has been updated
-  std::array<float, kBlockVoxels> log_odds{};        // occupancy, log-odds
-  std::array<float, kBlockVoxels> saliency{};        // S_m on the 0-255 scale
+  std::array<float, kBlockVoxels> log_odds{};       // occupancy, log-odds
+  std::array<float, kBlockVoxels> saliency{};       // S_m on the 0-255 scale
   std::array<SaliencyState, kBlockVoxels> saliency_state{};
-  std::array<float, kBlockVoxels> salient_since{};  // clock value when first salient
+  std::array<float, kBlockVoxels> salient_since{};    // clock value when first salient
   std::array<uint16_t, kBlockVoxels> observations{};  // camera frames that saw it (saturates)
-  uint32_t occupied_count = 0;                       // voxels currently occupied
-  uint32_t occupancy_version = 0;                    // bumped when any voxel flips occupied
+  uint32_t occupied_count = 0;                        // voxels currently occupied
+  uint32_t occupancy_version = 0;                     // bumped when any voxel flips occupied
 
   [[nodiscard]] bool is_known(int i) const { return (known[i >> 6] >> (i & 63)) & 1u; }
 };
@@ -126,7 +128,9 @@ class VoxelGrid {
   [[nodiscard]] const Aabb& extent() const { return extent_; }
 
   [[nodiscard]] VoxelKey key_of(const Vec3d& p) const { return vsep::key_of(p, inv_resolution_); }
-  [[nodiscard]] Vec3d center_of(const VoxelKey& k) const { return vsep::center_of(k, resolution()); }
+  [[nodiscard]] Vec3d center_of(const VoxelKey& k) const {
+    return vsep::center_of(k, resolution());
+  }
   /// Voxel whose centre lies inside V^E (these are the voxels of ε).
   [[nodiscard]] bool in_bounds(const VoxelKey& k) const;
   [[nodiscard]] bool in_extent(const VoxelKey& k) const;
@@ -152,7 +156,8 @@ class VoxelGrid {
   /// Calls f(BlockKey, const VoxelBlock&) for every allocated block, in allocation order.
   template <class F>
   void for_each_block(F&& f) const {
-    for (std::size_t i = 0; i < blocks_.size(); ++i) f(block_keys_[i], blocks_[i]);
+    for (std::size_t i = 0; i < blocks_.size(); ++i)
+      f(block_keys_[i], blocks_[i]);
   }
   /// Calls f(VoxelKey, VoxelState) for every known voxel.
   template <class F>
@@ -172,7 +177,9 @@ class VoxelGrid {
 
   /// Bytes held by the grid: blocks, keys and the hash table.
   [[nodiscard]] std::size_t memory_bytes() const;
-  [[nodiscard]] static constexpr std::size_t bytes_per_block() { return sizeof(VoxelBlock) + sizeof(BlockKey); }
+  [[nodiscard]] static constexpr std::size_t bytes_per_block() {
+    return sizeof(VoxelBlock) + sizeof(BlockKey);
+  }
   [[nodiscard]] bool would_exceed_memory(std::size_t new_blocks) const;
 
   // --- mutation (exclusive access) --------------------------------------------------
@@ -229,6 +236,8 @@ class VoxelGrid {
   const double q = p;
   return static_cast<float>(std::log(q / (1.0 - q)));
 }
-[[nodiscard]] inline float inv_logit(float l) { return 1.0f / (1.0f + std::exp(-l)); }
+[[nodiscard]] inline float inv_logit(float l) {
+  return 1.0f / (1.0f + std::exp(-l));
+}
 
 }  // namespace vsep

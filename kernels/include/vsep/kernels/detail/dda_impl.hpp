@@ -23,7 +23,8 @@ struct DdaWalk {
   DdaWalk(const Vec3d& start, const Vec3d& end, double inv_resolution) {
     const Vec3d s = start * inv_resolution;  // in voxel units
     const Vec3d e = end * inv_resolution;
-    assert(s.allFinite() && e.allFinite() && s.cwiseAbs().maxCoeff() < 0x1p30 && e.cwiseAbs().maxCoeff() < 0x1p30);
+    assert(s.allFinite() && e.allFinite() && s.cwiseAbs().maxCoeff() < 0x1p30 &&
+           e.cwiseAbs().maxCoeff() < 0x1p30);
     constexpr double kInf = std::numeric_limits<double>::infinity();
     remaining = 0;
     for (int a = 0; a < 3; ++a) {
@@ -54,9 +55,11 @@ struct DdaWalk {
   /// Steps into the next voxel (requires remaining > 0) and returns the axis it crossed.
   /// Ties (edges, corners) go to x before y before z: the first minimal t_max.
   int advance() {
-    const int a = t_max[0] <= t_max[1] ? (t_max[0] <= t_max[2] ? 0 : 2) : (t_max[1] <= t_max[2] ? 1 : 2);
+    const int a =
+        t_max[0] <= t_max[1] ? (t_max[0] <= t_max[2] ? 0 : 2) : (t_max[1] <= t_max[2] ? 1 : 2);
     key[a] += step[a];
-    t_max[a] = key[a] == end_key[a] ? std::numeric_limits<double>::infinity() : t_max[a] + t_delta[a];
+    t_max[a] =
+        key[a] == end_key[a] ? std::numeric_limits<double>::infinity() : t_max[a] + t_delta[a];
     --remaining;
     return a;
   }
