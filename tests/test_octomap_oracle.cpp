@@ -4,9 +4,11 @@
 //
 // Residual differences come from the two DDAs, not the semantics: OctoMap computes rays in
 // float (points, origin, normalised direction), breaks face-crossing ties z before y before
-// x (we go x, y, z), and ends a ray early when its accumulated t_max passes the length; our
-// walk is in double from the voxel-unit segment. A voxel that a ray only grazes near an
-// edge can thus be free in one map and unknown (or still occupied) in the other.
+// x (we go x, y, z, as traverse()), and ends a ray early when its accumulated t_max passes
+// the length. On the demo scans one voxel of 12532 differs (printed below): voxel (5, 25, 5),
+// right below the camera of scan 3, which sits exactly on a voxel corner (1.0, 5.0, 1.2 m
+// are multiples of r = 0.2), so its rays start with a three-way tie at t = 0 that the two
+// implementations resolve differently (OctoMap also sees the origin rounded to float).
 
 #include <gtest/gtest.h>
 

@@ -46,6 +46,7 @@ MapAgreement compare_in_bounds(const VoxelGrid& grid, const octomap::OcTree& tre
         const bool ours_known = ours != VoxelState::kUnknown;
         if (!ours_known && node == nullptr) continue;
         ++m.compared;
+        const uint64_t agree_before = m.agree;
         if (!ours_known) {
           ++m.only_octomap;
         } else if (node == nullptr) {
@@ -57,6 +58,8 @@ MapAgreement compare_in_bounds(const VoxelGrid& grid, const octomap::OcTree& tre
           else
             ++(ours_occ ? m.occupied_vs_free : m.free_vs_occupied);
         }
+        if (m.agree == agree_before && m.first_differences.size() < 10)
+          m.first_differences.push_back(k);
       }
   return m;
 }
@@ -68,6 +71,8 @@ std::string MapAgreement::summary() const {
      << " voxels known to either map (only vsep " << only_vsep << ", only OctoMap " << only_octomap
      << ", vsep free / OctoMap occupied " << free_vs_occupied << ", vsep occupied / OctoMap free "
      << occupied_vs_free << ")";
+  for (const VoxelKey& k : first_differences)
+    os << "\n    differs: voxel " << k.x << " " << k.y << " " << k.z;
   return os.str();
 }
 

@@ -7,6 +7,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "vsep/kernels/voxel_grid.hpp"
 
@@ -29,6 +30,7 @@ struct MapAgreement {
   uint64_t agree = 0;                                   // same state (free / occupied) in both
   uint64_t only_vsep = 0, only_octomap = 0;             // known in one map only
   uint64_t free_vs_occupied = 0, occupied_vs_free = 0;  // vsep state vs OctoMap state
+  std::vector<VoxelKey> first_differences;              // up to 10, for the log
   [[nodiscard]] double fraction() const {
     return compared == 0 ? 1.0 : static_cast<double>(agree) / static_cast<double>(compared);
   }
