@@ -57,28 +57,31 @@ class Marker {
  public:
   explicit Marker(MarkSet& marks) : marks_(marks) {}
   void mark(const int32_t key[3], uint8_t bits) {
-    const BlockKey b{key[0] >> kBlockShift, key[1] >> kBlockShift, key[2] >> kBlockShift};
-    if (blk_ == nullptr || !(b == block_)) {
-      block_ = b;
-      blk_ = marks_.block(b);
-    }
-    blk_[(key[0] & kBlockMask) | ((key[1] & kBlockMask) << kBlockShift) |
-         ((key[2] & kBlockMask) << (2 * kBlockShift))] |= bits;
+    uint8_t* blk =
+        block(BlockKey{key[0] >> kBlockShift, key[1] >> kBlockShift, key[2] >> kBlockShift});
+    blk[(key[0] & kBlockMask) | ((key[1] & kBlockMask) << kBlockShift) |
+        ((key[2] & kBlockMask) << (2 * kBlockShift))] |= bits;
   }
   [[nodiscard]] MarkSet& marks() { return marks_; }
-  /// The marks of block b, through the cache.
+  /// The marks of block b, through a small direct-mapped cache: the walks of one tile go
+  /// back and forth between the blocks near the camera and those at the rays' ends.
   [[nodiscard]] uint8_t* block(const BlockKey& b) {
-    if (blk_ == nullptr || !(b == block_)) {
-      block_ = b;
-      blk_ = marks_.block(b);
+    const auto slot = static_cast<std::size_t>((b.x & 3) | ((b.y & 3) << 2) | ((b.z & 1) << 4));
+    Entry& e = cache_[slot];
+    if (e.blk == nullptr || !(e.key == b)) {
+      e.key = b;
+      e.blk = marks_.block(b);
     }
-    return blk_;
+    return e.blk;
   }
 
  private:
+  struct Entry {
+    BlockKey key{};
+    uint8_t* blk = nullptr;
+  };
   MarkSet& marks_;
-  BlockKey block_{};
-  uint8_t* blk_ = nullptr;
+  std::array<Entry, 32> cache_{};
 };
 
 /// A walk's position in the mark blocks (block pointer, local coordinates): a step of one
