@@ -1,20 +1,6 @@
 include(GoogleTest)
 
-# Test support library: reference implementations and analytic scenes used by tests and
-# benchmarks (nvblox style: the CPU reference lives next to the optimised kernel's tests).
-add_library(vsep_test_support STATIC)
-target_sources(vsep_test_support PRIVATE
-  support/test_paths.cpp
-  support/room_scene.cpp
-  support/reference_dda.cpp
-  support/octomap_reference.cpp
-  support/demo_scans.cpp
-  support/reference_integration.cpp
-)
-target_include_directories(vsep_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(vsep_test_support PUBLIC VSEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(vsep_test_support PUBLIC vsep::io octomap octomath)
-vsep_set_warnings(vsep_test_support)
+# vsep_test_support (references, baselines, analytic scenes) is in support/CMakeLists.txt.
 
 # vsep_add_test(<name> SOURCES ... LABELS ...): one GoogleTest binary, each test case a
 # ctest test carrying the labels. Labels in use:
@@ -31,9 +17,24 @@ function(vsep_add_test name)
 endfunction()
 
 vsep_add_test(test_voxel_grid SOURCES test_voxel_grid.cpp LABELS unit)
-target_sources(vsep_test_support PRIVATE support/mapping_scenes.cpp)
 vsep_add_test(test_map_scene SOURCES test_map_scene.cpp LABELS unit oracle)
 vsep_add_test(test_saliency_mapping SOURCES test_saliency_mapping.cpp LABELS unit)
+vsep_add_test(test_world_scene SOURCES test_world_scene.cpp LABELS unit)
+vsep_add_test(test_render SOURCES test_render.cpp LABELS unit)
+vsep_add_test(test_sim_world SOURCES test_sim_world.cpp LABELS unit)
+vsep_add_test(test_robot SOURCES test_robot.cpp LABELS unit)
+vsep_add_test(test_scene_file SOURCES test_scene_file.cpp LABELS unit)
+vsep_add_test(test_scenes SOURCES test_scenes.cpp LABELS unit)
+
+# Gain kernels (issue 6). gen_gain_maps regenerates data/maps/box_room_* (see data/README.md).
+vsep_add_test(test_gains SOURCES test_gains.cpp test_gains_rays.cpp LABELS unit)
+vsep_add_test(test_gains_maps SOURCES test_gains_maps.cpp LABELS oracle)
+vsep_add_test(test_gains_golden SOURCES test_gains_golden.cpp LABELS regression)
+add_executable(gen_gain_maps support/gen_gain_maps.cpp)
+target_link_libraries(gen_gain_maps PRIVATE vsep_test_support)
+vsep_set_warnings(gen_gain_maps)
+vsep_add_test(test_saliency SOURCES test_saliency.cpp LABELS unit)
+vsep_add_test(test_saliency_photos SOURCES test_saliency_photos.cpp LABELS regression)
 
 # Generator of the demo scans in data/scans/room (see data/README.md).
 add_executable(generate_room_scans tools/generate_room_scans.cpp)

@@ -11,6 +11,9 @@ namespace vsep::cli {
 using Runner = std::function<int()>;
 
 // One line per subcommand.
+void add_render(CLI::App& app, Runner& run);
+void add_scene(CLI::App& app, Runner& run);
+void add_saliency(CLI::App& app, Runner& run);
 void add_integrate(CLI::App& app, Runner& run);  // cmd_integrate.cpp
 
 }  // namespace vsep::cli

@@ -14,6 +14,9 @@ int main(int argc, char** argv) {
                        std::string("vsep ") + vsep::version() + " (" + vsep::build_info() + ")");
 
   vsep::cli::Runner run;
+  vsep::cli::add_render(app, run);
+  vsep::cli::add_scene(app, run);
+  vsep::cli::add_saliency(app, run);
   vsep::cli::add_integrate(app, run);
 
   try {

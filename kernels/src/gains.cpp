@@ -1,0 +1,486 @@
+#include "vsep/kernels/gains.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cassert>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "vsep/kernels/grid_accessor.hpp"
+
+namespace vsep {
+
+/// A salient voxel that can contribute to eq. (11): occupied, labelled salient (not
+/// inhibited), with its centre and S_m. Collected once per call (per batch for batches).
+struct SalientPoint {
+  Vec3d centre;
+  double saliency;
+  VoxelKey key;
+};
+
+/// The salient points grouped by 8^3 block, each group with a bounding ball, so that a
+/// viewpoint skips groups out of range or frustum with one test.
+struct SalientIndex {
+  struct Bucket {
+    Vec3d centre;
+    double radius;
+    uint32_t begin, end;
+  };
+  std::vector<SalientPoint> points;  // sorted by block, then by key
+  std::vector<Bucket> buckets;
+};
+
+// Per-thread scratch. The visited set is a dense cube of 32-bit stamps centred on the
+// viewpoint's voxel, large enough for every voxel a ray of length d_max can reach:
+//   bits 31..24 epoch (1..255): the voxel was visited in this call when it matches;
+//   bit 23      done: counted already, or can never count (outside V^E or the frustum);
+//   bits 22..21 class: unknown 0, free 1, occupied 2;
+//   bits 20..0  owner: the ray whose cell holds the voxel's centre direction.
+// The first visit reads the grid and fills the stamp; later rays read only the stamp. On
+// epoch wrap-around the cube is cleared, once every 255 calls.
+struct GainScratch {
+  std::vector<uint32_t> stamps;
+  uint32_t epoch = 0;
+  std::vector<Vec3d> dir_W;     // per ray: world direction
+  std::vector<Vec3d> inv_dir;   // per ray: 1 / direction, per axis
+  std::vector<double> t_end_m;  // per ray: march length (0: ray skipped)
+  SalientIndex salient;         // single saliency calls: the candidates
+
+  static constexpr uint32_t kMaxEpoch = 255;
+  void next_epoch() {
+    if (++epoch > kMaxEpoch) {
+      std::fill(stamps.begin(), stamps.end(), 0u);
+      epoch = 1;
+    }
+  }
+};
+
+namespace {
+
+constexpr int kStampMargin = 2;              // voxels beyond ceil(d_max / r) in the visited cube
+constexpr double kMaxRangeInVoxels = 256.0;  // d_max / r; the cube is then 517^3 x 4 B
+
+[[noreturn]] void fail(const std::string& what) {
+  throw std::invalid_argument("GainConfig." + what);
+}
+
+bool finite_positive(double v) {
+  return std::isfinite(v) && v > 0.0;
+}
+
+/// Distance from p to the box (0 inside).
+double distance_to_box(const Vec3d& p, const Aabb& box) {
+  const Vec3d below = (box.min - p).cwiseMax(0.0);
+  const Vec3d above = (p - box.max).cwiseMax(0.0);
+  return (below + above).norm();
+}
+
+/// Parameter where the ray o + t d (t >= 0) leaves the box, or -1 when it misses it;
+/// inv_d = 1 / d per axis (±inf where d is 0).
+double exit_parameter(const Vec3d& o, const Vec3d& d, const Vec3d& inv_d, const Vec3d& lo,
+                      const Vec3d& hi) {
+  double t_in = 0.0, t_out = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 0.0) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return -1.0;
+      continue;
+    }
+    const double inv = inv_d[a];
+    double ta = (lo[a] - o[a]) * inv, tb = (hi[a] - o[a]) * inv;
+    if (ta > tb) std::swap(ta, tb);
+    t_in = std::max(t_in, ta);
+    t_out = std::min(t_out, tb);
+  }
+  return t_in <= t_out ? t_out : -1.0;
+}
+
+constexpr uint32_t kUnknown = 0, kFree = 1, kOccupied = 2;  // voxel classes in the stamps
+
+/// Class of voxel k, read from its block (inlined; GridAccessor::state also derives the
+/// saliency label, which the marches do not need).
+inline uint32_t voxel_class(GridAccessor& acc, float log_odds_occupied, const VoxelKey& k) {
+  const VoxelBlock* b = acc.block(block_of(k));
+  if (b == nullptr) return kUnknown;
+  const int i = local_index(k);
+  if (!b->is_known(i)) return kUnknown;
+  return b->log_odds[static_cast<std::size_t>(i)] >= log_odds_occupied ? kOccupied : kFree;
+}
+
+/// Set-up of one axis of an Amanatides-Woo walk from point p along direction component u
+/// (inv_u = 1 / u), voxels of side r, current key k: parameter t of the next face crossing,
+/// parameter d per voxel, key step st and visited-cube index step is. The walks keep their
+/// per-axis state in scalars (registers) and break ties x, then y, then z, as
+/// vsep::traverse does; with r = 1 in voxel units the arithmetic is traverse's exactly.
+inline void dda_axis(double u, double inv_u, double p, int32_t k, double r, int64_t stride,
+                     double& t, double& d, int32_t& st, int64_t& is) {
+  if (u > 0.0) {
+    st = 1, is = stride, d = r * inv_u, t = ((k + 1) * r - p) * inv_u;
+  } else if (u < 0.0) {
+    st = -1, is = -stride, d = -r * inv_u, t = (k * r - p) * inv_u;
+  } else {
+    st = 0, is = 0, d = t = std::numeric_limits<double>::infinity();
+  }
+}
+
+inline bool key_in(const VoxelKey& k, const VoxelKey& lo, const VoxelKey& hi) {
+  return k.x >= lo.x && k.y >= lo.y && k.z >= lo.z && k.x <= hi.x && k.y <= hi.y && k.z <= hi.z;
+}
+
+}  // namespace
+
+void validate(const GainConfig& c) {
+  validate(c.camera, "GainConfig.camera");
+  if (!finite_positive(c.resolution_m)) fail("resolution_m must be finite and > 0");
+  if (c.resolution_m >= 0.5 * c.camera.max_range_m)
+    fail("resolution_m must be < camera.max_range_m / 2");
+  if (c.camera.max_range_m / c.resolution_m > kMaxRangeInVoxels)
+    fail(
+        "camera.max_range_m / resolution_m must be <= 256 (the per-thread visited cube holds "
+        "(2 d/r + 5)^3 stamps)");
+  const ExplorationWeights& w = c.weights;
+  if (!std::isfinite(w.unmapped) || !std::isfinite(w.occupied) || !std::isfinite(w.free))
+    fail("weights must be finite");
+  if (!std::isfinite(c.tau) || c.tau < 0.0) fail("tau must be finite and >= 0");
+  if (!finite_positive(c.fx)) fail("fx must be finite and > 0");
+  if (!finite_positive(c.fy)) fail("fy must be finite and > 0");
+}
+
+struct GainEvaluator::Impl {
+  explicit Impl(const GainConfig& c)
+      : config(c),
+        rays(c.camera, c.resolution_m),
+        R_B_C(camera_mount(c.camera.pitch_down_rad).linear()),
+        half(static_cast<int>(std::ceil(c.camera.max_range_m / c.resolution_m)) + kStampMargin),
+        side(2 * half + 1),
+        scratch([this] {
+          GainScratch s;
+          s.stamps.assign(static_cast<std::size_t>(side) * static_cast<std::size_t>(side) *
+                              static_cast<std::size_t>(side),
+                          0u);
+          s.dir_W.resize(rays.size());
+          s.inv_dir.resize(rays.size());
+          s.t_end_m.resize(rays.size());
+          return s;
+        }) {}
+
+  void check(const VoxelGrid& grid) const {
+    if (std::abs(grid.resolution() - config.resolution_m) > 1e-9 * config.resolution_m)
+      throw std::invalid_argument(
+          "GainEvaluator: grid resolution " + std::to_string(grid.resolution()) +
+          " m differs from GainConfig.resolution_m " + std::to_string(config.resolution_m) + " m");
+  }
+
+  /// Viewpoints that cannot see any voxel of the grid (and would overflow keys).
+  bool sees_nothing(const VoxelGrid& grid, const State4& xi) const {
+    return !xi.position.allFinite() || !std::isfinite(xi.yaw_rad) ||
+           distance_to_box(xi.position, grid.extent()) > config.camera.max_range_m;
+  }
+
+  ExplorationCounts exploration(const VoxelGrid& grid, const State4& xi, GainScratch& s) const;
+  double saliency(const VoxelGrid& grid, const State4& xi, const SalientIndex& salient,
+                  GainScratch& s) const;
+  static void collect_salient(const VoxelGrid& grid, SalientIndex& out);
+
+  GainConfig config;
+  RaySet rays;
+  Eigen::Matrix3d R_B_C;  // camera mount
+  int half;               // visited cube: keys within ±half of the viewpoint's key
+  int side;
+  mutable tbb::enumerable_thread_specific<GainScratch> scratch;
+};
+
+ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, const State4& xi,
+                                                   GainScratch& s) const {
+  ExplorationCounts counts;
+  if (sees_nothing(grid, xi)) return counts;
+  const Frustum frustum(config.camera, R_B_C, xi);
+  const Vec3d& o = xi.position;
+  const double r = grid.resolution();
+  const double length = rays.length_m();
+
+  // Phase 1: world directions and march lengths. Rays end at d_max or where they leave the
+  // box of V^E voxels (nothing beyond can count; a ray cannot re-enter a box). A MapScene
+  // would cut t_end_m at the first occupied voxel here (see the header).
+  const VoxelKey bmin = grid.bounds_min_key(), bmax = grid.bounds_max_key();
+  const Vec3d lo(bmin.x * r, bmin.y * r, bmin.z * r);
+  const Vec3d hi((bmax.x + 1) * r, (bmax.y + 1) * r, (bmax.z + 1) * r);
+  const double cos_yaw = std::cos(xi.yaw_rad), sin_yaw = std::sin(xi.yaw_rad);
+  const std::vector<Vec3d>& dir_B = rays.directions_B();
+  for (std::size_t i = 0; i < dir_B.size(); ++i) {
+    const Vec3d& b = dir_B[i];
+    const Vec3d u(cos_yaw * b.x() - sin_yaw * b.y(), sin_yaw * b.x() + cos_yaw * b.y(), b.z());
+    s.dir_W[i] = u;
+    s.inv_dir[i] = Vec3d(1.0 / u.x(), 1.0 / u.y(), 1.0 / u.z());
+    const double t_exit = exit_parameter(o, u, s.inv_dir[i], lo, hi);
+    s.t_end_m[i] = t_exit <= 0.0 ? 0.0 : std::min(length, t_exit);
+  }
+
+  // Phase 2: march, classify each voxel on its first visit, stop at the first occupied one.
+  // A voxel is counted only by the ray whose cell holds its centre direction (ray_set.hpp):
+  // that ray passes within R of the centre line and always enters the voxel unless blocked.
+  // Letting any ray count it would also count voxels whose centre is hidden (seen through a
+  // small gap in a surface, or just past an occluder's silhouette by a ray off the centre
+  // line), which the line-of-sight definition does not.
+  s.next_epoch();
+  constexpr uint32_t kEpochShift = 24, kDone = 1u << 23, kClassShift = 21,
+                     kOwnerMask = (1u << 21) - 1;
+  const uint32_t epoch_bits = s.epoch << kEpochShift;
+  // Fast path test: visited in this call, done, class unknown or free (bit 22 clear).
+  constexpr uint32_t kFastMask = 0xFFu << kEpochShift | kDone | (2u << kClassShift);
+  const uint32_t fast_value = epoch_bits | kDone;
+  const Eigen::Matrix3d R_C_W = frustum.R_W_C().transpose();
+  const VoxelKey k0 = grid.key_of(o);
+  const int32_t bx = k0.x - half, by = k0.y - half, bz = k0.z - half;
+  const int64_t stride[3] = {1, side, static_cast<int64_t>(side) * side};
+  const int64_t idx0 = (static_cast<int64_t>(k0.z - bz) * side + (k0.y - by)) * side + (k0.x - bx);
+  uint32_t* const stamps = s.stamps.data();
+  GridAccessor acc(grid);
+  const float lo_occ = grid.log_odds_occupied();
+  uint32_t n[3] = {0, 0, 0};
+
+  for (std::size_t i = 0; i < dir_B.size(); ++i) {
+    const double t_end = s.t_end_m[i];
+    if (t_end <= 0.0) continue;
+    const Vec3d& u = s.dir_W[i];
+    const auto ray = static_cast<uint32_t>(i);
+    // Amanatides-Woo from the viewpoint's voxel; plain scalars keep the walk in registers.
+    double tx, ty, tz, dx, dy, dz;
+    int32_t sx, sy, sz;
+    int64_t ix, iy, iz;
+    const Vec3d& inv_u = s.inv_dir[i];
+    dda_axis(u.x(), inv_u.x(), o.x(), k0.x, r, stride[0], tx, dx, sx, ix);
+    dda_axis(u.y(), inv_u.y(), o.y(), k0.y, r, stride[1], ty, dy, sy, iy);
+    dda_axis(u.z(), inv_u.z(), o.z(), k0.z, r, stride[2], tz, dz, sz, iz);
+    int32_t kx = k0.x, ky = k0.y, kz = k0.z;
+    int64_t idx = idx0;
+    for (;;) {
+      assert(idx >= 0 && static_cast<std::size_t>(idx) < s.stamps.size());
+      uint32_t stamp = stamps[idx];
+      if ((stamp & kFastMask) != fast_value) {
+        if ((stamp & (0xFFu << kEpochShift)) != epoch_bits) {  // first visit in this call
+          const VoxelKey k{kx, ky, kz};
+          const uint32_t cls = voxel_class(acc, lo_occ, k);
+          const Vec3d c = grid.center_of(k);
+          const bool eligible = key_in(k, bmin, bmax) && frustum.contains(c);
+          stamp =
+              epoch_bits | cls << kClassShift | (eligible ? rays.owner(R_C_W * (c - o)) : kDone);
+        }
+        if ((stamp & kDone) == 0 && (stamp & kOwnerMask) == ray) {
+          ++n[stamp >> kClassShift & 3u];
+          stamp |= kDone;
+        }
+        stamps[idx] = stamp;
+        if ((stamp >> kClassShift & 3u) == kOccupied) break;
+      }
+      // Nearest face crossing; ties go to x, then y, then z (as in vsep::traverse).
+      if (tz < (ty < tx ? ty : tx)) {
+        if (tz > t_end) break;
+        kz += sz, idx += iz, tz += dz;
+      } else if (ty < tx) {
+        if (ty > t_end) break;
+        ky += sy, idx += iy, ty += dy;
+      } else {
+        if (tx > t_end) break;
+        kx += sx, idx += ix, tx += dx;
+      }
+    }
+  }
+  counts.unknown = n[kUnknown];
+  counts.free = n[kFree];
+  counts.occupied = n[kOccupied];
+  return counts;
+}
+
+void GainEvaluator::Impl::collect_salient(const VoxelGrid& grid, SalientIndex& out) {
+  out.points.clear();
+  out.buckets.clear();
+  GridAccessor acc(grid);
+  for (const VoxelKey& m : grid.salient_voxels()) {
+    const VoxelBlock* block = acc.block(block_of(m));
+    if (block == nullptr) continue;
+    const int i = local_index(m);
+    if (grid.state_in(*block, i) != VoxelState::kOccupiedSalient)
+      continue;  // labelled, not occupied
+    out.points.push_back({grid.center_of(m), block->saliency[static_cast<std::size_t>(i)], m});
+  }
+  // A total order (keys are unique), so the result is deterministic; std::sort does not allocate.
+  std::sort(out.points.begin(), out.points.end(), [](const SalientPoint& a, const SalientPoint& b) {
+    const BlockKey ba = block_of(a.key), bb = block_of(b.key);
+    return ba != bb ? ba < bb : a.key < b.key;
+  });
+  for (std::size_t j = 0; j < out.points.size();) {
+    std::size_t e = j + 1;
+    while (e < out.points.size() && block_of(out.points[e].key) == block_of(out.points[j].key))
+      ++e;
+    Aabb box{out.points[j].centre, out.points[j].centre};
+    for (std::size_t q = j; q < e; ++q) {
+      box.min = box.min.cwiseMin(out.points[q].centre);
+      box.max = box.max.cwiseMax(out.points[q].centre);
+    }
+    out.buckets.push_back({box.center(), 0.5 * box.size().norm(), static_cast<uint32_t>(j),
+                           static_cast<uint32_t>(e)});
+    j = e;
+  }
+}
+
+double GainEvaluator::Impl::saliency(const VoxelGrid& grid, const State4& xi,
+                                     const SalientIndex& salient, GainScratch& s) const {
+  if (sees_nothing(grid, xi)) return 0.0;
+  const Frustum frustum(config.camera, R_B_C, xi);
+  const Vec3d& o = xi.position;
+  const double range_sq = config.camera.max_range_m * config.camera.max_range_m;
+  const double inv_r = grid.inv_resolution();
+  const float lo_occ = grid.log_odds_occupied();
+  GridAccessor acc(grid);
+
+  // Voxel classes along the lines of sight are cached in the stamp cube: walks towards
+  // neighbouring salient voxels cross the same voxels. Stamp: epoch (bits 31..24) | class.
+  s.next_epoch();
+  const uint32_t epoch_bits = s.epoch << 24;
+  const uint32_t free_stamp = epoch_bits | kFree;
+  const VoxelKey k0 = grid.key_of(o);
+  const int32_t bx = k0.x - half, by = k0.y - half, bz = k0.z - half;
+  const int64_t stride[3] = {1, side, static_cast<int64_t>(side) * side};
+  const int64_t idx0 = (static_cast<int64_t>(k0.z - bz) * side + (k0.y - by)) * side + (k0.x - bx);
+  uint32_t* const stamps = s.stamps.data();
+  const Vec3d sv = o * inv_r;  // the DDA runs in voxel units, as vsep::traverse does
+
+  double gain = 0.0;
+  for (const SalientIndex::Bucket& bucket : salient.buckets) {
+    if (!frustum.may_intersect_ball(bucket.centre, bucket.radius)) continue;
+    for (uint32_t q = bucket.begin; q < bucket.end; ++q) {
+      const SalientPoint& p = salient.points[q];
+      const double z_sq = (p.centre - o).squaredNorm();
+      if (z_sq > range_sq || !frustum.contains(p.centre)) continue;
+      // One line of sight o -> centre of m through free voxels only; m itself does not block.
+      const int64_t idx_m =
+          (static_cast<int64_t>(p.key.z - bz) * side + (p.key.y - by)) * side + (p.key.x - bx);
+      // Walked from m towards the viewpoint: blockers sit mostly next to the target (a
+      // surface seen at a slant, unknown space behind it), so blocked walks end early (a third
+      // fewer steps on box_room_half). The voxels are those of vsep::traverse from the
+      // viewpoint, up to the order of exact edge crossings. In voxel units, parameter 0 .. 1.
+      const Vec3d cv = p.centre * inv_r;
+      const Vec3d d = sv - cv;
+      double tx, ty, tz, dx, dy, dz;
+      int32_t sx, sy, sz;
+      int64_t ix, iy, iz;
+      dda_axis(d.x(), 1.0 / d.x(), cv.x(), p.key.x, 1.0, stride[0], tx, dx, sx, ix);
+      dda_axis(d.y(), 1.0 / d.y(), cv.y(), p.key.y, 1.0, stride[1], ty, dy, sy, iy);
+      dda_axis(d.z(), 1.0 / d.z(), cv.z(), p.key.z, 1.0, stride[2], tz, dz, sz, iz);
+      int32_t kx = p.key.x, ky = p.key.y, kz = p.key.z;
+      int64_t idx = idx_m;
+      // The walk reaches the viewpoint's voxel after |Δk|_1 steps; the budget only guards
+      // against rounding.
+      int64_t budget =
+          std::abs(p.key.x - k0.x) + std::abs(p.key.y - k0.y) + std::abs(p.key.z - k0.z) + 2;
+      bool visible = true;
+      while (idx != idx0) {  // m itself does not block; the viewpoint's voxel is checked
+        if (--budget < 0) {
+          visible = false;
+          break;
+        }
+        if (tz < (ty < tx ? ty : tx)) {
+          kz += sz, idx += iz, tz += dz;
+        } else if (ty < tx) {
+          ky += sy, idx += iy, ty += dy;
+        } else {
+          kx += sx, idx += ix, tx += dx;
+        }
+        assert(idx >= 0 && static_cast<std::size_t>(idx) < s.stamps.size());
+        uint32_t stamp = stamps[idx];
+        if (stamp != free_stamp) {
+          if ((stamp & 0xFF000000u) != epoch_bits) {  // first visit in this call
+            stamp = epoch_bits | voxel_class(acc, lo_occ, VoxelKey{kx, ky, kz});
+            stamps[idx] = stamp;
+          }
+          if (stamp != free_stamp) {  // unknown or occupied: blocked
+            visible = false;
+            break;
+          }
+        }
+      }
+      if (visible)
+        gain += saliency_term(p.saliency, z_sq, config.tau, config.fx, config.fy);  // eq. (11)
+    }
+  }
+  return gain;
+}
+
+GainEvaluator::GainEvaluator(const GainConfig& config) {
+  validate(config);
+  impl_ = std::make_unique<Impl>(config);
+}
+
+GainEvaluator::~GainEvaluator() = default;
+GainEvaluator::GainEvaluator(GainEvaluator&&) noexcept = default;
+GainEvaluator& GainEvaluator::operator=(GainEvaluator&&) noexcept = default;
+
+const GainConfig& GainEvaluator::config() const {
+  return impl_->config;
+}
+const RaySet& GainEvaluator::rays() const {
+  return impl_->rays;
+}
+
+ExplorationCounts GainEvaluator::exploration_counts(const VoxelGrid& grid, const State4& xi) const {
+  impl_->check(grid);
+  return impl_->exploration(grid, xi, impl_->scratch.local());
+}
+
+double GainEvaluator::exploration_gain(const VoxelGrid& grid, const State4& xi) const {
+  return exploration_volume(exploration_counts(grid, xi), impl_->config.weights,
+                            impl_->config.resolution_m);
+}
+
+double GainEvaluator::saliency_gain(const VoxelGrid& grid, const State4& xi) const {
+  impl_->check(grid);
+  GainScratch& s = impl_->scratch.local();
+  Impl::collect_salient(grid, s.salient);
+  return impl_->saliency(grid, xi, s.salient, s);
+}
+
+namespace {
+
+void check_sizes(std::span<const State4> xi, std::span<double> out) {
+  if (xi.size() != out.size())
+    throw std::invalid_argument("GainEvaluator: " + std::to_string(xi.size()) + " viewpoints but " +
+                                std::to_string(out.size()) + " outputs");
+}
+
+}  // namespace
+
+void GainEvaluator::exploration_gains(const VoxelGrid& grid, std::span<const State4> xi,
+                                      std::span<double> out) const {
+  impl_->check(grid);
+  check_sizes(xi, out);
+  const Impl& impl = *impl_;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, xi.size()),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      GainScratch& s = impl.scratch.local();
+                      for (std::size_t i = range.begin(); i < range.end(); ++i)
+                        out[i] = exploration_volume(impl.exploration(grid, xi[i], s),
+                                                    impl.config.weights, impl.config.resolution_m);
+                    });
+}
+
+void GainEvaluator::saliency_gains(const VoxelGrid& grid, std::span<const State4> xi,
+                                   std::span<double> out) const {
+  impl_->check(grid);
+  check_sizes(xi, out);
+  const Impl& impl = *impl_;
+  SalientIndex salient;  // once per batch, shared read-only by the threads
+  Impl::collect_salient(grid, salient);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, xi.size()),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      GainScratch& s = impl.scratch.local();
+                      for (std::size_t i = range.begin(); i < range.end(); ++i)
+                        out[i] = impl.saliency(grid, xi[i], salient, s);
+                    });
+}
+
+}  // namespace vsep
