@@ -13,6 +13,7 @@
 
 #include <tsl/robin_map.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <deque>
@@ -54,24 +55,59 @@ enum class VoxelState : uint8_t {
   kOccupiedInhibited,
 };
 
-[[nodiscard]] constexpr bool is_occupied(VoxelState s) { return s >= VoxelState::kOccupiedNormal; }
+[[nodiscard]] constexpr bool is_occupied(VoxelState s) {
+  return s >= VoxelState::kOccupiedNormal;
+}
 [[nodiscard]] const char* to_string(VoxelState s);
 
 /// Saliency label of a voxel (paper §IV-A.2-3). kNone: never given a saliency value.
 enum class SaliencyState : uint8_t { kNone = 0, kNormal, kSalient, kInhibited };
 
-/// 8^3 voxels, structure-of-arrays. 15 bytes per voxel plus 64 bytes of known-bits.
+/// 8^3 voxels, structure-of-arrays.
+///
+/// Bytes per voxel (x86-64): known 1 bit + log_odds 4 + saliency 4 + saliency_state 1 +
+/// salient_since 4 + observations 2 = 15.125 B, plus 8 B of per-block counters: 7752 B per
+/// block. With its key and hash-table entry (see VoxelGrid::memory_bytes) an allocated block
+/// costs about 7.8 kB, i.e. 15.2 bytes per allocated voxel; the static_assert below keeps this
+/// comment honest. Measured through memory_bytes() on the demo map (`vsep integrate
+/// data/scans/room`: 44 blocks, 336.2 KiB): 15.28 bytes per allocated voxel, 27.2 per known.
 struct VoxelBlock {
   std::array<uint64_t, kBlockVoxels / 64> known{};  // bit i: voxel i has been updated
-  std::array<float, kBlockVoxels> log_odds{};        // occupancy, log-odds
-  std::array<float, kBlockVoxels> saliency{};        // S_m on the 0-255 scale
+  std::array<float, kBlockVoxels> log_odds{};       // occupancy, log-odds
+  std::array<float, kBlockVoxels> saliency{};       // S_m on the 0-255 scale
   std::array<SaliencyState, kBlockVoxels> saliency_state{};
-  std::array<float, kBlockVoxels> salient_since{};  // clock value when first salient
+  std::array<float, kBlockVoxels> salient_since{};    // clock value when first salient
   std::array<uint16_t, kBlockVoxels> observations{};  // camera frames that saw it (saturates)
-  uint32_t occupied_count = 0;                       // voxels currently occupied
-  uint32_t occupancy_version = 0;                    // bumped when any voxel flips occupied
+  uint32_t occupied_count = 0;                        // voxels currently occupied
+  uint32_t occupancy_version = 0;                     // bumped when any voxel flips occupied
 
   [[nodiscard]] bool is_known(int i) const { return (known[i >> 6] >> (i & 63)) & 1u; }
+};
+static_assert(sizeof(VoxelBlock) == 7752, "update the bytes-per-voxel note above");
+
+/// Identifies the storage of one grid object. It changes whenever the blocks are replaced
+/// (clear(), copy or move assignment, being moved from) and never repeats for one object,
+/// so a GridAccessor can tell that its cached block pointer went stale.
+class StorageGeneration {
+ public:
+  StorageGeneration() = default;
+  StorageGeneration(const StorageGeneration& o) = default;  // a new object has no accessors
+  StorageGeneration(StorageGeneration&& o) noexcept : value_(o.value_) { ++o.value_; }
+  StorageGeneration& operator=(const StorageGeneration& o) {
+    value_ = std::max(value_, o.value_) + 1;
+    return *this;
+  }
+  StorageGeneration& operator=(StorageGeneration&& o) noexcept {
+    value_ = std::max(value_, o.value_) + 1;
+    ++o.value_;
+    return *this;
+  }
+  ~StorageGeneration() = default;
+  void bump() { ++value_; }
+  [[nodiscard]] uint64_t value() const { return value_; }
+
+ private:
+  uint64_t value_ = 0;
 };
 
 struct VoxelCounts {
@@ -92,7 +128,9 @@ class VoxelGrid {
   [[nodiscard]] const Aabb& extent() const { return extent_; }
 
   [[nodiscard]] VoxelKey key_of(const Vec3d& p) const { return vsep::key_of(p, inv_resolution_); }
-  [[nodiscard]] Vec3d center_of(const VoxelKey& k) const { return vsep::center_of(k, resolution()); }
+  [[nodiscard]] Vec3d center_of(const VoxelKey& k) const {
+    return vsep::center_of(k, resolution());
+  }
   /// Voxel whose centre lies inside V^E (these are the voxels of ε).
   [[nodiscard]] bool in_bounds(const VoxelKey& k) const;
   [[nodiscard]] bool in_extent(const VoxelKey& k) const;
@@ -118,7 +156,8 @@ class VoxelGrid {
   /// Calls f(BlockKey, const VoxelBlock&) for every allocated block, in allocation order.
   template <class F>
   void for_each_block(F&& f) const {
-    for (std::size_t i = 0; i < blocks_.size(); ++i) f(block_keys_[i], blocks_[i]);
+    for (std::size_t i = 0; i < blocks_.size(); ++i)
+      f(block_keys_[i], blocks_[i]);
   }
   /// Calls f(VoxelKey, VoxelState) for every known voxel.
   template <class F>
@@ -138,7 +177,9 @@ class VoxelGrid {
 
   /// Bytes held by the grid: blocks, keys and the hash table.
   [[nodiscard]] std::size_t memory_bytes() const;
-  [[nodiscard]] static constexpr std::size_t bytes_per_block() { return sizeof(VoxelBlock) + sizeof(BlockKey); }
+  [[nodiscard]] static constexpr std::size_t bytes_per_block() {
+    return sizeof(VoxelBlock) + sizeof(BlockKey);
+  }
   [[nodiscard]] bool would_exceed_memory(std::size_t new_blocks) const;
 
   // --- mutation (exclusive access) --------------------------------------------------
@@ -160,8 +201,8 @@ class VoxelGrid {
   [[nodiscard]] const std::vector<VoxelKey>& salient_voxels() const { return salient_; }
 
   void clear();
-  /// Incremented by clear(); accessors compare it to detect a cleared grid.
-  [[nodiscard]] uint64_t generation() const { return generation_; }
+  /// Changes on clear(), assignment and move; accessors compare it to detect replaced storage.
+  [[nodiscard]] uint64_t generation() const { return generation_.value(); }
 
   [[nodiscard]] float log_odds_hit() const { return lo_hit_; }
   [[nodiscard]] float log_odds_miss() const { return lo_miss_; }
@@ -186,10 +227,17 @@ class VoxelGrid {
   VoxelCounts counts_;
   std::vector<VoxelKey> salient_;
   tsl::robin_map<VoxelKey, uint32_t, KeyHash> salient_pos_;
-  uint64_t generation_ = 0;
+  StorageGeneration generation_;
 };
 
-[[nodiscard]] inline float logit(float p) { return std::log(p / (1.0f - p)); }
-[[nodiscard]] inline float inv_logit(float l) { return 1.0f / (1.0f + std::exp(-l)); }
+/// Log-odds of a probability, computed in double and rounded once (as OctoMap's logodds()),
+/// so both maps use bit-identical update constants.
+[[nodiscard]] inline float logit(float p) {
+  const double q = p;
+  return static_cast<float>(std::log(q / (1.0 - q)));
+}
+[[nodiscard]] inline float inv_logit(float l) {
+  return 1.0f / (1.0f + std::exp(-l));
+}
 
 }  // namespace vsep
