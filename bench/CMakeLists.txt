@@ -4,6 +4,8 @@
 add_executable(vsep_bench)
 target_sources(vsep_bench PRIVATE
   bench_voxel_grid.cpp
+  bench_integrate.cpp
+  bench_save_load.cpp
   bench_render.cpp
   bench_gains.cpp
   bench_map_scene.cpp

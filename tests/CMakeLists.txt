@@ -45,3 +45,22 @@ vsep_add_test(test_engine_threads_tsan SOURCES test_engine_threads.cpp LABELS ts
 # What the ThreadSanitizer stage of scripts/test.sh builds: every test labelled tsan.
 add_custom_target(tsan_tests DEPENDS test_engine_threads_tsan)
 vsep_add_test(test_planner_behaviour SOURCES test_planner_behaviour.cpp LABELS unit)
+
+# Generator of the demo scans in data/scans/room (see data/README.md).
+add_executable(generate_room_scans tools/generate_room_scans.cpp)
+target_link_libraries(generate_room_scans PRIVATE vsep_test_support)
+vsep_set_warnings(generate_room_scans)
+
+vsep_add_test(test_dda SOURCES test_dda.cpp LABELS unit)
+vsep_add_test(test_depth_integration SOURCES test_depth_integration.cpp LABELS unit)
+vsep_add_test(test_octomap_oracle SOURCES test_octomap_oracle.cpp LABELS oracle)
+vsep_add_test(test_map_file SOURCES test_map_file.cpp LABELS unit)
+vsep_add_test(test_scan_dataset SOURCES test_scan_dataset.cpp LABELS unit)
+
+# The installed package: cmake --install into a temporary prefix, then build and run
+# tests/consumer against it with find_package(vsep).
+add_test(NAME package.find_package_consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DGENERATOR=${CMAKE_GENERATOR}
+                 -DBUILD_TYPE=$<IF:$<CONFIG:>,Release,$<CONFIG>> -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(package.find_package_consumer PROPERTIES LABELS package TIMEOUT 600)

@@ -10,10 +10,11 @@ namespace vsep::cli {
 /// Set by the chosen subcommand's callback; main() returns it.
 using Runner = std::function<int()>;
 
-// One line per subcommand, e.g. void add_integrate(CLI::App& app, Runner& run);
+// One line per subcommand.
 void add_render(CLI::App& app, Runner& run);
 void add_scene(CLI::App& app, Runner& run);
 void add_saliency(CLI::App& app, Runner& run);
 void add_run(CLI::App& app, Runner& run);
+void add_integrate(CLI::App& app, Runner& run);  // cmd_integrate.cpp
 
 }  // namespace vsep::cli

@@ -9,6 +9,11 @@ target_sources(vsep_test_support PRIVATE
   nbvp_octomap.cpp
   gain_maps.cpp
   sim_frames.cpp
+  room_scene.cpp
+  reference_dda.cpp
+  octomap_reference.cpp
+  demo_scans.cpp
+  reference_integration.cpp
 )
 target_include_directories(vsep_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(vsep_test_support PUBLIC VSEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -13,11 +13,22 @@
 // unchanged: non-finite pose, invalid intrinsics, wrong image type or size, non-finite or
 // non-positive max range, a scan that would push the grid past its memory cap.
 // Individual invalid measurements (depth NaN, +-Inf, <= 0, or below min_range_m; non-finite
-// points) are skipped and counted, never integrated: a depth of 0 or NaN means "no return".
+// points; points equal to the sensor origin) are skipped and counted in rays_skipped, never
+// integrated: a depth of 0 or NaN means "no return". Finite endpoints far outside the
+// extent are fine: the ray is cut at max_range_m and clipped to the extent.
 //
-// Threading: rays are traced in parallel with TBB into per-thread mark sets that are
-// merged and applied in sorted key order, so the map is bit-identical for any thread count.
-// Run inside a tbb::task_arena to bound the threads used.
+// Kernel: each ray's voxels are those of the Amanatides-Woo walk of traverse() (dda.hpp),
+// computed per unit slab of the ray's dominant axis (at most one change of each other axis
+// per slab). Depth images add a quadtree over 16 x 16 pixel tiles: where the corner rays of
+// a pixel rectangle lie in the same voxels of a slab, all its rays do (their slopes are
+// linear-fractional in the pixel coordinates), so the slab is walked once for the node;
+// single rays finish the walk near their endpoints. The voxels marked equal the per-ray DDA
+// reference of tests/support/reference_integration (0 of 25218 voxels differ on the demo
+// scans); ties at faces follow traverse() (x before y before z).
+//
+// Threading: rays (pixel tiles) are traced in parallel with TBB into per-thread mark sets
+// that are merged and applied in sorted key order, so the map is bit-identical for any
+// thread count. Run inside a tbb::task_arena to bound the threads used.
 
 #include <opencv2/core/mat.hpp>
 #include <span>
@@ -36,7 +47,7 @@ struct IntegrationConfig {
 
 enum class IntegrationStatus {
   kOk = 0,
-  kInvalidPose,        // T_W_C / origin not finite
+  kInvalidPose,        // T_W_C / origin not finite, or T_W_C not rigid
   kInvalidIntrinsics,  // not finite, non-positive focal length or size
   kInvalidImage,       // empty, not CV_32FC1, or size differs from the intrinsics
   kInvalidConfig,      // range or stride out of range
@@ -47,13 +58,13 @@ enum class IntegrationStatus {
 
 struct IntegrationResult {
   IntegrationStatus status = IntegrationStatus::kOk;
-  std::string message;  // empty when ok
-  std::size_t rays = 0;              // measurements traced
-  std::size_t rays_skipped = 0;      // invalid or too close: skipped
-  std::size_t rays_clipped_range = 0;  // longer than max range: free only
+  std::string message;                  // empty when ok
+  std::size_t rays = 0;                 // measurements traced
+  std::size_t rays_skipped = 0;         // invalid or too close: skipped
+  std::size_t rays_clipped_range = 0;   // longer than max range: free only
   std::size_t rays_clipped_extent = 0;  // leaving the map extent
-  std::size_t voxels_hit = 0;   // distinct voxels updated as occupied
-  std::size_t voxels_miss = 0;  // distinct voxels updated as free
+  std::size_t voxels_hit = 0;           // distinct voxels updated as occupied
+  std::size_t voxels_miss = 0;          // distinct voxels updated as free
   std::size_t blocks_allocated = 0;
   /// Indices of blocks in which some voxel's occupied-ness flipped, ascending.
   std::vector<uint32_t> blocks_changed;
@@ -69,6 +80,7 @@ struct IntegrationResult {
 
 /// Point cloud in world coordinates measured from sensor origin `origin_W`.
 [[nodiscard]] IntegrationResult integrate_points(VoxelGrid& grid, std::span<const Vec3d> points_W,
-                                                 const Vec3d& origin_W, const IntegrationConfig& config);
+                                                 const Vec3d& origin_W,
+                                                 const IntegrationConfig& config);
 
 }  // namespace vsep
