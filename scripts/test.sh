@@ -48,7 +48,7 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 if ctest --test-dir build -N -L tsan 2>/dev/null | grep -q "Total Tests: [1-9]"; then
   step "ThreadSanitizer build"
   cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_TSAN=ON -DVSEP_BUILD_BENCH=OFF
-  cmake --build build-tsan -j"$jobs"
+  cmake --build build-tsan -j"$jobs" --target tsan_tests
   step "tests labelled tsan under ThreadSanitizer"
   TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --test-dir build-tsan --output-on-failure -L tsan
 fi

@@ -8,12 +8,20 @@ include(GoogleTest)
 #   oracle      compared against an external implementation (OctoMap) or exhaustive search
 #   regression  golden values on the fixed maps in data/
 #   slow        longer than a few seconds; CI runs them only if they fit its budget
+#   package     builds a consumer project against the installed CMake package
+#   tsan        also built and run under ThreadSanitizer by scripts/test.sh
 function(vsep_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "PREFIX" "SOURCES;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE vsep_test_support GTest::gtest GTest::gtest_main GTest::gmock)
   vsep_set_warnings(${name})
-  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} TEST_PREFIX "${T_PREFIX}" TEST_LIST ${name}_TESTS DISCOVERY_TIMEOUT 60)
+  # gtest_discover_tests passes PROPERTIES through unquoted, which keeps only the first of
+  # several labels; set them from an include file that runs after the discovered list.
+  set(labels_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+  file(WRITE "${labels_file}"
+       "foreach(t IN LISTS ${name}_TESTS)\n  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${T_LABELS}\")\nendforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
 endfunction()
 
 vsep_add_test(test_voxel_grid SOURCES test_voxel_grid.cpp LABELS unit)
@@ -41,7 +49,7 @@ vsep_add_test(test_perception SOURCES test_perception.cpp LABELS unit)
 vsep_add_test(test_engine SOURCES test_engine.cpp LABELS unit)
 # integrate() against plan() on two threads; scripts/test.sh also runs it in a TSan build.
 vsep_add_test(test_engine_threads SOURCES test_engine_threads.cpp LABELS unit)
-vsep_add_test(test_engine_threads_tsan SOURCES test_engine_threads.cpp LABELS tsan)
+vsep_add_test(test_engine_threads_tsan SOURCES test_engine_threads.cpp PREFIX "tsan." LABELS tsan)
 # What the ThreadSanitizer stage of scripts/test.sh builds: every test labelled tsan.
 add_custom_target(tsan_tests DEPENDS test_engine_threads_tsan)
 vsep_add_test(test_planner_behaviour SOURCES test_planner_behaviour.cpp LABELS unit)
