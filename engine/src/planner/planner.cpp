@@ -233,6 +233,7 @@ void Planner::plan_exploration(Iteration& it, PlanResult& out) {
   int attempts = 0;
   int32_t best = -1;
   double best_score = 0.0;
+  double best_view_gain = 0.0;  // the largest undiscounted gain of an admissible node
 
   auto uniform_yaw = [&](const TreeNode&, double) { return it.rng.uniform(-kPi, kPi); };
   auto any = [](const TreeNode&, const Vec3d&, double) { return true; };
@@ -272,14 +273,20 @@ void Planner::plan_exploration(Iteration& it, PlanResult& out) {
       // Branch gain with NBVP's discount on the path length from the root.
       n.score = tree[static_cast<std::size_t>(n.parent)].score +
                 n.gain * std::exp(-c.lambda * n.length_m);
-      if (n.time_s <= it.t_r && n.score > best_score) {
+      if (n.time_s > it.t_r) continue;  // only branches that fit the endurance
+      best_view_gain = std::max(best_view_gain, n.gain);
+      if (n.score > best_score) {
         best_score = n.score;
         best = pending[j];
       }
     }
     pending.clear();
+    // A gain is "found" when some node sees at least min_gain_voxels of unmapped volume
+    // itself: the threshold is on the undiscounted gain, so far-away unexplored regions,
+    // whose branch scores the e^(-λc) discount makes small, still count.
     const int nodes = static_cast<int>(tree.size()) - 1;
-    if ((nodes >= c.n_min && best_score > min_gain) || nodes >= c.n_max || attempts >= max_attempts)
+    if ((nodes >= c.n_min && best_view_gain >= min_gain) || nodes >= c.n_max ||
+        attempts >= max_attempts)
       break;
     if (it.out_of_time()) break;
   }
@@ -302,9 +309,9 @@ void Planner::plan_exploration(Iteration& it, PlanResult& out) {
     }
     return;
   }
-  if (best_score <= min_gain && !it.deadline_hit) {
+  if (best_view_gain < min_gain && !it.deadline_hit) {
     out.status = PlanStatus::kExplorationDone;
-    out.message = "best exploration gain below the threshold";
+    out.message = "no node sees min_gain_voxels of unmapped volume";
     return;
   }
   // ExtractBestPathSegment: the first edge of the best branch; keep the rest as a seed.

@@ -18,9 +18,9 @@ struct ExplorationLayerConfig {
   int n_max = 150;             // N_TOT^E
   double edge_length_m = 2.0;  // ℓ_E
   double lambda = 0.5;         // λ, the e^(−λ c) discount
-  /// A branch gain below this many voxels' volume (× r³) counts as no gain: exploration is
-  /// done when the best branch of a full tree stays below it.
-  double min_gain_voxels = 10.0;
+  /// Exploration is done when no admissible node of a full tree sees this many voxels of
+  /// unmapped volume (× r³) itself (the undiscounted viewpoint gain; NBVP's zero-gain test).
+  double min_gain_voxels = 1.0;
   int batch = 16;  // nodes grown between parallel gain evaluations
 };
 
