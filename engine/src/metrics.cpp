@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <numbers>
 #include <set>
 
 namespace vsep {
@@ -16,12 +17,15 @@ std::vector<VoxelKey> ground_truth_salient_voxels(const sim::World& world, doubl
   for (const WorldMesh& mesh : world.scene().meshes()) {
     if (!world.is_salient(mesh.object_id)) continue;
     for (const auto& t : mesh.triangles) {
-      const Vec3d a = mesh.vertices_W[t[0]].cast<double>(), b = mesh.vertices_W[t[1]].cast<double>(),
+      const Vec3d a = mesh.vertices_W[t[0]].cast<double>(),
+                  b = mesh.vertices_W[t[1]].cast<double>(),
                   c = mesh.vertices_W[t[2]].cast<double>();
-      const int n = std::max(1, static_cast<int>(std::ceil(std::max((b - a).norm(), (c - a).norm()) / spacing)));
+      const int n = std::max(
+          1, static_cast<int>(std::ceil(std::max((b - a).norm(), (c - a).norm()) / spacing)));
       for (int i = 0; i <= n; ++i)
         for (int j = 0; i + j <= n; ++j) {
-          const Vec3d p = a + (b - a) * (static_cast<double>(i) / n) + (c - a) * (static_cast<double>(j) / n);
+          const Vec3d p =
+              a + (b - a) * (static_cast<double>(i) / n) + (c - a) * (static_cast<double>(j) / n);
           keys.insert(key_of(p, inv_r));
         }
     }
@@ -29,12 +33,14 @@ std::vector<VoxelKey> ground_truth_salient_voxels(const sim::World& world, doubl
   return {keys.begin(), keys.end()};
 }
 
-std::vector<uint32_t> count_views(const sim::World& world, std::span<const VoxelKey> voxels, double r,
-                                  std::span<const State4> states, const CameraModel& camera) {
+std::vector<uint32_t> count_views(const sim::World& world, std::span<const VoxelKey> voxels,
+                                  double r, std::span<const State4> states,
+                                  const CameraModel& camera) {
   const Eigen::Matrix3d R_B_C = camera_mount(camera.pitch_down_rad).linear();
   std::vector<Frustum> frusta;
   frusta.reserve(states.size());
-  for (const State4& s : states) frusta.emplace_back(camera, R_B_C, s);
+  for (const State4& s : states)
+    frusta.emplace_back(camera, R_B_C, s);
   const double tolerance = 0.5 * std::sqrt(3.0) * r;  // the surface lies within the voxel
   std::vector<uint32_t> nv(voxels.size(), 0);
   tbb::parallel_for(std::size_t{0}, voxels.size(), [&](std::size_t i) {
@@ -47,21 +53,27 @@ std::vector<uint32_t> count_views(const sim::World& world, std::span<const Voxel
   return nv;
 }
 
-std::vector<VoxelKey> reachable_voxels(const sim::World& world, const VoxelGrid& grid, const Vec3d& start) {
+std::vector<VoxelKey> reachable_voxels(const sim::World& world, const VoxelGrid& grid,
+                                       const Vec3d& start) {
   const VoxelKey lo = grid.bounds_min_key(), hi = grid.bounds_max_key();
   const int nx = hi.x - lo.x + 1, ny = hi.y - lo.y + 1, nz = hi.z - lo.z + 1;
   auto index = [&](const VoxelKey& k) {
     return static_cast<std::size_t>(k.x - lo.x) +
-           static_cast<std::size_t>(nx) * (static_cast<std::size_t>(k.y - lo.y) + static_cast<std::size_t>(ny) * static_cast<std::size_t>(k.z - lo.z));
+           static_cast<std::size_t>(nx) *
+               (static_cast<std::size_t>(k.y - lo.y) +
+                static_cast<std::size_t>(ny) * static_cast<std::size_t>(k.z - lo.z));
   };
-  std::vector<uint8_t> seen(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz), 0);
+  std::vector<uint8_t> seen(
+      static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz),
+      0);
   std::deque<VoxelKey> queue;
   const VoxelKey s = grid.key_of(start);
   if (!grid.in_bounds(s)) return {};
   seen[index(s)] = 1;
   queue.push_back(s);
   std::vector<VoxelKey> out;
-  constexpr int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  constexpr int kSteps[6][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
+                                {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
   while (!queue.empty()) {
     const VoxelKey k = queue.front();
     queue.pop_front();
@@ -80,7 +92,70 @@ std::vector<VoxelKey> reachable_voxels(const sim::World& world, const VoxelGrid&
   return out;
 }
 
-MissionMetrics compute_metrics(const sim::World& world, const MissionResult& mission, const CameraModel& camera) {
+std::vector<VoxelKey> observable_voxels(const sim::World& world, const MissionConfig& mission,
+                                        const ObservableConfig& oc) {
+  GridConfig gc = mission.engine.perception.map;
+  gc.bounds = world.bounds();
+  VoxelGrid scratch(gc);
+  sim::CameraConfig cam = mission.camera;
+  cam.render_scale = oc.render_scale;
+  const sim::SimCamera camera(world, cam);
+  // Collision-free lattice positions connected to the start (6-neighbour steps whose
+  // midpoint is free too).
+  const Aabb& b = world.bounds();
+  const Vec3d origin = world.start().position;
+  auto lattice = [&](int a, double lo, double hi) {
+    return std::pair<int, int>{static_cast<int>(std::ceil((lo - origin[a]) / oc.spacing_m)),
+                               static_cast<int>(std::floor((hi - origin[a]) / oc.spacing_m))};
+  };
+  const auto [x0, x1] = lattice(0, b.min.x(), b.max.x());
+  const auto [y0, y1] = lattice(1, b.min.y(), b.max.y());
+  const auto [z0, z1] = lattice(2, b.min.z(), b.max.z());
+  const int nx = x1 - x0 + 1, ny = y1 - y0 + 1, nz = z1 - z0 + 1;
+  auto pos = [&](int i, int j, int k) -> Vec3d {
+    return {origin.x() + oc.spacing_m * i, origin.y() + oc.spacing_m * j,
+            origin.z() + oc.spacing_m * k};
+  };
+  auto idx = [&](int i, int j, int k) {
+    return static_cast<std::size_t>((i - x0) + nx * ((j - y0) + ny * (k - z0)));
+  };
+  std::vector<uint8_t> seen(static_cast<std::size_t>(nx * ny * nz), 0);
+  std::deque<std::array<int, 3>> queue{{0, 0, 0}};
+  seen[idx(0, 0, 0)] = 1;
+  std::vector<Vec3d> free_positions;
+  constexpr int kSteps[6][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
+                                {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
+  while (!queue.empty()) {
+    const auto [i, j, k] = queue.front();
+    queue.pop_front();
+    free_positions.push_back(pos(i, j, k));
+    for (const auto& d : kSteps) {
+      const int a = i + d[0], c = j + d[1], e = k + d[2];
+      if (a < x0 || a > x1 || c < y0 || c > y1 || e < z0 || e > z1 || seen[idx(a, c, e)]) continue;
+      if (!world.is_free(pos(a, c, e)) || !world.is_free(0.5 * (pos(i, j, k) + pos(a, c, e))))
+        continue;
+      seen[idx(a, c, e)] = 1;
+      queue.push_back({a, c, e});
+    }
+  }
+  IntegrationConfig ic = mission.engine.perception.integration;
+  for (const Vec3d& p : free_positions)
+    for (int y = 0; y < oc.yaws; ++y) {
+      const State4 s{p, -std::numbers::pi + 2.0 * std::numbers::pi * y / oc.yaws};
+      const Pose T = camera.T_W_C(s);
+      const RenderedView v = camera.render(T);
+      (void)integrate_depth(scratch, v.depth_m, camera.intrinsics(), T, ic);
+    }
+  std::vector<VoxelKey> out;
+  scratch.for_each_known_voxel([&](const VoxelKey& k, VoxelState) {
+    if (scratch.in_bounds(k)) out.push_back(k);
+  });
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+MissionMetrics compute_metrics(const sim::World& world, const MissionResult& mission,
+                               const CameraModel& camera, std::span<const VoxelKey> observable) {
   MissionMetrics m;
   const VoxelGrid& map = *mission.map;
   const double r = map.resolution();
@@ -98,39 +173,55 @@ MissionMetrics compute_metrics(const sim::World& world, const MissionResult& mis
     m.gt_salient_voxels_seen += n > 0 ? 1 : 0;
   }
   m.nv_mean = m.nv.empty() ? 0.0 : sum / static_cast<double>(m.nv.size());
-  m.nv_per_frame_pct = m.camera_frames == 0 ? 0.0 : 100.0 * m.nv_mean / static_cast<double>(m.camera_frames);
+  m.nv_per_frame_pct =
+      m.camera_frames == 0 ? 0.0 : 100.0 * m.nv_mean / static_cast<double>(m.camera_frames);
 
   std::vector<VoxelKey> labelled;
   map.for_each_known_voxel([&](const VoxelKey& k, VoxelState s) {
-    if (s == VoxelState::kOccupiedSalient || s == VoxelState::kOccupiedInhibited) labelled.push_back(k);
+    if (s == VoxelState::kOccupiedSalient || s == VoxelState::kOccupiedInhibited)
+      labelled.push_back(k);
   });
   std::sort(labelled.begin(), labelled.end());
   m.map_salient_voxels = labelled.size();
   const std::vector<uint32_t> nv_map = count_views(world, labelled, r, states, camera);
   double sum_map = 0.0;
-  for (const uint32_t n : nv_map) sum_map += n;
+  for (const uint32_t n : nv_map)
+    sum_map += n;
   m.nv_mean_map_salient = nv_map.empty() ? 0.0 : sum_map / static_cast<double>(nv_map.size());
   m.nv_per_frame_pct_map_salient =
-      m.camera_frames == 0 ? 0.0 : 100.0 * m.nv_mean_map_salient / static_cast<double>(m.camera_frames);
+      m.camera_frames == 0 ? 0.0
+                           : 100.0 * m.nv_mean_map_salient / static_cast<double>(m.camera_frames);
 
   m.mission_time_s = mission.mission_time_s;
   m.explored_fraction = map.explored_fraction();
   const std::vector<VoxelKey> reachable = reachable_voxels(world, map, world.start().position);
   std::size_t known = 0;
-  for (const VoxelKey& k : reachable) known += map.state(k) != VoxelState::kUnknown ? 1 : 0;
-  m.explored_reachable = reachable.empty() ? 0.0 : static_cast<double>(known) / static_cast<double>(reachable.size());
+  for (const VoxelKey& k : reachable)
+    known += map.state(k) != VoxelState::kUnknown ? 1 : 0;
+  m.explored_reachable =
+      reachable.empty() ? 0.0 : static_cast<double>(known) / static_cast<double>(reachable.size());
+  std::size_t known_observable = 0;
+  for (const VoxelKey& k : observable)
+    known_observable += map.state(k) != VoxelState::kUnknown ? 1 : 0;
+  m.explored_observable = observable.empty() ? 0.0
+                                             : static_cast<double>(known_observable) /
+                                                   static_cast<double>(observable.size());
   m.path_length_m = mission.path_length_m;
 
   std::vector<double> t;
-  for (const IterationRecord& it : mission.iterations) t.push_back(it.timings.total_ms);
+  for (const IterationRecord& it : mission.iterations)
+    t.push_back(it.timings.total_ms);
   m.iterations = t.size();
   if (!t.empty()) {
     double s = 0.0;
-    for (const double x : t) s += x;
+    for (const double x : t)
+      s += x;
     m.planning_ms.mean_ms = s / static_cast<double>(t.size());
     std::vector<double> sorted = t;
     std::sort(sorted.begin(), sorted.end());
-    m.planning_ms.p95_ms = sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(sorted.size()))) - 1)];
+    m.planning_ms.p95_ms = sorted[std::min(
+        sorted.size() - 1,
+        static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(sorted.size()))) - 1)];
     m.planning_ms.max_ms = sorted.back();
   }
   m.exploration_phase_s = mission.exploration_phase_s;

@@ -27,15 +27,32 @@
 namespace vsep {
 
 /// Keys of the ground-truth salient voxels at resolution r, ascending.
-[[nodiscard]] std::vector<VoxelKey> ground_truth_salient_voxels(const sim::World& world, double resolution_m);
+[[nodiscard]] std::vector<VoxelKey> ground_truth_salient_voxels(const sim::World& world,
+                                                                double resolution_m);
 
 /// N_V for each voxel, from the camera states of the frames (in parallel over voxels).
-[[nodiscard]] std::vector<uint32_t> count_views(const sim::World& world, std::span<const VoxelKey> voxels,
-                                                double resolution_m, std::span<const State4> frame_states,
+[[nodiscard]] std::vector<uint32_t> count_views(const sim::World& world,
+                                                std::span<const VoxelKey> voxels,
+                                                double resolution_m,
+                                                std::span<const State4> frame_states,
                                                 const CameraModel& camera);
 
 /// Voxels of V^E reachable from `start` through free space, ascending.
-[[nodiscard]] std::vector<VoxelKey> reachable_voxels(const sim::World& world, const VoxelGrid& grid, const Vec3d& start);
+[[nodiscard]] std::vector<VoxelKey> reachable_voxels(const sim::World& world, const VoxelGrid& grid,
+                                                     const Vec3d& start);
+
+/// The complement of the paper's residual volume (Definition 1): voxels of V^E that some
+/// collision-free configuration connected to the start can perceive. Estimated by scanning
+/// from a lattice of such configurations (`spacing_m` apart, 8 yaws each) with the mission's
+/// camera at a reduced resolution and marking what the depth integration would mark.
+struct ObservableConfig {
+  double spacing_m = 0.5;
+  int yaws = 8;
+  double render_scale = 0.1;
+};
+[[nodiscard]] std::vector<VoxelKey> observable_voxels(const sim::World& world,
+                                                      const MissionConfig& mission,
+                                                      const ObservableConfig& config = {});
 
 struct PlanningStats {
   double mean_ms = 0.0, p95_ms = 0.0, max_ms = 0.0;
@@ -51,8 +68,9 @@ struct MissionMetrics {
   std::size_t map_salient_voxels = 0;      // labelled salient or inhibited at the end
   std::size_t camera_frames = 0;
   double mission_time_s = 0.0;
-  double explored_fraction = 0.0;   // ε over V^E
-  double explored_reachable = 0.0;  // known fraction of the reachable voxels
+  double explored_fraction = 0.0;    // ε over V^E
+  double explored_reachable = 0.0;   // known fraction of the reachable voxels
+  double explored_observable = 0.0;  // known fraction of the observable voxels (V^E \ V_res)
   double path_length_m = 0.0;
   PlanningStats planning_ms;
   std::size_t iterations = 0;
@@ -63,7 +81,10 @@ struct MissionMetrics {
   std::vector<VoxelKey> gt_keys;
 };
 
+/// `observable`: observable_voxels() of the scene (ascending; computed once per scene and
+/// mission config by the caller, as it is the slowest part).
 [[nodiscard]] MissionMetrics compute_metrics(const sim::World& world, const MissionResult& mission,
-                                             const CameraModel& camera);
+                                             const CameraModel& camera,
+                                             std::span<const VoxelKey> observable);
 
 }  // namespace vsep
