@@ -1,16 +1,13 @@
 #include "vsep/io/map_file.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <iterator>
+
+#include "vsep/io/atomic_file.hpp"
 
 namespace vsep::io {
 namespace {
@@ -101,13 +98,6 @@ GridConfig read_config(Reader& r) {
   (void)r.get<uint32_t>();
   c.max_memory_bytes = static_cast<std::size_t>(r.get<uint64_t>());
   return c;
-}
-
-void fsync_directory(const std::filesystem::path& dir) {
-  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd < 0) return;  // best effort: the rename itself has happened
-  (void)::fsync(fd);
-  ::close(fd);
 }
 
 }  // namespace
@@ -270,48 +260,11 @@ VoxelGrid decode_map(std::span<const uint8_t> bytes, const std::string& name) {
 
 void save_map(const VoxelGrid& grid, const std::filesystem::path& path) {
   const std::vector<uint8_t> bytes = encode_map(grid);
-  // A unique temporary next to the target (same file system, so the rename is atomic).
-  std::string tmpl = path.string() + ".tmp.XXXXXX";
-  const int fd = ::mkstemp(tmpl.data());
-  if (fd < 0)
-    throw MapFileError(path.string() + ": cannot create a temporary file: " + std::strerror(errno));
-  const std::filesystem::path tmp = tmpl;
-  auto give_up = [&](const std::string& what, int err) {
-    ::close(fd);
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw MapFileError(path.string() + ": " + what + ": " + std::strerror(err) +
-                       " (the previous file, if any, is intact)");
-  };
-  if (::fchmod(fd, 0644) != 0) give_up("cannot set permissions", errno);
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int err = n < 0 ? errno : ENOSPC;
-      give_up("write failed after " + std::to_string(done) + " of " + std::to_string(bytes.size()) +
-                  " bytes",
-              err);
-    }
-    done += static_cast<std::size_t>(n);
+  try {
+    write_file_atomic(path, bytes);
+  } catch (const AtomicWriteError& e) {
+    throw MapFileError(e.what());
   }
-  if (::fsync(fd) != 0) give_up("cannot flush", errno);
-  if (::close(fd) != 0) {
-    const int err = errno;
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw MapFileError(path.string() + ": cannot close: " + std::strerror(err));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw MapFileError(path.string() +
-                       ": cannot rename the temporary file into place: " + ec.message());
-  }
-  fsync_directory(path.parent_path());
 }
 
 VoxelGrid load_map(const std::filesystem::path& path) {
