@@ -1,0 +1,50 @@
+#pragma once
+// Mission configuration files (YAML): the presets of data/configs/ (table1.yaml for the
+// paper's experiments, sim.yaml for its simulation study) and user variants of them.
+//
+// A file lists only what it changes; everything else keeps the value of `base` (by default
+// the library's defaults, which are Table I). Sections and keys:
+//
+//   mission:  endurance_s, frame_rate_hz, initial_turn, stall_hover_s, max_stalls
+//   camera:   width, height, fx, fy, cx, cy (full-resolution pinhole camera), render_scale,
+//             pitch_down_deg, fov_deg [vertical, horizontal], sensor_range_m (d_max^sensor),
+//             planner_range_m (d_max^planner)
+//   map:      resolution_m, margin_m, prob_hit, prob_miss, clamp_min, clamp_max,
+//             occupied_threshold
+//   saliency: gamma, threshold, ior_threshold, beta, pixel_stride, processing_scale,
+//             keep_top_fraction
+//   gains:    tau, weights [unmapped, occupied, free]
+//   planner:  velocity_m_s, yaw_rate_deg_s, collision_box_m [x, y, z],
+//             exploration {n_min, n_max, edge_length_m, lambda, min_gain_voxels},
+//             saliency {n_max, n_hard_max, local_set_radius_m, min_edge_length_m,
+//                       budget {mode: adaptive|fixed_ratio, nu, zeta_max, fixed_ratio}},
+//             saliency_driven {start_explored_fraction, n_max, edge_length_m}
+//
+// One quantity has one key: the camera's pitch, FoV and focal lengths feed the simulator,
+// the gain kernels and eq. (11) alike; the map resolution feeds the grid and the gains; the
+// sensor range feeds depth integration and saliency projection. Unknown or duplicate keys,
+// wrong types and out-of-range values fail with ConfigFileError naming file:line:column and
+// the key path; the result is then validated as a whole (validate(MissionConfig)).
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include "vsep/engine/mission.hpp"
+
+namespace vsep::io {
+
+class ConfigFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Reads `file` over `base`. Throws ConfigFileError.
+[[nodiscard]] MissionConfig load_mission_config(const std::filesystem::path& file,
+                                                const MissionConfig& base = {});
+
+/// The configuration as a complete YAML document in the format above (load_mission_config
+/// reads it back to the same values); written next to results so a run can be repeated.
+[[nodiscard]] std::string to_yaml(const MissionConfig& config);
+
+}  // namespace vsep::io

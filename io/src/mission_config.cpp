@@ -1,0 +1,344 @@
+#include "vsep/io/mission_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "yaml_reader.hpp"
+
+namespace vsep::io {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+class Reader : public detail::YamlReader<ConfigFileError> {
+ public:
+  using YamlReader::YamlReader;
+
+  /// Calls `f(node, path)` when `key` is present in `map`.
+  template <class F>
+  void opt(const YAML::Node& map, const std::string& path, const char* key, F&& f) const {
+    if (const YAML::Node n = map[key]) {
+      const std::string at = sub(path, key);
+      f(n, at);
+    }
+  }
+  double fraction(const YAML::Node& n, const std::string& path) const {
+    const double v = number(n, path);
+    if (v < 0.0 || v > 1.0) fail(n, path, "must be in [0, 1] (got " + n.Scalar() + ")");
+    return v;
+  }
+  double non_negative(const YAML::Node& n, const std::string& path) const {
+    const double v = number(n, path);
+    if (v < 0.0) fail(n, path, "must be >= 0 (got " + n.Scalar() + ")");
+    return v;
+  }
+
+  void mission(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
+    expect_map(n, p,
+               {"endurance_s", "frame_rate_hz", "initial_turn", "stall_hover_s", "max_stalls"});
+    opt(n, p, "endurance_s",
+        [&](const auto& v, const auto& q) { c.engine.planner.endurance_s = positive(v, q); });
+    opt(n, p, "frame_rate_hz", [&](const auto& v, const auto& q) { c.frame_rate_hz = positive(v, q); });
+    opt(n, p, "initial_turn", [&](const auto& v, const auto& q) { c.initial_turn = boolean(v, q); });
+    opt(n, p, "stall_hover_s", [&](const auto& v, const auto& q) { c.stall_hover_s = positive(v, q); });
+    opt(n, p, "max_stalls", [&](const auto& v, const auto& q) { c.max_stalls = integer(v, q, 1, 1000000); });
+  }
+
+  void camera(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
+    expect_map(n, p,
+               {"width", "height", "fx", "fy", "cx", "cy", "render_scale", "pitch_down_deg",
+                "fov_deg", "sensor_range_m", "planner_range_m"});
+    PinholeIntrinsics& K = c.camera.intrinsics;
+    opt(n, p, "width", [&](const auto& v, const auto& q) { K.width = integer(v, q, 1, 16384); });
+    opt(n, p, "height", [&](const auto& v, const auto& q) { K.height = integer(v, q, 1, 16384); });
+    opt(n, p, "fx", [&](const auto& v, const auto& q) { K.fx = positive(v, q); });
+    opt(n, p, "fy", [&](const auto& v, const auto& q) { K.fy = positive(v, q); });
+    opt(n, p, "cx", [&](const auto& v, const auto& q) { K.cx = number(v, q); });
+    opt(n, p, "cy", [&](const auto& v, const auto& q) { K.cy = number(v, q); });
+    opt(n, p, "render_scale", [&](const auto& v, const auto& q) {
+      const double s = positive(v, q);
+      if (s > 1.0) fail(v, q, "must be in (0, 1] (got " + v.Scalar() + ")");
+      c.camera.render_scale = s;
+    });
+    opt(n, p, "pitch_down_deg", [&](const auto& v, const auto& q) {
+      const double d = number(v, q);
+      if (d < -90.0 || d > 90.0) fail(v, q, "must be in [-90, 90] (got " + v.Scalar() + ")");
+      c.camera.pitch_down_rad = d * kDeg;
+    });
+    opt(n, p, "fov_deg", [&](const auto& v, const auto& q) {
+      const auto f = numbers(v, q, 2);
+      for (double a : f)
+        if (!(a > 0.0 && a <= 170.0)) fail(v, q, "angles must be in (0, 170]");
+      c.engine.gains.camera.fov_vertical_rad = f[0] * kDeg;
+      c.engine.gains.camera.fov_horizontal_rad = f[1] * kDeg;
+    });
+    opt(n, p, "sensor_range_m", [&](const auto& v, const auto& q) {
+      const double d = positive(v, q);
+      c.engine.perception.integration.max_range_m = d;
+      c.engine.perception.saliency_mapping.max_range_m = d;
+    });
+    opt(n, p, "planner_range_m",
+        [&](const auto& v, const auto& q) { c.engine.gains.camera.max_range_m = positive(v, q); });
+  }
+
+  void map(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
+    expect_map(n, p,
+               {"resolution_m", "margin_m", "prob_hit", "prob_miss", "clamp_min", "clamp_max",
+                "occupied_threshold"});
+    GridConfig& g = c.engine.perception.map;
+    opt(n, p, "resolution_m", [&](const auto& v, const auto& q) { g.resolution_m = positive(v, q); });
+    opt(n, p, "margin_m", [&](const auto& v, const auto& q) { g.margin_m = non_negative(v, q); });
+    auto prob = [&](float& out) {
+      return [&](const auto& v, const auto& q) {
+        const double x = number(v, q);
+        if (!(x > 0.0 && x < 1.0)) fail(v, q, "a probability in (0, 1) (got " + v.Scalar() + ")");
+        out = static_cast<float>(x);
+      };
+    };
+    opt(n, p, "prob_hit", prob(g.occupancy.prob_hit));
+    opt(n, p, "prob_miss", prob(g.occupancy.prob_miss));
+    opt(n, p, "clamp_min", prob(g.occupancy.clamp_min));
+    opt(n, p, "clamp_max", prob(g.occupancy.clamp_max));
+    opt(n, p, "occupied_threshold", prob(g.occupancy.occupied_threshold));
+  }
+
+  void saliency(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
+    expect_map(n, p,
+               {"gamma", "threshold", "ior_threshold", "beta", "pixel_stride", "processing_scale",
+                "keep_top_fraction"});
+    SaliencyMappingConfig& m = c.engine.perception.saliency_mapping;
+    opt(n, p, "gamma", [&](const auto& v, const auto& q) { m.gamma = static_cast<float>(fraction(v, q)); });
+    auto value255 = [&](float& out) {
+      return [&](const auto& v, const auto& q) {
+        const double x = number(v, q);
+        if (x < 0.0 || x > 255.0) fail(v, q, "must be in [0, 255] (got " + v.Scalar() + ")");
+        out = static_cast<float>(x);
+      };
+    };
+    opt(n, p, "threshold", value255(m.s_thres));
+    opt(n, p, "ior_threshold", value255(m.s_ior));
+    opt(n, p, "beta", [&](const auto& v, const auto& q) { m.beta = non_negative(v, q); });
+    opt(n, p, "pixel_stride",
+        [&](const auto& v, const auto& q) { m.full_res_pixel_stride = integer(v, q, 1, 1024); });
+    opt(n, p, "processing_scale", [&](const auto& v, const auto& q) {
+      const double s = positive(v, q);
+      if (s > 1.0) fail(v, q, "must be in (0, 1] (got " + v.Scalar() + ")");
+      c.engine.perception.saliency.processing_scale = s;
+    });
+    opt(n, p, "keep_top_fraction",
+        [&](const auto& v, const auto& q) { c.engine.perception.saliency.keep_top_fraction = fraction(v, q); });
+  }
+
+  void gains(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
+    expect_map(n, p, {"tau", "weights"});
+    opt(n, p, "tau", [&](const auto& v, const auto& q) { c.engine.gains.tau = positive(v, q); });
+    opt(n, p, "weights", [&](const auto& v, const auto& q) {
+      const auto w = numbers(v, q, 3);
+      c.engine.gains.weights = {w[0], w[1], w[2]};
+    });
+  }
+
+  void planner(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
+    expect_map(n, p,
+               {"velocity_m_s", "yaw_rate_deg_s", "collision_box_m", "exploration", "saliency",
+                "saliency_driven"});
+    PlannerConfig& pc = c.engine.planner;
+    opt(n, p, "velocity_m_s", [&](const auto& v, const auto& q) { pc.motion.v_t_m_s = positive(v, q); });
+    opt(n, p, "yaw_rate_deg_s",
+        [&](const auto& v, const auto& q) { pc.motion.yaw_rate_max_rad_s = positive(v, q) * kDeg; });
+    opt(n, p, "collision_box_m", [&](const auto& v, const auto& q) {
+      const Vec3d b = vec3(v, q);
+      if ((b.array() <= 0.0).any()) fail(v, q, "sizes must be > 0");
+      pc.collision.box_size_m = b;
+    });
+    opt(n, p, "exploration", [&](const auto& e, const auto& q) {
+      expect_map(e, q, {"n_min", "n_max", "edge_length_m", "lambda", "min_gain_voxels"});
+      ExplorationLayerConfig& x = pc.exploration;
+      opt(e, q, "n_min", [&](const auto& v, const auto& r) { x.n_min = integer(v, r, 1, 1000000); });
+      opt(e, q, "n_max", [&](const auto& v, const auto& r) { x.n_max = integer(v, r, 1, 1000000); });
+      opt(e, q, "edge_length_m", [&](const auto& v, const auto& r) { x.edge_length_m = positive(v, r); });
+      opt(e, q, "lambda", [&](const auto& v, const auto& r) { x.lambda = non_negative(v, r); });
+      opt(e, q, "min_gain_voxels",
+          [&](const auto& v, const auto& r) { x.min_gain_voxels = non_negative(v, r); });
+    });
+    opt(n, p, "saliency", [&](const auto& s, const auto& q) {
+      expect_map(s, q,
+                 {"n_max", "n_hard_max", "local_set_radius_m", "min_edge_length_m", "budget"});
+      SaliencyLayerConfig& x = pc.saliency;
+      opt(s, q, "n_max", [&](const auto& v, const auto& r) { x.n_max = integer(v, r, 1, 1000000); });
+      opt(s, q, "n_hard_max", [&](const auto& v, const auto& r) { x.n_hard_max = integer(v, r, 1, 1000000); });
+      opt(s, q, "local_set_radius_m",
+          [&](const auto& v, const auto& r) { x.local_set_radius_m = positive(v, r); });
+      opt(s, q, "min_edge_length_m",
+          [&](const auto& v, const auto& r) { x.min_edge_length_m = positive(v, r); });
+      opt(s, q, "budget", [&](const auto& b, const auto& r) {
+        expect_map(b, r, {"mode", "nu", "zeta_max", "fixed_ratio"});
+        TimeBudgetConfig& t = x.budget;
+        opt(b, r, "mode", [&](const auto& v, const auto& w) {
+          const std::string m = string(v, w);
+          if (m == "adaptive")
+            t.mode = TimeBudgetConfig::Mode::kAdaptive;
+          else if (m == "fixed_ratio")
+            t.mode = TimeBudgetConfig::Mode::kFixedRatio;
+          else
+            fail(v, w, "expected adaptive or fixed_ratio (got '" + m + "')");
+        });
+        opt(b, r, "nu", [&](const auto& v, const auto& w) { t.nu = integer(v, w, 1, 1000); });
+        opt(b, r, "zeta_max", [&](const auto& v, const auto& w) { t.zeta_max = positive(v, w); });
+        opt(b, r, "fixed_ratio", [&](const auto& v, const auto& w) { t.fixed_ratio = positive(v, w); });
+      });
+    });
+    opt(n, p, "saliency_driven", [&](const auto& s, const auto& q) {
+      expect_map(s, q, {"start_explored_fraction", "n_max", "edge_length_m"});
+      SaliencyDrivenConfig& x = pc.saliency_driven;
+      opt(s, q, "start_explored_fraction",
+          [&](const auto& v, const auto& r) { x.start_explored_fraction = fraction(v, r); });
+      opt(s, q, "n_max", [&](const auto& v, const auto& r) { x.n_max = integer(v, r, 1, 1000000); });
+      opt(s, q, "edge_length_m", [&](const auto& v, const auto& r) { x.edge_length_m = positive(v, r); });
+    });
+  }
+};
+
+/// The values that exist once in the file but several times in the structs.
+void tie(MissionConfig& c) {
+  c.engine.gains.camera.pitch_down_rad = c.camera.pitch_down_rad;
+  c.engine.gains.fx = c.camera.intrinsics.fx;
+  c.engine.gains.fy = c.camera.intrinsics.fy;
+  c.engine.gains.resolution_m = c.engine.perception.map.resolution_m;
+}
+
+}  // namespace
+
+MissionConfig load_mission_config(const std::filesystem::path& file, const MissionConfig& base) {
+  std::ifstream in(file);
+  if (!in) throw ConfigFileError(file.string() + ": cannot open the config file");
+  YAML::Node root;
+  try {
+    root = YAML::Load(in);
+  } catch (const YAML::Exception& e) {
+    throw ConfigFileError(file.string() + ":" + std::to_string(e.mark.line + 1) + ":" +
+                          std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
+  }
+  const Reader r(file);
+  MissionConfig c = base;
+  if (root.IsNull()) {
+    tie(c);
+    return c;
+  }
+  r.expect_map(root, "", {"mission", "camera", "map", "saliency", "gains", "planner"});
+  r.opt(root, "", "mission", [&](const auto& n, const auto& p) { r.mission(n, p, c); });
+  r.opt(root, "", "camera", [&](const auto& n, const auto& p) { r.camera(n, p, c); });
+  r.opt(root, "", "map", [&](const auto& n, const auto& p) { r.map(n, p, c); });
+  r.opt(root, "", "saliency", [&](const auto& n, const auto& p) { r.saliency(n, p, c); });
+  r.opt(root, "", "gains", [&](const auto& n, const auto& p) { r.gains(n, p, c); });
+  r.opt(root, "", "planner", [&](const auto& n, const auto& p) { r.planner(n, p, c); });
+  tie(c);
+  try {  // the scene supplies the bounds, so the map part is checked when a mission starts
+    validate(c);
+    validate(c.engine.planner);
+    validate(c.engine.gains);
+    validate(c.engine.perception.saliency);
+    validate(c.engine.perception.saliency_mapping);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigFileError(file.string() + ": inconsistent configuration: " + e.what());
+  }
+  return c;
+}
+
+std::string to_yaml(const MissionConfig& c) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e.SetFloatPrecision(9);
+  const auto& K = c.camera.intrinsics;
+  const auto& pc = c.engine.planner;
+  const auto& sm = c.engine.perception.saliency_mapping;
+  const auto& occ = c.engine.perception.map.occupancy;
+  e << YAML::BeginMap;
+  e << YAML::Key << "mission" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "endurance_s" << YAML::Value << pc.endurance_s;
+  e << YAML::Key << "frame_rate_hz" << YAML::Value << c.frame_rate_hz;
+  e << YAML::Key << "initial_turn" << YAML::Value << c.initial_turn;
+  e << YAML::Key << "stall_hover_s" << YAML::Value << c.stall_hover_s;
+  e << YAML::Key << "max_stalls" << YAML::Value << c.max_stalls;
+  e << YAML::EndMap;
+  e << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "width" << YAML::Value << K.width;
+  e << YAML::Key << "height" << YAML::Value << K.height;
+  e << YAML::Key << "fx" << YAML::Value << K.fx;
+  e << YAML::Key << "fy" << YAML::Value << K.fy;
+  e << YAML::Key << "cx" << YAML::Value << K.cx;
+  e << YAML::Key << "cy" << YAML::Value << K.cy;
+  e << YAML::Key << "render_scale" << YAML::Value << c.camera.render_scale;
+  e << YAML::Key << "pitch_down_deg" << YAML::Value << c.camera.pitch_down_rad / kDeg;
+  e << YAML::Key << "fov_deg" << YAML::Value << YAML::Flow << YAML::BeginSeq
+    << c.engine.gains.camera.fov_vertical_rad / kDeg
+    << c.engine.gains.camera.fov_horizontal_rad / kDeg << YAML::EndSeq;
+  e << YAML::Key << "sensor_range_m" << YAML::Value << c.engine.perception.integration.max_range_m;
+  e << YAML::Key << "planner_range_m" << YAML::Value << c.engine.gains.camera.max_range_m;
+  e << YAML::EndMap;
+  e << YAML::Key << "map" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "resolution_m" << YAML::Value << c.engine.perception.map.resolution_m;
+  e << YAML::Key << "margin_m" << YAML::Value << c.engine.perception.map.margin_m;
+  e << YAML::Key << "prob_hit" << YAML::Value << occ.prob_hit;
+  e << YAML::Key << "prob_miss" << YAML::Value << occ.prob_miss;
+  e << YAML::Key << "clamp_min" << YAML::Value << occ.clamp_min;
+  e << YAML::Key << "clamp_max" << YAML::Value << occ.clamp_max;
+  e << YAML::Key << "occupied_threshold" << YAML::Value << occ.occupied_threshold;
+  e << YAML::EndMap;
+  e << YAML::Key << "saliency" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "gamma" << YAML::Value << sm.gamma;
+  e << YAML::Key << "threshold" << YAML::Value << sm.s_thres;
+  e << YAML::Key << "ior_threshold" << YAML::Value << sm.s_ior;
+  e << YAML::Key << "beta" << YAML::Value << sm.beta;
+  e << YAML::Key << "pixel_stride" << YAML::Value << sm.full_res_pixel_stride;
+  e << YAML::Key << "processing_scale" << YAML::Value
+    << c.engine.perception.saliency.processing_scale;
+  e << YAML::Key << "keep_top_fraction" << YAML::Value
+    << c.engine.perception.saliency.keep_top_fraction;
+  e << YAML::EndMap;
+  e << YAML::Key << "gains" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "tau" << YAML::Value << c.engine.gains.tau;
+  e << YAML::Key << "weights" << YAML::Value << YAML::Flow << YAML::BeginSeq
+    << c.engine.gains.weights.unmapped << c.engine.gains.weights.occupied
+    << c.engine.gains.weights.free << YAML::EndSeq;
+  e << YAML::EndMap;
+  e << YAML::Key << "planner" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "velocity_m_s" << YAML::Value << pc.motion.v_t_m_s;
+  e << YAML::Key << "yaw_rate_deg_s" << YAML::Value << pc.motion.yaw_rate_max_rad_s / kDeg;
+  e << YAML::Key << "collision_box_m" << YAML::Value << YAML::Flow << YAML::BeginSeq
+    << pc.collision.box_size_m.x() << pc.collision.box_size_m.y() << pc.collision.box_size_m.z()
+    << YAML::EndSeq;
+  e << YAML::Key << "exploration" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "n_min" << YAML::Value << pc.exploration.n_min;
+  e << YAML::Key << "n_max" << YAML::Value << pc.exploration.n_max;
+  e << YAML::Key << "edge_length_m" << YAML::Value << pc.exploration.edge_length_m;
+  e << YAML::Key << "lambda" << YAML::Value << pc.exploration.lambda;
+  e << YAML::Key << "min_gain_voxels" << YAML::Value << pc.exploration.min_gain_voxels;
+  e << YAML::EndMap;
+  e << YAML::Key << "saliency" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "n_max" << YAML::Value << pc.saliency.n_max;
+  e << YAML::Key << "n_hard_max" << YAML::Value << pc.saliency.n_hard_max;
+  e << YAML::Key << "local_set_radius_m" << YAML::Value << pc.saliency.local_set_radius_m;
+  e << YAML::Key << "min_edge_length_m" << YAML::Value << pc.saliency.min_edge_length_m;
+  e << YAML::Key << "budget" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "mode" << YAML::Value
+    << (pc.saliency.budget.mode == TimeBudgetConfig::Mode::kAdaptive ? "adaptive" : "fixed_ratio");
+  e << YAML::Key << "nu" << YAML::Value << pc.saliency.budget.nu;
+  e << YAML::Key << "zeta_max" << YAML::Value << pc.saliency.budget.zeta_max;
+  e << YAML::Key << "fixed_ratio" << YAML::Value << pc.saliency.budget.fixed_ratio;
+  e << YAML::EndMap << YAML::EndMap;
+  e << YAML::Key << "saliency_driven" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "start_explored_fraction" << YAML::Value
+    << pc.saliency_driven.start_explored_fraction;
+  e << YAML::Key << "n_max" << YAML::Value << pc.saliency_driven.n_max;
+  e << YAML::Key << "edge_length_m" << YAML::Value << pc.saliency_driven.edge_length_m;
+  e << YAML::EndMap;
+  e << YAML::EndMap;
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+}  // namespace vsep::io
