@@ -7,6 +7,7 @@ target_sources(vsep_io PRIVATE
   src/scan_dataset.cpp
   src/scene_file.cpp
 )
+target_sources(vsep_io PRIVATE src/atomic_file.cpp src/mission_config.cpp src/mission_report.cpp)
 target_include_directories(vsep_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -22,7 +23,7 @@ install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 add_executable(vsep app/main.cpp)
 target_sources(vsep PRIVATE app/cmd_render.cpp app/cmd_scene.cpp)
 target_sources(vsep PRIVATE app/cmd_saliency.cpp)
-target_sources(vsep PRIVATE app/cmd_run.cpp)
+target_sources(vsep PRIVATE app/cmd_run.cpp app/run_support.cpp app/cmd_compare.cpp app/plots.cpp)
 target_sources(vsep PRIVATE app/cmd_integrate.cpp)
 target_link_libraries(vsep PRIVATE vsep::io CLI11::CLI11)
 set_target_properties(vsep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,62 +1,72 @@
-// vsep run --scene FILE --planner vsep|nbvp --seed N --out DIR [--config FILE]
+// vsep run --scene FILE --planner vsep|nbvp --seed N --out DIR [--config FILE] [--duration S]
+//
+// Flies one simulated mission and writes DIR/metrics.json, trajectory.csv, iterations.csv,
+// config.yaml, map.vsepmap, and pictures (see io/mission_report.hpp and print_outputs()).
 
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
+#include "run_support.hpp"
 #include "vsep/engine/metrics.hpp"
 #include "vsep/engine/mission.hpp"
-#include "vsep/io/map_file.hpp"
+#include "vsep/io/mission_config.hpp"
 #include "vsep/io/scene_file.hpp"
 
 namespace vsep::cli {
 namespace {
 
+namespace fs = std::filesystem;
+
 struct RunOptions {
   std::string scene;
   std::string planner = "vsep";
   uint64_t seed = 1;
-  std::string out;
-  double duration_s = 300.0;
+  std::string out = "vsep_run";
+  std::string config;
+  double duration_s = 0.0;  // 0: the config's endurance
+  int threads = 0;
+  int saliency_frames = 4;
+  bool quiet = false;
 };
 
 int run_mission(const RunOptions& o) {
-  const sim::World world(io::load_scene(o.scene));
-  MissionConfig c;
+  const sim::SceneSpec spec = io::load_scene(o.scene);
+  const sim::World world(spec);
+  RunSpec run;
+  run.world = &world;
+  run.scene_name = spec.name;
+  run.scene_file = o.scene;
+  run.planner = o.planner;
+  run.out = o.out;
+  run.saliency_frames = o.saliency_frames;
+  run.progress = !o.quiet;
+  MissionConfig& c = run.config;
+  c = o.config.empty() ? MissionConfig{} : io::load_mission_config(o.config);
   c.engine.planner.mode = o.planner == "nbvp" ? PlannerMode::kNbvp : PlannerMode::kVsep;
   c.engine.planner.seed = o.seed;
-  c.engine.planner.endurance_s = o.duration_s;
-  Mission mission(world, c);
-  const MissionResult r = mission.run([&](double t, double eps, PlanPhase phase) {
-    std::fprintf(stderr, "\r t %6.1f s  explored %5.1f %%  %-16s", t, 100.0 * eps,
-                 to_string(phase));
-  });
-  std::fprintf(stderr, "\n");
+  c.engine.threads = o.threads;
+  if (o.duration_s > 0.0) c.engine.planner.endurance_s = o.duration_s;
+
+  std::fprintf(
+      stderr, "vsep run: scene %s (%s), planner %s, seed %llu, endurance %.0f s, r %.2f m%s%s\n",
+      spec.name.c_str(), o.scene.c_str(), o.planner.c_str(),
+      static_cast<unsigned long long>(o.seed), c.engine.planner.endurance_s,
+      c.engine.perception.map.resolution_m, o.config.empty() ? "" : ", config ", o.config.c_str());
+  std::fprintf(stderr, "  the observable volume of the scene (for the explored share)...\n");
   const std::vector<VoxelKey> observable = observable_voxels(world, c);
-  const MissionMetrics m = compute_metrics(world, r, c.engine.gains.camera, observable);
-  std::printf("end: %s after %.1f s; frames %zu; iterations %zu; path %.1f m\n", to_string(r.end),
-              r.mission_time_s, m.camera_frames, m.iterations, m.path_length_m);
-  std::printf(
-      "explored %.3f of V^E, %.3f of the reachable volume, %.3f of the observable volume (%zu "
-      "voxels)\n",
-      m.explored_fraction, m.explored_reachable, m.explored_observable, observable.size());
-  std::printf(
-      "nv_mean %.2f (%.2f %% of frames) over %zu ground-truth salient voxels (%zu seen); "
-      "map-salient %zu: nv %.2f\n",
-      m.nv_mean, m.nv_per_frame_pct, m.gt_salient_voxels, m.gt_salient_voxels_seen,
-      m.map_salient_voxels, m.nv_mean_map_salient);
-  std::printf(
-      "planning ms: mean %.1f p95 %.1f max %.1f; exploration %.1f s, saliency-driven %.1f s; %.1fx "
-      "real time\n",
-      m.planning_ms.mean_ms, m.planning_ms.p95_ms, m.planning_ms.max_ms, m.exploration_phase_s,
-      m.saliency_driven_phase_s, m.sim_over_wall);
-  if (!o.out.empty()) {
-    std::filesystem::create_directories(o.out);
-    io::save_map(*r.map, std::filesystem::path(o.out) / "map.vsepmap");
-  }
+  const RunOutcome r = run_and_write(run, observable);
+  std::printf("%s after %.1f s (simulated in %.1f s wall)\n",
+              r.json["end"].get<std::string>().c_str(), r.metrics.mission_time_s, r.mission_wall_s);
+  print_metrics(r.metrics, observable.size());
+  std::printf("wrote:\n");
+  for (const fs::path& p : r.written)
+    std::printf("  %s\n", p.string().c_str());
+  std::printf("look at %s (the map and the flown path) and %s\n",
+              (fs::path(o.out) / "map_top.png").string().c_str(),
+              (fs::path(o.out) / "metrics.json").string().c_str());
   return 0;
 }
 
@@ -64,12 +74,25 @@ int run_mission(const RunOptions& o) {
 
 void add_run(CLI::App& app, Runner& run) {
   auto o = std::make_shared<RunOptions>();
-  CLI::App* cmd = app.add_subcommand("run", "Fly one simulated mission");
-  cmd->add_option("--scene", o->scene, "scene file")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--planner", o->planner, "vsep or nbvp")->check(CLI::IsMember({"vsep", "nbvp"}));
-  cmd->add_option("--seed", o->seed, "random seed");
-  cmd->add_option("--out", o->out, "output directory");
-  cmd->add_option("--duration", o->duration_s, "mission time (endurance), s");
+  CLI::App* cmd = app.add_subcommand("run", "Fly one simulated mission and write its results");
+  cmd->add_option("--scene", o->scene, "scene file (data/scenes/*.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--planner", o->planner, "vsep or nbvp")
+      ->check(CLI::IsMember({"vsep", "nbvp"}))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "random seed")->capture_default_str();
+  cmd->add_option("--out", o->out, "output directory")->capture_default_str();
+  cmd->add_option("--config", o->config, "mission config (data/configs/table1.yaml, sim.yaml)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--duration", o->duration_s, "override the endurance (mission time), s")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", o->threads,
+                  "worker threads (0: all cores); results do not depend on it")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--saliency-frames", o->saliency_frames, "saliency images to write")
+      ->capture_default_str();
+  cmd->add_flag("--quiet", o->quiet, "no progress line");
   cmd->callback([o, &run] { run = [o] { return run_mission(*o); }; });
 }
 

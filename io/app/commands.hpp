@@ -15,6 +15,7 @@ void add_render(CLI::App& app, Runner& run);
 void add_scene(CLI::App& app, Runner& run);
 void add_saliency(CLI::App& app, Runner& run);
 void add_run(CLI::App& app, Runner& run);
+void add_compare(CLI::App& app, Runner& run);    // cmd_compare.cpp
 void add_integrate(CLI::App& app, Runner& run);  // cmd_integrate.cpp
 
 }  // namespace vsep::cli

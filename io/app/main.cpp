@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   vsep::cli::add_scene(app, run);
   vsep::cli::add_saliency(app, run);
   vsep::cli::add_run(app, run);
+  vsep::cli::add_compare(app, run);
   vsep::cli::add_integrate(app, run);
 
   try {

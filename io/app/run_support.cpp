@@ -1,0 +1,174 @@
+#include "run_support.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "vsep/io/map_file.hpp"
+#include "vsep/io/mission_report.hpp"
+
+namespace vsep::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Fig. 6 of the paper (BGR).
+const cv::Vec3b kSalient(0, 140, 255);    // orange
+const cv::Vec3b kInhibited(60, 180, 60);  // green
+const cv::Vec3b kNormal(200, 110, 40);    // blue
+const cv::Vec3b kFree(225, 225, 225);
+const cv::Vec3b kUnknown(70, 70, 70);
+
+void write_png(const fs::path& p, const cv::Mat& img) {
+  if (!cv::imwrite(p.string(), img)) throw std::runtime_error(p.string() + ": cannot write PNG");
+}
+
+}  // namespace
+
+void print_metrics(const MissionMetrics& m, std::size_t observable_voxels) {
+  std::printf("mission time %.1f s, %zu camera frames, %zu planning iterations, path %.1f m\n",
+              m.mission_time_s, m.camera_frames, m.iterations, m.path_length_m);
+  std::printf(
+      "explored: %.1f %% of V^E, %.1f %% of the reachable volume, %.1f %% of the observable volume "
+      "(%zu voxels)\n",
+      100.0 * m.explored_fraction, 100.0 * m.explored_reachable, 100.0 * m.explored_observable,
+      observable_voxels);
+  std::printf(
+      "N_V: nv_mean %.2f over %zu ground-truth salient voxels (%zu seen at all), nv_per_frame_pct "
+      "%.2f %%\n",
+      m.nv_mean, m.gt_salient_voxels, m.gt_salient_voxels_seen, m.nv_per_frame_pct);
+  std::printf("     over the %zu voxels the map labelled salient: nv_mean %.2f\n",
+              m.map_salient_voxels, m.nv_mean_map_salient);
+  std::printf(
+      "planning: mean %.1f ms, p95 %.1f ms, max %.1f ms; phases: exploration %.1f s, "
+      "saliency-driven %.1f s\n",
+      m.planning_ms.mean_ms, m.planning_ms.p95_ms, m.planning_ms.max_ms, m.exploration_phase_s,
+      m.saliency_driven_phase_s);
+  std::printf("speed: %.1fx real time\n", m.sim_over_wall);
+}
+
+std::vector<fs::path> write_mission_pictures(const fs::path& dir, const sim::World& world,
+                                             const MissionConfig& config, const MissionResult& r) {
+  (void)config;
+  std::vector<fs::path> written;
+  const VoxelGrid& map = *r.map;
+  const VoxelKey lo = map.bounds_min_key(), hi = map.bounds_max_key();
+  const int nx = hi.x - lo.x + 1, ny = hi.y - lo.y + 1;
+  const int px = std::clamp(900 / std::max(nx, ny), 2, 24);  // pixels per voxel
+  // Column summary: the highest occupied voxel (its state and height), else free/unknown.
+  cv::Mat img(ny * px, nx * px, CV_8UC3, cv::Scalar(kUnknown[0], kUnknown[1], kUnknown[2]));
+  std::vector<int> top(static_cast<std::size_t>(nx * ny), INT32_MIN);
+  std::vector<VoxelState> top_state(top.size(), VoxelState::kUnknown);
+  std::vector<uint8_t> any_free(top.size(), 0);
+  // Floor and ceiling would hide everything: only the band between them is drawn.
+  const int z_lo = lo.z + 2, z_hi = hi.z - 2;
+  map.for_each_known_voxel([&](const VoxelKey& k, VoxelState s) {
+    if (!map.in_bounds(k) || k.z < z_lo || k.z > z_hi) return;
+    const std::size_t c = static_cast<std::size_t>((k.y - lo.y) * nx + (k.x - lo.x));
+    if (s == VoxelState::kFree) {
+      any_free[c] = 1;
+    } else if (is_occupied(s) && k.z > top[c]) {
+      top[c] = k.z;
+      top_state[c] = s;
+    }
+  });
+  const double zspan = std::max(1, z_hi - z_lo);
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) {
+      const std::size_t c = static_cast<std::size_t>(y * nx + x);
+      cv::Vec3b col = any_free[c] ? kFree : kUnknown;
+      if (top[c] != INT32_MIN) {
+        col = top_state[c] == VoxelState::kOccupiedSalient     ? kSalient
+              : top_state[c] == VoxelState::kOccupiedInhibited ? kInhibited
+                                                               : kNormal;
+        const double shade = 0.55 + 0.45 * std::clamp((top[c] - z_lo) / zspan, 0.0, 1.0);
+        for (int i = 0; i < 3; ++i)
+          col[i] = static_cast<uint8_t>(col[i] * shade);
+      }
+      // Image rows grow downwards; y grows upwards (north up).
+      cv::rectangle(img, cv::Rect(x * px, (ny - 1 - y) * px, px, px),
+                    cv::Scalar(col[0], col[1], col[2]), cv::FILLED);
+    }
+  auto to_px = [&](const Vec3d& p) {
+    const double fx = (p.x() - map.bounds().min.x()) / map.resolution();
+    const double fy = (p.y() - map.bounds().min.y()) / map.resolution();
+    return cv::Point(static_cast<int>(std::lround(fx * px)),
+                     static_cast<int>(std::lround((ny - fy) * px)));
+  };
+  for (std::size_t i = 1; i < r.frames.size(); ++i)
+    cv::line(img, to_px(r.frames[i - 1].state.position), to_px(r.frames[i].state.position),
+             cv::Scalar(20, 20, 20), std::max(2, px / 4), cv::LINE_AA);
+  for (const IterationRecord& it : r.iterations)
+    cv::circle(img, to_px(it.state.position), std::max(2, px / 3), cv::Scalar(255, 255, 255),
+               cv::FILLED, cv::LINE_AA);
+  cv::drawMarker(img, to_px(world.start().position), cv::Scalar(0, 0, 230), cv::MARKER_STAR, 4 * px,
+                 2);
+  // Legend.
+  const int lh = 22;
+  cv::Mat legend(lh * 6, img.cols, CV_8UC3, cv::Scalar(255, 255, 255));
+  const std::pair<cv::Vec3b, const char*> items[] = {{kSalient, "salient"},
+                                                     {kInhibited, "inhibited"},
+                                                     {kNormal, "occupied (normal)"},
+                                                     {kFree, "free"},
+                                                     {kUnknown, "unknown"}};
+  for (int i = 0; i < 5; ++i) {
+    const int row = i * lh + 4;
+    cv::rectangle(legend, cv::Rect(8, row, 16, 14),
+                  cv::Scalar(items[i].first[0], items[i].first[1], items[i].first[2]), cv::FILLED);
+    cv::putText(legend, items[i].second, cv::Point(30, row + 12), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::putText(legend,
+              "top-down, north up, floor and ceiling left out; path black, planning iterations "
+              "white, start red",
+              cv::Point(8, 5 * lh + 16), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  cv::Mat out;
+  cv::vconcat(img, legend, out);
+  write_png(dir / "map_top.png", out);
+  written.push_back(dir / "map_top.png");
+
+  for (std::size_t i = 0; i < r.saliency_images.size(); ++i) {
+    cv::Mat s8;
+    r.saliency_images[i].convertTo(s8, CV_8U);
+    cv::Mat colour;
+    cv::applyColorMap(s8, colour, cv::COLORMAP_INFERNO);
+    char name[64];
+    std::snprintf(name, sizeof name, "saliency_%04zu.png", r.saliency_frame_index[i]);
+    write_png(dir / name, colour);
+    written.push_back(dir / name);
+  }
+  return written;
+}
+
+RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observable) {
+  MissionConfig c = spec.config;
+  const double frames_expected = c.engine.planner.endurance_s * c.frame_rate_hz;
+  c.keep_saliency_every =
+      spec.saliency_frames > 0
+          ? std::max(1, static_cast<int>(frames_expected / spec.saliency_frames))
+          : 0;
+  Mission mission(*spec.world, c);
+  const double endurance = c.engine.planner.endurance_s;
+  const MissionResult r = mission.run([&](double t, double eps, PlanPhase phase) {
+    if (spec.progress)
+      std::fprintf(stderr, "\r  t %6.1f / %.0f s   explored %5.1f %%   %-15s", t, endurance,
+                   100.0 * eps, to_string(phase));
+  });
+  if (spec.progress) std::fprintf(stderr, "\n");
+  RunOutcome out;
+  out.metrics = compute_metrics(*spec.world, r, c.engine.gains.camera, observable);
+  const io::RunIdentity id{spec.scene_name, spec.scene_file, spec.planner, c.engine.planner.seed};
+  out.json = io::metrics_to_json(id, r, out.metrics);
+  out.written = io::write_mission_report(spec.out, id, c, r, out.metrics);
+  io::save_map(*r.map, spec.out / "map.vsepmap");
+  out.written.push_back(spec.out / "map.vsepmap");
+  for (const fs::path& p : write_mission_pictures(spec.out, *spec.world, c, r))
+    out.written.push_back(p);
+  out.mission_wall_s = r.wall_time_s;
+  return out;
+}
+
+}  // namespace vsep::cli

@@ -1,0 +1,47 @@
+#pragma once
+// Shared by `vsep run` and `vsep compare`: the metrics summary on stdout and the pictures of
+// one mission.
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "vsep/engine/metrics.hpp"
+#include "vsep/engine/mission.hpp"
+
+namespace vsep::cli {
+
+void print_metrics(const MissionMetrics& m, std::size_t observable_voxels);
+
+/// Writes into `dir`: map_top.png (the final map from above, voxel colours of the paper's
+/// Fig. 6 — salient orange, inhibited green, normal blue, shaded by height; known free space
+/// light grey, unknown dark — with the flown path, start and planning iterations), and
+/// saliency_NNNN.png for the saliency images the mission kept. Returns the paths written.
+std::vector<std::filesystem::path> write_mission_pictures(const std::filesystem::path& dir,
+                                                          const sim::World& world,
+                                                          const MissionConfig& config,
+                                                          const MissionResult& result);
+
+/// One mission of `vsep run` or `vsep compare`: fly it, evaluate it, write everything into
+/// `out` (metrics.json, trajectory.csv, iterations.csv, config.yaml, map.vsepmap, pictures).
+struct RunSpec {
+  const sim::World* world = nullptr;
+  std::string scene_name, scene_file;
+  MissionConfig config;  // planner mode, seed and endurance already set
+  std::string planner;   // "vsep" / "nbvp", for the record
+  std::filesystem::path out;
+  int saliency_frames = 4;  // saliency images to keep and write
+  bool progress = false;    // a live progress line on stderr
+};
+struct RunOutcome {
+  MissionMetrics metrics;
+  nlohmann::json json;  // what metrics.json holds
+  std::vector<std::filesystem::path> written;
+  double mission_wall_s = 0.0;
+};
+/// `observable`: observable_voxels() of the scene for this config.
+[[nodiscard]] RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observable);
+
+}  // namespace vsep::cli
