@@ -18,7 +18,7 @@ const char* to_string(MissionEnd e) {
   switch (e) {
     case MissionEnd::kEnduranceSpent: return "endurance spent";
     case MissionEnd::kExplorationDone: return "exploration done";
-    case MissionEnd::kSaliencyDone: return "no salient voxel left";
+    case MissionEnd::kSaliencyDone: return "saliency-driven phase complete";
     case MissionEnd::kStalled: return "stalled (no path)";
   }
   return "?";

@@ -466,8 +466,17 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
   }
   out.saliency_gain = best_score;
   if (best < 0) {
-    out.status = PlanStatus::kNoAdmissiblePath;
-    out.message = "no salient voxel visible from any admissible node";
+    // Salient voxels remain but no admissible node sees one: hovering would wait forever, so
+    // explore what is left (the phase may have started at ε ≥ start_explored_fraction with
+    // gain remaining); when nothing is left to explore either, the phase is complete.
+    plan_exploration(it, out);
+    if (out.has_path()) {
+      out.message = "no salient voxel visible from any admissible node; exploring instead";
+      return;
+    }
+    out.path.clear();
+    out.status = PlanStatus::kMissionOver;
+    out.message = "no remaining salient voxel is visible from any admissible node";
     return;
   }
   const std::vector<int32_t> branch = tree.path_to(best);

@@ -36,7 +36,9 @@ struct SaliencyLayerConfig {
 
 /// Post-exploration saliency-driven phase: one tree T^SD in V^E scored by saliency gain.
 struct SaliencyDrivenConfig {
-  double start_explored_fraction = 0.9;  // enter the phase at this ε even if gain remains
+  /// Enter the phase at this ε even if gain remains. Close to 1 so that VSEP explores as
+  /// much of the volume as NBVP does (the evaluation asks ≥ 95 % of the reachable volume).
+  double start_explored_fraction = 0.97;
   int n_max = 150;
   double edge_length_m = 2.0;
   int batch = 16;
