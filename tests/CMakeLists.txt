@@ -10,6 +10,7 @@ include(GoogleTest)
 #   slow        longer than a few seconds; CI runs them only if they fit its budget
 #   package     builds a consumer project against the installed CMake package
 #   tsan        also built and run under ThreadSanitizer by scripts/test.sh
+#   mission     runs the vsep command on a short simulated mission (tens of seconds)
 function(vsep_add_test name)
   cmake_parse_arguments(T "" "PREFIX" "SOURCES;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
@@ -35,6 +36,7 @@ vsep_add_test(test_sim_world SOURCES test_sim_world.cpp LABELS unit)
 vsep_add_test(test_robot SOURCES test_robot.cpp LABELS unit)
 vsep_add_test(test_scene_file SOURCES test_scene_file.cpp LABELS unit)
 vsep_add_test(test_scenes SOURCES test_scenes.cpp LABELS unit)
+vsep_add_test(test_mission_config SOURCES test_mission_config.cpp LABELS unit)
 
 # Gain kernels (issue 6). gen_gain_maps regenerates data/maps/box_room_* (see data/README.md).
 vsep_add_test(test_gains SOURCES test_gains.cpp test_gains_rays.cpp LABELS unit)
@@ -72,3 +74,22 @@ add_test(NAME package.find_package_consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DGENERATOR=${CMAKE_GENERATOR}
                  -DBUILD_TYPE=$<IF:$<CONFIG:>,Release,$<CONFIG>> -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(package.find_package_consumer PROPERTIES LABELS package TIMEOUT 600)
+
+# A short mission end to end through the vsep command (issue 8): two ctest fixtures fly it
+# once on one and once on two threads; the test cases check what they wrote.
+set(VSEP_MISSION_E2E_DIR "${CMAKE_CURRENT_BINARY_DIR}/mission_e2e")
+foreach(threads 1 2)
+  add_test(NAME mission.fly_e_x_${threads}thread
+           COMMAND vsep run --scene ${PROJECT_SOURCE_DIR}/data/scenes/e_x.yaml
+                   --config ${PROJECT_SOURCE_DIR}/data/configs/sim.yaml --planner vsep --seed 3
+                   --duration 60 --threads ${threads} --quiet
+                   --out ${VSEP_MISSION_E2E_DIR}/threads${threads})
+  set_tests_properties(mission.fly_e_x_${threads}thread PROPERTIES
+                       LABELS mission FIXTURES_SETUP mission_e2e)
+endforeach()
+vsep_add_test(test_mission_e2e SOURCES test_mission_e2e.cpp LABELS mission)
+target_compile_definitions(test_mission_e2e PRIVATE VSEP_MISSION_E2E_DIR="${VSEP_MISSION_E2E_DIR}")
+set(fixture_file "${CMAKE_CURRENT_BINARY_DIR}/test_mission_e2e_fixture.cmake")
+file(WRITE "${fixture_file}"
+     "foreach(t IN LISTS test_mission_e2e_TESTS)\n  set_tests_properties(\"\${t}\" PROPERTIES FIXTURES_REQUIRED mission_e2e)\nendforeach()\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${fixture_file}")

@@ -1,0 +1,92 @@
+// Mission config files: the presets load, values tie across modules, the YAML round-trips,
+// and bad files fail naming file, line and key.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <numbers>
+
+#include "support/test_paths.hpp"
+#include "vsep/io/mission_config.hpp"
+
+namespace vsep {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path write(const std::string& name, const std::string& text) {
+  const fs::path p = test::temp_dir("mission_config") / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::string error_of(const fs::path& p) {
+  try {
+    (void)io::load_mission_config(p);
+  } catch (const io::ConfigFileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(MissionConfigFile, Table1IsTheDefaults) {
+  const MissionConfig c = io::load_mission_config(test::data_path("configs/table1.yaml"));
+  EXPECT_EQ(io::to_yaml(c), io::to_yaml(MissionConfig{}));
+}
+
+TEST(MissionConfigFile, SimPresetTiesTheSharedQuantities) {
+  const MissionConfig c = io::load_mission_config(test::data_path("configs/sim.yaml"));
+  EXPECT_DOUBLE_EQ(c.engine.perception.map.resolution_m, 0.4);
+  EXPECT_DOUBLE_EQ(c.engine.gains.resolution_m, 0.4);
+  EXPECT_DOUBLE_EQ(c.engine.gains.camera.pitch_down_rad, c.camera.pitch_down_rad);
+  EXPECT_NEAR(c.camera.pitch_down_rad, 15.0 * std::numbers::pi / 180.0, 1e-15);
+  EXPECT_DOUBLE_EQ(c.engine.gains.fx, c.camera.intrinsics.fx);
+  EXPECT_DOUBLE_EQ(c.engine.perception.integration.max_range_m, 6.0);
+  EXPECT_DOUBLE_EQ(c.engine.perception.saliency_mapping.max_range_m, 6.0);
+  EXPECT_DOUBLE_EQ(c.engine.planner.endurance_s, 400.0);
+  EXPECT_DOUBLE_EQ(c.engine.planner.exploration.edge_length_m, 2.5);
+  EXPECT_DOUBLE_EQ(c.engine.gains.tau, 5e4);
+  // Everything else stays Table I.
+  EXPECT_DOUBLE_EQ(c.engine.planner.motion.v_t_m_s, 0.125);
+  EXPECT_EQ(c.engine.planner.saliency.n_max, 500);
+}
+
+TEST(MissionConfigFile, ToYamlReadsBackToTheSameValues) {
+  const MissionConfig c = io::load_mission_config(test::data_path("configs/sim.yaml"));
+  const std::string y = io::to_yaml(c);
+  EXPECT_EQ(io::to_yaml(io::load_mission_config(write("round.yaml", y))), y);
+}
+
+TEST(MissionConfigFile, AnEmptyFileIsTheBase) {
+  EXPECT_EQ(io::to_yaml(io::load_mission_config(write("empty.yaml", ""))),
+            io::to_yaml(MissionConfig{}));
+}
+
+TEST(MissionConfigFile, BadFilesNameFileLineAndKey) {
+  struct Case {
+    const char* text;
+    const char* expect;
+  };
+  const Case cases[] = {
+      {"mission:\n  endurance: 300\n", "mission: unknown key 'endurance'"},
+      {"camera:\n  fx: fast\n", "camera.fx: expected a number"},
+      {"map:\n  resolution_m: -0.2\n", "map.resolution_m: must be > 0"},
+      {"planner:\n  saliency:\n    budget:\n      mode: greedy\n",
+       "expected adaptive or fixed_ratio"},
+      {"camera:\n  fov_deg: [55]\n", "camera.fov_deg: expected a list of 2 numbers"},
+      {"saliency:\n  gamma: 1.5\n", "saliency.gamma: must be in [0, 1]"},
+      {"mission: [1, 2\n", "not valid YAML"},
+      {"planner:\n  exploration:\n    n_min: 10\n    n_min: 12\n", "duplicate key 'n_min'"},
+  };
+  int i = 0;
+  for (const Case& c : cases) {
+    const fs::path p = write("bad" + std::to_string(i++) + ".yaml", c.text);
+    const std::string e = error_of(p);
+    EXPECT_NE(e.find(p.string() + ":"), std::string::npos) << e;
+    EXPECT_NE(e.find(c.expect), std::string::npos) << "got: " << e;
+  }
+  EXPECT_NE(error_of("/nonexistent/x.yaml").find("cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vsep

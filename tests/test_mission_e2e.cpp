@@ -1,0 +1,150 @@
+// A short mission end to end through the `vsep run` command (e_x, the simulation study's
+// config, 60 s; flown by the ctest fixtures of tests/CMakeLists.txt): its outputs parse, the flown
+// path stays in free space, N_V recounts from the stored trajectory to the stored metrics, and the
+// same seed gives the same results on one and on two threads.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+#include "support/test_paths.hpp"
+#include "vsep/engine/metrics.hpp"
+#include "vsep/io/map_file.hpp"
+#include "vsep/io/mission_config.hpp"
+#include "vsep/io/mission_report.hpp"
+#include "vsep/io/scene_file.hpp"
+
+namespace vsep {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr double kDurationS = 60.0;
+constexpr uint64_t kSeed = 3;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// Written by the ctest fixtures mission.fly_e_x_{1,2}thread (tests/CMakeLists.txt):
+/// `vsep run --scene e_x.yaml --config sim.yaml --planner vsep --seed 3 --duration 60`.
+fs::path run_dir(int threads) {
+  const fs::path dir = fs::path(VSEP_MISSION_E2E_DIR) / ("threads" + std::to_string(threads));
+  EXPECT_TRUE(fs::exists(dir / "metrics.json"))
+      << dir << " is missing: run through ctest, whose fixtures fly the mission first";
+  return dir;
+}
+
+class MissionE2E : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    one_ = new fs::path(run_dir(1));
+    two_ = new fs::path(run_dir(2));
+  }
+  static void TearDownTestSuite() {
+    delete one_;
+    delete two_;
+  }
+  static fs::path* one_;
+  static fs::path* two_;
+};
+fs::path* MissionE2E::one_ = nullptr;
+fs::path* MissionE2E::two_ = nullptr;
+
+TEST_F(MissionE2E, OutputsParseAndHoldTheDesignNames) {
+  const json m = io::read_json(*two_ / "metrics.json");
+  for (const char* key : {"nv_mean", "nv_per_frame_pct", "camera_frames", "mission_time_s",
+                          "explored_fraction", "path_length_m", "sim_over_wall"})
+    EXPECT_TRUE(m.contains(key) && m[key].is_number()) << key;
+  for (const char* key : {"mean", "p95", "max"})
+    EXPECT_TRUE(m["planning_ms"][key].is_number()) << key;
+  EXPECT_EQ(m["scene"], "e_x");
+  EXPECT_EQ(m["planner"], "vsep");
+  EXPECT_EQ(m["seed"], kSeed);
+  EXPECT_NEAR(m["mission_time_s"].get<double>(), kDurationS, 1e-6);
+  EXPECT_GT(m["explored_fraction"].get<double>(), 0.3);
+  EXPECT_GE(m["iterations"].get<int>(), 1);
+
+  const auto rows = io::read_trajectory_csv(*two_ / "trajectory.csv");
+  EXPECT_EQ(rows.size(), m["camera_frames"].get<std::size_t>());
+  EXPECT_EQ(rows.front().stamp_s, 0.0);
+  for (std::size_t i = 1; i < rows.size(); ++i)
+    EXPECT_GT(rows[i].stamp_s, rows[i - 1].stamp_s);
+
+  // config.yaml reads back to the same configuration (its YAML is a fixed point).
+  const MissionConfig c = io::load_mission_config(*two_ / "config.yaml");
+  EXPECT_EQ(io::to_yaml(c), slurp(*two_ / "config.yaml"));
+  EXPECT_DOUBLE_EQ(c.engine.perception.map.resolution_m, 0.4);
+  EXPECT_DOUBLE_EQ(c.engine.planner.endurance_s, kDurationS);
+
+  const VoxelGrid map = io::load_map(*two_ / "map.vsepmap");
+  EXPECT_NEAR(map.explored_fraction(), rows.back().explored_fraction, 1e-12);
+  const cv::Mat top = cv::imread((*two_ / "map_top.png").string());
+  EXPECT_FALSE(top.empty());
+}
+
+TEST_F(MissionE2E, TheFlownPathStaysInFreeSpace) {
+  const sim::World world(io::load_scene(test::data_path("scenes/e_x.yaml")));
+  const auto rows = io::read_trajectory_csv(*two_ / "trajectory.csv");
+  const VoxelGrid map = io::load_map(*two_ / "map.vsepmap");
+  // Between frames (0.25 s) the robot moves at most 3 cm: check every centimetre.
+  std::size_t samples = 0, occupied_in_map = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const Vec3d a = rows[i - 1].state.position, b = rows[i].state.position;
+    const int n = 1 + static_cast<int>((b - a).norm() / 0.01);
+    for (int s = 0; s <= n; ++s) {
+      const Vec3d p = a + (b - a) * (static_cast<double>(s) / n);
+      ++samples;
+      EXPECT_TRUE(world.is_free(p)) << "frame " << i << " at " << p.transpose();
+      if (is_occupied(map.state(p))) ++occupied_in_map;
+    }
+  }
+  std::printf("%zu path samples, %zu in voxels the final map holds occupied\n", samples,
+              occupied_in_map);
+  EXPECT_EQ(occupied_in_map, 0u);
+}
+
+TEST_F(MissionE2E, NvRecountsFromTheStoredTrajectory) {
+  const sim::World world(io::load_scene(test::data_path("scenes/e_x.yaml")));
+  const MissionConfig c = io::load_mission_config(*two_ / "config.yaml");
+  const json m = io::read_json(*two_ / "metrics.json");
+  const auto rows = io::read_trajectory_csv(*two_ / "trajectory.csv");
+  std::vector<State4> states;
+  for (const auto& r : rows)
+    states.push_back(r.state);
+  const double r = c.engine.perception.map.resolution_m;
+  const std::vector<VoxelKey> gt = ground_truth_salient_voxels(world, r);
+  ASSERT_FALSE(gt.empty());
+  EXPECT_EQ(gt.size(), m["gt_salient_voxels"].get<std::size_t>());
+  const std::vector<uint32_t> nv = count_views(world, gt, r, states, c.engine.gains.camera);
+  double sum = 0.0;
+  for (uint32_t v : nv)
+    sum += v;
+  const double mean = sum / static_cast<double>(nv.size());
+  std::printf("recounted nv_mean %.4f, stored %.4f, over %zu voxels and %zu frames\n", mean,
+              m["nv_mean"].get<double>(), gt.size(), states.size());
+  // The CSV keeps 17 significant digits, so the recount is exact.
+  EXPECT_DOUBLE_EQ(mean, m["nv_mean"].get<double>());
+  EXPECT_DOUBLE_EQ(100.0 * mean / static_cast<double>(states.size()),
+                   m["nv_per_frame_pct"].get<double>());
+}
+
+TEST_F(MissionE2E, SameSeedSameResultsOnOneAndTwoThreads) {
+  json a = io::read_json(*one_ / "metrics.json"), b = io::read_json(*two_ / "metrics.json");
+  for (json* j : {&a, &b})  // wall-clock quantities
+    for (const char* k : {"wall_time_s", "sim_over_wall", "planning_ms"})
+      j->erase(k);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(slurp(*one_ / "trajectory.csv"), slurp(*two_ / "trajectory.csv"));
+  EXPECT_EQ(slurp(*one_ / "map.vsepmap"), slurp(*two_ / "map.vsepmap"));
+}
+
+}  // namespace
+}  // namespace vsep
