@@ -6,6 +6,15 @@ configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 target_sources(vsep_engine PRIVATE
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   src/motion.cpp
+  src/planner/collision.cpp
+  src/planner/sampling.cpp
+  src/planner/time_budget.cpp
+  src/planner/tree.cpp
+  src/planner/planner.cpp
+  src/perception.cpp
+  src/engine.cpp
+  src/mission.cpp
+  src/metrics.cpp
   src/sim/texture.cpp
   src/sim/world.cpp
   src/sim/camera.cpp

@@ -14,6 +14,7 @@ using Runner = std::function<int()>;
 void add_render(CLI::App& app, Runner& run);
 void add_scene(CLI::App& app, Runner& run);
 void add_saliency(CLI::App& app, Runner& run);
+void add_run(CLI::App& app, Runner& run);
 void add_integrate(CLI::App& app, Runner& run);  // cmd_integrate.cpp
 
 }  // namespace vsep::cli

@@ -1,0 +1,116 @@
+#pragma once
+// The per-frame perception pipeline (DESIGN.md "Data flow", steps 1–5):
+//
+//   1. saliency image S_ℓ = saliency(RGB)                      paper §IV-A.1
+//   2. depth → occupancy update of the grid (DDA)                depth_integration.hpp
+//   3. the Embree scene of occupied voxels, changed blocks only  map_scene.hpp
+//   4. saliency projection onto the hit voxels                   eq. (6)–(7)
+//   5. inhibition of return and voxel labels                     eq. (8), DESIGN.md
+//
+// Each step is timed. A frame is validated before anything is touched: a frame with a
+// non-finite pose, a stamp that is not finite or not later than the previous frame's,
+// images of the wrong type or size, or invalid intrinsics is rejected with a status and
+// changes nothing (map, scene, clock). A frame the grid cannot hold (memory cap) is also
+// rejected unchanged.
+//
+// Threading: one thread at a time (integrate() mutates the map); the steps use TBB inside,
+// so run integrate() inside a tbb::task_arena to bound the threads. Results are
+// bit-identical for any thread count. Lifetime: owns the grid, the scene and the model.
+
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "vsep/engine/frame.hpp"
+#include "vsep/kernels/depth_integration.hpp"
+#include "vsep/kernels/inhibition.hpp"
+#include "vsep/kernels/map_scene.hpp"
+#include "vsep/kernels/saliency.hpp"
+#include "vsep/kernels/saliency_projection.hpp"
+#include "vsep/kernels/voxel_grid.hpp"
+
+namespace vsep {
+
+struct PerceptionConfig {
+  GridConfig map;
+  IntegrationConfig integration;  // max_range_m = d_max^sensor
+  /// The image model. Its processing_scale is relative to the camera's full resolution
+  /// (the released node ran the model at a quarter of it): frames rendered at render_scale
+  /// are processed at processing_scale / render_scale of their size (at most 1).
+  SaliencyConfig saliency;
+  SaliencyMappingConfig saliency_mapping;  // γ, S^thres, S^IOR, β, stride
+  MapSceneConfig scene;
+  /// Frame resolution over the camera's full resolution (for the projection stride rule).
+  double render_scale = 0.25;
+};
+
+/// Throws std::invalid_argument naming the field.
+void validate(const PerceptionConfig& c);
+
+/// The saliency model's own config for frames of this pipeline (see `saliency` above).
+[[nodiscard]] SaliencyConfig model_config(const PerceptionConfig& c);
+
+enum class FrameStatus : uint8_t {
+  kOk = 0,
+  kInvalidPose,        // T_W_C not finite
+  kInvalidStamp,       // not finite, or not later than the previous frame
+  kInvalidIntrinsics,  // not finite, non-positive focal lengths or size
+  kInvalidImage,       // colour not CV_8UC3, depth not CV_32FC1, or sizes differ from K
+  kMemoryCapExceeded,  // the grid would exceed GridConfig::max_memory_bytes
+  kInternalError,      // a step failed unexpectedly (message says which); map unchanged
+};
+[[nodiscard]] const char* to_string(FrameStatus s);
+
+struct PerceptionTimings {
+  double saliency_ms = 0.0;
+  double integration_ms = 0.0;
+  double scene_ms = 0.0;
+  double projection_ms = 0.0;
+  double ior_ms = 0.0;
+  double total_ms = 0.0;
+};
+
+struct FrameResult {
+  FrameStatus status = FrameStatus::kOk;
+  std::string message;
+  PerceptionTimings timings;
+  IntegrationResult integration;
+  ProjectionResult projection;
+  InhibitionResult inhibition;
+  float ior_clock = 0.0f;
+  double explored_fraction = 0.0;  // ε of the map after the frame
+  std::size_t salient_voxels = 0;  // voxels labelled salient after the frame
+  [[nodiscard]] bool ok() const { return status == FrameStatus::kOk; }
+};
+
+class Perception {
+ public:
+  explicit Perception(const PerceptionConfig& config);  // validates; throws std::invalid_argument
+  ~Perception();
+  Perception(Perception&&) noexcept;
+  Perception& operator=(Perception&&) noexcept;
+
+  /// Runs the five steps on one frame (see the header comment).
+  [[nodiscard]] FrameResult integrate(const CameraFrame& frame);
+
+  [[nodiscard]] const VoxelGrid& map() const { return grid_; }
+  [[nodiscard]] const MapScene& scene() const { return *scene_; }
+  /// S_ℓ of the last accepted frame (CV_8UC1, the frame's size); empty before the first.
+  [[nodiscard]] const cv::Mat& last_saliency() const { return saliency_; }
+  [[nodiscard]] uint64_t frames() const { return clock_.frames(); }
+  [[nodiscard]] const PerceptionConfig& config() const { return config_; }
+
+  /// Replaces the map (e.g. one loaded from a file); the scene is rebuilt, the clock kept.
+  void reset_map(VoxelGrid grid);
+
+ private:
+  PerceptionConfig config_;
+  VoxelGrid grid_;
+  std::unique_ptr<MapScene> scene_;
+  SaliencyModel model_;
+  IorClock clock_;
+  cv::Mat saliency_;
+  double last_stamp_s_ = -std::numeric_limits<double>::infinity();
+};
+
+}  // namespace vsep

@@ -1,0 +1,123 @@
+#include "vsep/engine.hpp"
+
+#include <tbb/task_arena.h>
+
+#include <stdexcept>
+
+#include "vsep/engine/gain_source.hpp"
+
+namespace vsep {
+
+void validate(const EngineConfig& c) {
+  validate(c.perception);
+  validate(c.gains);
+  validate(c.planner);
+  if (c.threads < 0) throw std::invalid_argument("EngineConfig: threads must be >= 0");
+  if (std::abs(c.gains.resolution_m - c.perception.map.resolution_m) > 1e-12)
+    throw std::invalid_argument(
+        "EngineConfig: gains.resolution_m must equal perception.map.resolution_m");
+  if (c.mission_start_s && !std::isfinite(*c.mission_start_s))
+    throw std::invalid_argument("EngineConfig: mission_start_s must be finite");
+}
+
+struct Engine::Impl {
+  explicit Impl(const EngineConfig& c)
+      : integrate_arena(c.threads == 0 ? tbb::task_arena::automatic : c.threads),
+        plan_arena(c.threads == 0 ? tbb::task_arena::automatic : c.threads),
+        perception(c.perception),
+        evaluator(c.gains),
+        planner(c.planner),
+        mission_start(c.mission_start_s) {}
+
+  // One arena per entry point, so that integrate() and plan() called from two threads do
+  // not queue behind each other inside one arena.
+  tbb::task_arena integrate_arena;
+  tbb::task_arena plan_arena;
+  mutable std::mutex map_mutex;   // guards perception (the live map) and map_version
+  mutable std::mutex plan_mutex;  // serialises plan(); guards planner and the snapshot
+  Perception perception;
+  uint64_t map_version = 0;
+  GainEvaluator evaluator;
+  Planner planner;
+  std::shared_ptr<const VoxelGrid> snapshot;
+  uint64_t snapshot_version = ~uint64_t{0};
+  std::optional<double> mission_start;  // guarded by map_mutex
+};
+
+Engine::Engine(const EngineConfig& config) : config_(config) {
+  validate(config_);
+  impl_ = std::make_unique<Impl>(config_);
+}
+
+Engine::~Engine() = default;
+
+FrameResult Engine::integrate(const CameraFrame& frame) noexcept {
+  try {
+    std::lock_guard lock(impl_->map_mutex);
+    FrameResult r =
+        impl_->integrate_arena.execute([&] { return impl_->perception.integrate(frame); });
+    if (r.ok()) {
+      ++impl_->map_version;
+      if (!impl_->mission_start) impl_->mission_start = frame.stamp_s;
+    }
+    return r;
+  } catch (const std::exception& e) {
+    FrameResult r;
+    r.status = FrameStatus::kInternalError;
+    r.message = e.what();
+    return r;
+  } catch (...) {
+    FrameResult r;
+    r.status = FrameStatus::kInternalError;
+    r.message = "unknown exception";
+    return r;
+  }
+}
+
+PlanResult Engine::plan(const PlanRequest& request, Deadline deadline) noexcept {
+  try {
+    std::lock_guard plan_lock(impl_->plan_mutex);
+    double mission_time = 0.0;
+    {
+      std::lock_guard lock(impl_->map_mutex);
+      if (impl_->snapshot_version != impl_->map_version || !impl_->snapshot) {
+        impl_->snapshot = std::make_shared<const VoxelGrid>(impl_->perception.map());
+        impl_->snapshot_version = impl_->map_version;
+      }
+      if (!impl_->mission_start && std::isfinite(request.stamp_s))
+        impl_->mission_start = request.stamp_s;
+      mission_time = request.stamp_s - impl_->mission_start.value_or(request.stamp_s);
+    }
+    const std::shared_ptr<const VoxelGrid> map = impl_->snapshot;
+    const KernelGainSource gains(impl_->evaluator, *map);
+    return impl_->plan_arena.execute(
+        [&] { return impl_->planner.plan(*map, gains, request.state, mission_time, deadline); });
+  } catch (const std::exception& e) {
+    PlanResult r;
+    r.status = PlanStatus::kInternalError;
+    r.message = e.what();
+    return r;
+  } catch (...) {
+    PlanResult r;
+    r.status = PlanStatus::kInternalError;
+    r.message = "unknown exception";
+    return r;
+  }
+}
+
+std::shared_ptr<const VoxelGrid> Engine::map_snapshot() const {
+  std::lock_guard lock(impl_->map_mutex);
+  return std::make_shared<const VoxelGrid>(impl_->perception.map());
+}
+
+cv::Mat Engine::last_saliency() const {
+  std::lock_guard lock(impl_->map_mutex);
+  return impl_->perception.last_saliency().clone();
+}
+
+PlanPhase Engine::phase() const {
+  std::lock_guard lock(impl_->plan_mutex);
+  return impl_->planner.phase();
+}
+
+}  // namespace vsep

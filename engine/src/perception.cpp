@@ -1,0 +1,149 @@
+#include "vsep/engine/perception.hpp"
+
+#include <chrono>
+#include <stdexcept>
+
+namespace vsep {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+FrameResult rejected(FrameStatus s, std::string message) {
+  FrameResult r;
+  r.status = s;
+  r.message = std::move(message);
+  return r;
+}
+
+}  // namespace
+
+SaliencyConfig model_config(const PerceptionConfig& c) {
+  SaliencyConfig s = c.saliency;
+  s.processing_scale = std::min(1.0, c.saliency.processing_scale / c.render_scale);
+  return s;
+}
+
+void validate(const PerceptionConfig& c) {
+  validate(c.map);
+  validate(c.saliency_mapping);
+  validate(c.scene);
+  validate(c.saliency);
+  if (!std::isfinite(c.render_scale) || c.render_scale <= 0.0 || c.render_scale > 1.0)
+    throw std::invalid_argument("PerceptionConfig: render_scale must be in (0, 1]");
+  if (!std::isfinite(c.integration.max_range_m) || c.integration.max_range_m <= 0.0)
+    throw std::invalid_argument("PerceptionConfig: integration.max_range_m must be > 0");
+}
+
+const char* to_string(FrameStatus s) {
+  switch (s) {
+    case FrameStatus::kOk:
+      return "ok";
+    case FrameStatus::kInvalidPose:
+      return "invalid pose";
+    case FrameStatus::kInvalidStamp:
+      return "invalid stamp";
+    case FrameStatus::kInvalidIntrinsics:
+      return "invalid intrinsics";
+    case FrameStatus::kInvalidImage:
+      return "invalid image";
+    case FrameStatus::kMemoryCapExceeded:
+      return "memory cap exceeded";
+    case FrameStatus::kInternalError:
+      return "internal error";
+  }
+  return "?";
+}
+
+Perception::Perception(const PerceptionConfig& config)
+    : config_(config),
+      grid_(config.map),
+      scene_(std::make_unique<MapScene>(config.scene)),
+      model_(model_config(config)),
+      clock_(config.saliency_mapping.clock_unit) {
+  validate(config_);
+  scene_->build(grid_);
+}
+
+Perception::~Perception() = default;
+Perception::Perception(Perception&&) noexcept = default;
+Perception& Perception::operator=(Perception&&) noexcept = default;
+
+void Perception::reset_map(VoxelGrid grid) {
+  grid_ = std::move(grid);
+  scene_->build(grid_);
+}
+
+FrameResult Perception::integrate(const CameraFrame& f) {
+  const auto t0 = Clock::now();
+  // Validate everything first: a rejected frame changes nothing.
+  if (!is_finite(f.T_W_C))
+    return rejected(FrameStatus::kInvalidPose, "T_W_C has non-finite entries");
+  if (!std::isfinite(f.stamp_s)) return rejected(FrameStatus::kInvalidStamp, "stamp is not finite");
+  if (f.stamp_s <= last_stamp_s_)
+    return rejected(FrameStatus::kInvalidStamp, "stamp " + std::to_string(f.stamp_s) +
+                                                    " s is not later than the previous frame's " +
+                                                    std::to_string(last_stamp_s_) + " s");
+  if (!f.K.valid())
+    return rejected(FrameStatus::kInvalidIntrinsics, "intrinsics are not finite or not positive");
+  const cv::Size size(f.K.width, f.K.height);
+  if (f.bgr.empty() || f.bgr.type() != CV_8UC3 || f.bgr.size() != size)
+    return rejected(FrameStatus::kInvalidImage,
+                    "colour image must be CV_8UC3 of the intrinsics' size");
+  if (f.depth_m.empty() || f.depth_m.type() != CV_32FC1 || f.depth_m.size() != size)
+    return rejected(FrameStatus::kInvalidImage,
+                    "depth image must be CV_32FC1 of the intrinsics' size");
+
+  FrameResult r;
+  // 1. saliency image (touches no map state).
+  auto t = Clock::now();
+  cv::Mat saliency;
+  if (const SaliencyStatus s = model_.compute(f.bgr, saliency); s != SaliencyStatus::kOk)
+    return rejected(FrameStatus::kInternalError, std::string("saliency model: ") + to_string(s));
+  r.timings.saliency_ms = ms_since(t);
+
+  // 2. depth integration (validates again and applies atomically).
+  t = Clock::now();
+  r.integration = integrate_depth(grid_, f.depth_m, f.K, f.T_W_C, config_.integration);
+  r.timings.integration_ms = ms_since(t);
+  if (!r.integration.ok()) {
+    const FrameStatus s = r.integration.status == IntegrationStatus::kMemoryCapExceeded
+                              ? FrameStatus::kMemoryCapExceeded
+                              : FrameStatus::kInternalError;
+    FrameResult out = rejected(s, std::string("depth integration: ") + r.integration.message);
+    out.integration = std::move(r.integration);
+    return out;
+  }
+  // From here on the frame has been accepted: the map has changed.
+  last_stamp_s_ = f.stamp_s;
+  const std::optional<float> now = clock_.tick(f.stamp_s);
+  r.ior_clock = now.value_or(0.0f);
+
+  // 3. the Embree scene, changed blocks only.
+  t = Clock::now();
+  scene_->update(grid_, r.integration.blocks_changed);
+  r.timings.scene_ms = ms_since(t);
+
+  // 4. saliency projection, eq. (6)–(7).
+  t = Clock::now();
+  r.projection = project_saliency(grid_, *scene_,
+                                  SaliencyObservation{saliency, f.K, f.T_W_C, config_.render_scale},
+                                  config_.saliency_mapping, r.ior_clock);
+  r.timings.projection_ms = ms_since(t);
+
+  // 5. inhibition of return, eq. (8) as decided in DESIGN.md.
+  t = Clock::now();
+  r.inhibition = apply_inhibition(grid_, config_.saliency_mapping, r.ior_clock);
+  r.timings.ior_ms = ms_since(t);
+
+  saliency_ = std::move(saliency);
+  r.explored_fraction = grid_.explored_fraction();
+  r.salient_voxels = grid_.salient_voxels().size();
+  r.timings.total_ms = ms_since(t0);
+  return r;
+}
+
+}  // namespace vsep

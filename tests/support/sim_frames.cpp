@@ -1,0 +1,32 @@
+#include "support/sim_frames.hpp"
+
+#include <numbers>
+
+#include "vsep/io/scene_file.hpp"
+
+namespace vsep::test {
+
+SimSetup load_sim(const std::filesystem::path& scene_file) {
+  SimSetup s;
+  s.world = std::make_unique<sim::World>(io::load_scene(scene_file));
+  s.camera = std::make_unique<sim::SimCamera>(*s.world, sim::CameraConfig{});
+  return s;
+}
+
+std::vector<CameraFrame> fly(const SimSetup& sim, const State4& start,
+                             const std::vector<State4>& waypoints) {
+  sim::SimRobot robot(*sim.camera, start, sim::RobotConfig{});
+  std::vector<CameraFrame> frames;
+  const auto result = robot.follow(waypoints, [&](const CameraFrame& f) { frames.push_back(f); });
+  if (!result.ok()) throw std::runtime_error("fly: invalid waypoint");
+  return frames;
+}
+
+std::vector<State4> turn_on_the_spot(const State4& s) {
+  std::vector<State4> w;
+  for (int q = 1; q <= 4; ++q)
+    w.push_back({s.position, wrap_angle(s.yaw_rad + q * 0.5 * std::numbers::pi)});
+  return w;
+}
+
+}  // namespace vsep::test

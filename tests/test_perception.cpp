@@ -1,0 +1,150 @@
+// The perception pipeline on simulated frames: saliency lands on the salient object, bad
+// frames change nothing, results do not depend on the thread count.
+
+#include <gtest/gtest.h>
+#include <tbb/task_arena.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <set>
+
+#include "support/sim_frames.hpp"
+#include "support/test_paths.hpp"
+#include "vsep/engine/perception.hpp"
+#include "vsep/io/map_file.hpp"
+
+namespace vsep {
+namespace {
+
+PerceptionConfig config_for(const sim::World& world) {
+  PerceptionConfig c;
+  c.map.bounds = world.bounds();
+  c.map.resolution_m = 0.2;
+  return c;
+}
+
+// e_x: one salient painting on the east wall. The robot turns on the spot at the start and
+// then looks at the painting from the middle of the room.
+class PerceptionEx : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    sim_ = new test::SimSetup(test::load_sim(test::data_path("scenes/e_x.yaml")));
+    const State4 start = sim_->world->start();
+    std::vector<State4> path = test::turn_on_the_spot(start);
+    path.push_back({Vec3d(3.0, 2.5, 1.2), 0.2});
+    path.push_back({Vec3d(3.5, 3.0, 1.2), 0.0});
+    frames_ = new std::vector<CameraFrame>(test::fly(*sim_, start, path));
+  }
+  static void TearDownTestSuite() {
+    delete frames_;
+    delete sim_;
+  }
+  static test::SimSetup* sim_;
+  static std::vector<CameraFrame>* frames_;
+};
+test::SimSetup* PerceptionEx::sim_ = nullptr;
+std::vector<CameraFrame>* PerceptionEx::frames_ = nullptr;
+
+TEST_F(PerceptionEx, ThePaintingIsFarMoreSalientThanTheRestOfTheRoom) {
+  // The model keeps the top ~5 % of every frame, so some wall and furniture voxels get
+  // labelled salient too (as in the paper's maps); the painting must stand out clearly.
+  Perception p(config_for(*sim_->world));
+  for (const CameraFrame& f : *frames_)
+    ASSERT_TRUE(p.integrate(f).ok());
+  const VoxelGrid& g = p.map();
+  // Ground truth: the voxels holding the painting's surface points seen in the frames
+  // (pixels whose object id is the painting, back-projected with their depth).
+  const uint32_t painting_id = sim_->world->salient_objects().at(0);
+  std::set<VoxelKey> painting;
+  for (const CameraFrame& f : *frames_) {
+    const RenderedView v = sim_->camera->render(f.T_W_C, /*with_object_ids=*/true);
+    for (int r = 0; r < f.K.height; ++r)
+      for (int c = 0; c < f.K.width; ++c)
+        if (v.object_ids.at<int32_t>(r, c) == static_cast<int32_t>(painting_id))
+          painting.insert(g.key_of(f.T_W_C * (f.K.unproject(c, r) * v.depth_m.at<float>(r, c))));
+  }
+  std::size_t on = painting.size(), on_salient = 0, off = 0, off_salient = 0;
+  g.for_each_known_voxel([&](const VoxelKey& k, VoxelState s) {
+    const bool labelled = s == VoxelState::kOccupiedSalient || s == VoxelState::kOccupiedInhibited;
+    if (painting.count(k) != 0) {
+      on_salient += labelled ? 1 : 0;
+    } else if (is_occupied(s)) {
+      ++off;
+      off_salient += labelled ? 1 : 0;
+    }
+  });
+  const double on_fraction =
+      static_cast<double>(on_salient) / static_cast<double>(std::max<std::size_t>(on, 1));
+  const double off_fraction =
+      static_cast<double>(off_salient) / static_cast<double>(std::max<std::size_t>(off, 1));
+  std::printf(
+      "frames %zu, explored %.3f; painting: %zu of its %zu surface voxels salient (%.2f); "
+      "elsewhere: %zu of %zu (%.3f)\n",
+      frames_->size(), g.explored_fraction(), on_salient, on, on_fraction, off_salient, off,
+      off_fraction);
+  EXPECT_GT(g.explored_fraction(), 0.5);
+  constexpr double kMinPaintingSalient = 0.5;  // at least half of the painting's voxels
+  constexpr double kMinContrast = 5.0;         // and 5x the rate of the rest of the room
+  ASSERT_GT(on, 10u);
+  EXPECT_GE(on_fraction, kMinPaintingSalient);
+  EXPECT_GE(on_fraction, kMinContrast * off_fraction);
+}
+
+TEST_F(PerceptionEx, RejectedFramesChangeNothing) {
+  Perception p(config_for(*sim_->world));
+  for (std::size_t i = 0; i < 8; ++i)
+    ASSERT_TRUE(p.integrate((*frames_)[i]).ok());
+  const std::vector<uint8_t> before = io::encode_map(p.map());
+  const uint64_t frames_before = p.frames();
+
+  CameraFrame f = (*frames_)[8];
+  auto expect_rejected = [&](const CameraFrame& bad, FrameStatus status) {
+    const FrameResult r = p.integrate(bad);
+    EXPECT_EQ(r.status, status) << r.message;
+    EXPECT_FALSE(r.message.empty());
+    EXPECT_EQ(io::encode_map(p.map()), before);
+    EXPECT_EQ(p.frames(), frames_before);
+  };
+  CameraFrame bad = f;
+  bad.T_W_C.translation().x() = NAN;
+  expect_rejected(bad, FrameStatus::kInvalidPose);
+  bad = f;
+  bad.stamp_s = (*frames_)[7].stamp_s;  // not later than the previous frame
+  expect_rejected(bad, FrameStatus::kInvalidStamp);
+  bad.stamp_s = (*frames_)[2].stamp_s;  // backwards
+  expect_rejected(bad, FrameStatus::kInvalidStamp);
+  bad.stamp_s = INFINITY;
+  expect_rejected(bad, FrameStatus::kInvalidStamp);
+  bad = f;
+  bad.K.fx = 0.0;
+  expect_rejected(bad, FrameStatus::kInvalidIntrinsics);
+  bad = f;
+  bad.depth_m = cv::Mat(f.depth_m.size(), CV_16UC1, cv::Scalar(1000));
+  expect_rejected(bad, FrameStatus::kInvalidImage);
+  bad = f;
+  cv::cvtColor(f.bgr, bad.bgr, cv::COLOR_BGR2GRAY);
+  expect_rejected(bad, FrameStatus::kInvalidImage);
+  bad = f;
+  bad.bgr = f.bgr(cv::Rect(0, 0, 100, 100));
+  expect_rejected(bad, FrameStatus::kInvalidImage);
+  // The good frame is still accepted afterwards.
+  EXPECT_TRUE(p.integrate(f).ok());
+}
+
+TEST_F(PerceptionEx, MapIsBitIdenticalForOneAndTwoThreads) {
+  auto run = [&](int threads) {
+    tbb::task_arena arena(threads);
+    return arena.execute([&] {
+      Perception p(config_for(*sim_->world));
+      for (const CameraFrame& f : *frames_)
+        EXPECT_TRUE(p.integrate(f).ok());
+      return io::encode_map(p.map());
+    });
+  };
+  const std::vector<uint8_t> one = run(1), two = run(2);
+  EXPECT_EQ(one.size(), two.size());
+  EXPECT_TRUE(one == two);
+}
+
+}  // namespace
+}  // namespace vsep
