@@ -7,7 +7,7 @@ target_sources(vsep_kernels PRIVATE
   src/voxel_grid.cpp
   src/depth_integration.cpp
   src/map_scene.cpp
-  src/map_scene_device.cpp
+  src/embree_device.cpp
   src/map_scene_quads.cpp
   src/map_scene_user.cpp
   src/saliency_projection.cpp

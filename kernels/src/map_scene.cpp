@@ -9,8 +9,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "embree_device.hpp"
 #include "map_scene_backend.hpp"
-#include "vsep/kernels/map_scene_device.hpp"
 
 namespace vsep {
 
@@ -322,10 +322,6 @@ MapScene& MapScene::operator=(MapScene&&) noexcept = default;
 const MapSceneConfig& MapScene::config() const {
   return impl_->config;
 }
-const EmbreeDevice& MapScene::device() const {
-  return impl_->device;
-}
-
 void MapScene::build(const VoxelGrid& grid) {
   impl_->build(grid);
 }

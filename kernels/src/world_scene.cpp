@@ -4,48 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
 #include <stdexcept>
 #include <string>
 
+#include "embree_device.hpp"
+
 namespace vsep {
 namespace {
-
-/// The process-wide Embree device, shared by all WorldScenes (RAII; local to this file).
-class EmbreeDevice {
- public:
-  EmbreeDevice() : device_(rtcNewDevice(nullptr)) {
-    if (device_ == nullptr)
-      throw std::runtime_error("WorldScene: rtcNewDevice failed (error " +
-                               std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
-  }
-  ~EmbreeDevice() { rtcReleaseDevice(device_); }
-  EmbreeDevice(const EmbreeDevice&) = delete;
-  EmbreeDevice& operator=(const EmbreeDevice&) = delete;
-  [[nodiscard]] RTCDevice get() const { return device_; }
-
-  static std::shared_ptr<EmbreeDevice> shared() {
-    static std::mutex mutex;
-    static std::weak_ptr<EmbreeDevice> weak;
-    const std::lock_guard lock(mutex);
-    auto device = weak.lock();
-    if (!device) {
-      device = std::make_shared<EmbreeDevice>();
-      weak = device;
-    }
-    return device;
-  }
-
- private:
-  RTCDevice device_;
-};
-
-void check_device(RTCDevice device, const char* what) {
-  const RTCError e = rtcGetDeviceError(device);
-  if (e != RTC_ERROR_NONE)
-    throw std::runtime_error(std::string("WorldScene: Embree error ") +
-                             std::to_string(static_cast<int>(e)) + " in " + what);
-}
 
 void validate_mesh(const WorldMesh& m, std::size_t index) {
   const std::string name = "WorldScene: mesh " + std::to_string(index);
@@ -140,9 +105,10 @@ WorldScene::WorldScene(std::vector<WorldMesh> meshes) : meshes_(std::move(meshes
 
   embree_ = std::make_unique<Embree>();
   embree_->device = EmbreeDevice::shared();
-  const RTCDevice device = embree_->device->get();
+  const EmbreeDevice& dev = *embree_->device;
+  const RTCDevice device = dev.handle();
   embree_->scene = rtcNewScene(device);
-  check_device(device, "rtcNewScene");
+  dev.throw_if_error("WorldScene: rtcNewScene");
   rtcSetSceneFlags(embree_->scene, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(embree_->scene, RTC_BUILD_QUALITY_HIGH);
 
@@ -168,7 +134,7 @@ WorldScene::WorldScene(std::vector<WorldMesh> meshes) : meshes_(std::move(meshes
         g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), m.triangles.size()));
     if (vb == nullptr || ib == nullptr) {
       rtcReleaseGeometry(g);
-      check_device(device, "rtcSetNewGeometryBuffer");
+      dev.throw_if_error("WorldScene: rtcSetNewGeometryBuffer");
       throw std::runtime_error("WorldScene: rtcSetNewGeometryBuffer failed");
     }
     for (std::size_t k = 0; k < m.vertices_W.size(); ++k)
@@ -180,10 +146,10 @@ WorldScene::WorldScene(std::vector<WorldMesh> meshes) : meshes_(std::move(meshes
     rtcCommitGeometry(g);
     rtcAttachGeometryByID(embree_->scene, g, static_cast<unsigned>(i));  // geomID == index
     rtcReleaseGeometry(g);
-    check_device(device, "attaching a mesh");
+    dev.throw_if_error("WorldScene: attaching a mesh");
   }
   rtcCommitScene(embree_->scene);
-  check_device(device, "rtcCommitScene");
+  dev.throw_if_error("WorldScene: rtcCommitScene");
 }
 
 WorldScene::~WorldScene() = default;

@@ -49,8 +49,6 @@
 
 namespace vsep {
 
-class EmbreeDevice;
-
 enum class MapSceneRepresentation : uint8_t {
   kVoxelBoxes = 0,
   kBlockMasks,
@@ -107,7 +105,6 @@ class MapScene {
   MapScene& operator=(const MapScene&) = delete;
 
   [[nodiscard]] const MapSceneConfig& config() const;
-  [[nodiscard]] const EmbreeDevice& device() const;
 
   /// Builds the scene from every block of the grid. Throws std::runtime_error on an
   /// Embree error (out of memory).

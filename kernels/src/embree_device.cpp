@@ -1,4 +1,4 @@
-#include "vsep/kernels/map_scene_device.hpp"
+#include "embree_device.hpp"
 
 #include <embree3/rtcore.h>
 
@@ -13,7 +13,10 @@ struct EmbreeDevice::State {
   mutable std::optional<std::string> error;
 
   ~State() {
-    if (device != nullptr) rtcReleaseDevice(device);
+    if (device == nullptr) return;
+    // Scenes may keep the device alive after this: detach the callback, which points here.
+    rtcSetDeviceErrorFunction(device, nullptr, nullptr);
+    rtcReleaseDevice(device);
   }
 };
 
@@ -62,6 +65,18 @@ EmbreeDevice::~EmbreeDevice() = default;
 EmbreeDevice::EmbreeDevice(EmbreeDevice&&) noexcept = default;
 EmbreeDevice& EmbreeDevice::operator=(EmbreeDevice&&) noexcept = default;
 
+std::shared_ptr<EmbreeDevice> EmbreeDevice::shared() {
+  static std::mutex mutex;
+  static std::weak_ptr<EmbreeDevice> weak;
+  const std::lock_guard lock(mutex);
+  std::shared_ptr<EmbreeDevice> device = weak.lock();
+  if (!device) {
+    device = std::make_shared<EmbreeDevice>();
+    weak = device;
+  }
+  return device;
+}
+
 RTCDeviceTy* EmbreeDevice::handle() const {
   return state_->device;
 }
@@ -73,8 +88,8 @@ std::optional<std::string> EmbreeDevice::take_error() const {
   return e;
 }
 
-void EmbreeDevice::throw_if_error(const char* what) const {
-  if (auto e = take_error()) throw std::runtime_error(std::string(what) + ": Embree " + *e);
+void EmbreeDevice::throw_if_error(const std::string& what) const {
+  if (auto e = take_error()) throw std::runtime_error(what + ": Embree " + *e);
 }
 
 }  // namespace vsep
