@@ -1,6 +1,8 @@
 #include "vsep/engine/perception.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 namespace vsep {
@@ -19,6 +21,31 @@ FrameResult rejected(FrameStatus s, std::string message) {
   return r;
 }
 
+/// Integration validates its input before touching the grid, so each of its rejections is
+/// a rejected frame (map unchanged); a config error cannot happen after validate().
+FrameStatus frame_status(IntegrationStatus s) {
+  switch (s) {
+    case IntegrationStatus::kOk:
+      return FrameStatus::kOk;
+    case IntegrationStatus::kInvalidPose:
+      return FrameStatus::kInvalidPose;
+    case IntegrationStatus::kInvalidIntrinsics:
+      return FrameStatus::kInvalidIntrinsics;
+    case IntegrationStatus::kInvalidImage:
+      return FrameStatus::kInvalidImage;
+    case IntegrationStatus::kMemoryCapExceeded:
+      return FrameStatus::kMemoryCapExceeded;
+    case IntegrationStatus::kInvalidConfig:
+      break;
+  }
+  return FrameStatus::kInternalError;
+}
+
+const PerceptionConfig& validated(const PerceptionConfig& c) {
+  validate(c);
+  return c;
+}
+
 }  // namespace
 
 SaliencyConfig model_config(const PerceptionConfig& c) {
@@ -32,10 +59,16 @@ void validate(const PerceptionConfig& c) {
   validate(c.saliency_mapping);
   validate(c.scene);
   validate(c.saliency);
-  if (!std::isfinite(c.render_scale) || c.render_scale <= 0.0 || c.render_scale > 1.0)
-    throw std::invalid_argument("PerceptionConfig: render_scale must be in (0, 1]");
-  if (!std::isfinite(c.integration.max_range_m) || c.integration.max_range_m <= 0.0)
+  if (!std::isfinite(c.render_scale) || c.render_scale <= 0.0)
+    throw std::invalid_argument("PerceptionConfig: render_scale must be finite and > 0");
+  const IntegrationConfig& i = c.integration;
+  if (!std::isfinite(i.max_range_m) || i.max_range_m <= 0.0)
     throw std::invalid_argument("PerceptionConfig: integration.max_range_m must be > 0");
+  if (!std::isfinite(i.min_range_m) || i.min_range_m < 0.0 || i.min_range_m >= i.max_range_m)
+    throw std::invalid_argument(
+        "PerceptionConfig: integration.min_range_m must be finite, >= 0 and < max_range_m");
+  if (i.pixel_stride < 1)
+    throw std::invalid_argument("PerceptionConfig: integration.pixel_stride must be >= 1");
 }
 
 const char* to_string(FrameStatus s) {
@@ -59,12 +92,11 @@ const char* to_string(FrameStatus s) {
 }
 
 Perception::Perception(const PerceptionConfig& config)
-    : config_(config),
+    : config_(validated(config)),
       grid_(config.map),
       scene_(std::make_unique<MapScene>(config.scene)),
       model_(model_config(config)),
       clock_(config.saliency_mapping.clock_unit) {
-  validate(config_);
   scene_->build(grid_);
 }
 
@@ -72,9 +104,20 @@ Perception::~Perception() = default;
 Perception::Perception(Perception&&) noexcept = default;
 Perception& Perception::operator=(Perception&&) noexcept = default;
 
-void Perception::reset_map(VoxelGrid grid) {
+void Perception::reset_map(VoxelGrid grid, const IorClockState& clock) {
+  const GridConfig& g = grid.config();
+  if (g.resolution_m != config_.map.resolution_m)
+    throw std::invalid_argument(
+        "Perception::reset_map: the map's resolution " + std::to_string(g.resolution_m) +
+        " m differs from map.resolution_m " + std::to_string(config_.map.resolution_m) + " m");
+  if (g.bounds.min != config_.map.bounds.min || g.bounds.max != config_.map.bounds.max)
+    throw std::invalid_argument("Perception::reset_map: the map's bounds differ from map.bounds");
+  IorClock resumed(config_.saliency_mapping.clock_unit, clock);  // validates the state
+  scene_->build(grid);                                           // may throw: nothing replaced yet
+  config_.map = g;
   grid_ = std::move(grid);
-  scene_->build(grid_);
+  clock_ = resumed;
+  saliency_ = cv::Mat();
 }
 
 FrameResult Perception::integrate(const CameraFrame& f) {
@@ -83,10 +126,10 @@ FrameResult Perception::integrate(const CameraFrame& f) {
   if (!is_finite(f.T_W_C))
     return rejected(FrameStatus::kInvalidPose, "T_W_C has non-finite entries");
   if (!std::isfinite(f.stamp_s)) return rejected(FrameStatus::kInvalidStamp, "stamp is not finite");
-  if (f.stamp_s <= last_stamp_s_)
+  if (const IorClockState c = clock_.state(); c.frames > 0 && f.stamp_s <= c.last_stamp_s)
     return rejected(FrameStatus::kInvalidStamp, "stamp " + std::to_string(f.stamp_s) +
                                                     " s is not later than the previous frame's " +
-                                                    std::to_string(last_stamp_s_) + " s");
+                                                    std::to_string(c.last_stamp_s) + " s");
   if (!f.K.valid())
     return rejected(FrameStatus::kInvalidIntrinsics, "intrinsics are not finite or not positive");
   const cv::Size size(f.K.width, f.K.height);
@@ -105,21 +148,19 @@ FrameResult Perception::integrate(const CameraFrame& f) {
     return rejected(FrameStatus::kInternalError, std::string("saliency model: ") + to_string(s));
   r.timings.saliency_ms = ms_since(t);
 
-  // 2. depth integration (validates again and applies atomically).
+  // 2. depth integration: validates the rest (rigid pose, memory cap) before touching the
+  // grid, and applies atomically.
   t = Clock::now();
   r.integration = integrate_depth(grid_, f.depth_m, f.K, f.T_W_C, config_.integration);
   r.timings.integration_ms = ms_since(t);
   if (!r.integration.ok()) {
-    const FrameStatus s = r.integration.status == IntegrationStatus::kMemoryCapExceeded
-                              ? FrameStatus::kMemoryCapExceeded
-                              : FrameStatus::kInternalError;
-    FrameResult out = rejected(s, std::string("depth integration: ") + r.integration.message);
+    FrameResult out = rejected(frame_status(r.integration.status),
+                               std::string("depth integration: ") + r.integration.message);
     out.integration = std::move(r.integration);
     return out;
   }
   // From here on the frame has been accepted: the map has changed.
-  last_stamp_s_ = f.stamp_s;
-  const std::optional<float> now = clock_.tick(f.stamp_s);
+  const std::optional<float> now = clock_.tick(f.stamp_s);  // accepts: the stamp was checked
   r.ior_clock = now.value_or(0.0f);
 
   // 3. the Embree scene, changed blocks only.
@@ -127,12 +168,18 @@ FrameResult Perception::integrate(const CameraFrame& f) {
   scene_->update(grid_, r.integration.blocks_changed);
   r.timings.scene_ms = ms_since(t);
 
-  // 4. saliency projection, eq. (6)–(7).
+  // 4. saliency projection, eq. (6)–(7). Its input was validated above (the model returns
+  // a CV_8UC1 map of the frame's size), so a rejection here is a bug, reported as such.
   t = Clock::now();
   r.projection = project_saliency(grid_, *scene_,
                                   SaliencyObservation{saliency, f.K, f.T_W_C, config_.render_scale},
                                   config_.saliency_mapping, r.ior_clock);
   r.timings.projection_ms = ms_since(t);
+  if (!r.projection.ok()) {
+    r.status = FrameStatus::kInternalError;
+    r.message = std::string("saliency projection: ") + r.projection.message +
+                " (occupancy was updated, saliency was not)";
+  }
 
   // 5. inhibition of return, eq. (8) as decided in DESIGN.md.
   t = Clock::now();

@@ -2,9 +2,25 @@
 
 #include <cassert>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 namespace vsep {
+
+IorClock::IorClock(IorClockUnit unit, const IorClockState& state)
+    : unit_(unit),
+      frames_(state.frames),
+      first_stamp_s_(state.first_stamp_s),
+      last_stamp_s_(state.last_stamp_s) {
+  if (state.frames == 0) {
+    first_stamp_s_ = last_stamp_s_ = 0.0;
+    return;
+  }
+  if (!std::isfinite(state.first_stamp_s) || !std::isfinite(state.last_stamp_s))
+    throw std::invalid_argument("IorClockState: stamps must be finite");
+  if (state.last_stamp_s < state.first_stamp_s)
+    throw std::invalid_argument("IorClockState: last_stamp_s must be >= first_stamp_s");
+}
 
 std::optional<float> IorClock::tick(double stamp_s) {
   if (!std::isfinite(stamp_s)) return std::nullopt;

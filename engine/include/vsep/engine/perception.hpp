@@ -8,16 +8,20 @@
 //   5. inhibition of return and voxel labels                     eq. (8), DESIGN.md
 //
 // Each step is timed. A frame is validated before anything is touched: a frame with a
-// non-finite pose, a stamp that is not finite or not later than the previous frame's,
-// images of the wrong type or size, or invalid intrinsics is rejected with a status and
-// changes nothing (map, scene, clock). A frame the grid cannot hold (memory cap) is also
-// rejected unchanged.
+// non-finite or non-rigid pose, a stamp that is not finite or not later than the previous
+// frame's, images of the wrong type or size, or invalid intrinsics is rejected with a status
+// and changes nothing (map, scene, clock, last saliency image). A frame the grid cannot hold
+// (memory cap) is also rejected unchanged.
+//
+// Resolution: every frame is taken to be rendered at `render_scale` times the camera's full
+// resolution (the pipeline cannot tell from the frame); that scale sets the saliency model's
+// processing size (model_config) and the projection's pixel stride (saliency_projection.hpp).
+// Every accepted frame is one saliency frame of the IOR clock.
 //
 // Threading: one thread at a time (integrate() mutates the map); the steps use TBB inside,
 // so run integrate() inside a tbb::task_arena to bound the threads. Results are
 // bit-identical for any thread count. Lifetime: owns the grid, the scene and the model.
 
-#include <limits>
 #include <memory>
 #include <string>
 
@@ -40,7 +44,8 @@ struct PerceptionConfig {
   SaliencyConfig saliency;
   SaliencyMappingConfig saliency_mapping;  // γ, S^thres, S^IOR, β, stride
   MapSceneConfig scene;
-  /// Frame resolution over the camera's full resolution (for the projection stride rule).
+  /// Frame resolution over the camera's full resolution (for the projection stride rule
+  /// and the model's processing size); > 0 (the simulator renders at up to 4).
   double render_scale = 0.25;
 };
 
@@ -52,12 +57,13 @@ void validate(const PerceptionConfig& c);
 
 enum class FrameStatus : uint8_t {
   kOk = 0,
-  kInvalidPose,        // T_W_C not finite
+  kInvalidPose,        // T_W_C not finite, or not rigid
   kInvalidStamp,       // not finite, or not later than the previous frame
   kInvalidIntrinsics,  // not finite, non-positive focal lengths or size
   kInvalidImage,       // colour not CV_8UC3, depth not CV_32FC1, or sizes differ from K
   kMemoryCapExceeded,  // the grid would exceed GridConfig::max_memory_bytes
-  kInternalError,      // a step failed unexpectedly (message says which); map unchanged
+  kInternalError,      // a step failed unexpectedly: a bug (the message says which step and
+                       // whether the map had been changed)
 };
 [[nodiscard]] const char* to_string(FrameStatus s);
 
@@ -98,19 +104,24 @@ class Perception {
   /// S_ℓ of the last accepted frame (CV_8UC1, the frame's size); empty before the first.
   [[nodiscard]] const cv::Mat& last_saliency() const { return saliency_; }
   [[nodiscard]] uint64_t frames() const { return clock_.frames(); }
+  /// The IOR clock: what stamped the map's salient_since values (store it with the map).
+  [[nodiscard]] IorClockState clock_state() const { return clock_.state(); }
   [[nodiscard]] const PerceptionConfig& config() const { return config_; }
 
-  /// Replaces the map (e.g. one loaded from a file); the scene is rebuilt, the clock kept.
-  void reset_map(VoxelGrid grid);
+  /// Replaces the map, e.g. one loaded from a file, together with the state of the IOR clock
+  /// that stamped it (clock_state() of the pipeline that built it), so that the decay of its
+  /// salient voxels continues where it stopped and later frames must be later than
+  /// clock.last_stamp_s. The scene is rebuilt. The grid must have the configured resolution
+  /// and bounds (std::invalid_argument otherwise); its other grid parameters are adopted.
+  void reset_map(VoxelGrid grid, const IorClockState& clock);
 
  private:
   PerceptionConfig config_;
   VoxelGrid grid_;
   std::unique_ptr<MapScene> scene_;
   SaliencyModel model_;
-  IorClock clock_;
+  IorClock clock_;  // also the last accepted stamp
   cv::Mat saliency_;
-  double last_stamp_s_ = -std::numeric_limits<double>::infinity();
 };
 
 }  // namespace vsep

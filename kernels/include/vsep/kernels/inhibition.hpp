@@ -32,11 +32,23 @@
 
 namespace vsep {
 
+/// What an IorClock has counted: enough to continue a mission from a stored map, whose
+/// salient_since stamps are values of this clock.
+struct IorClockState {
+  uint64_t frames = 0;         // saliency frames accepted so far
+  double first_stamp_s = 0.0;  // stamp of the first of them (meaningless while frames == 0)
+  double last_stamp_s = 0.0;   // stamp of the last of them
+  friend bool operator==(const IorClockState&, const IorClockState&) = default;
+};
+
 /// The IOR clock of one mission: turns saliency-frame stamps into clock values.
 /// Not thread-safe; one per mission (owned by the perception pipeline).
 class IorClock {
  public:
   explicit IorClock(IorClockUnit unit) : unit_(unit) {}
+  /// A clock that continues from `state` (e.g. the clock that stamped a stored map).
+  /// Throws std::invalid_argument for non-finite stamps or last_stamp_s < first_stamp_s.
+  IorClock(IorClockUnit unit, const IorClockState& state);
 
   /// Advances to the next saliency frame, stamped stamp_s; returns its clock value:
   /// 0, 1, 2, ... in saliency frames, or seconds since the first frame. A non-finite
@@ -46,6 +58,7 @@ class IorClock {
   [[nodiscard]] std::optional<float> now() const;
   [[nodiscard]] uint64_t frames() const { return frames_; }
   [[nodiscard]] IorClockUnit unit() const { return unit_; }
+  [[nodiscard]] IorClockState state() const { return {frames_, first_stamp_s_, last_stamp_s_}; }
 
  private:
   IorClockUnit unit_;
