@@ -3,6 +3,7 @@ add_library(vsep::io ALIAS vsep_io)
 set_target_properties(vsep_io PROPERTIES EXPORT_NAME io OUTPUT_NAME vsep_io)
 
 target_sources(vsep_io PRIVATE
+  src/map_export.cpp
   src/map_file.cpp
   src/scan_dataset.cpp
   src/scene_file.cpp

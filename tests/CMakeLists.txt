@@ -63,6 +63,7 @@ vsep_add_test(test_dda SOURCES test_dda.cpp LABELS unit)
 vsep_add_test(test_depth_integration SOURCES test_depth_integration.cpp LABELS unit)
 vsep_add_test(test_octomap_oracle SOURCES test_octomap_oracle.cpp LABELS oracle)
 vsep_add_test(test_map_file SOURCES test_map_file.cpp LABELS unit)
+vsep_add_test(test_map_export SOURCES test_map_export.cpp LABELS unit)
 vsep_add_test(test_scan_dataset SOURCES test_scan_dataset.cpp LABELS unit)
 
 # The installed package: cmake --install into a temporary prefix, then build and run
