@@ -73,3 +73,10 @@ add_test(NAME package.find_package_consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DGENERATOR=${CMAKE_GENERATOR}
                  -DBUILD_TYPE=$<IF:$<CONFIG:>,Release,$<CONFIG>> -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(package.find_package_consumer PROPERTIES LABELS package TIMEOUT 600)
+
+# vsep map: counts per state and a small render + PLY of a stored map.
+add_test(NAME cli.map_render_ply
+         COMMAND vsep map ${PROJECT_SOURCE_DIR}/data/maps/box_room_half.vsepmap --size 160x100
+                 --render ${CMAKE_CURRENT_BINARY_DIR}/cli_map.png --ply ${CMAKE_CURRENT_BINARY_DIR}/cli_map.ply)
+set_tests_properties(cli.map_render_ply PROPERTIES LABELS unit
+                     PASS_REGULAR_EXPRESSION "occupied-salient +113 +238.*wrote .*cli_map.ply: 2304 occupied voxels.*wrote .*cli_map.png: 160x100")

@@ -16,5 +16,6 @@ void add_scene(CLI::App& app, Runner& run);
 void add_saliency(CLI::App& app, Runner& run);
 void add_run(CLI::App& app, Runner& run);
 void add_integrate(CLI::App& app, Runner& run);  // cmd_integrate.cpp
+void add_map(CLI::App& app, Runner& run);        // cmd_map.cpp
 
 }  // namespace vsep::cli

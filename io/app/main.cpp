@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   vsep::cli::add_saliency(app, run);
   vsep::cli::add_run(app, run);
   vsep::cli::add_integrate(app, run);
+  vsep::cli::add_map(app, run);
 
   try {
     app.parse(argc, argv);

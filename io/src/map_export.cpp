@@ -62,7 +62,9 @@ std::vector<ColouredVoxel> occupied_voxels(const VoxelGrid& grid, bool in_bounds
 constexpr int kCubeFaces[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
                                   {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
 
-Pose look_at(const Vec3d& eye_W, const Vec3d& target_W) {
+}  // namespace
+
+Pose camera_looking_at(const Vec3d& eye_W, const Vec3d& target_W) {
   const Vec3d z = (target_W - eye_W).normalized();
   Vec3d up = Vec3d::UnitZ();
   if (std::abs(z.dot(up)) > 0.999) up = Vec3d::UnitY();  // looking straight up or down
@@ -75,6 +77,8 @@ Pose look_at(const Vec3d& eye_W, const Vec3d& target_W) {
   T.translation() = eye_W;
   return T;
 }
+
+namespace {
 
 /// Bounding box of the occupied voxels (their cubes); the grid's bounds if none.
 Aabb occupied_bounds(const VoxelGrid& grid) {
@@ -276,7 +280,7 @@ MapCamera map_camera(const VoxelGrid& grid, const MapRenderOptions& o) {
   const double distance = radius * o.frame_margin / std::sin(std::max(half_fov, 1e-3));
   const double az = o.azimuth_deg * kDegToRad, el = o.elevation_deg * kDegToRad;
   const Vec3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-  cam.T_W_C = look_at(centre + distance * dir, centre);
+  cam.T_W_C = camera_looking_at(centre + distance * dir, centre);
   return cam;
 }
 

@@ -121,6 +121,10 @@ struct MapCamera {
   Pose T_W_C = Pose::Identity();
 };
 
+/// Optical-frame pose of a camera at eye_W looking at target_W with the image's up towards
+/// +z (towards +y when looking straight up or down). eye_W != target_W.
+[[nodiscard]] Pose camera_looking_at(const Vec3d& eye_W, const Vec3d& target_W);
+
 /// The camera render_map uses for these options: options.T_W_C, or the automatic view.
 [[nodiscard]] MapCamera map_camera(const VoxelGrid& grid, const MapRenderOptions& options);
 
