@@ -3,6 +3,7 @@ add_library(vsep::io ALIAS vsep_io)
 set_target_properties(vsep_io PROPERTIES EXPORT_NAME io OUTPUT_NAME vsep_io)
 
 target_sources(vsep_io PRIVATE
+  src/map_export.cpp
   src/map_file.cpp
   src/scan_dataset.cpp
   src/scene_file.cpp
@@ -25,6 +26,7 @@ target_sources(vsep PRIVATE app/cmd_render.cpp app/cmd_scene.cpp)
 target_sources(vsep PRIVATE app/cmd_saliency.cpp)
 target_sources(vsep PRIVATE app/cmd_run.cpp app/run_support.cpp app/cmd_compare.cpp app/plots.cpp)
 target_sources(vsep PRIVATE app/cmd_integrate.cpp)
+target_sources(vsep PRIVATE app/cmd_map.cpp)
 target_link_libraries(vsep PRIVATE vsep::io CLI11::CLI11)
 set_target_properties(vsep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 vsep_set_warnings(vsep)

@@ -65,6 +65,7 @@ vsep_add_test(test_dda SOURCES test_dda.cpp LABELS unit)
 vsep_add_test(test_depth_integration SOURCES test_depth_integration.cpp LABELS unit)
 vsep_add_test(test_octomap_oracle SOURCES test_octomap_oracle.cpp LABELS oracle)
 vsep_add_test(test_map_file SOURCES test_map_file.cpp LABELS unit)
+vsep_add_test(test_map_export SOURCES test_map_export.cpp LABELS unit)
 vsep_add_test(test_scan_dataset SOURCES test_scan_dataset.cpp LABELS unit)
 
 # The installed package: cmake --install into a temporary prefix, then build and run
@@ -93,3 +94,9 @@ set(fixture_file "${CMAKE_CURRENT_BINARY_DIR}/test_mission_e2e_fixture.cmake")
 file(WRITE "${fixture_file}"
      "foreach(t IN LISTS test_mission_e2e_TESTS)\n  set_tests_properties(\"\${t}\" PROPERTIES FIXTURES_REQUIRED mission_e2e)\nendforeach()\n")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${fixture_file}")
+# vsep map: counts per state and a small render + PLY of a stored map.
+add_test(NAME cli.map_render_ply
+         COMMAND vsep map ${PROJECT_SOURCE_DIR}/data/maps/box_room_half.vsepmap --size 160x100
+                 --render ${CMAKE_CURRENT_BINARY_DIR}/cli_map.png --ply ${CMAKE_CURRENT_BINARY_DIR}/cli_map.ply)
+set_tests_properties(cli.map_render_ply PROPERTIES LABELS unit
+                     PASS_REGULAR_EXPRESSION "occupied-salient +113 +238.*wrote .*cli_map.ply: 2304 occupied voxels.*wrote .*cli_map.png: 160x100")
