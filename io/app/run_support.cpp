@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "vsep/io/map_export.hpp"
 #include "vsep/io/map_file.hpp"
 #include "vsep/io/mission_report.hpp"
 
@@ -129,6 +130,19 @@ std::vector<fs::path> write_mission_pictures(const fs::path& dir, const sim::Wor
   cv::vconcat(img, legend, out);
   write_png(dir / "map_top.png", out);
   written.push_back(dir / "map_top.png");
+
+  // The 3D view (Embree render of the occupied voxels) with the flown path, and the PLY.
+  io::MapRenderOptions view;
+  for (const FrameRecord& f : r.frames)
+    if (view.path_W.empty() || (f.state.position - view.path_W.back()).norm() > 0.02)
+      view.path_W.push_back(f.state.position);
+  view.path_thickness_px = 3;
+  view.markers.push_back({world.start().position, {220, 20, 20}, 8});
+  if (!r.frames.empty()) view.markers.push_back({r.frames.back().state.position, {20, 20, 20}, 6});
+  (void)io::render_map_png(map, dir / "map.png", view);
+  written.push_back(dir / "map.png");
+  (void)io::write_map_ply(map, dir / "map.ply");
+  written.push_back(dir / "map.ply");
 
   for (std::size_t i = 0; i < r.saliency_images.size(); ++i) {
     cv::Mat s8;

@@ -17,7 +17,9 @@ void print_metrics(const MissionMetrics& m, std::size_t observable_voxels);
 
 /// Writes into `dir`: map_top.png (the final map from above, voxel colours of the paper's
 /// Fig. 6 — salient orange, inhibited green, normal blue, shaded by height; known free space
-/// light grey, unknown dark — with the flown path, start and planning iterations), and
+/// light grey, unknown dark — with the flown path, start and planning iterations), map.png
+/// (an oblique 3D render of the occupied voxels in the same colours with the path, start red,
+/// end black), map.ply (coloured voxel cubes for MeshLab / CloudCompare), and
 /// saliency_NNNN.png for the saliency images the mission kept. Returns the paths written.
 std::vector<std::filesystem::path> write_mission_pictures(const std::filesystem::path& dir,
                                                           const sim::World& world,
