@@ -1,5 +1,6 @@
 #include "vsep/engine/metrics.hpp"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -96,7 +97,6 @@ std::vector<VoxelKey> observable_voxels(const sim::World& world, const MissionCo
                                         const ObservableConfig& oc) {
   GridConfig gc = mission.engine.perception.map;
   gc.bounds = world.bounds();
-  VoxelGrid scratch(gc);
   sim::CameraConfig cam = mission.camera;
   cam.render_scale = oc.render_scale;
   const sim::SimCamera camera(world, cam);
@@ -138,19 +138,27 @@ std::vector<VoxelKey> observable_voxels(const sim::World& world, const MissionCo
       queue.push_back({a, c, e});
     }
   }
-  IntegrationConfig ic = mission.engine.perception.integration;
-  for (const Vec3d& p : free_positions)
+  // Scans in parallel into one scratch grid per thread; a voxel is observable when any scan
+  // knows it, and a union does not depend on the order, so the result is thread-count
+  // independent.
+  const IntegrationConfig ic = mission.engine.perception.integration;
+  tbb::enumerable_thread_specific<VoxelGrid> scratch([&] { return VoxelGrid(gc); });
+  tbb::parallel_for(std::size_t{0}, free_positions.size(), [&](std::size_t i) {
+    VoxelGrid& grid = scratch.local();
     for (int y = 0; y < oc.yaws; ++y) {
-      const State4 s{p, -std::numbers::pi + 2.0 * std::numbers::pi * y / oc.yaws};
+      const State4 s{free_positions[i], -std::numbers::pi + 2.0 * std::numbers::pi * y / oc.yaws};
       const Pose T = camera.T_W_C(s);
       const RenderedView v = camera.render(T);
-      (void)integrate_depth(scratch, v.depth_m, camera.intrinsics(), T, ic);
+      (void)integrate_depth(grid, v.depth_m, camera.intrinsics(), T, ic);
     }
-  std::vector<VoxelKey> out;
-  scratch.for_each_known_voxel([&](const VoxelKey& k, VoxelState) {
-    if (scratch.in_bounds(k)) out.push_back(k);
   });
+  std::vector<VoxelKey> out;
+  for (const VoxelGrid& grid : scratch)
+    grid.for_each_known_voxel([&](const VoxelKey& k, VoxelState) {
+      if (grid.in_bounds(k)) out.push_back(k);
+    });
   std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 
