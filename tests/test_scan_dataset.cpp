@@ -178,6 +178,54 @@ TEST_F(BadDataset, EightBitDepthImage) {
   EXPECT_THROW((void)io::load_depth(d, 0), io::ScanDatasetError);
 }
 
+TEST(ScanDataset, Version2RoundTripsColourAndStamps) {
+  io::ScanDataset d = test::demo_scan_metadata();
+  d.scans.resize(2);
+  const std::vector<cv::Mat> depth = test::render_demo_scans(d);
+  std::vector<cv::Mat> colour;
+  for (std::size_t i = 0; i < d.scans.size(); ++i) {
+    d.scans[i].colour_file = "colour_" + std::to_string(i) + ".png";
+    d.scans[i].stamp_s = 0.25 * static_cast<double>(i) + 0.125;
+    cv::Mat c(d.K.height, d.K.width, CV_8UC3);
+    cv::randu(c, 0, 256);
+    colour.push_back(c);
+  }
+  const auto dir = test::temp_dir("v2_dataset");
+  io::save_scan_dataset(dir, d, depth, colour);
+  const io::ScanDataset back = io::load_scan_dataset(dir);
+  ASSERT_EQ(back.scans.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(back.scans[i].stamp_s, d.scans[i].stamp_s);
+    EXPECT_EQ(cv::norm(io::load_colour(back, i), colour[i], cv::NORM_INF), 0.0) << "lossless";
+  }
+  // Stamps not increasing and colour given for some scans only are rejected on save.
+  io::ScanDataset bad = d;
+  bad.scans[1].stamp_s = bad.scans[0].stamp_s;
+  EXPECT_THROW(io::save_scan_dataset(dir, bad, depth, colour), std::invalid_argument);
+  bad = d;
+  bad.scans[1].stamp_s.reset();
+  EXPECT_THROW(io::save_scan_dataset(dir, bad, depth, colour), std::invalid_argument);
+  // A version-1 file with the new keys is an error naming the key.
+  io::ScanDataset v1 = test::demo_scan_metadata();
+  v1.scans.resize(1);
+  const auto dir1 = test::temp_dir("v1_with_colour");
+  io::save_scan_dataset(dir1, v1, std::vector<cv::Mat>{depth[0]});
+  {
+    std::ofstream out(dir1 / "scans.yaml", std::ios::app);
+    out << "    stamp_s: 1.0\n";
+  }
+  try {
+    (void)io::load_scan_dataset(dir1);
+    FAIL() << "expected ScanDatasetError";
+  } catch (const io::ScanDatasetError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("scans[0]"));
+    EXPECT_THAT(e.what(), HasSubstr("version 2"));
+  }
+  // A scan without colour has none to load.
+  EXPECT_THROW((void)io::load_colour(io::load_scan_dataset(test::data_path("scans/room")), 0),
+               io::ScanDatasetError);
+}
+
 TEST(ScanDatasetPaths, MissingDirectory) {
   try {
     (void)io::load_scan_dataset("/nonexistent/scans");

@@ -140,10 +140,11 @@ ScanDataset load_scan_dataset(const std::filesystem::path& dir_or_yaml) {
     y.fail("format", format,
            "expected 'vsep-scans', got '" + (format.IsScalar() ? format.Scalar() : "?") + "'");
   const YAML::Node version = y.child(root, "", "version");
-  if (!version.IsScalar() || version.Scalar() != std::to_string(kScanDatasetVersion))
+  if (!version.IsScalar() || (version.Scalar() != "1" && version.Scalar() != "2"))
     y.fail("version", version,
            "unsupported version '" + (version.IsScalar() ? version.Scalar() : "?") +
-               "' (this build reads " + std::to_string(kScanDatasetVersion) + ")");
+               "' (this build reads 1 and 2)");
+  const bool v2 = version.Scalar() == "2";
 
   ScanDataset d;
   d.dir = is_dir ? dir_or_yaml : yaml_path.parent_path();
@@ -179,9 +180,50 @@ ScanDataset load_scan_dataset(const std::filesystem::path& dir_or_yaml) {
       y.fail(key + ".depth", depth,
              "file " + (d.dir / rec.depth_file).string() + " does not exist");
     rec.T_W_C = y.pose(y.child(s, key, "T_W_C"), key + ".T_W_C");
+    const YAML::Node colour = s["colour"];
+    const YAML::Node stamp = s["stamp_s"];
+    if (!v2 && (colour.IsDefined() || stamp.IsDefined()))
+      y.fail(key, s, "keys 'colour' and 'stamp_s' need version 2");
+    if (colour.IsDefined()) {
+      if (!colour.IsScalar() || colour.Scalar().empty())
+        y.fail(key + ".colour", colour, "expected a file name");
+      rec.colour_file = colour.Scalar();
+      if (!std::filesystem::is_regular_file(d.dir / rec.colour_file))
+        y.fail(key + ".colour", colour,
+               "file " + (d.dir / rec.colour_file).string() + " does not exist");
+    }
+    if (stamp.IsDefined()) {
+      rec.stamp_s = y.number(stamp, key + ".stamp_s");
+      if (!d.scans.empty() && d.scans.back().stamp_s && *rec.stamp_s <= *d.scans.back().stamp_s)
+        y.fail(key + ".stamp_s", stamp, "stamps must be strictly increasing");
+    }
+    if (!d.scans.empty() && (colour.IsDefined() != !d.scans.front().colour_file.empty() ||
+                             stamp.IsDefined() != d.scans.front().stamp_s.has_value()))
+      y.fail(key, s, "'colour' and 'stamp_s' must be given for every scan or for none");
     d.scans.push_back(std::move(rec));
   }
   return d;
+}
+
+cv::Mat load_colour(const ScanDataset& dataset, std::size_t i) {
+  if (i >= dataset.scans.size())
+    throw ScanDatasetError("scan index " + std::to_string(i) + " out of range (" +
+                           std::to_string(dataset.scans.size()) + " scans)");
+  if (dataset.scans[i].colour_file.empty())
+    throw ScanDatasetError("scan " + std::to_string(i) + " has no colour image");
+  const std::filesystem::path path = dataset.dir / dataset.scans[i].colour_file;
+  const cv::Mat bgr = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  if (bgr.empty())
+    throw ScanDatasetError(path.string() + ": cannot read the image (missing or not a PNG)");
+  if (bgr.type() != CV_8UC3)
+    throw ScanDatasetError(path.string() + ": expected an 8-bit 3-channel PNG, got OpenCV type " +
+                           std::to_string(bgr.type()));
+  if (bgr.cols != dataset.K.width || bgr.rows != dataset.K.height)
+    throw ScanDatasetError(path.string() + ": image is " + std::to_string(bgr.cols) + "x" +
+                           std::to_string(bgr.rows) + " but intrinsics.width/height say " +
+                           std::to_string(dataset.K.width) + "x" +
+                           std::to_string(dataset.K.height));
+  return bgr;
 }
 
 cv::Mat load_depth(const ScanDataset& dataset, std::size_t i) {
@@ -207,15 +249,34 @@ cv::Mat load_depth(const ScanDataset& dataset, std::size_t i) {
 }
 
 void save_scan_dataset(const std::filesystem::path& dir, const ScanDataset& d,
-                       std::span<const cv::Mat> depth_m) {
+                       std::span<const cv::Mat> depth_m, std::span<const cv::Mat> colour_bgr) {
   if (depth_m.size() != d.scans.size())
     throw std::invalid_argument("save_scan_dataset: " + std::to_string(depth_m.size()) +
                                 " images for " + std::to_string(d.scans.size()) + " scans");
+  if (!colour_bgr.empty() && colour_bgr.size() != d.scans.size())
+    throw std::invalid_argument("save_scan_dataset: " + std::to_string(colour_bgr.size()) +
+                                " colour images for " + std::to_string(d.scans.size()) + " scans");
+  const bool stamps = !d.scans.empty() && d.scans.front().stamp_s.has_value();
+  for (std::size_t i = 0; i < d.scans.size(); ++i) {
+    const ScanRecord& s = d.scans[i];
+    const std::string at = "save_scan_dataset: scan " + std::to_string(i) + ": ";
+    if (s.stamp_s.has_value() != stamps)
+      throw std::invalid_argument(at + "stamp_s must be given for every scan or for none");
+    if (stamps && (!std::isfinite(*s.stamp_s) || (i > 0 && *s.stamp_s <= *d.scans[i - 1].stamp_s)))
+      throw std::invalid_argument(at + "stamp_s must be finite and strictly increasing");
+    if (!colour_bgr.empty()) {
+      const cv::Mat& c = colour_bgr[i];
+      if (s.colour_file.empty()) throw std::invalid_argument(at + "colour_file is empty");
+      if (c.type() != CV_8UC3 || c.cols != d.K.width || c.rows != d.K.height)
+        throw std::invalid_argument(at + "colour image must be CV_8UC3 of the intrinsics' size");
+    }
+  }
+  const bool v2 = stamps || !colour_bgr.empty();
   std::filesystem::create_directories(dir);
   std::ostringstream y;
   y << "# vsep scan dataset; format described in io/include/vsep/io/scan_dataset.hpp\n"
     << "format: vsep-scans\n"
-    << "version: " << kScanDatasetVersion << "\n"
+    << "version: " << (v2 ? 2 : 1) << "\n"
     << "resolution_m: " << num(d.resolution_m) << "\n"
     << "max_range_m: " << num(d.max_range_m) << "\n"
     << "depth_scale_m: " << num(d.depth_scale_m) << "\n"
@@ -241,7 +302,15 @@ void save_scan_dataset(const std::filesystem::path& dir, const ScanDataset& d,
     if (!cv::imwrite(path.string(), png, {cv::IMWRITE_PNG_COMPRESSION, 9}))
       throw ScanDatasetError(path.string() + ": cannot write the image");
     const Eigen::Matrix4d& M = d.scans[i].T_W_C.matrix();
-    y << "  - depth: " << d.scans[i].depth_file.string() << "\n    T_W_C: [";
+    y << "  - depth: " << d.scans[i].depth_file.string() << "\n";
+    if (!colour_bgr.empty()) {
+      const std::filesystem::path cpath = dir / d.scans[i].colour_file;
+      if (!cv::imwrite(cpath.string(), colour_bgr[i], {cv::IMWRITE_PNG_COMPRESSION, 9}))
+        throw ScanDatasetError(cpath.string() + ": cannot write the image");
+      y << "    colour: " << d.scans[i].colour_file.string() << "\n";
+    }
+    if (stamps) y << "    stamp_s: " << num(*d.scans[i].stamp_s) << "\n";
+    y << "    T_W_C: [";
     for (int r = 0; r < 4; ++r) {
       y << (r ? ", [" : "[");
       for (int c = 0; c < 4; ++c)

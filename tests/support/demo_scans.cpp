@@ -17,7 +17,7 @@ io::ScanDataset demo_scan_metadata() {
   for (std::size_t i = 0; i < poses.size(); ++i) {
     char name[32];
     std::snprintf(name, sizeof name, "depth_%03zu.png", i);
-    d.scans.push_back({name, poses[i]});
+    d.scans.push_back({.depth_file = name, .T_W_C = poses[i], .colour_file = {}, .stamp_s = {}});
   }
   return d;
 }
