@@ -131,6 +131,40 @@ TEST_F(PerceptionEx, RejectedFramesChangeNothing) {
   EXPECT_TRUE(p.integrate(f).ok());
 }
 
+TEST_F(PerceptionEx, ResumingFromAStoredMapAndClockEqualsRunningOn) {
+  // A mission continued from a stored map (and the clock that stamped it) must label the
+  // map exactly as the uninterrupted mission does.
+  constexpr std::size_t kSplit = 10, kEnd = 16;
+  ASSERT_GE(frames_->size(), kEnd);
+  Perception whole(config_for(*sim_->world));
+  for (std::size_t i = 0; i < kSplit; ++i)
+    ASSERT_TRUE(whole.integrate((*frames_)[i]).ok());
+  const VoxelGrid stored = io::decode_map(io::encode_map(whole.map()), "stored");
+  const IorClockState clock = whole.clock_state();
+  EXPECT_EQ(clock.frames, kSplit);
+  for (std::size_t i = kSplit; i < kEnd; ++i)
+    ASSERT_TRUE(whole.integrate((*frames_)[i]).ok());
+
+  Perception resumed(config_for(*sim_->world));
+  resumed.reset_map(stored, clock);
+  EXPECT_EQ(resumed.frames(), kSplit);
+  const FrameResult old = resumed.integrate((*frames_)[kSplit - 1]);  // not later than the clock
+  EXPECT_EQ(old.status, FrameStatus::kInvalidStamp) << old.message;
+  for (std::size_t i = kSplit; i < kEnd; ++i)
+    ASSERT_TRUE(resumed.integrate((*frames_)[i]).ok());
+  EXPECT_TRUE(io::encode_map(resumed.map()) == io::encode_map(whole.map()));
+  EXPECT_EQ(resumed.clock_state(), whole.clock_state());
+
+  // A map of another resolution or other bounds, or a bad clock, is refused unchanged.
+  PerceptionConfig other = config_for(*sim_->world);
+  other.map.resolution_m = 0.1;
+  EXPECT_THROW(resumed.reset_map(VoxelGrid(other.map), clock), std::invalid_argument);
+  IorClockState bad = clock;
+  bad.last_stamp_s = bad.first_stamp_s - 1.0;
+  EXPECT_THROW(resumed.reset_map(stored, bad), std::invalid_argument);
+  EXPECT_EQ(resumed.clock_state(), whole.clock_state());
+}
+
 TEST_F(PerceptionEx, MapIsBitIdenticalForOneAndTwoThreads) {
   auto run = [&](int threads) {
     tbb::task_arena arena(threads);
