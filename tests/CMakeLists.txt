@@ -46,6 +46,12 @@ vsep_set_warnings(gen_gain_maps)
 vsep_add_test(test_saliency SOURCES test_saliency.cpp LABELS unit)
 vsep_add_test(test_saliency_photos SOURCES test_saliency_photos.cpp LABELS regression)
 vsep_add_test(test_perception SOURCES test_perception.cpp LABELS unit)
+# Label regression on data/maps/e_x_start.* and data/scans/e_x_flight (see data/README.md);
+# gen_perception_regression regenerates them.
+vsep_add_test(test_perception_regression SOURCES test_perception_regression.cpp LABELS regression)
+add_executable(gen_perception_regression tools/gen_perception_regression.cpp)
+target_link_libraries(gen_perception_regression PRIVATE vsep_test_support)
+vsep_set_warnings(gen_perception_regression)
 vsep_add_test(test_engine SOURCES test_engine.cpp LABELS unit)
 # integrate() against plan() on two threads; scripts/test.sh also runs it in a TSan build.
 vsep_add_test(test_engine_threads SOURCES test_engine_threads.cpp LABELS unit)

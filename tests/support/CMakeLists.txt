@@ -14,6 +14,7 @@ target_sources(vsep_test_support PRIVATE
   octomap_reference.cpp
   demo_scans.cpp
   reference_integration.cpp
+  perception_regression.cpp
 )
 target_include_directories(vsep_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(vsep_test_support PUBLIC VSEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
