@@ -11,6 +11,7 @@ target_sources(vsep_bench PRIVATE
   bench_map_scene.cpp
   bench_saliency_projection.cpp
   bench_saliency.cpp
+  bench_perception.cpp
 )
 target_link_libraries(vsep_bench PRIVATE vsep_test_support benchmark::benchmark benchmark::benchmark_main)
 vsep_set_warnings(vsep_bench)

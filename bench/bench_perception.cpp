@@ -1,0 +1,102 @@
+// BM_Perception/vsep: one camera frame through the whole perception pipeline
+// (Perception::integrate: saliency image, depth integration, map-scene update, saliency
+// projection, IOR) on the arena map, at render scale 0.25 (320 x 180) and at the full
+// 1280 x 720, on one thread (the target of issue #5 is for one core).
+//
+// Frozen inputs (do not change, or results stop being comparable): data/scenes/arena.yaml
+// with the Table I camera (noiseless), r = 0.2 m; the map is built by the frames of a full
+// turn on the spot at the scene's start followed by a flight to (4.0, 3.0, 1.0) yaw 0; the
+// timed frame is the last of them, integrated again and again with its stamp advanced by
+// 0.25 s per iteration (the map is in its steady state: the frame changes few voxels, as a
+// frame of a hovering robot would). The per-step split is reported as counters (ms per
+// frame, from PerceptionTimings).
+
+#include <benchmark/benchmark.h>
+#include <tbb/task_arena.h>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "support/sim_frames.hpp"
+#include "support/test_paths.hpp"
+#include "vsep/engine/perception.hpp"
+#include "vsep/io/scene_file.hpp"
+
+namespace vsep {
+namespace {
+
+struct Fixture {
+  std::unique_ptr<sim::World> world;
+  std::unique_ptr<sim::SimCamera> camera;
+  std::vector<CameraFrame> frames;
+};
+
+const Fixture& fixture(double scale) {
+  static std::map<double, Fixture> cache;
+  auto it = cache.find(scale);
+  if (it != cache.end()) return it->second;
+  Fixture f;
+  f.world = std::make_unique<sim::World>(io::load_scene(test::data_path("scenes/arena.yaml")));
+  sim::CameraConfig cc;
+  cc.render_scale = scale;
+  f.camera = std::make_unique<sim::SimCamera>(*f.world, cc);
+  const State4 start = f.world->start();
+  std::vector<State4> path = test::turn_on_the_spot(start);
+  path.push_back({Vec3d(4.0, 3.0, 1.0), 0.0});
+  sim::SimRobot robot(*f.camera, start, sim::RobotConfig{});
+  (void)robot.follow(path, [&](const CameraFrame& frame) { f.frames.push_back(frame); });
+  return cache.emplace(scale, std::move(f)).first->second;
+}
+
+void BM_Perception(benchmark::State& state) {
+  const double scale = static_cast<double>(state.range(0)) / 100.0;
+  tbb::task_arena arena(static_cast<int>(state.range(1)));
+  const Fixture& fx = fixture(scale);
+  PerceptionConfig pc;
+  pc.map.bounds = fx.world->bounds();
+  pc.map.resolution_m = 0.2;
+  pc.render_scale = scale;
+  Perception p(pc);
+  arena.execute([&] {
+    for (const CameraFrame& f : fx.frames)
+      if (!p.integrate(f).ok()) state.SkipWithError("a warm-up frame was rejected");
+  });
+  CameraFrame frame = fx.frames.back();
+  PerceptionTimings sum;
+  FrameResult r;
+  for (auto _ : state) {
+    frame.stamp_s += 0.25;
+    arena.execute([&] { r = p.integrate(frame); });
+    if (!r.ok()) {
+      state.SkipWithError(r.message.c_str());
+      break;
+    }
+    sum.saliency_ms += r.timings.saliency_ms;
+    sum.integration_ms += r.timings.integration_ms;
+    sum.scene_ms += r.timings.scene_ms;
+    sum.projection_ms += r.timings.projection_ms;
+    sum.ior_ms += r.timings.ior_ms;
+    benchmark::DoNotOptimize(r);
+  }
+  const auto avg = [&](double ms) {
+    return benchmark::Counter(ms, benchmark::Counter::kAvgIterations);
+  };
+  state.counters["saliency_ms"] = avg(sum.saliency_ms);
+  state.counters["integration_ms"] = avg(sum.integration_ms);
+  state.counters["scene_ms"] = avg(sum.scene_ms);
+  state.counters["projection_ms"] = avg(sum.projection_ms);
+  state.counters["ior_ms"] = avg(sum.ior_ms);
+  state.counters["salient_voxels"] = static_cast<double>(p.map().salient_voxels().size());
+  state.SetLabel(std::to_string(frame.K.width) + "x" + std::to_string(frame.K.height));
+}
+BENCHMARK(BM_Perception)
+    ->Name("BM_Perception/vsep")
+    ->ArgNames({"scale", "threads"})
+    ->Args({25, 1})
+    ->Args({100, 1})
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace vsep
