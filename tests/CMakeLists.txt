@@ -55,6 +55,12 @@ add_executable(gen_perception_regression tools/gen_perception_regression.cpp)
 target_link_libraries(gen_perception_regression PRIVATE vsep_test_support)
 vsep_set_warnings(gen_perception_regression)
 vsep_add_test(test_engine SOURCES test_engine.cpp LABELS unit)
+# The deadline contract measures wall time: it runs alone (ctest RUN_SERIAL), not next to
+# another test competing for the two cores.
+set(serial_file "${CMAKE_CURRENT_BINARY_DIR}/test_engine_serial.cmake")
+file(WRITE "${serial_file}"
+     "set_tests_properties(EngineEx.ReturnsWithinFiveMillisecondsOfTheDeadline PROPERTIES RUN_SERIAL TRUE)\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${serial_file}")
 # integrate() against plan() on two threads; scripts/test.sh also runs it in a TSan build.
 vsep_add_test(test_engine_threads SOURCES test_engine_threads.cpp LABELS unit)
 vsep_add_test(test_engine_threads_tsan SOURCES test_engine_threads.cpp PREFIX "tsan." LABELS tsan)

@@ -1,16 +1,13 @@
 #include "vsep/io/map_export.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "vsep/io/atomic_file.hpp"
 
 namespace vsep::io {
 namespace {
@@ -361,42 +358,10 @@ cv::Mat render_map_png(const VoxelGrid& grid, const std::filesystem::path& path,
 // --- files -------------------------------------------------------------------------
 
 void write_file_atomically(const std::filesystem::path& path, std::span<const uint8_t> bytes) {
-  // A unique temporary next to the target (same file system, so the rename is atomic).
-  std::string tmpl = path.string() + ".tmp.XXXXXX";
-  const int fd = ::mkstemp(tmpl.data());
-  if (fd < 0)
-    throw MapExportError(path.string() +
-                         ": cannot create a temporary file: " + std::strerror(errno));
-  const std::filesystem::path tmp = tmpl;
-  const auto give_up = [&](const std::string& what, int err) {
-    ::close(fd);
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw MapExportError(path.string() + ": " + what + ": " + std::strerror(err) +
-                         " (the previous file, if any, is intact)");
-  };
-  if (::fchmod(fd, 0644) != 0) give_up("cannot set permissions", errno);
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) give_up("write failed", n < 0 ? errno : ENOSPC);
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) give_up("cannot flush", errno);
-  if (::close(fd) != 0) {
-    const int err = errno;
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw MapExportError(path.string() + ": cannot close: " + std::strerror(err));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw MapExportError(path.string() +
-                         ": cannot rename the temporary file over it: " + ec.message());
+  try {
+    write_file_atomic(path, bytes);
+  } catch (const AtomicWriteError& e) {
+    throw MapExportError(e.what());
   }
 }
 
