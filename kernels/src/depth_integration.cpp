@@ -6,8 +6,11 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <cassert>
 #include <deque>
 #include <limits>
+#include <optional>
 
 #include "vsep/kernels/dda.hpp"
 
@@ -17,9 +20,20 @@ namespace {
 constexpr uint8_t kMarkFree = 1;
 constexpr uint8_t kMarkOccupied = 2;
 
+/// Per-ray outcome counters of one thread.
+struct RayCounts {
+  std::size_t rays = 0, skipped = 0, clipped_range = 0, clipped_extent = 0;
+  void add_to(IntegrationResult& r) const {
+    r.rays += rays;
+    r.rays_skipped += skipped;
+    r.rays_clipped_range += clipped_range;
+    r.rays_clipped_extent += clipped_extent;
+  }
+};
+
 /// Voxel marks of one scan, in sparse 8^3 blocks (one byte per voxel). Blocks live in a
 /// deque so that the pointer a ray walk holds stays valid while new blocks are added.
-class MarkSet {
+class MarkSet : public RayCounts {
  public:
   using Marks = std::array<uint8_t, kBlockVoxels>;
 
@@ -43,8 +57,6 @@ class MarkSet {
   [[nodiscard]] std::size_t size() const { return keys_.size(); }
   [[nodiscard]] const BlockKey& key(std::size_t j) const { return keys_[j]; }
   [[nodiscard]] const Marks& marks(std::size_t j) const { return marks_[j]; }
-
-  std::size_t rays = 0, skipped = 0, clipped_range = 0, clipped_extent = 0;
 
  private:
   tsl::robin_map<BlockKey, uint32_t, KeyHash> index_;
@@ -259,7 +271,7 @@ struct Segment {
 };
 
 /// Range cut and extent clip of the ray origin -> endpoint; false when it stores nothing.
-bool prepare(const RayContext& c, const Vec3d& endpoint, MarkSet& marks, Segment& seg) {
+bool prepare(const RayContext& c, const Vec3d& endpoint, RayCounts& marks, Segment& seg) {
   if (!endpoint.allFinite()) {
     ++marks.skipped;
     return false;
@@ -325,10 +337,7 @@ IntegrationResult integrate(VoxelGrid& grid, std::size_t rows, TraceRows&& trace
   MarkSet merged;
   for (const MarkSet& m : local) {
     m.merge_into(merged);
-    result.rays += m.rays;
-    result.rays_skipped += m.skipped;
-    result.rays_clipped_range += m.clipped_range;
-    result.rays_clipped_extent += m.clipped_extent;
+    m.add_to(result);
   }
 
   std::vector<uint32_t> order(merged.size());
@@ -597,6 +606,460 @@ class TileWalker {
   TileRays t_;
 };
 
+
+// ---- depth images, dense path: the scan's voxel set decided voxel by voxel ---------------
+//
+// The result of a scan is a set: the voxels some ray's walk visits (free) and the end
+// voxels of measured rays (occupied). Near the camera hundreds of rays cross each voxel, so
+// instead of walking rays this path decides membership per voxel of the local box around
+// the camera (the range sphere's bounding box, a few 10^5 voxels), with the per-ray walk only
+// where the decision is not robust:
+//   1. Per pixel: the ray's segment (prepare(), as the per-ray path), its end voxel marked
+//      occupied in a dense byte map, its reach (camera z of the end) kept in a max pyramid,
+//      and its exact walk near the camera (the few voxels whose cube touches the camera;
+//      which of them a walk visits depends on ties at t = 0, so they are walked exactly).
+//   2. Per voxel V of the box, not occupied and not at the camera: V's projection (its cube
+//      clipped to the camera's front half space) bounds the pixels whose rays meet it; the
+//      pyramid prunes pixel blocks whose rays all end before V's nearest camera z. For the
+//      remaining pixels a ray-box test with margin kRobust decides "the segment passes
+//      through V's interior and on" (visited; a DDA in floating point visits every voxel whose
+//      interior the segment crosses by far more than its rounding) or "the segment keeps
+//      kRobust away from V" (not visited). Anything in between (rays along faces, ends on a
+//      face) is settled by that ray's exact Amanatides-Woo walk (traverse()'s DdaWalk on the
+//      segment of the per-ray path), so the set equals the per-ray DDA union exactly.
+// The path applies when the camera lies inside the map extent and the box is small
+// (kMaxDenseVoxels); otherwise the per-ray tile walks above are used.
+
+constexpr double kRobust = 1e-4;  // voxel units; rounding of the tests is ~1e-6 at most
+constexpr double kNearZ = 1e-6;   // camera z (voxel units) treated as "at the camera"
+constexpr std::size_t kMaxDenseVoxels = std::size_t{1} << 22;
+
+struct DenseBox {
+  int32_t lo[3], hi[3];  // inclusive voxel keys
+  int32_t n[3];
+  [[nodiscard]] std::size_t size() const {
+    return static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]) *
+           static_cast<std::size_t>(n[2]);
+  }
+  [[nodiscard]] std::size_t index(int32_t x, int32_t y, int32_t z) const {
+    return (static_cast<std::size_t>(z - lo[2]) * static_cast<std::size_t>(n[1]) +
+            static_cast<std::size_t>(y - lo[1])) *
+               static_cast<std::size_t>(n[0]) +
+           static_cast<std::size_t>(x - lo[0]);
+  }
+};
+
+/// The box of voxels any ray of the scan can reach: the range sphere's bounding box (plus a
+/// voxel for rounding) within the extent. Empty optional when it is too large.
+std::optional<DenseBox> dense_box(const VoxelGrid& grid, const RayContext& c) {
+  if (!c.origin_inside) return std::nullopt;
+  const Vec3d s = c.origin * c.inv_r;
+  const double reach = c.max_range * c.inv_r + 2.0;
+  const VoxelKey elo = grid.extent_min_key(), ehi = grid.extent_max_key();
+  const int32_t emin[3] = {elo.x, elo.y, elo.z}, emax[3] = {ehi.x, ehi.y, ehi.z};
+  DenseBox b{};
+  std::size_t volume = 1;
+  for (int a = 0; a < 3; ++a) {
+    const double lo = std::max(s[a] - reach, static_cast<double>(emin[a]));
+    const double hi = std::min(s[a] + reach, static_cast<double>(emax[a]));
+    b.lo[a] = static_cast<int32_t>(std::floor(lo));
+    b.hi[a] = static_cast<int32_t>(std::floor(hi));
+    b.n[a] = b.hi[a] - b.lo[a] + 1;
+    volume *= static_cast<std::size_t>(b.n[a]);
+    if (volume > kMaxDenseVoxels) return std::nullopt;
+  }
+  return b;
+}
+
+/// Max pyramid of the rays' reach over 2^k x 2^k lattice pixel blocks.
+class ReachPyramid {
+ public:
+  ReachPyramid(std::vector<float> level0, int w, int h) {
+    levels_.push_back({std::move(level0), w, h});
+    while (w > 1 || h > 1) {
+      const int w2 = (w + 1) / 2, h2 = (h + 1) / 2;
+      std::vector<float> up(static_cast<std::size_t>(w2) * static_cast<std::size_t>(h2));
+      const Level& lv = levels_.back();
+      for (int y = 0; y < h2; ++y)
+        for (int x = 0; x < w2; ++x) {
+          float m = lv.at(2 * x, 2 * y);
+          if (2 * x + 1 < w) m = std::max(m, lv.at(2 * x + 1, 2 * y));
+          if (2 * y + 1 < h) m = std::max(m, lv.at(2 * x, 2 * y + 1));
+          if (2 * x + 1 < w && 2 * y + 1 < h) m = std::max(m, lv.at(2 * x + 1, 2 * y + 1));
+          up[static_cast<std::size_t>(y * w2 + x)] = m;
+        }
+      levels_.push_back({std::move(up), w2, h2});
+      w = w2;
+      h = h2;
+    }
+  }
+  [[nodiscard]] int levels() const { return static_cast<int>(levels_.size()); }
+  [[nodiscard]] float at(int level, int x, int y) const {
+    return levels_[static_cast<std::size_t>(level)].at(x, y);
+  }
+  [[nodiscard]] float top() const { return levels_.back().at(0, 0); }
+
+ private:
+  struct Level {
+    std::vector<float> v;
+    int w, h;
+    [[nodiscard]] float at(int x, int y) const {
+      return v[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+               static_cast<std::size_t>(x)];
+    }
+  };
+  std::vector<Level> levels_;
+};
+
+enum class Verdict { kNo, kYes, kUnsure };
+
+class DenseScan {
+ public:
+  DenseScan(const DepthScan& scan, const DenseBox& box) : scan_(scan), box_(box) {
+    const Eigen::Matrix3d& R = scan.R;
+    const double st = scan.stride;
+    wu_ = R.col(0) * (st / scan.K.fx);
+    wv_ = R.col(1) * (st / scan.K.fy);
+    w0_ = R.col(2) - R.col(0) * (scan.K.cx / scan.K.fx) - R.col(1) * (scan.K.cy / scan.K.fy);
+    Rt_ = R.transpose();
+    for (int a = 0; a < 3; ++a) {
+      near_lo_[a] = static_cast<int32_t>(std::ceil(scan.s[a] - 1.0 - kRobust));
+      near_hi_[a] = static_cast<int32_t>(std::floor(scan.s[a] + kRobust));
+    }
+  }
+
+  IntegrationResult run(VoxelGrid& grid) {
+    const int lw = scan_.lattice_w, lh = scan_.lattice_h;
+    occupied_.assign(box_.size(), 0);
+    free_.assign(box_.size(), 0);
+    std::vector<float> reach(static_cast<std::size_t>(lw) * static_cast<std::size_t>(lh), 0.0f);
+    t_.assign(reach.size(), 0.0f);
+
+    struct Local {
+      RayCounts counts;
+      std::array<uint8_t, 8> near{};
+    };
+    tbb::enumerable_thread_specific<Local> local;
+    tbb::parallel_for(tbb::blocked_range<int>(0, lh, 4), [&](const tbb::blocked_range<int>& rg) {
+      Local& l = local.local();
+      for (int iv = rg.begin(); iv != rg.end(); ++iv)
+        for (int iu = 0; iu < lw; ++iu) {
+          const std::size_t j = static_cast<std::size_t>(iv) * static_cast<std::size_t>(lw) +
+                                static_cast<std::size_t>(iu);
+          Segment seg;
+          if (!segment(iu, iv, l.counts, seg)) continue;
+          const float t = std::max(
+              static_cast<float>(scan_.R.col(2).dot(seg.b - scan_.s)), 1e-30f);  // camera z
+          reach[j] = t;
+          t_[j] = seg.end_mark == 0 ? -t : t;  // negative: the end voxel is not visited
+          if (seg.end_mark == kMarkOccupied) {
+            const std::size_t e = end_index(seg);
+            std::atomic_ref<uint8_t>(occupied_[e]).store(1, std::memory_order_relaxed);
+          }
+          walk_near(seg, l.near);
+        }
+    });
+    pyramid_.emplace(std::move(reach), lw, lh);
+
+    IntegrationResult result;
+    std::array<uint8_t, 8> near{};
+    for (const Local& l : local) {
+      l.counts.add_to(result);
+      for (std::size_t i = 0; i < near.size(); ++i)
+        near[i] |= l.near[i];
+    }
+
+    // 2. Per voxel, rows of the box in parallel (each voxel written by one task only).
+    const std::size_t rows = static_cast<std::size_t>(box_.n[1]) * static_cast<std::size_t>(box_.n[2]);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 16),
+                      [&](const tbb::blocked_range<std::size_t>& rg) {
+                        for (std::size_t r = rg.begin(); r != rg.end(); ++r) {
+                          const auto y = box_.lo[1] + static_cast<int32_t>(r % static_cast<std::size_t>(box_.n[1]));
+                          const auto z = box_.lo[2] + static_cast<int32_t>(r / static_cast<std::size_t>(box_.n[1]));
+                          for (int32_t x = box_.lo[0]; x <= box_.hi[0]; ++x) {
+                            const std::size_t i = box_.index(x, y, z);
+                            if (occupied_[i] || is_near(x, y, z)) continue;
+                            free_[i] = visited(x, y, z) ? 1 : 0;
+                          }
+                        }
+                      });
+    for (int32_t z = near_lo_[2]; z <= near_hi_[2]; ++z)
+      for (int32_t y = near_lo_[1]; y <= near_hi_[1]; ++y)
+        for (int32_t x = near_lo_[0]; x <= near_hi_[0]; ++x)
+          if (near[near_slot(x, y, z)] && in_box(x, y, z)) free_[box_.index(x, y, z)] = 1;
+    return apply(grid, std::move(result));
+  }
+
+ private:
+  /// The segment of lattice pixel (iu, iv) exactly as the per-ray path computes it.
+  bool segment(int iu, int iv, RayCounts& counts, Segment& seg) const {
+    const int u = iu * scan_.stride, v = iv * scan_.stride;
+    const double z = scan_.depth.ptr<float>(v)[u];
+    if (!std::isfinite(z) || z <= 0.0) {
+      ++counts.skipped;
+      return false;
+    }
+    const Vec3d p_C = scan_.K.unproject(u, v) * z;
+    return prepare(scan_.ctx, scan_.ctx.origin + scan_.R * p_C, counts, seg);
+  }
+
+  [[nodiscard]] std::size_t end_index(const Segment& seg) const {
+    const int32_t x = ifloor(seg.b.x()), y = ifloor(seg.b.y()), z = ifloor(seg.b.z());
+    assert(in_box(x, y, z));
+    return box_.index(x, y, z);
+  }
+  [[nodiscard]] bool in_box(int32_t x, int32_t y, int32_t z) const {
+    return x >= box_.lo[0] && x <= box_.hi[0] && y >= box_.lo[1] && y <= box_.hi[1] &&
+           z >= box_.lo[2] && z <= box_.hi[2];
+  }
+  [[nodiscard]] bool is_near(int32_t x, int32_t y, int32_t z) const {
+    return x >= near_lo_[0] && x <= near_hi_[0] && y >= near_lo_[1] && y <= near_hi_[1] &&
+           z >= near_lo_[2] && z <= near_hi_[2];
+  }
+  [[nodiscard]] std::size_t near_slot(int32_t x, int32_t y, int32_t z) const {
+    return static_cast<std::size_t>((x - near_lo_[0]) | ((y - near_lo_[1]) << 1) |
+                                    ((z - near_lo_[2]) << 2));
+  }
+
+  /// Exact walk of the segment while it is in the voxels at the camera (keys only move away
+  /// from the start on each axis, so once outside that key box it never returns).
+  void walk_near(const Segment& seg, std::array<uint8_t, 8>& near) const {
+    detail::DdaWalk w(seg.a, seg.b, 1.0);
+    for (;;) {
+      if (!is_near(w.key[0], w.key[1], w.key[2])) return;
+      if (w.remaining > 0 || seg.end_mark != 0) near[near_slot(w.key[0], w.key[1], w.key[2])] = 1;
+      if (w.remaining == 0) return;
+      (void)w.advance();
+    }
+  }
+
+  /// Does the exact walk of pixel (iu, iv) visit voxel k other than as an excluded end?
+  bool exact(int iu, int iv, const int32_t k[3]) const {
+    RayCounts ignored;
+    Segment seg;
+    if (!segment(iu, iv, ignored, seg)) return false;
+    detail::DdaWalk w(seg.a, seg.b, 1.0);
+    for (;;) {
+      bool past = false, here = true;
+      for (int a = 0; a < 3; ++a) {
+        const int32_t diff = w.key[a] - k[a];
+        if (diff != 0) here = false;
+        if (w.step[a] == 0 ? diff != 0 : diff * w.step[a] > 0) past = true;
+      }
+      if (past) return false;
+      if (here) return w.remaining > 0 || seg.end_mark != 0;
+      if (w.remaining == 0) return false;
+      (void)w.advance();
+    }
+  }
+
+  /// Robust test of pixel (iu, iv) against the voxel with low corner c (relative to the
+  /// camera, voxel units): the segment is [0, |t|] along the pixel's direction w.
+  [[nodiscard]] Verdict test(int iu, int iv, const Vec3d& c) const {
+    const float tf = t_[static_cast<std::size_t>(iv) * static_cast<std::size_t>(scan_.lattice_w) +
+                        static_cast<std::size_t>(iu)];
+    if (tf == 0.0f) return Verdict::kNo;  // no ray
+    const double t = std::abs(static_cast<double>(tf));
+    const Vec3d w = w0_ + wu_ * iu + wv_ * iv;
+    double in_lo = 0.0, in_hi = t, out_lo = 0.0, out_hi = t;
+    for (int a = 0; a < 3; ++a) {
+      const double lo = c[a], hi = c[a] + 1.0;
+      if (w[a] == 0.0) {
+        if (lo - kRobust > 0.0 || hi + kRobust < 0.0) return Verdict::kNo;
+        if (!(lo + kRobust < 0.0 && hi - kRobust > 0.0)) in_hi = -1.0;
+        continue;
+      }
+      const double inv = 1.0 / w[a];
+      double i0 = (lo + kRobust) * inv, i1 = (hi - kRobust) * inv;
+      double o0 = (lo - kRobust) * inv, o1 = (hi + kRobust) * inv;
+      if (inv < 0.0) {
+        std::swap(i0, i1);
+        std::swap(o0, o1);
+      }
+      in_lo = std::max(in_lo, i0);
+      in_hi = std::min(in_hi, i1);
+      out_lo = std::max(out_lo, o0);
+      out_hi = std::min(out_hi, o1);
+    }
+    if (out_lo > out_hi) return Verdict::kNo;
+    if (!(in_lo < in_hi)) return Verdict::kUnsure;
+    if (tf > 0.0f) return Verdict::kYes;
+    // The end voxel does not count: the end must lie robustly outside V.
+    const Vec3d e = w * t;
+    bool outside = false, inside = true;
+    for (int a = 0; a < 3; ++a) {
+      if (e[a] < c[a] - kRobust || e[a] > c[a] + 1.0 + kRobust) outside = true;
+      if (!(e[a] > c[a] + kRobust && e[a] < c[a] + 1.0 - kRobust)) inside = false;
+    }
+    return outside ? Verdict::kYes : (inside ? Verdict::kNo : Verdict::kUnsure);
+  }
+
+  [[nodiscard]] bool pixel(int iu, int iv, const Vec3d& c, const int32_t k[3]) const {
+    const Verdict v = test(iu, iv, c);
+    return v == Verdict::kYes || (v == Verdict::kUnsure && exact(iu, iv, k));
+  }
+
+  struct Query {
+    Vec3d c;        // low corner relative to the camera
+    int32_t k[3];   // the voxel
+    double z_min;   // nearest camera z of the voxel
+    int u0, u1, v0, v1;  // lattice pixel rectangle
+  };
+
+  bool descend(const Query& q, int level, int bx, int by) const {
+    if (static_cast<double>(pyramid_->at(level, bx, by)) < q.z_min - kRobust) return false;
+    const int x0 = std::max(bx << level, q.u0), x1 = std::min(((bx + 1) << level) - 1, q.u1);
+    const int y0 = std::max(by << level, q.v0), y1 = std::min(((by + 1) << level) - 1, q.v1);
+    if (x0 > x1 || y0 > y1) return false;
+    if (level == 0) return pixel(bx, by, q.c, q.k);
+    for (int cy = 0; cy < 2; ++cy)
+      for (int cx = 0; cx < 2; ++cx) {
+        const int nx = 2 * bx + cx, ny = 2 * by + cy;
+        if ((nx << (level - 1)) > q.u1 || (ny << (level - 1)) > q.v1) continue;
+        if (descend(q, level - 1, nx, ny)) return true;
+      }
+    return false;
+  }
+
+  /// Is voxel (x, y, z), not at the camera, visited by some ray's walk (not as an excluded end)?
+  bool visited(int32_t x, int32_t y, int32_t z) const {
+    Query q;
+    q.k[0] = x;
+    q.k[1] = y;
+    q.k[2] = z;
+    q.c = Vec3d(x - scan_.s.x(), y - scan_.s.y(), z - scan_.s.z());
+    Vec3d p[8];
+    const Vec3d p0 = Rt_ * q.c;
+    double z_min = std::numeric_limits<double>::infinity(), z_max = -z_min;
+    for (int i = 0; i < 8; ++i) {
+      p[i] = p0;
+      if (i & 1) p[i] += Rt_.col(0);
+      if (i & 2) p[i] += Rt_.col(1);
+      if (i & 4) p[i] += Rt_.col(2);
+      z_min = std::min(z_min, p[i].z());
+      z_max = std::max(z_max, p[i].z());
+    }
+    if (z_max <= kNearZ) return false;  // behind the camera
+    if (static_cast<double>(pyramid_->top()) < z_min - kRobust) return false;
+    q.z_min = z_min;
+    // Bounding rectangle of the projection of the cube clipped to z >= kNearZ.
+    double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
+    auto add = [&](double px, double py, double pz) {
+      xmin = std::min(xmin, px / pz);
+      xmax = std::max(xmax, px / pz);
+      ymin = std::min(ymin, py / pz);
+      ymax = std::max(ymax, py / pz);
+    };
+    for (int i = 0; i < 8; ++i) {
+      if (p[i].z() >= kNearZ) add(p[i].x(), p[i].y(), p[i].z());
+      for (int bit = 1; bit < 8; bit <<= 1) {
+        if (i & bit) continue;
+        const Vec3d& a = p[i];
+        const Vec3d& b = p[i | bit];
+        if ((a.z() < kNearZ) != (b.z() < kNearZ)) {
+          const double f = (kNearZ - a.z()) / (b.z() - a.z());
+          add(a.x() + f * (b.x() - a.x()), a.y() + f * (b.y() - a.y()), kNearZ);
+        }
+      }
+    }
+    const PinholeIntrinsics& K = scan_.K;
+    const double st = scan_.stride;
+    const auto lattice = [&](double v, double f, double c0, int n, bool up) {
+      const double l = (f * v + c0) / st;
+      const double r = up ? std::ceil(l) + 1.0 : std::floor(l) - 1.0;
+      return static_cast<int>(std::clamp(r, -1.0, static_cast<double>(n)));
+    };
+    q.u0 = std::max(0, lattice(xmin, K.fx, K.cx, scan_.lattice_w, false));
+    q.u1 = std::min(scan_.lattice_w - 1, lattice(xmax, K.fx, K.cx, scan_.lattice_w, true));
+    q.v0 = std::max(0, lattice(ymin, K.fy, K.cy, scan_.lattice_h, false));
+    q.v1 = std::min(scan_.lattice_h - 1, lattice(ymax, K.fy, K.cy, scan_.lattice_h, true));
+    if (q.u0 > q.u1 || q.v0 > q.v1) return false;
+    // The pixel at the projected centre first: inside the free volume it settles the voxel.
+    const Vec3d pc = p0 + 0.5 * (Rt_.col(0) + Rt_.col(1) + Rt_.col(2));
+    if (pc.z() > kNearZ) {
+      const double uc = (K.fx * pc.x() / pc.z() + K.cx) / st,
+                   vc = (K.fy * pc.y() / pc.z() + K.cy) / st;
+      if (uc > -0.5 && vc > -0.5 && uc < scan_.lattice_w - 0.5 && vc < scan_.lattice_h - 0.5 &&
+          test(static_cast<int>(uc + 0.5), static_cast<int>(vc + 0.5), q.c) == Verdict::kYes)
+        return true;
+    }
+    int level = 0;
+    while (level + 1 < pyramid_->levels() &&
+           ((q.u1 >> level) - (q.u0 >> level) > 1 || (q.v1 >> level) - (q.v0 >> level) > 1))
+      ++level;
+    for (int by = q.v0 >> level; by <= (q.v1 >> level); ++by)
+      for (int bx = q.u0 >> level; bx <= (q.u1 >> level); ++bx)
+        if (descend(q, level, bx, by)) return true;
+    return false;
+  }
+
+  /// Applies the marks block by block in key order (z, y, x), like the per-ray path.
+  IntegrationResult apply(VoxelGrid& grid, IntegrationResult result) {
+    const int32_t blo[3] = {box_.lo[0] >> kBlockShift, box_.lo[1] >> kBlockShift,
+                            box_.lo[2] >> kBlockShift};
+    const int32_t bhi[3] = {box_.hi[0] >> kBlockShift, box_.hi[1] >> kBlockShift,
+                            box_.hi[2] >> kBlockShift};
+    std::vector<BlockKey> marked;
+    for (int32_t bz = blo[2]; bz <= bhi[2]; ++bz)
+      for (int32_t by = blo[1]; by <= bhi[1]; ++by)
+        for (int32_t bx = blo[0]; bx <= bhi[0]; ++bx) {
+          const BlockKey b{bx, by, bz};
+          if (any_marked(b)) marked.push_back(b);
+        }
+    std::size_t new_blocks = 0;
+    for (const BlockKey& b : marked)
+      new_blocks += grid.find_block(b) == nullptr ? 1 : 0;
+    if (grid.would_exceed_memory(new_blocks))
+      return reject(IntegrationStatus::kMemoryCapExceeded,
+                    "scan needs " + std::to_string(new_blocks) +
+                        " new blocks, which would exceed max_memory_bytes = " +
+                        std::to_string(grid.config().max_memory_bytes));
+    const std::size_t blocks_before = grid.num_blocks();
+    for (const BlockKey& b : marked) {
+      const uint32_t index = grid.get_or_allocate(b);
+      bool changed = false;
+      for (int i = 0; i < kBlockVoxels; ++i) {
+        const VoxelKey k = voxel_of(b, i);
+        if (!in_box(k.x, k.y, k.z)) continue;
+        const std::size_t j = box_.index(k.x, k.y, k.z);
+        if (!occupied_[j] && !free_[j]) continue;
+        const bool hit = occupied_[j] != 0;
+        changed |= grid.update_occupancy(index, i, hit);
+        ++(hit ? result.voxels_hit : result.voxels_miss);
+      }
+      if (changed) result.blocks_changed.push_back(index);
+    }
+    result.blocks_allocated = grid.num_blocks() - blocks_before;
+    std::sort(result.blocks_changed.begin(), result.blocks_changed.end());
+    return result;
+  }
+
+  [[nodiscard]] bool any_marked(const BlockKey& b) const {
+    const int32_t x0 = std::max(b.x << kBlockShift, box_.lo[0]),
+                  x1 = std::min((b.x << kBlockShift) + kBlockMask, box_.hi[0]);
+    const int32_t y0 = std::max(b.y << kBlockShift, box_.lo[1]),
+                  y1 = std::min((b.y << kBlockShift) + kBlockMask, box_.hi[1]);
+    const int32_t z0 = std::max(b.z << kBlockShift, box_.lo[2]),
+                  z1 = std::min((b.z << kBlockShift) + kBlockMask, box_.hi[2]);
+    for (int32_t z = z0; z <= z1; ++z)
+      for (int32_t y = y0; y <= y1; ++y)
+        for (int32_t x = x0; x <= x1; ++x) {
+          const std::size_t j = box_.index(x, y, z);
+          if (occupied_[j] | free_[j]) return true;
+        }
+    return false;
+  }
+
+  const DepthScan& scan_;
+  DenseBox box_;
+  Vec3d w0_, wu_, wv_;  // ray direction of lattice pixel (iu, iv): w0 + iu wu + iv wv
+  Eigen::Matrix3d Rt_;  // world -> camera rotation
+  int32_t near_lo_[3], near_hi_[3];  // keys of the voxels whose cube touches the camera
+  std::vector<uint8_t> occupied_, free_;
+  std::vector<float> t_;  // per lattice pixel: camera z of the end, negative: end excluded
+  std::optional<ReachPyramid> pyramid_;
+};
+
 }  // namespace
 
 const char* to_string(IntegrationStatus s) {
@@ -650,6 +1113,8 @@ IntegrationResult integrate_depth(VoxelGrid& grid, const cv::Mat& depth_m,
                        (depth_m.rows + stride - 1) / stride,
                        make_context(grid, T_W_C.translation(), config),
                        T_W_C.translation() * grid.inv_resolution()};
+  if (const std::optional<DenseBox> box = dense_box(grid, scan.ctx))
+    return DenseScan(scan, *box).run(grid);
   const int tiles_x = (scan.lattice_w + kTile - 1) / kTile,
             tiles_y = (scan.lattice_h + kTile - 1) / kTile;
   return integrate(
