@@ -722,9 +722,13 @@ class DenseScan {
     wv_ = R.col(1) * (st / scan.K.fy);
     w0_ = R.col(2) - R.col(0) * (scan.K.cx / scan.K.fx) - R.col(1) * (scan.K.cy / scan.K.fy);
     Rt_ = R.transpose();
+    box_lo_v_ = scan.ctx.box_lo * scan.ctx.inv_r;
+    box_hi_v_ = scan.ctx.box_hi * scan.ctx.inv_r;
     for (int a = 0; a < 3; ++a) {
       near_lo_[a] = static_cast<int32_t>(std::ceil(scan.s[a] - 1.0 - kRobust));
       near_hi_[a] = static_cast<int32_t>(std::floor(scan.s[a] + kRobust));
+      // Shared near walks need the camera exactly on every face it is near to.
+      if (near_lo_[a] != near_hi_[a] && scan.s[a] != std::floor(scan.s[a])) near_exact_ = false;
     }
   }
 
@@ -740,25 +744,13 @@ class DenseScan {
       std::array<uint8_t, 8> near{};
     };
     tbb::enumerable_thread_specific<Local> local;
-    tbb::parallel_for(tbb::blocked_range<int>(0, lh, 4), [&](const tbb::blocked_range<int>& rg) {
-      Local& l = local.local();
-      for (int iv = rg.begin(); iv != rg.end(); ++iv)
-        for (int iu = 0; iu < lw; ++iu) {
-          const std::size_t j = static_cast<std::size_t>(iv) * static_cast<std::size_t>(lw) +
-                                static_cast<std::size_t>(iu);
-          Segment seg;
-          if (!segment(iu, iv, l.counts, seg)) continue;
-          const float t = std::max(
-              static_cast<float>(scan_.R.col(2).dot(seg.b - scan_.s)), 1e-30f);  // camera z
-          reach[j] = t;
-          t_[j] = seg.end_mark == 0 ? -t : t;  // negative: the end voxel is not visited
-          if (seg.end_mark == kMarkOccupied) {
-            const std::size_t e = end_index(seg);
-            std::atomic_ref<uint8_t>(occupied_[e]).store(1, std::memory_order_relaxed);
-          }
-          walk_near(seg, l.near);
-        }
-    });
+    const int tiles_x = (lw + kTile - 1) / kTile, tiles_y = (lh + kTile - 1) / kTile;
+    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 4),
+                      [&](const tbb::blocked_range<int>& rg) {
+                        Local& l = local.local();
+                        for (int tile = rg.begin(); tile != rg.end(); ++tile)
+                          gather_tile(tile % tiles_x, tile / tiles_x, reach, l.counts, l.near);
+                      });
     pyramid_.emplace(std::move(reach), lw, lh);
 
     IntegrationResult result;
@@ -791,6 +783,123 @@ class DenseScan {
   }
 
  private:
+  /// Segments, reach and end voxels of one 16 x 16 lattice tile, and the walks near the
+  /// camera. When the camera lies exactly on the faces it touches, a walk's first voxels
+  /// depend only on the signs of its direction along those axes (all crossings there tie at
+  /// t = 0 and go x before y before z; the next crossing leaves the camera's voxels), so a
+  /// tile whose rays agree on those signs and all end beyond the camera's voxels is walked
+  /// once; otherwise every ray is walked exactly.
+  void gather_tile(int tx, int ty, std::vector<float>& reach, RayCounts& counts,
+                   std::array<uint8_t, 8>& near) {
+    const int lw = scan_.lattice_w;
+    const int u0 = tx * kTile, v0 = ty * kTile;
+    const int u1 = std::min(u0 + kTile, lw) - 1, v1 = std::min(v0 + kTile, scan_.lattice_h) - 1;
+    bool shared = near_exact_;
+    int sign[3] = {0, 0, 0};
+    for (int a = 0; a < 3 && shared; ++a) {
+      if (near_lo_[a] == near_hi_[a]) continue;
+      for (const int iu : {u0, u1})
+        for (const int iv : {v0, v1}) {
+          const double w = (w0_ + wu_ * iu + wv_ * iv)[a];
+          const int sg = w > 1e-9 ? 1 : (w < -1e-9 ? -1 : 0);
+          if (sg == 0 || (sign[a] != 0 && sg != sign[a])) shared = false;
+          sign[a] = sg;
+        }
+    }
+    float min_t = std::numeric_limits<float>::infinity();
+    for (int iv = v0; iv <= v1; ++iv)
+      for (int iu = u0; iu <= u1; ++iu) {
+        const std::size_t j = static_cast<std::size_t>(iv) * static_cast<std::size_t>(lw) +
+                              static_cast<std::size_t>(iu);
+        if (shared) {
+          const FastRay r = fast_ray(iu, iv, counts);
+          if (r.status == FastRay::kNone) continue;
+          if (r.status == FastRay::kDone) {
+            reach[j] = r.t;
+            min_t = std::min(min_t, r.t);
+            t_[j] = r.end_mark == 0 ? -r.t : r.t;
+            if (r.end_mark == kMarkOccupied)
+              std::atomic_ref<uint8_t>(occupied_[box_.index(r.end[0], r.end[1], r.end[2])])
+                  .store(1, std::memory_order_relaxed);
+            continue;
+          }
+        }
+        Segment seg;
+        if (!segment(iu, iv, counts, seg)) continue;
+        const float t =
+            std::max(static_cast<float>(scan_.R.col(2).dot(seg.b - scan_.s)), 1e-30f);
+        reach[j] = t;
+        min_t = std::min(min_t, t);
+        t_[j] = seg.end_mark == 0 ? -t : t;  // negative: the end voxel is not visited
+        if (seg.end_mark == kMarkOccupied) {
+          const std::size_t e = end_index(seg);
+          std::atomic_ref<uint8_t>(occupied_[e]).store(1, std::memory_order_relaxed);
+        }
+        if (!shared) walk_near(seg, near);
+      }
+    if (!shared || min_t == std::numeric_limits<float>::infinity()) return;
+    // |b - s| >= camera z: rays reaching z >= 2 end outside the camera's voxels.
+    if (min_t >= 2.0f) {
+      int32_t k[3] = {ifloor(scan_.s.x()), ifloor(scan_.s.y()), ifloor(scan_.s.z())};
+      near[near_slot(k[0], k[1], k[2])] = 1;
+      for (int a = 0; a < 3; ++a)
+        if (near_lo_[a] != near_hi_[a] && sign[a] < 0) {
+          --k[a];
+          near[near_slot(k[0], k[1], k[2])] = 1;
+        }
+      return;
+    }
+    RayCounts ignored;
+    for (int iv = v0; iv <= v1; ++iv)
+      for (int iu = u0; iu <= u1; ++iu) {
+        Segment seg;
+        if (segment(iu, iv, ignored, seg)) walk_near(seg, near);
+      }
+  }
+
+  struct FastRay {
+    enum Status { kNone, kDone, kExact } status = kExact;
+    float t = 0.0f;  // camera z of the end, voxel units
+    uint8_t end_mark = 0;
+    int32_t end[3] = {0, 0, 0};
+  };
+
+  /// What prepare() decides for lattice pixel (iu, iv), from the pixel's linear direction
+  /// instead of the exact unprojection, where that cannot change the outcome: every decision
+  /// (range cut, inside the extent, the end voxel) is taken only with a guard band far above
+  /// the difference in rounding (~1e-10 voxel); otherwise kExact asks for prepare() itself.
+  [[nodiscard]] FastRay fast_ray(int iu, int iv, RayCounts& counts) const {
+    FastRay r;
+    const double z = scan_.depth.ptr<float>(iv * scan_.stride)[iu * scan_.stride];
+    if (!(z > 0.0 && z <= std::numeric_limits<float>::max())) {  // NaN, <= 0, inf
+      ++counts.skipped;
+      r.status = FastRay::kNone;
+      return r;
+    }
+    constexpr double kGuard = 1e-6;
+    const Vec3d w = w0_ + wu_ * iu + wv_ * iv;  // unit camera z
+    const double len2 = w.squaredNorm() * z * z;
+    const RayContext& c = scan_.ctx;
+    if (c.min_range > 0.0 && len2 < c.min_range * c.min_range * (1.0 + kGuard)) return r;
+    const double max2 = c.max_range * c.max_range;
+    if (len2 > max2 * (1.0 - kGuard) && len2 < max2 * (1.0 + kGuard)) return r;
+    const bool cut = len2 > max2;
+    const double tz = (cut ? z * (c.max_range / std::sqrt(len2)) : z) * c.inv_r;
+    const Vec3d b = scan_.s + w * tz;
+    for (int a = 0; a < 3; ++a) {
+      if (!(b[a] > box_lo_v_[a] + kGuard && b[a] < box_hi_v_[a] - kGuard)) return r;
+      const int32_t k = ifloor(b[a]);
+      if (b[a] - k < kGuard || b[a] - k > 1.0 - kGuard) return r;
+      r.end[a] = k;
+    }
+    ++counts.rays;
+    if (cut) ++counts.clipped_range;
+    r.status = FastRay::kDone;
+    r.t = std::max(static_cast<float>(tz), 1e-30f);
+    r.end_mark = cut ? uint8_t{0} : kMarkOccupied;
+    return r;
+  }
+
   /// The segment of lattice pixel (iu, iv) exactly as the per-ray path computes it.
   bool segment(int iu, int iv, RayCounts& counts, Segment& seg) const {
     const int u = iu * scan_.stride, v = iv * scan_.stride;
@@ -904,14 +1013,78 @@ class DenseScan {
     int32_t k[3];   // the voxel
     double z_min;   // nearest camera z of the voxel
     int u0, u1, v0, v1;  // lattice pixel rectangle
+    // The projected cube's outline as half planes a u + b v + c <= 0 (unit normals, lattice
+    // pixels, outward); empty when not used (cube at the camera plane).
+    int edges = 0;
+    double ea[8], eb[8], ec[8];
+    /// Some edge has the whole rectangle more than kOutlineMargin outside.
+    [[nodiscard]] bool outside(int x0, int x1, int y0, int y1) const {
+      for (int e = 0; e < edges; ++e)
+        if (ea[e] * (ea[e] > 0.0 ? x0 : x1) + eb[e] * (eb[e] > 0.0 ? y0 : y1) + ec[e] >
+            kOutlineMargin)
+          return true;
+      return false;
+    }
   };
+
+  /// Margin of the outline test in lattice pixels: a pixel this far outside the projected
+  /// cube has a ray missing the cube by far more than kRobust (for z_min >= kOutlineMinZ),
+  /// which the ray-box test would also find.
+  static constexpr double kOutlineMargin = 1.0;
+  static constexpr double kOutlineMinZ = 0.5;
+
+  /// Convex hull (counter-clockwise in (u, v)) of the projected corners, as half planes.
+  static void outline(Query& q, std::array<std::array<double, 2>, 8> pts) {
+    std::sort(pts.begin(), pts.end());
+    std::array<std::array<double, 2>, 16> hull;
+    int n = 0;
+    const auto cross = [](const std::array<double, 2>& o, const std::array<double, 2>& a,
+                          const std::array<double, 2>& b) {
+      return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    };
+    for (int i = 0; i < 8; ++i) {
+      while (n >= 2 && cross(hull[n - 2], hull[n - 1], pts[i]) <= 0.0) --n;
+      hull[n++] = pts[i];
+    }
+    for (int i = 6, lower = n + 1; i >= 0; --i) {
+      while (n >= lower && cross(hull[n - 2], hull[n - 1], pts[i]) <= 0.0) --n;
+      hull[n++] = pts[i];
+    }
+    --n;  // the last point repeats the first
+    q.edges = 0;
+    if (n < 3 || n > 8) return;
+    for (int i = 0; i < n; ++i) {
+      const auto& a = hull[i];
+      const auto& b = hull[(i + 1) % n];
+      const double dx = b[0] - a[0], dy = b[1] - a[1];
+      const double len = std::sqrt(dx * dx + dy * dy);
+      if (!(len > 0.0)) return;
+      // Counter-clockwise in (u, v): the outward normal is (dy, -dx).
+      q.ea[i] = dy / len;
+      q.eb[i] = -dx / len;
+      q.ec[i] = -(q.ea[i] * a[0] + q.eb[i] * a[1]);
+    }
+    q.edges = n;
+  }
 
   bool descend(const Query& q, int level, int bx, int by) const {
     if (static_cast<double>(pyramid_->at(level, bx, by)) < q.z_min - kRobust) return false;
     const int x0 = std::max(bx << level, q.u0), x1 = std::min(((bx + 1) << level) - 1, q.u1);
     const int y0 = std::max(by << level, q.v0), y1 = std::min(((by + 1) << level) - 1, q.v1);
     if (x0 > x1 || y0 > y1) return false;
-    if (level == 0) return pixel(bx, by, q.c, q.k);
+    if (q.outside(x0, x1, y0, y1)) return false;
+    if (level <= 2) {
+      const float z_min = static_cast<float>(q.z_min - kRobust);
+      const int lw = scan_.lattice_w;
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+          const float t = t_[static_cast<std::size_t>(y) * static_cast<std::size_t>(lw) +
+                             static_cast<std::size_t>(x)];
+          if (std::abs(t) < z_min || q.outside(x, x, y, y)) continue;
+          if (pixel(x, y, q.c, q.k)) return true;
+        }
+      return false;
+    }
     for (int cy = 0; cy < 2; ++cy)
       for (int cx = 0; cx < 2; ++cx) {
         const int nx = 2 * bx + cx, ny = 2 * by + cy;
@@ -950,8 +1123,10 @@ class DenseScan {
       ymin = std::min(ymin, py / pz);
       ymax = std::max(ymax, py / pz);
     };
+    bool clipped = false;
     for (int i = 0; i < 8; ++i) {
       if (p[i].z() >= kNearZ) add(p[i].x(), p[i].y(), p[i].z());
+      else clipped = true;
       for (int bit = 1; bit < 8; bit <<= 1) {
         if (i & bit) continue;
         const Vec3d& a = p[i];
@@ -974,6 +1149,7 @@ class DenseScan {
     q.v0 = std::max(0, lattice(ymin, K.fy, K.cy, scan_.lattice_h, false));
     q.v1 = std::min(scan_.lattice_h - 1, lattice(ymax, K.fy, K.cy, scan_.lattice_h, true));
     if (q.u0 > q.u1 || q.v0 > q.v1) return false;
+    q.edges = 0;
     // The pixel at the projected centre first: inside the free volume it settles the voxel.
     const Vec3d pc = p0 + 0.5 * (Rt_.col(0) + Rt_.col(1) + Rt_.col(2));
     if (pc.z() > kNearZ) {
@@ -982,6 +1158,13 @@ class DenseScan {
       if (uc > -0.5 && vc > -0.5 && uc < scan_.lattice_w - 0.5 && vc < scan_.lattice_h - 0.5 &&
           test(static_cast<int>(uc + 0.5), static_cast<int>(vc + 0.5), q.c) == Verdict::kYes)
         return true;
+    }
+    if (!clipped && z_min >= kOutlineMinZ) {
+      std::array<std::array<double, 2>, 8> pts;
+      for (int i = 0; i < 8; ++i)
+        pts[static_cast<std::size_t>(i)] = {(K.fx * p[i].x() / p[i].z() + K.cx) / st,
+                                            (K.fy * p[i].y() / p[i].z() + K.cy) / st};
+      outline(q, pts);
     }
     int level = 0;
     while (level + 1 < pyramid_->levels() &&
@@ -1054,7 +1237,9 @@ class DenseScan {
   DenseBox box_;
   Vec3d w0_, wu_, wv_;  // ray direction of lattice pixel (iu, iv): w0 + iu wu + iv wv
   Eigen::Matrix3d Rt_;  // world -> camera rotation
+  Vec3d box_lo_v_, box_hi_v_;  // the clip box of prepare(), voxel units
   int32_t near_lo_[3], near_hi_[3];  // keys of the voxels whose cube touches the camera
+  bool near_exact_ = true;           // the camera lies exactly on the faces it touches
   std::vector<uint8_t> occupied_, free_;
   std::vector<float> t_;  // per lattice pixel: camera z of the end, negative: end excluded
   std::optional<ReachPyramid> pyramid_;
