@@ -728,7 +728,8 @@ class DenseScan {
       near_lo_[a] = static_cast<int32_t>(std::ceil(scan.s[a] - 1.0 - kRobust));
       near_hi_[a] = static_cast<int32_t>(std::floor(scan.s[a] + kRobust));
       // Shared near walks need the camera exactly on every face it is near to.
-      if (near_lo_[a] != near_hi_[a] && scan.s[a] != std::floor(scan.s[a])) near_exact_ = false;
+      near_axis_[a] = near_lo_[a] != near_hi_[a];
+      if (near_axis_[a] && scan.s[a] != std::floor(scan.s[a])) near_exact_ = false;
     }
   }
 
@@ -742,6 +743,7 @@ class DenseScan {
     struct Local {
       RayCounts counts;
       std::array<uint8_t, 8> near{};
+      uint8_t patterns = 0;
     };
     tbb::enumerable_thread_specific<Local> local;
     const int tiles_x = (lw + kTile - 1) / kTile, tiles_y = (lh + kTile - 1) / kTile;
@@ -749,7 +751,8 @@ class DenseScan {
                       [&](const tbb::blocked_range<int>& rg) {
                         Local& l = local.local();
                         for (int tile = rg.begin(); tile != rg.end(); ++tile)
-                          gather_tile(tile % tiles_x, tile / tiles_x, reach, l.counts, l.near);
+                          gather_tile(tile % tiles_x, tile / tiles_x, reach, l.counts, l.near,
+                                      l.patterns);
                       });
     pyramid_.emplace(std::move(reach), lw, lh);
 
@@ -759,6 +762,8 @@ class DenseScan {
       l.counts.add_to(result);
       for (std::size_t i = 0; i < near.size(); ++i)
         near[i] |= l.near[i];
+      for (int p = 0; p < 8; ++p)
+        if (l.patterns >> p & 1) walk_near_pattern(p, near);
     }
 
     // 2. Per voxel, rows of the box in parallel (each voxel written by one task only).
@@ -783,77 +788,89 @@ class DenseScan {
   }
 
  private:
-  /// Segments, reach and end voxels of one 16 x 16 lattice tile, and the walks near the
-  /// camera. When the camera lies exactly on the faces it touches, a walk's first voxels
-  /// depend only on the signs of its direction along those axes (all crossings there tie at
-  /// t = 0 and go x before y before z; the next crossing leaves the camera's voxels), so a
-  /// tile whose rays agree on those signs and all end beyond the camera's voxels is walked
-  /// once; otherwise every ray is walked exactly.
+  /// Segment, reach and end voxel of every pixel of one 16 x 16 lattice tile, and the walks
+  /// near the camera. When the camera lies exactly on the faces it touches, a walk's first
+  /// voxels depend only on the signs of its direction along those axes (all crossings there
+  /// tie at t = 0 and go x before y before z; the next crossing leaves the camera's voxels).
+  /// So for rays that end beyond the camera's voxels only the sign pattern is recorded (bit
+  /// p of `patterns`), once per tile where the corner rays agree on the signs, and the
+  /// patterns are walked once per scan; other rays are walked exactly.
   void gather_tile(int tx, int ty, std::vector<float>& reach, RayCounts& counts,
-                   std::array<uint8_t, 8>& near) {
+                   std::array<uint8_t, 8>& near, uint8_t& patterns) {
     const int lw = scan_.lattice_w;
     const int u0 = tx * kTile, v0 = ty * kTile;
     const int u1 = std::min(u0 + kTile, lw) - 1, v1 = std::min(v0 + kTile, scan_.lattice_h) - 1;
-    bool shared = near_exact_;
-    int sign[3] = {0, 0, 0};
-    for (int a = 0; a < 3 && shared; ++a) {
-      if (near_lo_[a] == near_hi_[a]) continue;
-      for (const int iu : {u0, u1})
-        for (const int iv : {v0, v1}) {
-          const double w = (w0_ + wu_ * iu + wv_ * iv)[a];
-          const int sg = w > 1e-9 ? 1 : (w < -1e-9 ? -1 : 0);
-          if (sg == 0 || (sign[a] != 0 && sg != sign[a])) shared = false;
-          sign[a] = sg;
-        }
-    }
-    float min_t = std::numeric_limits<float>::infinity();
+    // The tile's sign pattern along the near axes, or -1 when its corner rays disagree (the
+    // direction is linear in the pixel, so equal signs at the corners hold for the tile).
+    int tile_pattern = near_exact_ ? pattern_of(w0_ + wu_ * u0 + wv_ * v0) : -1;
+    for (const int iu : {u0, u1})
+      for (const int iv : {v0, v1})
+        if (tile_pattern >= 0 && pattern_of(w0_ + wu_ * iu + wv_ * iv) != tile_pattern)
+          tile_pattern = -1;
     for (int iv = v0; iv <= v1; ++iv)
       for (int iu = u0; iu <= u1; ++iu) {
         const std::size_t j = static_cast<std::size_t>(iv) * static_cast<std::size_t>(lw) +
                               static_cast<std::size_t>(iu);
-        if (shared) {
-          const FastRay r = fast_ray(iu, iv, counts);
-          if (r.status == FastRay::kNone) continue;
-          if (r.status == FastRay::kDone) {
-            reach[j] = r.t;
-            min_t = std::min(min_t, r.t);
-            t_[j] = r.end_mark == 0 ? -r.t : r.t;
-            if (r.end_mark == kMarkOccupied)
-              std::atomic_ref<uint8_t>(occupied_[box_.index(r.end[0], r.end[1], r.end[2])])
-                  .store(1, std::memory_order_relaxed);
+        float t = 0.0f;
+        uint8_t end_mark = 0;
+        bool have_seg = false;
+        Segment seg;
+        const FastRay r = fast_ray(iu, iv, counts);
+        if (r.status == FastRay::kNone) continue;
+        if (r.status == FastRay::kDone) {
+          t = r.t;
+          end_mark = r.end_mark;
+          if (end_mark == kMarkOccupied)
+            std::atomic_ref<uint8_t>(occupied_[box_.index(r.end[0], r.end[1], r.end[2])])
+                .store(1, std::memory_order_relaxed);
+        } else {
+          if (!segment(iu, iv, counts, seg)) continue;
+          have_seg = true;
+          t = std::max(static_cast<float>(scan_.R.col(2).dot(seg.b - scan_.s)), 1e-30f);
+          end_mark = seg.end_mark;
+          if (end_mark == kMarkOccupied)
+            std::atomic_ref<uint8_t>(occupied_[end_index(seg)])
+                .store(1, std::memory_order_relaxed);
+        }
+        reach[j] = t;
+        t_[j] = end_mark == 0 ? -t : t;  // negative: the end voxel is not visited
+        // |b - s| >= camera z: rays reaching z >= 2 end outside the camera's voxels.
+        if (near_exact_ && t >= 2.0f) {
+          const int p = tile_pattern >= 0 ? tile_pattern : pattern_of(w0_ + wu_ * iu + wv_ * iv);
+          if (p >= 0) {
+            patterns = static_cast<uint8_t>(patterns | (1u << p));
             continue;
           }
         }
-        Segment seg;
-        if (!segment(iu, iv, counts, seg)) continue;
-        const float t =
-            std::max(static_cast<float>(scan_.R.col(2).dot(seg.b - scan_.s)), 1e-30f);
-        reach[j] = t;
-        min_t = std::min(min_t, t);
-        t_[j] = seg.end_mark == 0 ? -t : t;  // negative: the end voxel is not visited
-        if (seg.end_mark == kMarkOccupied) {
-          const std::size_t e = end_index(seg);
-          std::atomic_ref<uint8_t>(occupied_[e]).store(1, std::memory_order_relaxed);
+        if (!have_seg) {
+          RayCounts ignored;
+          if (!segment(iu, iv, ignored, seg)) continue;
         }
-        if (!shared) walk_near(seg, near);
+        walk_near(seg, near);
       }
-    if (!shared || min_t == std::numeric_limits<float>::infinity()) return;
-    // |b - s| >= camera z: rays reaching z >= 2 end outside the camera's voxels.
-    if (min_t >= 2.0f) {
-      int32_t k[3] = {ifloor(scan_.s.x()), ifloor(scan_.s.y()), ifloor(scan_.s.z())};
-      near[near_slot(k[0], k[1], k[2])] = 1;
-      for (int a = 0; a < 3; ++a)
-        if (near_lo_[a] != near_hi_[a] && sign[a] < 0) {
-          --k[a];
-          near[near_slot(k[0], k[1], k[2])] = 1;
-        }
-      return;
+  }
+
+  /// Sign pattern of direction w along the near axes (bit a: negative), or -1 when some
+  /// component is too small for its sign to be robust.
+  [[nodiscard]] int pattern_of(const Vec3d& w) const {
+    int p = 0;
+    for (int a = 0; a < 3; ++a) {
+      if (!near_axis_[a]) continue;
+      if (std::abs(w[a]) < 1e-6) return -1;
+      if (w[a] < 0.0) p |= 1 << a;
     }
-    RayCounts ignored;
-    for (int iv = v0; iv <= v1; ++iv)
-      for (int iu = u0; iu <= u1; ++iu) {
-        Segment seg;
-        if (segment(iu, iv, ignored, seg)) walk_near(seg, near);
+    return p;
+  }
+
+  /// The voxels at the camera that walks with direction sign pattern p (bit a: negative
+  /// along axis a) visit when the camera lies exactly on those faces: see gather_row.
+  void walk_near_pattern(int pattern, std::array<uint8_t, 8>& near) const {
+    int32_t k[3] = {ifloor(scan_.s.x()), ifloor(scan_.s.y()), ifloor(scan_.s.z())};
+    near[near_slot(k[0], k[1], k[2])] = 1;
+    for (int a = 0; a < 3; ++a)
+      if (near_lo_[a] != near_hi_[a] && (pattern >> a & 1)) {
+        --k[a];
+        near[near_slot(k[0], k[1], k[2])] = 1;
       }
   }
 
@@ -1239,6 +1256,7 @@ class DenseScan {
   Eigen::Matrix3d Rt_;  // world -> camera rotation
   Vec3d box_lo_v_, box_hi_v_;  // the clip box of prepare(), voxel units
   int32_t near_lo_[3], near_hi_[3];  // keys of the voxels whose cube touches the camera
+  bool near_axis_[3];                // two voxels along this axis touch the camera
   bool near_exact_ = true;           // the camera lies exactly on the faces it touches
   std::vector<uint8_t> occupied_, free_;
   std::vector<float> t_;  // per lattice pixel: camera z of the end, negative: end excluded
