@@ -61,6 +61,7 @@ vsep_set_warnings(generate_room_scans)
 
 vsep_add_test(test_dda SOURCES test_dda.cpp LABELS unit)
 vsep_add_test(test_depth_integration SOURCES test_depth_integration.cpp LABELS unit)
+vsep_add_test(test_integration_exhaustive SOURCES test_integration_exhaustive.cpp LABELS unit)
 vsep_add_test(test_octomap_oracle SOURCES test_octomap_oracle.cpp LABELS oracle)
 vsep_add_test(test_map_file SOURCES test_map_file.cpp LABELS unit)
 vsep_add_test(test_scan_dataset SOURCES test_scan_dataset.cpp LABELS unit)
