@@ -893,7 +893,7 @@ class DenseScan {
       r.status = FastRay::kNone;
       return r;
     }
-    constexpr double kGuard = 1e-6;
+    constexpr double kGuard = 1e-9;  // voxel units (relative for the range); rounding differs by ~1e-13
     const Vec3d w = w0_ + wu_ * iu + wv_ * iv;  // unit camera z
     const double len2 = w.squaredNorm() * z * z;
     const RayContext& c = scan_.ctx;
@@ -995,17 +995,15 @@ class DenseScan {
         if (!(lo + kRobust < 0.0 && hi - kRobust > 0.0)) in_hi = -1.0;
         continue;
       }
+      // The slab [lo, hi] of axis a in ray parameter (camera z), widened and narrowed by
+      // kRobust: the outer and inner cubes.
       const double inv = 1.0 / w[a];
-      double i0 = (lo + kRobust) * inv, i1 = (hi - kRobust) * inv;
-      double o0 = (lo - kRobust) * inv, o1 = (hi + kRobust) * inv;
-      if (inv < 0.0) {
-        std::swap(i0, i1);
-        std::swap(o0, o1);
-      }
-      in_lo = std::max(in_lo, i0);
-      in_hi = std::min(in_hi, i1);
-      out_lo = std::max(out_lo, o0);
-      out_hi = std::min(out_hi, o1);
+      const double l0 = lo * inv, l1 = l0 + inv, m = kRobust * std::abs(inv);
+      const double enter = std::min(l0, l1), leave = std::max(l0, l1);
+      in_lo = std::max(in_lo, enter + m);
+      in_hi = std::min(in_hi, leave - m);
+      out_lo = std::max(out_lo, enter - m);
+      out_hi = std::min(out_hi, leave + m);
     }
     if (out_lo > out_hi) return Verdict::kNo;
     if (!(in_lo < in_hi)) return Verdict::kUnsure;
