@@ -1082,12 +1082,39 @@ class DenseScan {
     q.edges = n;
   }
 
+  /// A lower bound on the ray parameter (camera z) at which any ray of the pixel rectangle
+  /// enters the cube widened by kRobust: per axis whose direction keeps its sign over the
+  /// rectangle, the entry face's parameter c / w_a is linear-fractional in the pixel, so its
+  /// minimum is at a corner; the entry is the largest of these. Rays ending before it miss V.
+  [[nodiscard]] double entry_bound(const Query& q, int x0, int x1, int y0, int y1) const {
+    double bound = 0.0;
+    const Vec3d w[4] = {w0_ + wu_ * x0 + wv_ * y0, w0_ + wu_ * x1 + wv_ * y0,
+                        w0_ + wu_ * x0 + wv_ * y1, w0_ + wu_ * x1 + wv_ * y1};
+    for (int a = 0; a < 3; ++a) {
+      const bool up = w[0][a] > 0.0;
+      double lo = std::numeric_limits<double>::infinity();
+      bool ok = true;
+      for (const Vec3d& d : w) {
+        if (!(up ? d[a] > 1e-12 : d[a] < -1e-12)) {
+          ok = false;
+          break;
+        }
+        const double face = up ? q.c[a] - kRobust : q.c[a] + 1.0 + kRobust;
+        lo = std::min(lo, face / d[a]);
+      }
+      if (ok) bound = std::max(bound, lo);
+    }
+    return bound;
+  }
+
   bool descend(const Query& q, int level, int bx, int by) const {
     if (static_cast<double>(pyramid_->at(level, bx, by)) < q.z_min - kRobust) return false;
     const int x0 = std::max(bx << level, q.u0), x1 = std::min(((bx + 1) << level) - 1, q.u1);
     const int y0 = std::max(by << level, q.v0), y1 = std::min(((by + 1) << level) - 1, q.v1);
     if (x0 > x1 || y0 > y1) return false;
     if (q.outside(x0, x1, y0, y1)) return false;
+    if (level >= 2 && static_cast<double>(pyramid_->at(level, bx, by)) < entry_bound(q, x0, x1, y0, y1))
+      return false;
     if (level <= 2) {
       const float z_min = static_cast<float>(q.z_min - kRobust);
       const int lw = scan_.lattice_w;
