@@ -724,6 +724,15 @@ class DenseScan {
     Rt_ = R.transpose();
     box_lo_v_ = scan.ctx.box_lo * scan.ctx.inv_r;
     box_hi_v_ = scan.ctx.box_hi * scan.ctx.inv_r;
+    // Camera-frame planes (unit normals, through the camera) outside which a cube's projected
+    // pixel rectangle in visited() is empty: x/z < xl, x/z >= xr, y/z < yt, y/z >= yb.
+    const PinholeIntrinsics& K = scan.K;
+    const double xl = (-2.0 * st - K.cx) / K.fx, xr = ((scan.lattice_w + 1) * st - K.cx) / K.fx;
+    const double yt = (-2.0 * st - K.cy) / K.fy, yb = ((scan.lattice_h + 1) * st - K.cy) / K.fy;
+    side_planes_[0] = Vec3d(1.0, 0.0, -xl).normalized();
+    side_planes_[1] = Vec3d(-1.0, 0.0, xr).normalized();
+    side_planes_[2] = Vec3d(0.0, 1.0, -yt).normalized();
+    side_planes_[3] = Vec3d(0.0, -1.0, yb).normalized();
     for (int a = 0; a < 3; ++a) {
       near_lo_[a] = static_cast<int32_t>(std::ceil(scan.s[a] - 1.0 - kRobust));
       near_hi_[a] = static_cast<int32_t>(std::floor(scan.s[a] + kRobust));
@@ -1143,8 +1152,19 @@ class DenseScan {
     q.k[1] = y;
     q.k[2] = z;
     q.c = Vec3d(x - scan_.s.x(), y - scan_.s.y(), z - scan_.s.z());
-    Vec3d p[8];
     const Vec3d p0 = Rt_ * q.c;
+    // Cheap rejection by the cube's bounding sphere: behind the camera, beyond every ray, or
+    // outside one of the four planes beyond which the pixel rectangle below comes out empty.
+    {
+      constexpr double kHalfDiagonal = 0.8660254037844387;  // sqrt(3) / 2, rounded up below
+      const Vec3d pc = p0 + 0.5 * (Rt_.col(0) + Rt_.col(1) + Rt_.col(2));
+      const double r = kHalfDiagonal * (1.0 + 1e-9) + kRobust;
+      if (pc.z() + r <= kNearZ) return false;
+      if (static_cast<double>(pyramid_->top()) < pc.z() - r - kRobust) return false;
+      for (const Vec3d& n : side_planes_)
+        if (n.dot(pc) < -r) return false;
+    }
+    Vec3d p[8];
     double z_min = std::numeric_limits<double>::infinity(), z_max = -z_min;
     for (int i = 0; i < 8; ++i) {
       p[i] = p0;
@@ -1280,6 +1300,7 @@ class DenseScan {
   Vec3d w0_, wu_, wv_;  // ray direction of lattice pixel (iu, iv): w0 + iu wu + iv wv
   Eigen::Matrix3d Rt_;  // world -> camera rotation
   Vec3d box_lo_v_, box_hi_v_;  // the clip box of prepare(), voxel units
+  std::array<Vec3d, 4> side_planes_;  // camera frame: inside when n . p >= 0
   int32_t near_lo_[3], near_hi_[3];  // keys of the voxels whose cube touches the camera
   bool near_axis_[3];                // two voxels along this axis touch the camera
   bool near_exact_ = true;           // the camera lies exactly on the faces it touches
