@@ -816,7 +816,9 @@ class DenseScan {
       for (const int iv : {v0, v1})
         if (tile_pattern >= 0 && pattern_of(w0_ + wu_ * iu + wv_ * iv) != tile_pattern)
           tile_pattern = -1;
-    for (int iv = v0; iv <= v1; ++iv)
+    for (int iv = v0; iv <= v1; ++iv) {
+      const float* depth_row = scan_.depth.ptr<float>(iv * scan_.stride);
+      const Vec3d w_row = w0_ + wv_ * iv;
       for (int iu = u0; iu <= u1; ++iu) {
         const std::size_t j = static_cast<std::size_t>(iv) * static_cast<std::size_t>(lw) +
                               static_cast<std::size_t>(iu);
@@ -824,7 +826,7 @@ class DenseScan {
         uint8_t end_mark = 0;
         bool have_seg = false;
         Segment seg;
-        const FastRay r = fast_ray(iu, iv, counts);
+        const FastRay r = fast_ray(depth_row[iu * scan_.stride], w_row + wu_ * iu, counts);
         if (r.status == FastRay::kNone) continue;
         if (r.status == FastRay::kDone) {
           t = r.t;
@@ -857,6 +859,7 @@ class DenseScan {
         }
         walk_near(seg, near);
       }
+    }
   }
 
   /// Sign pattern of direction w along the near axes (bit a: negative), or -1 when some
@@ -890,20 +893,19 @@ class DenseScan {
     int32_t end[3] = {0, 0, 0};
   };
 
-  /// What prepare() decides for lattice pixel (iu, iv), from the pixel's linear direction
+  /// What prepare() decides for a pixel of depth `depth` along its linear direction w
   /// instead of the exact unprojection, where that cannot change the outcome: every decision
   /// (range cut, inside the extent, the end voxel) is taken only with a guard band far above
   /// the difference in rounding (~1e-10 voxel); otherwise kExact asks for prepare() itself.
-  [[nodiscard]] FastRay fast_ray(int iu, int iv, RayCounts& counts) const {
+  [[nodiscard]] FastRay fast_ray(float depth, const Vec3d& w, RayCounts& counts) const {
     FastRay r;
-    const double z = scan_.depth.ptr<float>(iv * scan_.stride)[iu * scan_.stride];
+    const double z = depth;
     if (!(z > 0.0 && z <= std::numeric_limits<float>::max())) {  // NaN, <= 0, inf
       ++counts.skipped;
       r.status = FastRay::kNone;
       return r;
     }
     constexpr double kGuard = 1e-9;  // voxel units (relative for the range); rounding differs by ~1e-13
-    const Vec3d w = w0_ + wu_ * iu + wv_ * iv;  // unit camera z
     const double len2 = w.squaredNorm() * z * z;
     const RayContext& c = scan_.ctx;
     if (c.min_range > 0.0 && len2 < c.min_range * c.min_range * (1.0 + kGuard)) return r;
