@@ -724,6 +724,8 @@ class DenseScan {
     Rt_ = R.transpose();
     box_lo_v_ = scan.ctx.box_lo * scan.ctx.inv_r;
     box_hi_v_ = scan.ctx.box_hi * scan.ctx.inv_r;
+    box_lo_g_ = box_lo_v_.array() + kGuard;
+    box_hi_g_ = box_hi_v_.array() - kGuard;
     // Camera-frame planes (unit normals, through the camera) outside which a cube's projected
     // pixel rectangle in visited() is empty: x/z < xl, x/z >= xr, y/z < yt, y/z >= yb.
     const PinholeIntrinsics& K = scan.K;
@@ -886,6 +888,8 @@ class DenseScan {
       }
   }
 
+  static constexpr double kGuard = 1e-9;  // voxel units (relative for the range); rounding differs by ~1e-13
+
   struct FastRay {
     enum Status { kNone, kDone, kExact } status = kExact;
     float t = 0.0f;  // camera z of the end, voxel units
@@ -905,7 +909,6 @@ class DenseScan {
       r.status = FastRay::kNone;
       return r;
     }
-    constexpr double kGuard = 1e-9;  // voxel units (relative for the range); rounding differs by ~1e-13
     const double len2 = w.squaredNorm() * z * z;
     const RayContext& c = scan_.ctx;
     if (c.min_range > 0.0 && len2 < c.min_range * c.min_range * (1.0 + kGuard)) return r;
@@ -915,9 +918,9 @@ class DenseScan {
     const double tz = (cut ? z * (c.max_range / std::sqrt(len2)) : z) * c.inv_r;
     const Vec3d b = scan_.s + w * tz;
     for (int a = 0; a < 3; ++a) {
-      if (!(b[a] > box_lo_v_[a] + kGuard && b[a] < box_hi_v_[a] - kGuard)) return r;
+      if (!(b[a] > box_lo_g_[a] && b[a] < box_hi_g_[a])) return r;
       const int32_t k = ifloor(b[a]);
-      if (b[a] - k < kGuard || b[a] - k > 1.0 - kGuard) return r;
+      if (!(std::abs(b[a] - k - 0.5) < 0.5 - kGuard)) return r;  // not within kGuard of a face
       r.end[a] = k;
     }
     ++counts.rays;
@@ -1302,6 +1305,7 @@ class DenseScan {
   Vec3d w0_, wu_, wv_;  // ray direction of lattice pixel (iu, iv): w0 + iu wu + iv wv
   Eigen::Matrix3d Rt_;  // world -> camera rotation
   Vec3d box_lo_v_, box_hi_v_;  // the clip box of prepare(), voxel units
+  Vec3d box_lo_g_, box_hi_g_;  // ... shrunk by kGuard
   std::array<Vec3d, 4> side_planes_;  // camera frame: inside when n . p >= 0
   int32_t near_lo_[3], near_hi_[3];  // keys of the voxels whose cube touches the camera
   bool near_axis_[3];                // two voxels along this axis touch the camera
