@@ -864,6 +864,14 @@ class DenseScan {
     }
   }
 
+  /// Direction of lattice pixel (iu, iv), unit camera z (written out: Eigen's expression
+  /// templates are not always inlined here).
+  [[nodiscard]] Vec3d direction(int iu, int iv) const {
+    const double u = iu, v = iv;
+    return {w0_.x() + wu_.x() * u + wv_.x() * v, w0_.y() + wu_.y() * u + wv_.y() * v,
+            w0_.z() + wu_.z() * u + wv_.z() * v};
+  }
+
   /// Sign pattern of direction w along the near axes (bit a: negative), or -1 when some
   /// component is too small for its sign to be robust.
   [[nodiscard]] int pattern_of(const Vec3d& w) const {
@@ -1000,7 +1008,7 @@ class DenseScan {
                         static_cast<std::size_t>(iu)];
     if (tf == 0.0f) return Verdict::kNo;  // no ray
     const double t = std::abs(static_cast<double>(tf));
-    const Vec3d w = w0_ + wu_ * iu + wv_ * iv;
+    const Vec3d w = direction(iu, iv);
     double in_lo = 0.0, in_hi = t, out_lo = 0.0, out_hi = t;
     for (int a = 0; a < 3; ++a) {
       const double lo = c[a], hi = c[a] + 1.0;
@@ -1102,8 +1110,8 @@ class DenseScan {
   /// minimum is at a corner; the entry is the largest of these. Rays ending before it miss V.
   [[nodiscard]] double entry_bound(const Query& q, int x0, int x1, int y0, int y1) const {
     double bound = 0.0;
-    const Vec3d w[4] = {w0_ + wu_ * x0 + wv_ * y0, w0_ + wu_ * x1 + wv_ * y0,
-                        w0_ + wu_ * x0 + wv_ * y1, w0_ + wu_ * x1 + wv_ * y1};
+    const Vec3d w[4] = {direction(x0, y0), direction(x1, y0), direction(x0, y1),
+                        direction(x1, y1)};
     for (int a = 0; a < 3; ++a) {
       const bool up = w[0][a] > 0.0;
       double lo = std::numeric_limits<double>::infinity();
