@@ -88,11 +88,11 @@ TEST(IntegrationExhaustive, DepthKernelEqualsThePerRayDdaUnionExactly) {
     test::reference_integrate_points(ref, lattice_points(depth, s), s.T_W_C.translation(),
                                      s.config);
     const test::VoxelDiff d = test::diff_maps(fast, ref);
-    std::printf("[ exact    ] %s: %zu rays (%zu range-cut, %zu leave the extent), %llu of %llu "
-                "voxels differ\n",
-                s.name, res.rays, res.rays_clipped_range, res.rays_clipped_extent,
-                static_cast<unsigned long long>(d.differ),
-                static_cast<unsigned long long>(d.compared));
+    std::printf(
+        "[ exact    ] %s: %zu rays (%zu range-cut, %zu leave the extent), %llu of %llu "
+        "voxels differ\n",
+        s.name, res.rays, res.rays_clipped_range, res.rays_clipped_extent,
+        static_cast<unsigned long long>(d.differ), static_cast<unsigned long long>(d.compared));
     EXPECT_LE(d.differ, kMaxDifferingVoxels) << s.name;
     EXPECT_GT(d.compared, 1000u) << s.name;
     EXPECT_EQ(res.voxels_hit + res.voxels_miss, d.compared) << s.name;

@@ -606,7 +606,6 @@ class TileWalker {
   TileRays t_;
 };
 
-
 // ---- depth images, dense path: the scan's voxel set decided voxel by voxel ---------------
 //
 // The result of a scan is a set: the voxels some ray's walk visits (free) and the end
@@ -758,13 +757,12 @@ class DenseScan {
     };
     tbb::enumerable_thread_specific<Local> local;
     const int tiles_x = (lw + kTile - 1) / kTile, tiles_y = (lh + kTile - 1) / kTile;
-    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 4),
-                      [&](const tbb::blocked_range<int>& rg) {
-                        Local& l = local.local();
-                        for (int tile = rg.begin(); tile != rg.end(); ++tile)
-                          gather_tile(tile % tiles_x, tile / tiles_x, reach, l.counts, l.near,
-                                      l.patterns);
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, tiles_x * tiles_y, 4), [&](const tbb::blocked_range<int>& rg) {
+          Local& l = local.local();
+          for (int tile = rg.begin(); tile != rg.end(); ++tile)
+            gather_tile(tile % tiles_x, tile / tiles_x, reach, l.counts, l.near, l.patterns);
+        });
     pyramid_.emplace(std::move(reach), lw, lh);
 
     IntegrationResult result;
@@ -778,19 +776,23 @@ class DenseScan {
     }
 
     // 2. Per voxel, rows of the box in parallel (each voxel written by one task only).
-    const std::size_t rows = static_cast<std::size_t>(box_.n[1]) * static_cast<std::size_t>(box_.n[2]);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 16),
-                      [&](const tbb::blocked_range<std::size_t>& rg) {
-                        for (std::size_t r = rg.begin(); r != rg.end(); ++r) {
-                          const auto y = box_.lo[1] + static_cast<int32_t>(r % static_cast<std::size_t>(box_.n[1]));
-                          const auto z = box_.lo[2] + static_cast<int32_t>(r / static_cast<std::size_t>(box_.n[1]));
-                          for (int32_t x = box_.lo[0]; x <= box_.hi[0]; ++x) {
-                            const std::size_t i = box_.index(x, y, z);
-                            if (occupied_[i] || is_near(x, y, z)) continue;
-                            free_[i] = visited(x, y, z) ? 1 : 0;
-                          }
-                        }
-                      });
+    const std::size_t rows =
+        static_cast<std::size_t>(box_.n[1]) * static_cast<std::size_t>(box_.n[2]);
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, rows, 16),
+        [&](const tbb::blocked_range<std::size_t>& rg) {
+          for (std::size_t r = rg.begin(); r != rg.end(); ++r) {
+            const auto y =
+                box_.lo[1] + static_cast<int32_t>(r % static_cast<std::size_t>(box_.n[1]));
+            const auto z =
+                box_.lo[2] + static_cast<int32_t>(r / static_cast<std::size_t>(box_.n[1]));
+            for (int32_t x = box_.lo[0]; x <= box_.hi[0]; ++x) {
+              const std::size_t i = box_.index(x, y, z);
+              if (occupied_[i] || is_near(x, y, z)) continue;
+              free_[i] = visited(x, y, z) ? 1 : 0;
+            }
+          }
+        });
     for (int32_t z = near_lo_[2]; z <= near_hi_[2]; ++z)
       for (int32_t y = near_lo_[1]; y <= near_hi_[1]; ++y)
         for (int32_t x = near_lo_[0]; x <= near_hi_[0]; ++x)
@@ -842,8 +844,7 @@ class DenseScan {
           t = std::max(static_cast<float>(scan_.R.col(2).dot(seg.b - scan_.s)), 1e-30f);
           end_mark = seg.end_mark;
           if (end_mark == kMarkOccupied)
-            std::atomic_ref<uint8_t>(occupied_[end_index(seg)])
-                .store(1, std::memory_order_relaxed);
+            std::atomic_ref<uint8_t>(occupied_[end_index(seg)]).store(1, std::memory_order_relaxed);
         }
         reach[j] = t;
         t_[j] = end_mark == 0 ? -t : t;  // negative: the end voxel is not visited
@@ -896,7 +897,8 @@ class DenseScan {
       }
   }
 
-  static constexpr double kGuard = 1e-9;  // voxel units (relative for the range); rounding differs by ~1e-13
+  static constexpr double kGuard =
+      1e-9;  // voxel units (relative for the range); rounding differs by ~1e-13
 
   struct FastRay {
     enum Status { kNone, kDone, kExact } status = kExact;
@@ -1046,9 +1048,9 @@ class DenseScan {
   }
 
   struct Query {
-    Vec3d c;        // low corner relative to the camera
-    int32_t k[3];   // the voxel
-    double z_min;   // nearest camera z of the voxel
+    Vec3d c;             // low corner relative to the camera
+    int32_t k[3];        // the voxel
+    double z_min;        // nearest camera z of the voxel
     int u0, u1, v0, v1;  // lattice pixel rectangle
     // The projected cube's outline as half planes a u + b v + c <= 0 (unit normals, lattice
     // pixels, outward); empty when not used (cube at the camera plane).
@@ -1080,11 +1082,13 @@ class DenseScan {
       return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
     };
     for (int i = 0; i < 8; ++i) {
-      while (n >= 2 && cross(hull[n - 2], hull[n - 1], pts[i]) <= 0.0) --n;
+      while (n >= 2 && cross(hull[n - 2], hull[n - 1], pts[i]) <= 0.0)
+        --n;
       hull[n++] = pts[i];
     }
     for (int i = 6, lower = n + 1; i >= 0; --i) {
-      while (n >= lower && cross(hull[n - 2], hull[n - 1], pts[i]) <= 0.0) --n;
+      while (n >= lower && cross(hull[n - 2], hull[n - 1], pts[i]) <= 0.0)
+        --n;
       hull[n++] = pts[i];
     }
     --n;  // the last point repeats the first
@@ -1110,8 +1114,7 @@ class DenseScan {
   /// minimum is at a corner; the entry is the largest of these. Rays ending before it miss V.
   [[nodiscard]] double entry_bound(const Query& q, int x0, int x1, int y0, int y1) const {
     double bound = 0.0;
-    const Vec3d w[4] = {direction(x0, y0), direction(x1, y0), direction(x0, y1),
-                        direction(x1, y1)};
+    const Vec3d w[4] = {direction(x0, y0), direction(x1, y0), direction(x0, y1), direction(x1, y1)};
     for (int a = 0; a < 3; ++a) {
       const bool up = w[0][a] > 0.0;
       double lo = std::numeric_limits<double>::infinity();
@@ -1135,7 +1138,8 @@ class DenseScan {
     const int y0 = std::max(by << level, q.v0), y1 = std::min(((by + 1) << level) - 1, q.v1);
     if (x0 > x1 || y0 > y1) return false;
     if (q.outside(x0, x1, y0, y1)) return false;
-    if (level >= 2 && static_cast<double>(pyramid_->at(level, bx, by)) < entry_bound(q, x0, x1, y0, y1))
+    if (level >= 2 &&
+        static_cast<double>(pyramid_->at(level, bx, by)) < entry_bound(q, x0, x1, y0, y1))
       return false;
     if (level <= 2) {
       const float z_min = static_cast<float>(q.z_min - kRobust);
@@ -1200,8 +1204,10 @@ class DenseScan {
     };
     bool clipped = false;
     for (int i = 0; i < 8; ++i) {
-      if (p[i].z() >= kNearZ) add(p[i].x(), p[i].y(), p[i].z());
-      else clipped = true;
+      if (p[i].z() >= kNearZ)
+        add(p[i].x(), p[i].y(), p[i].z());
+      else
+        clipped = true;
       for (int bit = 1; bit < 8; bit <<= 1) {
         if (i & bit) continue;
         const Vec3d& a = p[i];
@@ -1310,14 +1316,14 @@ class DenseScan {
 
   const DepthScan& scan_;
   DenseBox box_;
-  Vec3d w0_, wu_, wv_;  // ray direction of lattice pixel (iu, iv): w0 + iu wu + iv wv
-  Eigen::Matrix3d Rt_;  // world -> camera rotation
-  Vec3d box_lo_v_, box_hi_v_;  // the clip box of prepare(), voxel units
-  Vec3d box_lo_g_, box_hi_g_;  // ... shrunk by kGuard
+  Vec3d w0_, wu_, wv_;                // ray direction of lattice pixel (iu, iv): w0 + iu wu + iv wv
+  Eigen::Matrix3d Rt_;                // world -> camera rotation
+  Vec3d box_lo_v_, box_hi_v_;         // the clip box of prepare(), voxel units
+  Vec3d box_lo_g_, box_hi_g_;         // ... shrunk by kGuard
   std::array<Vec3d, 4> side_planes_;  // camera frame: inside when n . p >= 0
-  int32_t near_lo_[3], near_hi_[3];  // keys of the voxels whose cube touches the camera
-  bool near_axis_[3];                // two voxels along this axis touch the camera
-  bool near_exact_ = true;           // the camera lies exactly on the faces it touches
+  int32_t near_lo_[3], near_hi_[3];   // keys of the voxels whose cube touches the camera
+  bool near_axis_[3];                 // two voxels along this axis touch the camera
+  bool near_exact_ = true;            // the camera lies exactly on the faces it touches
   std::vector<uint8_t> occupied_, free_;
   std::vector<float> t_;  // per lattice pixel: camera z of the end, negative: end excluded
   std::optional<ReachPyramid> pyramid_;

@@ -17,18 +17,22 @@
 // integrated: a depth of 0 or NaN means "no return". Finite endpoints far outside the
 // extent are fine: the ray is cut at max_range_m and clipped to the extent.
 //
-// Kernel: each ray's voxels are those of the Amanatides-Woo walk of traverse() (dda.hpp),
-// computed per unit slab of the ray's dominant axis (at most one change of each other axis
-// per slab). Depth images add a quadtree over 16 x 16 pixel tiles: where the corner rays of
-// a pixel rectangle lie in the same voxels of a slab, all its rays do (their slopes are
-// linear-fractional in the pixel coordinates), so the slab is walked once for the node;
-// single rays finish the walk near their endpoints. The voxels marked equal the per-ray DDA
-// reference of tests/support/reference_integration (0 of 25218 voxels differ on the demo
-// scans); ties at faces follow traverse() (x before y before z).
+// Kernel: each ray's voxels are those of the Amanatides-Woo walk of traverse() (dda.hpp).
+// The result of a scan is a set (the union of the walks, end voxels occupied), and depth
+// images compute that set directly: when the camera lies inside the map extent, every voxel
+// of the range sphere's bounding box is decided on its own. A voxel's projection and a max
+// pyramid of the rays' reach bound the pixels whose rays can meet it; a ray-box test with a
+// margin far above rounding settles almost every (ray, voxel) pair, and the few that are not
+// robust (rays along faces, ends on faces, the camera on a face) are settled by that ray's
+// exact walk. The map equals the per-ray DDA reference of tests/support/reference_integration
+// exactly (tests/test_integration_exhaustive.cpp). Point clouds, cameras outside the extent
+// and very large range boxes use per-ray slab walks (per unit slab of the dominant axis, rays
+// of a 16 x 16 pixel tile sharing their walk near the camera), equal to the same reference
+// on the demo scans; ties at faces follow traverse() (x before y before z).
 //
-// Threading: rays (pixel tiles) are traced in parallel with TBB into per-thread mark sets
-// that are merged and applied in sorted key order, so the map is bit-identical for any
-// thread count. Run inside a tbb::task_arena to bound the threads used.
+// Threading: pixels, voxels and rays are processed in parallel with TBB; the marks are a set
+// applied in sorted block-key order, so the map is bit-identical for any thread count. Run
+// inside a tbb::task_arena to bound the threads used.
 
 #include <opencv2/core/mat.hpp>
 #include <span>
