@@ -9,7 +9,8 @@
 //   - a level camera exactly on voxel faces with integer principal point, so the centre row
 //     and column of rays run exactly inside voxel face planes;
 //   - a generic oblique pose with a pixel stride of 2 and a minimum range;
-//   - a finer grid (r = 0.1 m) and a short range, so that most rays are cut at the range.
+//   - a finer grid (r = 0.1 m) and a short range, so that most rays are cut at the range;
+//   - a camera a micrometre off voxel faces: the voxels touching it are walked per ray.
 // Every one must give the same log-odds in every voxel (kMaxDifferingVoxels = 0), and the
 // same map for 1 and 2 threads.
 
@@ -59,6 +60,8 @@ std::vector<Scan> scans() {
       {"oblique camera, stride 2, min range 0.3 m", half, camera(2.33, 1.71, 1.23, 37, 12), 0.2,
        config(5.0, 2, 0.3)},
       {"r = 0.1 m, 2 m range", half, camera(6.5, 4.0, 1.5, -150, 10), 0.1, config(2.0)},
+      {"camera 1 um off voxel faces (every ray walked exactly near it)", half,
+       camera(4.0 + 1e-6, 3.0 - 1e-6, 1.4, 20, 10), 0.2, config(5.0)},
   };
 }
 
