@@ -139,7 +139,7 @@ TEST_F(MissionE2E, NvRecountsFromTheStoredTrajectory) {
 TEST_F(MissionE2E, SameSeedSameResultsOnOneAndTwoThreads) {
   json a = io::read_json(*one_ / "metrics.json"), b = io::read_json(*two_ / "metrics.json");
   for (json* j : {&a, &b})  // wall-clock quantities
-    for (const char* k : {"wall_time_s", "sim_over_wall", "planning_ms"})
+    for (const char* k : {"wall_time_s", "sim_over_wall", "planning_ms", "perception_ms"})
       j->erase(k);
   EXPECT_EQ(a, b);
   EXPECT_EQ(slurp(*one_ / "trajectory.csv"), slurp(*two_ / "trajectory.csv"));
