@@ -2,9 +2,9 @@
 // exhaustive reference at 200 random free viewpoints per map, and the OctoMap NBVP-style
 // baseline against the reference. The golden gains are in test_gains_golden.cpp.
 //
-// The maps are a parameter: add a file name to gain_test_map_paths() (gain_maps.cpp) or set
-// VSEP_GAIN_TEST_MAP to a path to run every test here on another map, e.g. the arena and
-// machine-shop maps once the simulator writes them.
+// The maps are a parameter: gain_test_map_paths() (gain_maps.cpp) lists the box-room maps
+// and the simulated half-explored arena and machine shop; set VSEP_GAIN_TEST_MAP to a path
+// to run every test here on another map as well.
 
 #include <gtest/gtest.h>
 

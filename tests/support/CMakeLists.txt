@@ -8,6 +8,7 @@ target_sources(vsep_test_support PRIVATE
   gain_reference.cpp
   nbvp_octomap.cpp
   gain_maps.cpp
+  env_maps.cpp
   sim_frames.cpp
   room_scene.cpp
   reference_dda.cpp

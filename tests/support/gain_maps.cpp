@@ -196,6 +196,9 @@ std::vector<std::filesystem::path> gain_test_map_paths() {
   std::vector<std::filesystem::path> paths;
   for (const auto coverage : {RoomCoverage::kExplored, RoomCoverage::kHalfExplored})
     paths.push_back(data_path("maps") / map_file_name(coverage));
+  // The paper's environments, flown in the simulator (env_maps.hpp, gen_env_maps).
+  for (const char* name : {"arena_half.vsepmap", "machine_shop_half.vsepmap"})
+    paths.push_back(data_path("maps") / name);
   if (const char* extra = std::getenv("VSEP_GAIN_TEST_MAP"); extra != nullptr && *extra != '\0')
     paths.emplace_back(extra);
   return paths;

@@ -42,9 +42,9 @@ struct BoxRoom {
 /// Builds the map: empty grid over the room, integrate every pose, assign saliency.
 [[nodiscard]] VoxelGrid build_box_room_map(double resolution_m, RoomCoverage coverage);
 
-/// The maps the gain tests run on: data/maps/box_room_{explored,half}.vsepmap, plus the path
-/// in the environment variable VSEP_GAIN_TEST_MAP when set. Add the arena and machine-shop
-/// maps here when they exist.
+/// The maps the gain tests run on: data/maps/box_room_{explored,half}.vsepmap and the
+/// simulated flights data/maps/{arena,machine_shop}_half.vsepmap (env_maps.hpp), plus the
+/// path in the environment variable VSEP_GAIN_TEST_MAP when set.
 [[nodiscard]] std::vector<std::filesystem::path> gain_test_map_paths();
 
 /// File name of a stored map under data/maps/ ("box_room_explored.vsepmap", ...).
