@@ -57,6 +57,8 @@ vsep_add_test(test_engine_threads_tsan SOURCES test_engine_threads.cpp PREFIX "t
 # What the ThreadSanitizer stage of scripts/test.sh builds: every test labelled tsan.
 add_custom_target(tsan_tests DEPENDS test_engine_threads_tsan)
 vsep_add_test(test_planner_behaviour SOURCES test_planner_behaviour.cpp LABELS unit)
+# Stored map + seed -> stored first path (data/maps/*.plan_*.csv, written by gen_env_maps).
+vsep_add_test(test_planner_regression SOURCES test_planner_regression.cpp LABELS regression)
 
 # Generator of the demo scans in data/scans/room (see data/README.md).
 add_executable(generate_room_scans tools/generate_room_scans.cpp)
