@@ -8,6 +8,7 @@ target_sources(vsep_bench PRIVATE
   bench_save_load.cpp
   bench_render.cpp
   bench_gains.cpp
+  bench_plan.cpp
   bench_map_scene.cpp
   bench_saliency_projection.cpp
   bench_saliency.cpp

@@ -1,0 +1,171 @@
+// One receding-horizon planner iteration (issue 7), with the fast gain kernels against the
+// same iteration with NBVP-style gains.
+//
+//   build/bench/vsep_bench --benchmark_repetitions=3 --benchmark_filter='BM_PlanIteration'
+//
+// Frozen input: data/maps/arena_half.vsepmap (the half-explored arena written by
+// gen_env_maps), planned from the flight's end (env_flight_end) with the planner config of
+// the regression test (env_planner_config: Table I defaults, seed 7; mission time 80 s), no
+// deadline. Every iteration uses a fresh Planner, so each repeats the same first iteration.
+//   vsep          VSEP mode, KernelGainSource (GainEvaluator) in a tbb::task_arena of 2 threads
+//   nbvp_octomap  the same VSEP iteration with the gains computed the per-voxel way on one
+//                 thread, as NBVP runs it: exploration gain by NbvpOctomapGain (NBVP's gain() on
+//                 an OcTree of the map, tests/support/nbvp_octomap.hpp, lean variant), saliency
+//                 gain by the exhaustive reference (NBVP has none; the released VSEP also
+//                 iterates voxels per viewpoint). Its gains differ from the kernels' in a few
+//                 voxels, so its trees differ slightly; the counters say how many nodes each
+//                 iteration evaluated.
+//   vsep_nbvp_mode  NBVP mode (first layer only) with the kernels, 2 threads: for reference.
+// BM_PlanIterationRatio prints nbvp_octomap / vsep of the medians (wall time).
+
+#include <benchmark/benchmark.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "support/env_maps.hpp"
+#include "support/gain_maps.hpp"
+#include "support/gain_reference.hpp"
+#include "support/nbvp_octomap.hpp"
+#include "vsep/engine/gain_source.hpp"
+#include "vsep/engine/planner/planner.hpp"
+#include "vsep/io/map_file.hpp"
+
+namespace vsep {
+namespace {
+
+constexpr int kThreads = 2;
+
+/// NBVP-style gains: the OctoMap baseline for exploration, the exhaustive reference for
+/// saliency, both serial.
+class NbvpOctomapGainSource final : public GainSource {
+ public:
+  NbvpOctomapGainSource(const test::NbvpOctomapGain& nbvp, const VoxelGrid& grid,
+                        const GainConfig& config)
+      : nbvp_(&nbvp), grid_(&grid), config_(config) {}
+  void exploration_gains(std::span<const State4> views, std::span<double> out) const override {
+    for (std::size_t i = 0; i < views.size(); ++i)
+      out[i] = nbvp_->gain(views[i]);
+  }
+  void saliency_gains(std::span<const State4> views, std::span<double> out) const override {
+    for (std::size_t i = 0; i < views.size(); ++i)
+      out[i] = test::reference_saliency_gain(*grid_, config_, views[i]);
+  }
+  [[nodiscard]] bool any_salient() const override { return !grid_->salient_voxels().empty(); }
+
+ private:
+  const test::NbvpOctomapGain* nbvp_;
+  const VoxelGrid* grid_;
+  GainConfig config_;
+};
+
+struct PlanFixture {
+  std::unique_ptr<VoxelGrid> grid;
+  GainConfig config;
+  std::unique_ptr<GainEvaluator> eval;
+  std::unique_ptr<octomap::OcTree> tree;
+  std::unique_ptr<test::NbvpOctomapGain> nbvp;
+  State4 start;
+};
+
+const PlanFixture& plan_fixture() {
+  static const PlanFixture f = [] {
+    PlanFixture p;
+    p.grid =
+        std::make_unique<VoxelGrid>(io::load_map(test::env_map_path(test::EnvMap::kArenaHalf)));
+    p.config = test::table_i_gain_config(p.grid->resolution());
+    p.eval = std::make_unique<GainEvaluator>(p.config);
+    p.tree = test::to_octree(*p.grid);
+    p.nbvp = std::make_unique<test::NbvpOctomapGain>(*p.tree, *p.grid, p.config);
+    p.start = test::env_flight_end(test::EnvMap::kArenaHalf);
+    return p;
+  }();
+  return f;
+}
+
+std::map<std::string, std::vector<double>>& plan_timings() {
+  static std::map<std::string, std::vector<double>> t;
+  return t;
+}
+
+void run_plan(benchmark::State& state, const std::string& key, PlannerMode mode,
+              const GainSource& gains, int threads) {
+  const PlanFixture& f = plan_fixture();
+  tbb::task_arena arena(threads);
+  PlanResult last;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    Planner planner(test::env_planner_config(mode));
+    last = arena.execute([&] {
+      return planner.plan(*f.grid, gains, f.start, test::kEnvMissionTimeS, no_deadline());
+    });
+    benchmark::DoNotOptimize(last.path.data());
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  plan_timings()[key].push_back(s / static_cast<double>(state.iterations()));
+  state.counters["nodes_TE"] = static_cast<double>(last.exploration_tree.size());
+  state.counters["nodes_TS"] = static_cast<double>(last.saliency_tree.size());
+  state.counters["exploration_ms"] = last.timings.exploration_ms;
+  state.counters["saliency_ms"] = last.timings.saliency_ms;
+  if (last.status != PlanStatus::kPathFound)
+    state.SkipWithError(("plan failed: " + std::string(to_string(last.status))).c_str());
+}
+
+void BM_PlanIteration_vsep(benchmark::State& state) {
+  const PlanFixture& f = plan_fixture();
+  const KernelGainSource gains(*f.eval, *f.grid);
+  run_plan(state, "vsep", PlannerMode::kVsep, gains, kThreads);
+}
+
+void BM_PlanIteration_vsep_nbvp_mode(benchmark::State& state) {
+  const PlanFixture& f = plan_fixture();
+  const KernelGainSource gains(*f.eval, *f.grid);
+  run_plan(state, "vsep_nbvp_mode", PlannerMode::kNbvp, gains, kThreads);
+}
+
+void BM_PlanIteration_nbvp_octomap(benchmark::State& state) {
+  const PlanFixture& f = plan_fixture();
+  const NbvpOctomapGainSource gains(*f.nbvp, *f.grid, f.config);
+  run_plan(state, "nbvp_octomap", PlannerMode::kVsep, gains, 1);
+}
+
+void BM_PlanIterationRatio(benchmark::State& state) {
+  for (auto _ : state)
+    benchmark::DoNotOptimize(plan_timings().size());
+  const auto& t = plan_timings();
+  if (!t.contains("vsep") || !t.contains("nbvp_octomap")) return;
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const double fast = median(t.at("vsep")), slow = median(t.at("nbvp_octomap"));
+  state.counters["nbvp_octomap_over_vsep"] = slow / fast;
+  std::printf(
+      "PlanIteration nbvp_octomap / vsep %7.1fx  target 100x (medians %.4g s / %.4g s); "
+      "vsep %s 50 ms\n",
+      slow / fast, slow, fast, fast < 0.050 ? "under" : "NOT under");
+}
+
+BENCHMARK(BM_PlanIteration_vsep)
+    ->Name("BM_PlanIteration/vsep")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanIteration_vsep_nbvp_mode)
+    ->Name("BM_PlanIteration/vsep_nbvp_mode")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanIteration_nbvp_octomap)
+    ->Name("BM_PlanIteration/nbvp_octomap")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_PlanIterationRatio)->Name("BM_PlanIteration/ratio")->Iterations(1);
+
+}  // namespace
+}  // namespace vsep
