@@ -317,6 +317,15 @@ TEST(GainEvaluator, BatchesAreBitIdenticalForOneAndTwoThreadsAndMatchSingleCalls
   }
   EXPECT_GT(total_e, 0.0);
   EXPECT_GT(total_s, 0.0);
+  // A PreparedGrid (dense classes, built once) gives the same bits as the grid overloads.
+  const PreparedGrid prepared(grid);
+  std::vector<double> ep(xi.size()), sp(xi.size());
+  tbb::task_arena(2).execute([&] {
+    eval.exploration_gains(prepared, xi, ep);
+    eval.saliency_gains(prepared, xi, sp);
+  });
+  EXPECT_EQ(std::memcmp(ep.data(), e1.data(), ep.size() * sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(sp.data(), s1.data(), sp.size() * sizeof(double)), 0);
 }
 
 }  // namespace

@@ -50,6 +50,12 @@ struct GainScratch {
   std::vector<Vec3d> inv_dir;   // per ray: 1 / direction, per axis
   std::vector<double> t_end_m;  // per ray: march length (0: ray skipped)
   SalientIndex salient;         // single saliency calls: the candidates
+  struct NearVoxel {
+    int64_t idx;  // in the visited cube
+    double dist_sq_m2;
+    uint32_t cls;
+  };
+  std::vector<NearVoxel> near;  // exploration: eligible, non-occupied voxels of the near field
 
   static constexpr uint32_t kMaxEpoch = 255;
   void next_epoch() {
@@ -62,6 +68,9 @@ struct GainScratch {
 
 namespace {
 
+/// Radius of the near field the exploration kernel classifies directly instead of marching
+/// every ray through it (see GainEvaluator::Impl::exploration).
+constexpr double kNearFieldM = 1.0;          // 1.0 and 1.5 m measured within 1 % (callgrind)
 constexpr int kStampMargin = 2;              // voxels beyond ceil(d_max / r) in the visited cube
 constexpr double kMaxRangeInVoxels = 256.0;  // d_max / r; the cube is then 517^3 x 4 B
 
@@ -110,6 +119,63 @@ inline uint32_t voxel_class(GridAccessor& acc, float log_odds_occupied, const Vo
   if (!b->is_known(i)) return kUnknown;
   return b->log_odds[static_cast<std::size_t>(i)] >= log_odds_occupied ? kOccupied : kFree;
 }
+
+/// Voxel classes through the grid's hash map (single calls).
+class AccessorClasses {
+ public:
+  explicit AccessorClasses(const VoxelGrid& grid) : acc_(grid), lo_occ_(grid.log_odds_occupied()) {}
+  uint32_t operator()(const VoxelKey& k) { return voxel_class(acc_, lo_occ_, k); }
+
+ private:
+  GridAccessor acc_;
+  float lo_occ_;
+};
+
+}  // namespace
+
+/// Dense voxel classes over the box of allocated blocks (every voxel outside is unknown):
+/// one byte per voxel, so a lookup is an index computation instead of a hash probe.
+struct DenseClasses {
+  std::vector<uint8_t> cls;
+  VoxelKey lo{0, 0, 0};
+  uint32_t nx = 0, ny = 0, nz = 0;
+
+  explicit DenseClasses(const VoxelGrid& grid) {
+    if (grid.num_blocks() == 0) return;
+    BlockKey bmin = grid.block_key(0), bmax = bmin;
+    grid.for_each_block([&](const BlockKey& b, const VoxelBlock&) {
+      bmin = {std::min(bmin.x, b.x), std::min(bmin.y, b.y), std::min(bmin.z, b.z)};
+      bmax = {std::max(bmax.x, b.x), std::max(bmax.y, b.y), std::max(bmax.z, b.z)};
+    });
+    lo = {bmin.x * kBlockSide, bmin.y * kBlockSide, bmin.z * kBlockSide};
+    nx = static_cast<uint32_t>((bmax.x - bmin.x + 1) * kBlockSide);
+    ny = static_cast<uint32_t>((bmax.y - bmin.y + 1) * kBlockSide);
+    nz = static_cast<uint32_t>((bmax.z - bmin.z + 1) * kBlockSide);
+    cls.assign(static_cast<std::size_t>(nx) * ny * nz, static_cast<uint8_t>(kUnknown));
+    const float lo_occ = grid.log_odds_occupied();
+    grid.for_each_block([&](const BlockKey& b, const VoxelBlock& block) {
+      for (int v = 0; v < kBlockVoxels; ++v) {
+        if (!block.is_known(v)) continue;
+        const VoxelKey k = voxel_of(b, v);
+        cls[index(k)] = static_cast<uint8_t>(
+            block.log_odds[static_cast<std::size_t>(v)] >= lo_occ ? kOccupied : kFree);
+      }
+    });
+  }
+  [[nodiscard]] std::size_t index(const VoxelKey& k) const {
+    return (static_cast<std::size_t>(k.z - lo.z) * ny + static_cast<std::size_t>(k.y - lo.y)) * nx +
+           static_cast<std::size_t>(k.x - lo.x);
+  }
+  [[nodiscard]] uint32_t operator()(const VoxelKey& k) const {
+    // Unsigned wrap-around turns the two range tests per axis into one.
+    const auto x = static_cast<uint32_t>(k.x - lo.x), y = static_cast<uint32_t>(k.y - lo.y),
+               z = static_cast<uint32_t>(k.z - lo.z);
+    if (x >= nx || y >= ny || z >= nz) return kUnknown;
+    return cls[(static_cast<std::size_t>(z) * ny + y) * nx + x];
+  }
+};
+
+namespace {
 
 /// Set-up of one axis of an Amanatides-Woo walk from point p along direction component u
 /// (inv_u = 1 / u), voxels of side r, current key k: parameter t of the next face crossing,
@@ -181,10 +247,12 @@ struct GainEvaluator::Impl {
            distance_to_box(xi.position, grid.extent()) > config.camera.max_range_m;
   }
 
-  ExplorationCounts exploration(const VoxelGrid& grid, const State4& xi, GainScratch& s) const;
-  double saliency(const VoxelGrid& grid, const State4& xi, const SalientIndex& salient,
-                  GainScratch& s) const;
-  static void collect_salient(const VoxelGrid& grid, SalientIndex& out);
+  template <class Classes>
+  ExplorationCounts exploration(const VoxelGrid& grid, Classes& classes, const State4& xi,
+                                GainScratch& s) const;
+  template <class Classes>
+  double saliency(const VoxelGrid& grid, Classes& classes, const State4& xi,
+                  const SalientIndex& salient, GainScratch& s) const;
 
   GainConfig config;
   RaySet rays;
@@ -194,8 +262,9 @@ struct GainEvaluator::Impl {
   mutable tbb::enumerable_thread_specific<GainScratch> scratch;
 };
 
-ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, const State4& xi,
-                                                   GainScratch& s) const {
+template <class Classes>
+ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classes& classes,
+                                                   const State4& xi, GainScratch& s) const {
   ExplorationCounts counts;
   if (sees_nothing(grid, xi)) return counts;
   const Frustum frustum(config.camera, R_B_C, xi);
@@ -239,13 +308,73 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, const 
   const int64_t stride[3] = {1, side, static_cast<int64_t>(side) * side};
   const int64_t idx0 = (static_cast<int64_t>(k0.z - bz) * side + (k0.y - by)) * side + (k0.x - bx);
   uint32_t* const stamps = s.stamps.data();
-  GridAccessor acc(grid);
-  const float lo_occ = grid.log_odds_occupied();
   uint32_t n[3] = {0, 0, 0};
+
+  // Phase 2a: the clear near field. Near the camera every voxel is crossed by many rays (at
+  // 0.5 m a voxel by ~100 of them), most of the march. If no occupied voxel lies within
+  // distance t_clear of the camera anywhere a ray can pass, no ray is blocked before t_clear,
+  // so (i) every eligible voxel with centre distance |c| <= t_clear is reached by its owner
+  // ray and counted, which is decided here directly; and (ii) each other voxel v is entered by
+  // its owner at the parameter s = |c| cos θ <= |c| of the owner's closest approach to c
+  // (θ <= R, ray_set.hpp), s > t_clear cos R, so the rays may start at t_start = t_clear cos R
+  // and count exactly what they count when marched from the camera (up to the rounding of
+  // exact edge crossings). Rays leave the FoV pyramid by less than 2R (outermost rows), hence
+  // the clearance test inflates each voxel by `margin`. Voxels are enumerated in the box of
+  // the near pyramid; the nearest occupied centre bounds t_clear.
+  double t_start = 0.0;
+  {
+    const double near_m = std::min(kNearFieldM, length);
+    const double half_diag = 0.5 * std::sqrt(3.0) * r;
+    const double margin = half_diag + near_m * std::sin(2.0 * rays.covering_radius_rad());
+    CameraModel near_camera = config.camera;
+    near_camera.max_range_m = near_m;
+    const Aabb box = Frustum(near_camera, R_B_C, xi).bounding_box().expanded(margin);
+    const VoxelKey klo = grid.key_of(box.min), khi = grid.key_of(box.max);
+    const int32_t x0 = std::max(klo.x, k0.x - half + 1), x1 = std::min(khi.x, k0.x + half - 1);
+    const int32_t y0 = std::max(klo.y, k0.y - half + 1), y1 = std::min(khi.y, k0.y + half - 1);
+    const int32_t z0 = std::max(klo.z, k0.z - half + 1), z1 = std::min(khi.z, k0.z + half - 1);
+    double occ_sq = (near_m + margin) * (near_m + margin);  // nearest occupied centre so far
+    s.near.clear();
+    for (int32_t z = z0; z <= z1; ++z) {
+      const double dz = (z + 0.5) * r - o.z();
+      for (int32_t y = y0; y <= y1; ++y) {
+        const double dy = (y + 0.5) * r - o.y();
+        const double dzy_sq = dz * dz + dy * dy;
+        if (dzy_sq >= occ_sq) continue;
+        int64_t idx = (static_cast<int64_t>(z - bz) * side + (y - by)) * side + (x0 - bx);
+        for (int32_t x = x0; x <= x1; ++x, ++idx) {
+          const double dx = (x + 0.5) * r - o.x();
+          const double d_sq = dzy_sq + dx * dx;
+          // Farther than the nearest occupied centre: cannot lower it, and cannot be counted
+          // here (t_clear < that distance).
+          if (d_sq >= occ_sq) continue;
+          const VoxelKey k{x, y, z};
+          const Vec3d c = grid.center_of(k);  // as the march computes it
+          if (!frustum.may_intersect_ball(c, margin)) continue;
+          const uint32_t cls = classes(k);
+          if (cls == kOccupied) {
+            occ_sq = d_sq;
+          } else if (key_in(k, bmin, bmax) && frustum.contains(c)) {
+            s.near.push_back({idx, d_sq, cls});
+          }
+        }
+      }
+    }
+    const double t_clear = std::min(near_m, std::sqrt(occ_sq) - half_diag);
+    if (t_clear > 2.0 * r) {  // below, the march is cheap anyway
+      const double t_clear_sq = t_clear * t_clear;
+      for (const GainScratch::NearVoxel& v : s.near) {
+        if (v.dist_sq_m2 > t_clear_sq) continue;
+        ++n[v.cls];
+        stamps[v.idx] = epoch_bits | kDone | v.cls << kClassShift;
+      }
+      t_start = t_clear * std::cos(rays.covering_radius_rad()) - 1e-9 * r;
+    }
+  }
 
   for (std::size_t i = 0; i < dir_B.size(); ++i) {
     const double t_end = s.t_end_m[i];
-    if (t_end <= 0.0) continue;
+    if (t_end <= t_start) continue;
     const Vec3d& u = s.dir_W[i];
     const auto ray = static_cast<uint32_t>(i);
     // Amanatides-Woo from the viewpoint's voxel; plain scalars keep the walk in registers.
@@ -253,18 +382,21 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, const 
     int32_t sx, sy, sz;
     int64_t ix, iy, iz;
     const Vec3d& inv_u = s.inv_dir[i];
-    dda_axis(u.x(), inv_u.x(), o.x(), k0.x, r, stride[0], tx, dx, sx, ix);
-    dda_axis(u.y(), inv_u.y(), o.y(), k0.y, r, stride[1], ty, dy, sy, iy);
-    dda_axis(u.z(), inv_u.z(), o.z(), k0.z, r, stride[2], tz, dz, sz, iz);
-    int32_t kx = k0.x, ky = k0.y, kz = k0.z;
-    int64_t idx = idx0;
+    // From the camera's voxel, or from the voxel of o + t_start u past the clear near field.
+    const VoxelKey ks = t_start > 0.0 ? grid.key_of(o + t_start * u) : k0;
+    dda_axis(u.x(), inv_u.x(), o.x(), ks.x, r, stride[0], tx, dx, sx, ix);
+    dda_axis(u.y(), inv_u.y(), o.y(), ks.y, r, stride[1], ty, dy, sy, iy);
+    dda_axis(u.z(), inv_u.z(), o.z(), ks.z, r, stride[2], tz, dz, sz, iz);
+    int32_t kx = ks.x, ky = ks.y, kz = ks.z;
+    int64_t idx =
+        idx0 + (ks.x - k0.x) * stride[0] + (ks.y - k0.y) * stride[1] + (ks.z - k0.z) * stride[2];
     for (;;) {
       assert(idx >= 0 && static_cast<std::size_t>(idx) < s.stamps.size());
       uint32_t stamp = stamps[idx];
       if ((stamp & kFastMask) != fast_value) {
         if ((stamp & (0xFFu << kEpochShift)) != epoch_bits) {  // first visit in this call
           const VoxelKey k{kx, ky, kz};
-          const uint32_t cls = voxel_class(acc, lo_occ, k);
+          const uint32_t cls = classes(k);
           const Vec3d c = grid.center_of(k);
           const bool eligible = key_in(k, bmin, bmax) && frustum.contains(c);
           stamp =
@@ -296,7 +428,8 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, const 
   return counts;
 }
 
-void GainEvaluator::Impl::collect_salient(const VoxelGrid& grid, SalientIndex& out) {
+/// The salient points of the grid (occupied, labelled salient), grouped by block.
+void collect_salient(const VoxelGrid& grid, SalientIndex& out) {
   out.points.clear();
   out.buckets.clear();
   GridAccessor acc(grid);
@@ -328,15 +461,14 @@ void GainEvaluator::Impl::collect_salient(const VoxelGrid& grid, SalientIndex& o
   }
 }
 
-double GainEvaluator::Impl::saliency(const VoxelGrid& grid, const State4& xi,
+template <class Classes>
+double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, const State4& xi,
                                      const SalientIndex& salient, GainScratch& s) const {
   if (sees_nothing(grid, xi)) return 0.0;
   const Frustum frustum(config.camera, R_B_C, xi);
   const Vec3d& o = xi.position;
   const double range_sq = config.camera.max_range_m * config.camera.max_range_m;
   const double inv_r = grid.inv_resolution();
-  const float lo_occ = grid.log_odds_occupied();
-  GridAccessor acc(grid);
 
   // Voxel classes along the lines of sight are cached in the stamp cube: walks towards
   // neighbouring salient voxels cross the same voxels. Stamp: epoch (bits 31..24) | class.
@@ -395,7 +527,7 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, const State4& xi,
         uint32_t stamp = stamps[idx];
         if (stamp != free_stamp) {
           if ((stamp & 0xFF000000u) != epoch_bits) {  // first visit in this call
-            stamp = epoch_bits | voxel_class(acc, lo_occ, VoxelKey{kx, ky, kz});
+            stamp = epoch_bits | classes(VoxelKey{kx, ky, kz});
             stamps[idx] = stamp;
           }
           if (stamp != free_stamp) {  // unknown or occupied: blocked
@@ -427,9 +559,25 @@ const RaySet& GainEvaluator::rays() const {
   return impl_->rays;
 }
 
+struct PreparedGrid::Data {
+  explicit Data(const VoxelGrid& g) : grid(&g), classes(g) { collect_salient(g, salient); }
+  const VoxelGrid* grid;
+  DenseClasses classes;
+  SalientIndex salient;
+};
+
+PreparedGrid::PreparedGrid(const VoxelGrid& grid) : data_(std::make_unique<Data>(grid)) {}
+PreparedGrid::~PreparedGrid() = default;
+PreparedGrid::PreparedGrid(PreparedGrid&&) noexcept = default;
+PreparedGrid& PreparedGrid::operator=(PreparedGrid&&) noexcept = default;
+const VoxelGrid& PreparedGrid::grid() const {
+  return *data_->grid;
+}
+
 ExplorationCounts GainEvaluator::exploration_counts(const VoxelGrid& grid, const State4& xi) const {
   impl_->check(grid);
-  return impl_->exploration(grid, xi, impl_->scratch.local());
+  AccessorClasses classes(grid);
+  return impl_->exploration(grid, classes, xi, impl_->scratch.local());
 }
 
 double GainEvaluator::exploration_gain(const VoxelGrid& grid, const State4& xi) const {
@@ -440,8 +588,9 @@ double GainEvaluator::exploration_gain(const VoxelGrid& grid, const State4& xi) 
 double GainEvaluator::saliency_gain(const VoxelGrid& grid, const State4& xi) const {
   impl_->check(grid);
   GainScratch& s = impl_->scratch.local();
-  Impl::collect_salient(grid, s.salient);
-  return impl_->saliency(grid, xi, s.salient, s);
+  collect_salient(grid, s.salient);
+  AccessorClasses classes(grid);
+  return impl_->saliency(grid, classes, xi, s.salient, s);
 }
 
 namespace {
@@ -458,28 +607,45 @@ void GainEvaluator::exploration_gains(const VoxelGrid& grid, std::span<const Sta
                                       std::span<double> out) const {
   impl_->check(grid);
   check_sizes(xi, out);
-  const Impl& impl = *impl_;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, xi.size()),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-                      GainScratch& s = impl.scratch.local();
-                      for (std::size_t i = range.begin(); i < range.end(); ++i)
-                        out[i] = exploration_volume(impl.exploration(grid, xi[i], s),
-                                                    impl.config.weights, impl.config.resolution_m);
-                    });
+  exploration_gains(PreparedGrid(grid), xi, out);
 }
 
 void GainEvaluator::saliency_gains(const VoxelGrid& grid, std::span<const State4> xi,
                                    std::span<double> out) const {
   impl_->check(grid);
   check_sizes(xi, out);
+  saliency_gains(PreparedGrid(grid), xi, out);
+}
+
+void GainEvaluator::exploration_gains(const PreparedGrid& prepared, std::span<const State4> xi,
+                                      std::span<double> out) const {
+  const VoxelGrid& grid = prepared.grid();
+  impl_->check(grid);
+  check_sizes(xi, out);
   const Impl& impl = *impl_;
-  SalientIndex salient;  // once per batch, shared read-only by the threads
-  Impl::collect_salient(grid, salient);
+  const DenseClasses& classes = prepared.data_->classes;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, xi.size()),
                     [&](const tbb::blocked_range<std::size_t>& range) {
                       GainScratch& s = impl.scratch.local();
                       for (std::size_t i = range.begin(); i < range.end(); ++i)
-                        out[i] = impl.saliency(grid, xi[i], salient, s);
+                        out[i] = exploration_volume(impl.exploration(grid, classes, xi[i], s),
+                                                    impl.config.weights, impl.config.resolution_m);
+                    });
+}
+
+void GainEvaluator::saliency_gains(const PreparedGrid& prepared, std::span<const State4> xi,
+                                   std::span<double> out) const {
+  const VoxelGrid& grid = prepared.grid();
+  impl_->check(grid);
+  check_sizes(xi, out);
+  const Impl& impl = *impl_;
+  const DenseClasses& classes = prepared.data_->classes;
+  const SalientIndex& salient = prepared.data_->salient;  // shared read-only by the threads
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, xi.size()),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      GainScratch& s = impl.scratch.local();
+                      for (std::size_t i = range.begin(); i < range.end(); ++i)
+                        out[i] = impl.saliency(grid, classes, xi[i], salient, s);
                     });
 }
 

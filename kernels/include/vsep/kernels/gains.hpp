@@ -13,7 +13,10 @@
 // cell holds its centre direction (its owner, within R ≈ r / (2 d_max) of the centre line)
 // reaches it unblocked: in an empty map that is every voxel centre in the frustum, exactly;
 // elsewhere it is the line-of-sight definition up to that angular offset. Each voxel is
-// counted once per viewpoint through a per-thread stamped visited set. The exhaustive
+// counted once per viewpoint through a per-thread stamped visited set. Near the camera, where
+// tens of rays cross every voxel, the kernel first enumerates the voxels within 1 m: when no
+// occupied voxel lies there, it counts the eligible ones directly and starts the rays at the
+// edge of that clear ball, which counts the same voxels (proof in gains.cpp). The exhaustive
 // definition (every voxel centre tested with its own line of sight, NBVP's method) is in
 // tests/support/gain_reference.hpp; on the fixed maps the fast kernel's mean relative error
 // is < 1 % and that of the summed gains < 0.1 %, per viewpoint at most 5 %, which is below
@@ -120,6 +123,34 @@ inline constexpr double kExplorationLambda = 0.5;  // λ, Table I
   return parent_gain + node_gain * std::exp(-lambda * cost);
 }
 
+class GainEvaluator;
+
+/// A grid prepared for many gain evaluations (one planning iteration): a dense copy of its
+/// voxel classes, 1 byte per voxel over the box of its allocated blocks, so that classifying
+/// a voxel is an index computation instead of a hash probe, and the index of salient voxels.
+/// Batched calls on a PreparedGrid give bit-identical results to the calls on the grid (the
+/// classes are the same); the grid overloads build one per call. Building costs one pass
+/// over the allocated blocks (about 0.1 ms for the arena map), so build it once per plan,
+/// as KernelGainSource does, not once per batch.
+/// Lifetime: keeps a pointer to the grid, which must outlive it and must not change while it
+/// is used (the copy is not refreshed). Immutable after construction: share between threads.
+class PreparedGrid {
+ public:
+  explicit PreparedGrid(const VoxelGrid& grid);
+  ~PreparedGrid();
+  PreparedGrid(PreparedGrid&&) noexcept;
+  PreparedGrid& operator=(PreparedGrid&&) noexcept;
+  PreparedGrid(const PreparedGrid&) = delete;
+  PreparedGrid& operator=(const PreparedGrid&) = delete;
+
+  [[nodiscard]] const VoxelGrid& grid() const;
+
+ private:
+  friend class GainEvaluator;
+  struct Data;
+  std::unique_ptr<Data> data_;
+};
+
 class GainEvaluator {
  public:
   /// Validates the config and builds the ray set; throws std::invalid_argument. It keeps
@@ -151,6 +182,11 @@ class GainEvaluator {
                          std::span<double> out) const;
   /// out[i] = saliency_gain(grid, xi[i]), in parallel; out.size() must equal xi.size().
   void saliency_gains(const VoxelGrid& grid, std::span<const State4> xi,
+                      std::span<double> out) const;
+  /// The same on a prepared grid (see PreparedGrid); bit-identical results.
+  void exploration_gains(const PreparedGrid& grid, std::span<const State4> xi,
+                         std::span<double> out) const;
+  void saliency_gains(const PreparedGrid& grid, std::span<const State4> xi,
                       std::span<double> out) const;
 
  private:
