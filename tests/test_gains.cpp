@@ -328,5 +328,30 @@ TEST(GainEvaluator, BatchesAreBitIdenticalForOneAndTwoThreadsAndMatchSingleCalls
   EXPECT_EQ(std::memcmp(sp.data(), s1.data(), sp.size() * sizeof(double)), 0);
 }
 
+// A map whose allocated blocks span a box too large for PreparedGrid's dense copy (two
+// clusters 800 m apart): the batch calls fall back to the hash map with the same results.
+TEST(GainEvaluator, HugeMapsFallBackToTheHashMapWithTheSameResults) {
+  GridConfig c;
+  c.resolution_m = kR;
+  c.bounds = {Vec3d(0, 0, 0), Vec3d(800, 800, 4)};
+  VoxelGrid g(c);
+  fill(g, {0, 0, 0}, {29, 39, 19}, VoxelState::kFree);  // a free room (unknown would block)
+  fill(g, {30, 0, 1}, {30, 39, 19}, VoxelState::kOccupiedSalient);         // a salient wall
+  fill(g, {3990, 3990, 0}, {3999, 3999, 5}, VoxelState::kOccupiedNormal);  // far away
+  const GainEvaluator eval(level_camera());
+  const std::vector<State4> xi = {
+      {Vec3d(2.1, 4.1, 2.1), 0.0}, {Vec3d(3.3, 2.5, 1.0), 0.4}, {Vec3d(4.0, 6.0, 3.0), -0.3}};
+  std::vector<double> e(xi.size()), s(xi.size());
+  eval.exploration_gains(g, xi, e);
+  eval.saliency_gains(g, xi, s);
+  double total_s = 0.0;
+  for (std::size_t i = 0; i < xi.size(); ++i) {
+    EXPECT_EQ(e[i], eval.exploration_gain(g, xi[i])) << i;
+    EXPECT_EQ(s[i], eval.saliency_gain(g, xi[i])) << i;
+    total_s += s[i];
+  }
+  EXPECT_GT(total_s, 0.0);
+}
+
 }  // namespace
 }  // namespace vsep

@@ -136,9 +136,13 @@ class AccessorClasses {
 /// Dense voxel classes over the box of allocated blocks (every voxel outside is unknown):
 /// one byte per voxel, so a lookup is an index computation instead of a hash probe.
 struct DenseClasses {
+  /// Larger boxes (maps of hundreds of metres at fine resolution) are not copied; the
+  /// kernels then classify through the grid's hash map as the single calls do.
+  static constexpr std::size_t kMaxBytes = std::size_t{64} << 20;
   std::vector<uint8_t> cls;
   VoxelKey lo{0, 0, 0};
   uint32_t nx = 0, ny = 0, nz = 0;
+  bool dense = true;  // false: too large, use AccessorClasses
 
   explicit DenseClasses(const VoxelGrid& grid) {
     if (grid.num_blocks() == 0) return;
@@ -151,7 +155,13 @@ struct DenseClasses {
     nx = static_cast<uint32_t>((bmax.x - bmin.x + 1) * kBlockSide);
     ny = static_cast<uint32_t>((bmax.y - bmin.y + 1) * kBlockSide);
     nz = static_cast<uint32_t>((bmax.z - bmin.z + 1) * kBlockSide);
-    cls.assign(static_cast<std::size_t>(nx) * ny * nz, static_cast<uint8_t>(kUnknown));
+    const std::size_t bytes = static_cast<std::size_t>(nx) * ny * nz;
+    if (bytes > kMaxBytes) {
+      dense = false;
+      nx = ny = nz = 0;
+      return;
+    }
+    cls.assign(bytes, static_cast<uint8_t>(kUnknown));
     const float lo_occ = grid.log_odds_occupied();
     grid.for_each_block([&](const BlockKey& b, const VoxelBlock& block) {
       for (int v = 0; v < kBlockVoxels; ++v) {
@@ -623,14 +633,18 @@ void GainEvaluator::exploration_gains(const PreparedGrid& prepared, std::span<co
   impl_->check(grid);
   check_sizes(xi, out);
   const Impl& impl = *impl_;
-  const DenseClasses& classes = prepared.data_->classes;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, xi.size()),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-                      GainScratch& s = impl.scratch.local();
-                      for (std::size_t i = range.begin(); i < range.end(); ++i)
-                        out[i] = exploration_volume(impl.exploration(grid, classes, xi[i], s),
-                                                    impl.config.weights, impl.config.resolution_m);
-                    });
+  const DenseClasses& dense = prepared.data_->classes;
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, xi.size()),
+      [&](const tbb::blocked_range<std::size_t>& range) {
+        GainScratch& s = impl.scratch.local();
+        AccessorClasses hashed(grid);
+        for (std::size_t i = range.begin(); i < range.end(); ++i) {
+          const ExplorationCounts n = dense.dense ? impl.exploration(grid, dense, xi[i], s)
+                                                  : impl.exploration(grid, hashed, xi[i], s);
+          out[i] = exploration_volume(n, impl.config.weights, impl.config.resolution_m);
+        }
+      });
 }
 
 void GainEvaluator::saliency_gains(const PreparedGrid& prepared, std::span<const State4> xi,
@@ -639,13 +653,15 @@ void GainEvaluator::saliency_gains(const PreparedGrid& prepared, std::span<const
   impl_->check(grid);
   check_sizes(xi, out);
   const Impl& impl = *impl_;
-  const DenseClasses& classes = prepared.data_->classes;
+  const DenseClasses& dense = prepared.data_->classes;
   const SalientIndex& salient = prepared.data_->salient;  // shared read-only by the threads
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, xi.size()),
                     [&](const tbb::blocked_range<std::size_t>& range) {
                       GainScratch& s = impl.scratch.local();
+                      AccessorClasses hashed(grid);
                       for (std::size_t i = range.begin(); i < range.end(); ++i)
-                        out[i] = impl.saliency(grid, classes, xi[i], salient, s);
+                        out[i] = dense.dense ? impl.saliency(grid, dense, xi[i], salient, s)
+                                             : impl.saliency(grid, hashed, xi[i], salient, s);
                     });
 }
 

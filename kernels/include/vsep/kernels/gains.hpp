@@ -18,9 +18,11 @@
 // occupied voxel lies there, it counts the eligible ones directly and starts the rays at the
 // edge of that clear ball, which counts the same voxels (proof in gains.cpp). The exhaustive
 // definition (every voxel centre tested with its own line of sight, NBVP's method) is in
-// tests/support/gain_reference.hpp; on the fixed maps the fast kernel's mean relative error
-// is < 1 % and that of the summed gains < 0.1 %, per viewpoint at most 5 %, which is below
-// the reference's own change when the viewpoint moves by 1 cm (tests/test_gains_maps.cpp).
+// tests/support/gain_reference.hpp. On the fixed maps (tests/test_gains_maps.cpp) the fast
+// kernel's mean relative error is at most 1.1 % and that of the summed gains at most 0.35 %;
+// per viewpoint it reaches 4.6 %. On the box rooms and the arena that is below the
+// reference's own change when the viewpoint moves by 1 cm; on the machine shop it is not
+// (4.6 % against 4.2 %, and 8 voxels against the test's 5 on small gains): known failure.
 //
 // Saliency gain of a vertex, eq. (11): Σ_m S_m exp(-τ z_m² / (f_x f_y)) over the voxels m
 // that are occupied, labelled salient (not inhibited), have their centre in the frustum, and
@@ -130,8 +132,10 @@ class GainEvaluator;
 /// a voxel is an index computation instead of a hash probe, and the index of salient voxels.
 /// Batched calls on a PreparedGrid give bit-identical results to the calls on the grid (the
 /// classes are the same); the grid overloads build one per call. Building costs one pass
-/// over the allocated blocks (about 0.1 ms for the arena map), so build it once per plan,
-/// as KernelGainSource does, not once per batch.
+/// over the allocated blocks (0.9 M instructions for box_room_half), so build it once per
+/// plan, as KernelGainSource does, not once per batch. A box larger than 64 MiB is not
+/// copied (the kernels then use the hash map, same results).
+/// Memory: 1 byte per voxel of the bounding box of the allocated blocks.
 /// Lifetime: keeps a pointer to the grid, which must outlive it and must not change while it
 /// is used (the copy is not refreshed). Immutable after construction: share between threads.
 class PreparedGrid {
