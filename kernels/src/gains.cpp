@@ -164,10 +164,15 @@ struct DenseClasses {
     cls.assign(bytes, static_cast<uint8_t>(kUnknown));
     const float lo_occ = grid.log_odds_occupied();
     grid.for_each_block([&](const BlockKey& b, const VoxelBlock& block) {
+      // Local index v = x + 8 y + 64 z (voxel_key.hpp): rows of 8 voxels are contiguous in
+      // both the block and the dense box.
+      const std::size_t base = index(voxel_of(b, 0));
       for (int v = 0; v < kBlockVoxels; ++v) {
         if (!block.is_known(v)) continue;
-        const VoxelKey k = voxel_of(b, v);
-        cls[index(k)] = static_cast<uint8_t>(
+        const auto x = static_cast<std::size_t>(v & (kBlockSide - 1));
+        const auto y = static_cast<std::size_t>((v >> kBlockShift) & (kBlockSide - 1));
+        const auto z = static_cast<std::size_t>(v >> (2 * kBlockShift));
+        cls[base + (z * ny + y) * nx + x] = static_cast<uint8_t>(
             block.log_odds[static_cast<std::size_t>(v)] >= lo_occ ? kOccupied : kFree);
       }
     });
