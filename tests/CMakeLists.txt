@@ -45,6 +45,10 @@ vsep_add_test(test_gains_golden SOURCES test_gains_golden.cpp LABELS regression)
 add_executable(gen_gain_maps support/gen_gain_maps.cpp)
 target_link_libraries(gen_gain_maps PRIVATE vsep_test_support)
 vsep_set_warnings(gen_gain_maps)
+# gen_env_maps regenerates data/maps/{arena,machine_shop}_half.* (see data/README.md).
+add_executable(gen_env_maps tools/gen_env_maps.cpp)
+target_link_libraries(gen_env_maps PRIVATE vsep_test_support)
+vsep_set_warnings(gen_env_maps)
 vsep_add_test(test_saliency SOURCES test_saliency.cpp LABELS unit)
 vsep_add_test(test_saliency_photos SOURCES test_saliency_photos.cpp LABELS regression)
 vsep_add_test(test_perception SOURCES test_perception.cpp LABELS unit)
@@ -67,6 +71,8 @@ vsep_add_test(test_engine_threads_tsan SOURCES test_engine_threads.cpp PREFIX "t
 # What the ThreadSanitizer stage of scripts/test.sh builds: every test labelled tsan.
 add_custom_target(tsan_tests DEPENDS test_engine_threads_tsan)
 vsep_add_test(test_planner_behaviour SOURCES test_planner_behaviour.cpp LABELS unit)
+# Stored map + seed -> stored first path (data/maps/*.plan_*.csv, written by gen_env_maps).
+vsep_add_test(test_planner_regression SOURCES test_planner_regression.cpp LABELS regression)
 
 # Generator of the demo scans in data/scans/room (see data/README.md).
 add_executable(generate_room_scans tools/generate_room_scans.cpp)

@@ -13,11 +13,16 @@
 // cell holds its centre direction (its owner, within R ≈ r / (2 d_max) of the centre line)
 // reaches it unblocked: in an empty map that is every voxel centre in the frustum, exactly;
 // elsewhere it is the line-of-sight definition up to that angular offset. Each voxel is
-// counted once per viewpoint through a per-thread stamped visited set. The exhaustive
+// counted once per viewpoint through a per-thread stamped visited set. Near the camera, where
+// tens of rays cross every voxel, the kernel first enumerates the voxels within 1 m: when no
+// occupied voxel lies there, it counts the eligible ones directly and starts the rays at the
+// edge of that clear ball, which counts the same voxels (proof in gains.cpp). The exhaustive
 // definition (every voxel centre tested with its own line of sight, NBVP's method) is in
-// tests/support/gain_reference.hpp; on the fixed maps the fast kernel's mean relative error
-// is < 1 % and that of the summed gains < 0.1 %, per viewpoint at most 5 %, which is below
-// the reference's own change when the viewpoint moves by 1 cm (tests/test_gains_maps.cpp).
+// tests/support/gain_reference.hpp. On the fixed maps (tests/test_gains_maps.cpp) the fast
+// kernel's mean relative error is at most 1.1 % and that of the summed gains at most 0.35 %;
+// per viewpoint it reaches 4.6 %. On the box rooms and the arena that is below the
+// reference's own change when the viewpoint moves by 1 cm; on the machine shop it is not
+// (4.6 % against 4.2 %, and 8 voxels against the test's 5 on small gains): known failure.
 //
 // Saliency gain of a vertex, eq. (11): Σ_m S_m exp(-τ z_m² / (f_x f_y)) over the voxels m
 // that are occupied, labelled salient (not inhibited), have their centre in the frustum, and
@@ -120,6 +125,36 @@ inline constexpr double kExplorationLambda = 0.5;  // λ, Table I
   return parent_gain + node_gain * std::exp(-lambda * cost);
 }
 
+class GainEvaluator;
+
+/// A grid prepared for many gain evaluations (one planning iteration): a dense copy of its
+/// voxel classes, 1 byte per voxel over the box of its allocated blocks, so that classifying
+/// a voxel is an index computation instead of a hash probe, and the index of salient voxels.
+/// Batched calls on a PreparedGrid give bit-identical results to the calls on the grid (the
+/// classes are the same); the grid overloads build one per call. Building costs one pass
+/// over the allocated blocks (0.9 M instructions for box_room_half), so build it once per
+/// plan, as KernelGainSource does, not once per batch. A box larger than 64 MiB is not
+/// copied (the kernels then use the hash map, same results).
+/// Memory: 1 byte per voxel of the bounding box of the allocated blocks.
+/// Lifetime: keeps a pointer to the grid, which must outlive it and must not change while it
+/// is used (the copy is not refreshed). Immutable after construction: share between threads.
+class PreparedGrid {
+ public:
+  explicit PreparedGrid(const VoxelGrid& grid);
+  ~PreparedGrid();
+  PreparedGrid(PreparedGrid&&) noexcept;
+  PreparedGrid& operator=(PreparedGrid&&) noexcept;
+  PreparedGrid(const PreparedGrid&) = delete;
+  PreparedGrid& operator=(const PreparedGrid&) = delete;
+
+  [[nodiscard]] const VoxelGrid& grid() const;
+
+ private:
+  friend class GainEvaluator;
+  struct Data;
+  std::unique_ptr<Data> data_;
+};
+
 class GainEvaluator {
  public:
   /// Validates the config and builds the ray set; throws std::invalid_argument. It keeps
@@ -151,6 +186,11 @@ class GainEvaluator {
                          std::span<double> out) const;
   /// out[i] = saliency_gain(grid, xi[i]), in parallel; out.size() must equal xi.size().
   void saliency_gains(const VoxelGrid& grid, std::span<const State4> xi,
+                      std::span<double> out) const;
+  /// The same on a prepared grid (see PreparedGrid); bit-identical results.
+  void exploration_gains(const PreparedGrid& grid, std::span<const State4> xi,
+                         std::span<double> out) const;
+  void saliency_gains(const PreparedGrid& grid, std::span<const State4> xi,
                       std::span<double> out) const;
 
  private:
