@@ -50,7 +50,7 @@ vsep_add_test(test_gains_maps SOURCES test_gains_maps.cpp LABELS oracle)
 # prints its result but does not fail CI on it; the tolerance is not loosened.
 set(known_failure_file "${CMAKE_CURRENT_BINARY_DIR}/test_gains_maps_known_failure.cmake")
 file(WRITE "${known_failure_file}"
-     "set_tests_properties(Maps/GainMaps.FastKernelsAgreeWithTheExhaustiveReference/machine_shop_half PROPERTIES LABELS \"oracle;known_failure\")\n")
+     "foreach(t IN LISTS test_gains_maps_TESTS)\n  if(t MATCHES \"FastKernelsAgreeWithTheExhaustiveReference/machine_shop_half\")\n    set_tests_properties(\"\${t}\" PROPERTIES LABELS \"oracle;known_failure\")\n  endif()\nendforeach()\n")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${known_failure_file}")
 vsep_add_test(test_gains_golden SOURCES test_gains_golden.cpp LABELS regression)
 add_executable(gen_gain_maps support/gen_gain_maps.cpp)
