@@ -82,24 +82,6 @@ const char* to_string(PlanPhase p) {
 }
 
 /// Everything one iteration shares between its layers.
-struct Planner::Iteration {
-  const VoxelGrid& grid;
-  const GainSource& gains;
-  State4 root;
-  double t_r;  // remaining endurance
-  Deadline deadline;
-  CollisionChecker checker;
-  Rng rng;
-  Aabb sample_box;  // V^E shrunk by half the collision box
-  bool deadline_hit = false;
-  std::vector<State4> views;  // scratch for batched gains
-  std::vector<double> values;
-
-  [[nodiscard]] bool out_of_time() {
-    if (!deadline_hit && SteadyClock::now() >= deadline) deadline_hit = true;
-    return deadline_hit;
-  }
-};
 
 Planner::Planner(const PlannerConfig& config) : config_(config), budget_(config.saliency.budget) {
   validate(config_);
@@ -146,6 +128,57 @@ Aabb shrink(const Aabb& box, const Vec3d& half) {
 }
 
 }  // namespace
+
+struct Planner::Iteration {
+  const VoxelGrid& grid;
+  const GainSource& gains;
+  State4 root;
+  double t_r;  // remaining endurance
+  Deadline deadline;
+  CollisionChecker checker;
+  Rng rng;
+  Aabb sample_box;  // V^E shrunk by half the collision box
+  bool deadline_hit = false;
+  std::vector<State4> views;  // scratch for batched gains
+  std::vector<double> values;
+
+  [[nodiscard]] bool out_of_time() {
+    if (!deadline_hit && SteadyClock::now() >= deadline) deadline_hit = true;
+    return deadline_hit;
+  }
+
+  /// Samples (`sample()` → a target; targets outside sample_box are dropped) and extends
+  /// `tree` until `pending` holds `batch` new nodes, the tree has `max_nodes` nodes besides
+  /// the root, or `attempts` reaches `max_attempts`.
+  template <class SampleFn, class YawFn, class AcceptFn>
+  void grow(Tree& tree, std::vector<int32_t>& pending, int batch, int max_nodes, int& attempts,
+            int max_attempts, SampleFn&& sample, double edge_length_m, const MotionLimits& motion,
+            YawFn&& yaw_of, AcceptFn&& accept) {
+    while (static_cast<int>(pending.size()) < batch &&
+           static_cast<int>(tree.size()) - 1 < max_nodes && attempts < max_attempts) {
+      ++attempts;
+      const Vec3d p = sample();
+      if (!sample_box.contains(p)) continue;
+      if (const auto n = extend(tree, p, edge_length_m, checker, motion, yaw_of, accept))
+        pending.push_back(*n);
+    }
+  }
+
+  enum class GainKind { kExploration, kSaliency };
+  /// The gains of the `pending` nodes into their `gain`, in one batched (parallel) call.
+  void evaluate(Tree& tree, const std::vector<int32_t>& pending, GainKind kind) {
+    views.clear();
+    for (const int32_t i : pending)
+      views.push_back(tree[static_cast<std::size_t>(i)].state);
+    values.assign(views.size(), 0.0);
+    if (kind == GainKind::kExploration)
+      gains.exploration_gains(views, values);
+    else
+      gains.saliency_gains(views, values);
+    for (std::size_t j = 0; j < pending.size(); ++j)
+      tree[static_cast<std::size_t>(pending[j])].gain = values[j];
+  }
+};
 
 PlanResult Planner::plan(const VoxelGrid& grid, const GainSource& gains, const State4& state,
                          double mission_time_s, Deadline deadline) noexcept {
@@ -227,6 +260,7 @@ void Planner::plan_exploration(Iteration& it, PlanResult& out) {
   Tree& tree = out.exploration_tree;
   tree.reset(it.root);
   const double radius = it.grid.bounds().size().norm();
+  auto ball = [&]() -> Vec3d { return it.root.position + radius * it.rng.in_unit_ball(); };
   const double r3 = std::pow(it.grid.resolution(), 3);
   const double min_gain = c.min_gain_voxels * r3;
   const int max_attempts = 50 * c.n_max;
@@ -250,26 +284,14 @@ void Planner::plan_exploration(Iteration& it, PlanResult& out) {
   branch_memory_.clear();
 
   for (;;) {
-    while (static_cast<int>(pending.size()) < c.batch &&
-           static_cast<int>(tree.size()) - 1 < c.n_max && attempts < max_attempts) {
-      ++attempts;
-      // Sample in the ball around the root with the diagonal of V^E as radius, inside V^E
-      // (NBVP's sampling, which does not bias the tree towards the centre of the volume).
-      const Vec3d p = it.root.position + radius * it.rng.in_unit_ball();
-      if (!it.sample_box.contains(p)) continue;
-      if (const auto n =
-              extend(tree, p, c.edge_length_m, it.checker, config_.motion, uniform_yaw, any))
-        pending.push_back(*n);
-    }
+    // Sample in the ball around the root with the diagonal of V^E as radius, inside V^E
+    // (NBVP's sampling, which does not bias the tree towards the centre of the volume).
+    it.grow(tree, pending, c.batch, c.n_max, attempts, max_attempts, ball, c.edge_length_m,
+            config_.motion, uniform_yaw, any);
     if (pending.empty()) break;
-    it.views.clear();
-    for (const int32_t i : pending)
-      it.views.push_back(tree[static_cast<std::size_t>(i)].state);
-    it.values.assign(it.views.size(), 0.0);
-    it.gains.exploration_gains(it.views, it.values);
+    it.evaluate(tree, pending, Iteration::GainKind::kExploration);
     for (std::size_t j = 0; j < pending.size(); ++j) {
       TreeNode& n = tree[static_cast<std::size_t>(pending[j])];
-      n.gain = it.values[j];
       // Branch gain with NBVP's discount on the path length from the root.
       n.score = tree[static_cast<std::size_t>(n.parent)].score +
                 n.gain * std::exp(-c.lambda * n.length_m);
@@ -368,23 +390,13 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
   const int max_attempts = 50 * c.n_hard_max;
   std::vector<int32_t> pending;
   for (;;) {
-    while (static_cast<int>(pending.size()) < c.batch &&
-           static_cast<int>(tree.size()) - 1 < c.n_hard_max && attempts < max_attempts) {
-      ++attempts;
-      const Vec3d p = V_S.sample(it.rng);
-      if (!it.sample_box.contains(p)) continue;
-      if (const auto n = extend(tree, p, l_S, it.checker, m, bounded_yaw, within_budget))
-        pending.push_back(*n);
-    }
+    it.grow(
+        tree, pending, c.batch, c.n_hard_max, attempts, max_attempts,
+        [&] { return V_S.sample(it.rng); }, l_S, m, bounded_yaw, within_budget);
     if (pending.empty()) break;
-    it.views.clear();
-    for (const int32_t i : pending)
-      it.views.push_back(tree[static_cast<std::size_t>(i)].state);
-    it.values.assign(it.views.size(), 0.0);
-    it.gains.saliency_gains(it.views, it.values);
+    it.evaluate(tree, pending, Iteration::GainKind::kSaliency);
     for (std::size_t j = 0; j < pending.size(); ++j) {
       TreeNode& n = tree[static_cast<std::size_t>(pending[j])];
-      n.gain = it.values[j];
       n.score =
           tree[static_cast<std::size_t>(n.parent)].score + n.gain;  // eq. (11): sum over vertices
       if ((n.state.position - xi_RH.position).norm() > c.local_set_radius_m) continue;
@@ -426,6 +438,7 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
   Tree& tree = out.saliency_tree;
   tree.reset(it.root);
   const double radius = it.grid.bounds().size().norm();
+  auto ball = [&]() -> Vec3d { return it.root.position + radius * it.rng.in_unit_ball(); };
   auto uniform_yaw = [&](const TreeNode&, double) { return it.rng.uniform(-kPi, kPi); };
   auto any = [](const TreeNode&, const Vec3d&, double) { return true; };
   int32_t best = -1;
@@ -434,24 +447,12 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
   const int max_attempts = 50 * c.n_max;
   std::vector<int32_t> pending;
   for (;;) {
-    while (static_cast<int>(pending.size()) < c.batch &&
-           static_cast<int>(tree.size()) - 1 < c.n_max && attempts < max_attempts) {
-      ++attempts;
-      const Vec3d p = it.root.position + radius * it.rng.in_unit_ball();
-      if (!it.sample_box.contains(p)) continue;
-      if (const auto n =
-              extend(tree, p, c.edge_length_m, it.checker, config_.motion, uniform_yaw, any))
-        pending.push_back(*n);
-    }
+    it.grow(tree, pending, c.batch, c.n_max, attempts, max_attempts, ball, c.edge_length_m,
+            config_.motion, uniform_yaw, any);
     if (pending.empty()) break;
-    it.views.clear();
-    for (const int32_t i : pending)
-      it.views.push_back(tree[static_cast<std::size_t>(i)].state);
-    it.values.assign(it.views.size(), 0.0);
-    it.gains.saliency_gains(it.views, it.values);
+    it.evaluate(tree, pending, Iteration::GainKind::kSaliency);
     for (std::size_t j = 0; j < pending.size(); ++j) {
       TreeNode& n = tree[static_cast<std::size_t>(pending[j])];
-      n.gain = it.values[j];
       n.score =
           tree[static_cast<std::size_t>(n.parent)].score + n.gain;  // eq. (11) over the branch
       if (n.time_s <= it.t_r && n.score > best_score) {
