@@ -2,6 +2,34 @@ include(GoogleTest)
 
 # vsep_test_support (references, baselines, analytic scenes) is in support/CMakeLists.txt.
 
+# vsep_test_properties(<binary> [MATCHING regex] [LABELS ...] [RUN_SERIAL]
+#                      [FIXTURES_REQUIRED name]): properties of the discovered test cases of
+# <binary> whose names match (default: all). Discovered tests exist only when ctest runs, so
+# the properties are set from an include file that runs after the discovered list (this also
+# keeps several labels: gtest_discover_tests passes PROPERTIES through unquoted, which keeps
+# only the first). Later calls override earlier ones.
+function(vsep_test_properties name)
+  cmake_parse_arguments(P "RUN_SERIAL" "MATCHING;FIXTURES_REQUIRED" "LABELS" ${ARGN})
+  if(NOT P_MATCHING)
+    set(P_MATCHING ".*")
+  endif()
+  set(props "")
+  if(P_LABELS)
+    string(APPEND props " LABELS \"${P_LABELS}\"")
+  endif()
+  if(P_RUN_SERIAL)
+    string(APPEND props " RUN_SERIAL TRUE")
+  endif()
+  if(P_FIXTURES_REQUIRED)
+    string(APPEND props " FIXTURES_REQUIRED ${P_FIXTURES_REQUIRED}")
+  endif()
+  string(MD5 tag "${P_MATCHING}${props}")
+  set(file "${CMAKE_CURRENT_BINARY_DIR}/${name}_properties_${tag}.cmake")
+  file(WRITE "${file}"
+       "foreach(t IN LISTS ${name}_TESTS)\n  if(t MATCHES \"${P_MATCHING}\")\n    set_tests_properties(\"\${t}\" PROPERTIES${props})\n  endif()\nendforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${file}")
+endfunction()
+
 # vsep_add_test(<name> SOURCES ... LABELS ...): one GoogleTest binary, each test case a
 # ctest test carrying the labels. Labels in use:
 #   unit        fast, self-contained; also run under the sanitizers in CI
@@ -20,12 +48,7 @@ function(vsep_add_test name)
   target_link_libraries(${name} PRIVATE vsep_test_support GTest::gtest GTest::gtest_main GTest::gmock)
   vsep_set_warnings(${name})
   gtest_discover_tests(${name} TEST_PREFIX "${T_PREFIX}" TEST_LIST ${name}_TESTS DISCOVERY_TIMEOUT 60)
-  # gtest_discover_tests passes PROPERTIES through unquoted, which keeps only the first of
-  # several labels; set them from an include file that runs after the discovered list.
-  set(labels_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
-  file(WRITE "${labels_file}"
-       "foreach(t IN LISTS ${name}_TESTS)\n  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${T_LABELS}\")\nendforeach()\n")
-  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
+  vsep_test_properties(${name} LABELS ${T_LABELS})
 endfunction()
 
 vsep_add_test(test_voxel_grid SOURCES test_voxel_grid.cpp LABELS unit)
@@ -48,10 +71,9 @@ vsep_add_test(test_gains_maps SOURCES test_gains_maps.cpp LABELS oracle)
 # per-viewpoint error (4.6 %) exceeds the test's bound (4.2 %, the reference's own 1 cm
 # sensitivity); issue 6 stays open for it. Label known_failure: scripts/test.sh runs it and
 # prints its result but does not fail CI on it; the tolerance is not loosened.
-set(known_failure_file "${CMAKE_CURRENT_BINARY_DIR}/test_gains_maps_known_failure.cmake")
-file(WRITE "${known_failure_file}"
-     "foreach(t IN LISTS test_gains_maps_TESTS)\n  if(t MATCHES \"FastKernelsAgreeWithTheExhaustiveReference/machine_shop_half\")\n    set_tests_properties(\"\${t}\" PROPERTIES LABELS \"oracle;known_failure\")\n  endif()\nendforeach()\n")
-set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${known_failure_file}")
+vsep_test_properties(test_gains_maps
+                     MATCHING "FastKernelsAgreeWithTheExhaustiveReference/machine_shop_half"
+                     LABELS oracle known_failure)
 vsep_add_test(test_gains_golden SOURCES test_gains_golden.cpp LABELS regression)
 add_executable(gen_gain_maps support/gen_gain_maps.cpp)
 target_link_libraries(gen_gain_maps PRIVATE vsep_test_support)
@@ -73,10 +95,8 @@ vsep_add_test(test_engine SOURCES test_engine.cpp LABELS unit)
 # The deadline contract measures wall time: it runs alone (ctest RUN_SERIAL), not next to
 # another test competing for the two cores, and carries the label `timing` so that the
 # sanitizer builds (2-10x slower code, by design) leave it out.
-set(serial_file "${CMAKE_CURRENT_BINARY_DIR}/test_engine_serial.cmake")
-file(WRITE "${serial_file}"
-     "set_tests_properties(EngineEx.ReturnsWithinFiveMillisecondsOfTheDeadline PROPERTIES RUN_SERIAL TRUE LABELS \"unit;timing\")\n")
-set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${serial_file}")
+vsep_test_properties(test_engine MATCHING "ReturnsWithinFiveMillisecondsOfTheDeadline"
+                     LABELS unit timing RUN_SERIAL)
 # integrate() against plan() on two threads; scripts/test.sh also runs it in a TSan build.
 vsep_add_test(test_engine_threads SOURCES test_engine_threads.cpp LABELS unit)
 vsep_add_test(test_engine_threads_tsan SOURCES test_engine_threads.cpp PREFIX "tsan." LABELS tsan)
@@ -121,10 +141,7 @@ foreach(threads 1 2)
 endforeach()
 vsep_add_test(test_mission_e2e SOURCES test_mission_e2e.cpp LABELS mission)
 target_compile_definitions(test_mission_e2e PRIVATE VSEP_MISSION_E2E_DIR="${VSEP_MISSION_E2E_DIR}")
-set(fixture_file "${CMAKE_CURRENT_BINARY_DIR}/test_mission_e2e_fixture.cmake")
-file(WRITE "${fixture_file}"
-     "foreach(t IN LISTS test_mission_e2e_TESTS)\n  set_tests_properties(\"\${t}\" PROPERTIES FIXTURES_REQUIRED mission_e2e)\nendforeach()\n")
-set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${fixture_file}")
+vsep_test_properties(test_mission_e2e FIXTURES_REQUIRED mission_e2e)
 # vsep map: counts per state and a small render + PLY of a stored map.
 add_test(NAME cli.map_render_ply
          COMMAND vsep map ${PROJECT_SOURCE_DIR}/data/maps/box_room_half.vsepmap --size 160x100
