@@ -90,20 +90,20 @@ json metrics_to_json(const RunIdentity& id, const MissionResult& r, const Missio
   j["exploration_phase_s"] = m.exploration_phase_s;
   j["saliency_driven_phase_s"] = m.saliency_driven_phase_s;
   // Where the wall time goes, per camera frame (means; the simulator's rendering is the rest).
-  PerceptionTimings mean;
-  for (const FrameRecord& f : r.frames) {
-    mean.saliency_ms += f.timings.saliency_ms;
-    mean.integration_ms += f.timings.integration_ms;
-    mean.scene_ms += f.timings.scene_ms;
-    mean.projection_ms += f.timings.projection_ms;
-    mean.ior_ms += f.timings.ior_ms;
-    mean.total_ms += f.timings.total_ms;
-  }
+  const std::pair<const char*, double PerceptionTimings::*> steps[] = {
+      {"saliency", &PerceptionTimings::saliency_ms},
+      {"integration", &PerceptionTimings::integration_ms},
+      {"map_scene", &PerceptionTimings::scene_ms},
+      {"projection", &PerceptionTimings::projection_ms},
+      {"ior", &PerceptionTimings::ior_ms},
+      {"total", &PerceptionTimings::total_ms}};
   const double nf = std::max<double>(1.0, static_cast<double>(r.frames.size()));
-  j["perception_ms"] = {
-      {"saliency", mean.saliency_ms / nf}, {"integration", mean.integration_ms / nf},
-      {"map_scene", mean.scene_ms / nf},   {"projection", mean.projection_ms / nf},
-      {"ior", mean.ior_ms / nf},           {"total", mean.total_ms / nf}};
+  for (const auto& [name, field] : steps) {
+    double sum = 0.0;
+    for (const FrameRecord& f : r.frames)
+      sum += f.timings.*field;
+    j["perception_ms"][name] = sum / nf;
+  }
   j["wall_time_s"] = r.wall_time_s;
   j["sim_over_wall"] = m.sim_over_wall;
   // ε over time, one sample per simulated second (the last frame of each second).
