@@ -41,10 +41,14 @@ class Reader : public detail::YamlReader<ConfigFileError> {
                {"endurance_s", "frame_rate_hz", "initial_turn", "stall_hover_s", "max_stalls"});
     opt(n, p, "endurance_s",
         [&](const auto& v, const auto& q) { c.engine.planner.endurance_s = positive(v, q); });
-    opt(n, p, "frame_rate_hz", [&](const auto& v, const auto& q) { c.frame_rate_hz = positive(v, q); });
-    opt(n, p, "initial_turn", [&](const auto& v, const auto& q) { c.initial_turn = boolean(v, q); });
-    opt(n, p, "stall_hover_s", [&](const auto& v, const auto& q) { c.stall_hover_s = positive(v, q); });
-    opt(n, p, "max_stalls", [&](const auto& v, const auto& q) { c.max_stalls = integer(v, q, 1, 1000000); });
+    opt(n, p, "frame_rate_hz",
+        [&](const auto& v, const auto& q) { c.frame_rate_hz = positive(v, q); });
+    opt(n, p, "initial_turn",
+        [&](const auto& v, const auto& q) { c.initial_turn = boolean(v, q); });
+    opt(n, p, "stall_hover_s",
+        [&](const auto& v, const auto& q) { c.stall_hover_s = positive(v, q); });
+    opt(n, p, "max_stalls",
+        [&](const auto& v, const auto& q) { c.max_stalls = integer(v, q, 1, 1000000); });
   }
 
   void camera(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
@@ -89,7 +93,8 @@ class Reader : public detail::YamlReader<ConfigFileError> {
                {"resolution_m", "margin_m", "prob_hit", "prob_miss", "clamp_min", "clamp_max",
                 "occupied_threshold"});
     GridConfig& g = c.engine.perception.map;
-    opt(n, p, "resolution_m", [&](const auto& v, const auto& q) { g.resolution_m = positive(v, q); });
+    opt(n, p, "resolution_m",
+        [&](const auto& v, const auto& q) { g.resolution_m = positive(v, q); });
     opt(n, p, "margin_m", [&](const auto& v, const auto& q) { g.margin_m = non_negative(v, q); });
     auto prob = [&](float& out) {
       return [&](const auto& v, const auto& q) {
@@ -110,7 +115,8 @@ class Reader : public detail::YamlReader<ConfigFileError> {
                {"gamma", "threshold", "ior_threshold", "beta", "pixel_stride", "processing_scale",
                 "keep_top_fraction"});
     SaliencyMappingConfig& m = c.engine.perception.saliency_mapping;
-    opt(n, p, "gamma", [&](const auto& v, const auto& q) { m.gamma = static_cast<float>(fraction(v, q)); });
+    opt(n, p, "gamma",
+        [&](const auto& v, const auto& q) { m.gamma = static_cast<float>(fraction(v, q)); });
     auto value255 = [&](float& out) {
       return [&](const auto& v, const auto& q) {
         const double x = number(v, q);
@@ -128,8 +134,9 @@ class Reader : public detail::YamlReader<ConfigFileError> {
       if (s > 1.0) fail(v, q, "must be in (0, 1] (got " + v.Scalar() + ")");
       c.engine.perception.saliency.processing_scale = s;
     });
-    opt(n, p, "keep_top_fraction",
-        [&](const auto& v, const auto& q) { c.engine.perception.saliency.keep_top_fraction = fraction(v, q); });
+    opt(n, p, "keep_top_fraction", [&](const auto& v, const auto& q) {
+      c.engine.perception.saliency.keep_top_fraction = fraction(v, q);
+    });
   }
 
   void gains(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
@@ -146,9 +153,11 @@ class Reader : public detail::YamlReader<ConfigFileError> {
                {"velocity_m_s", "yaw_rate_deg_s", "collision_box_m", "exploration", "saliency",
                 "saliency_driven"});
     PlannerConfig& pc = c.engine.planner;
-    opt(n, p, "velocity_m_s", [&](const auto& v, const auto& q) { pc.motion.v_t_m_s = positive(v, q); });
-    opt(n, p, "yaw_rate_deg_s",
-        [&](const auto& v, const auto& q) { pc.motion.yaw_rate_max_rad_s = positive(v, q) * kDeg; });
+    opt(n, p, "velocity_m_s",
+        [&](const auto& v, const auto& q) { pc.motion.v_t_m_s = positive(v, q); });
+    opt(n, p, "yaw_rate_deg_s", [&](const auto& v, const auto& q) {
+      pc.motion.yaw_rate_max_rad_s = positive(v, q) * kDeg;
+    });
     opt(n, p, "collision_box_m", [&](const auto& v, const auto& q) {
       const Vec3d b = vec3(v, q);
       if ((b.array() <= 0.0).any()) fail(v, q, "sizes must be > 0");
@@ -157,9 +166,12 @@ class Reader : public detail::YamlReader<ConfigFileError> {
     opt(n, p, "exploration", [&](const auto& e, const auto& q) {
       expect_map(e, q, {"n_min", "n_max", "edge_length_m", "lambda", "min_gain_voxels"});
       ExplorationLayerConfig& x = pc.exploration;
-      opt(e, q, "n_min", [&](const auto& v, const auto& r) { x.n_min = integer(v, r, 1, 1000000); });
-      opt(e, q, "n_max", [&](const auto& v, const auto& r) { x.n_max = integer(v, r, 1, 1000000); });
-      opt(e, q, "edge_length_m", [&](const auto& v, const auto& r) { x.edge_length_m = positive(v, r); });
+      opt(e, q, "n_min",
+          [&](const auto& v, const auto& r) { x.n_min = integer(v, r, 1, 1000000); });
+      opt(e, q, "n_max",
+          [&](const auto& v, const auto& r) { x.n_max = integer(v, r, 1, 1000000); });
+      opt(e, q, "edge_length_m",
+          [&](const auto& v, const auto& r) { x.edge_length_m = positive(v, r); });
       opt(e, q, "lambda", [&](const auto& v, const auto& r) { x.lambda = non_negative(v, r); });
       opt(e, q, "min_gain_voxels",
           [&](const auto& v, const auto& r) { x.min_gain_voxels = non_negative(v, r); });
@@ -168,8 +180,10 @@ class Reader : public detail::YamlReader<ConfigFileError> {
       expect_map(s, q,
                  {"n_max", "n_hard_max", "local_set_radius_m", "min_edge_length_m", "budget"});
       SaliencyLayerConfig& x = pc.saliency;
-      opt(s, q, "n_max", [&](const auto& v, const auto& r) { x.n_max = integer(v, r, 1, 1000000); });
-      opt(s, q, "n_hard_max", [&](const auto& v, const auto& r) { x.n_hard_max = integer(v, r, 1, 1000000); });
+      opt(s, q, "n_max",
+          [&](const auto& v, const auto& r) { x.n_max = integer(v, r, 1, 1000000); });
+      opt(s, q, "n_hard_max",
+          [&](const auto& v, const auto& r) { x.n_hard_max = integer(v, r, 1, 1000000); });
       opt(s, q, "local_set_radius_m",
           [&](const auto& v, const auto& r) { x.local_set_radius_m = positive(v, r); });
       opt(s, q, "min_edge_length_m",
@@ -188,7 +202,8 @@ class Reader : public detail::YamlReader<ConfigFileError> {
         });
         opt(b, r, "nu", [&](const auto& v, const auto& w) { t.nu = integer(v, w, 1, 1000); });
         opt(b, r, "zeta_max", [&](const auto& v, const auto& w) { t.zeta_max = positive(v, w); });
-        opt(b, r, "fixed_ratio", [&](const auto& v, const auto& w) { t.fixed_ratio = positive(v, w); });
+        opt(b, r, "fixed_ratio",
+            [&](const auto& v, const auto& w) { t.fixed_ratio = positive(v, w); });
       });
     });
     opt(n, p, "saliency_driven", [&](const auto& s, const auto& q) {
@@ -196,8 +211,10 @@ class Reader : public detail::YamlReader<ConfigFileError> {
       SaliencyDrivenConfig& x = pc.saliency_driven;
       opt(s, q, "start_explored_fraction",
           [&](const auto& v, const auto& r) { x.start_explored_fraction = fraction(v, r); });
-      opt(s, q, "n_max", [&](const auto& v, const auto& r) { x.n_max = integer(v, r, 1, 1000000); });
-      opt(s, q, "edge_length_m", [&](const auto& v, const auto& r) { x.edge_length_m = positive(v, r); });
+      opt(s, q, "n_max",
+          [&](const auto& v, const auto& r) { x.n_max = integer(v, r, 1, 1000000); });
+      opt(s, q, "edge_length_m",
+          [&](const auto& v, const auto& r) { x.edge_length_m = positive(v, r); });
     });
   }
 };
