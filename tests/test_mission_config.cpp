@@ -51,6 +51,20 @@ TEST(MissionConfigFile, SimPresetTiesTheSharedQuantities) {
   EXPECT_EQ(c.engine.planner.saliency.n_max, 500);
 }
 
+TEST(MissionConfigFile, SceneLabelPresetIsSimWithGroundTruthSaliency) {
+  MissionConfig c = io::load_mission_config(test::data_path("configs/sim_scene_labels.yaml"));
+  EXPECT_EQ(c.camera.saliency_source, sim::SaliencySource::kSceneLabels);
+  EXPECT_EQ(io::load_mission_config(test::data_path("configs/sim.yaml")).camera.saliency_source,
+            sim::SaliencySource::kModel);
+  c.camera.saliency_source = sim::SaliencySource::kModel;  // the only difference
+  EXPECT_EQ(io::to_yaml(c),
+            io::to_yaml(io::load_mission_config(test::data_path("configs/sim.yaml"))));
+  const std::string y =
+      io::to_yaml(io::load_mission_config(test::data_path("configs/sim_scene_labels.yaml")));
+  EXPECT_NE(y.find("source: scene_labels"), std::string::npos);
+  EXPECT_EQ(io::to_yaml(io::load_mission_config(write("labels.yaml", y))), y);
+}
+
 TEST(MissionConfigFile, ToYamlReadsBackToTheSameValues) {
   const MissionConfig c = io::load_mission_config(test::data_path("configs/sim.yaml"));
   const std::string y = io::to_yaml(c);
@@ -75,6 +89,7 @@ TEST(MissionConfigFile, BadFilesNameFileLineAndKey) {
        "expected adaptive or fixed_ratio"},
       {"camera:\n  fov_deg: [55]\n", "camera.fov_deg: expected a list of 2 numbers"},
       {"saliency:\n  gamma: 1.5\n", "saliency.gamma: must be in [0, 1]"},
+      {"saliency:\n  source: oracle\n", "saliency.source: expected model or scene_labels"},
       {"mission: [1, 2\n", "not valid YAML"},
       {"planner:\n  exploration:\n    n_min: 10\n    n_min: 12\n", "duplicate key 'n_min'"},
   };

@@ -5,6 +5,7 @@
 #include <tbb/task_arena.h>
 
 #include <cmath>
+#include <memory>
 #include <opencv2/imgproc.hpp>
 #include <set>
 
@@ -90,6 +91,59 @@ TEST_F(PerceptionEx, ThePaintingIsFarMoreSalientThanTheRestOfTheRoom) {
   EXPECT_GE(on_fraction, kMinContrast * off_fraction);
 }
 
+// The ground-truth ablation (sim::SaliencySource::kSceneLabels): the camera supplies the
+// scene's labels as the saliency image and the pipeline uses them instead of the model, so
+// the painting is labelled and nothing away from it is.
+TEST_F(PerceptionEx, SuppliedSceneLabelSaliencyLabelsOnlyThePainting) {
+  test::SimSetup sim = test::load_sim(test::data_path("scenes/e_x.yaml"));
+  sim::CameraConfig cc = sim.camera->config();
+  cc.saliency_source = sim::SaliencySource::kSceneLabels;
+  sim.camera = std::make_unique<sim::SimCamera>(*sim.world, cc);
+  const State4 start = sim.world->start();
+  std::vector<State4> path = test::turn_on_the_spot(start);
+  path.push_back({Vec3d(3.0, 2.5, 1.2), 0.2});
+  path.push_back({Vec3d(3.5, 3.0, 1.2), 0.0});
+  const std::vector<CameraFrame> frames = test::fly(sim, start, path);
+  Perception p(config_for(*sim.world));
+  const uint32_t painting_id = sim.world->salient_objects().at(0);
+  std::set<VoxelKey> painting;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const CameraFrame& f = frames[i];
+    ASSERT_EQ(f.saliency.type(), CV_8UC1);
+    ASSERT_EQ(f.saliency.size(), f.bgr.size());
+    const RenderedView v = sim.camera->render(f.T_W_C, /*with_object_ids=*/true);
+    for (int r = 0; r < f.K.height; ++r)
+      for (int c = 0; c < f.K.width; ++c) {
+        const bool on = v.object_ids.at<int32_t>(r, c) == static_cast<int32_t>(painting_id);
+        ASSERT_EQ(f.saliency.at<uint8_t>(r, c), on ? 255 : 0) << "pixel " << c << ", " << r;
+        if (on)
+          painting.insert(
+              p.map().key_of(f.T_W_C * (f.K.unproject(c, r) * v.depth_m.at<float>(r, c))));
+      }
+    ASSERT_TRUE(p.integrate(f).ok());
+    EXPECT_EQ(cv::countNonZero(p.last_saliency() != f.saliency), 0);  // used as supplied
+  }
+  auto near_painting = [&](const VoxelKey& k) {
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz)
+          if (painting.count({k.x + dx, k.y + dy, k.z + dz}) != 0) return true;
+    return false;
+  };
+  std::size_t on_salient = 0, labelled = 0, away = 0;
+  p.map().for_each_known_voxel([&](const VoxelKey& k, VoxelState s) {
+    if (s != VoxelState::kOccupiedSalient && s != VoxelState::kOccupiedInhibited) return;
+    ++labelled;
+    on_salient += painting.count(k);
+    away += near_painting(k) ? 0 : 1;
+  });
+  std::printf("painting: %zu of its %zu surface voxels salient; %zu labelled, %zu away from it\n",
+              on_salient, painting.size(), labelled, away);
+  ASSERT_GT(painting.size(), 10u);
+  EXPECT_GE(static_cast<double>(on_salient), 0.5 * static_cast<double>(painting.size()));
+  EXPECT_EQ(away, 0u);  // no voxel more than one voxel from the painting
+}
+
 TEST_F(PerceptionEx, RejectedFramesChangeNothing) {
   Perception p(config_for(*sim_->world));
   for (std::size_t i = 0; i < 8; ++i)
@@ -126,6 +180,11 @@ TEST_F(PerceptionEx, RejectedFramesChangeNothing) {
   expect_rejected(bad, FrameStatus::kInvalidImage);
   bad = f;
   bad.bgr = f.bgr(cv::Rect(0, 0, 100, 100));
+  expect_rejected(bad, FrameStatus::kInvalidImage);
+  bad = f;  // a supplied saliency image of the wrong type, then of the wrong size
+  bad.saliency = cv::Mat(f.bgr.size(), CV_32FC1, cv::Scalar(1.0f));
+  expect_rejected(bad, FrameStatus::kInvalidImage);
+  bad.saliency = cv::Mat(100, 100, CV_8UC1, cv::Scalar(255));
   expect_rejected(bad, FrameStatus::kInvalidImage);
   // The good frame is still accepted afterwards.
   EXPECT_TRUE(p.integrate(f).ok());

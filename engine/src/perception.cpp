@@ -140,12 +140,19 @@ FrameResult Perception::integrate(const CameraFrame& f) {
     return rejected(FrameStatus::kInvalidImage,
                     "depth image must be CV_32FC1 of the intrinsics' size");
 
+  if (!f.saliency.empty() && (f.saliency.type() != CV_8UC1 || f.saliency.size() != size))
+    return rejected(FrameStatus::kInvalidImage,
+                    "a supplied saliency image must be CV_8UC1 of the intrinsics' size");
+
   FrameResult r;
-  // 1. saliency image (touches no map state).
+  // 1. saliency image (touches no map state): the caller's, or the bottom-up model's.
   auto t = Clock::now();
   cv::Mat saliency;
-  if (const SaliencyStatus s = model_.compute(f.bgr, saliency); s != SaliencyStatus::kOk)
+  if (!f.saliency.empty()) {
+    saliency = f.saliency.clone();  // the frame is the caller's; last_saliency() keeps a copy
+  } else if (const SaliencyStatus s = model_.compute(f.bgr, saliency); s != SaliencyStatus::kOk) {
     return rejected(FrameStatus::kInternalError, std::string("saliency model: ") + to_string(s));
+  }
   r.timings.saliency_ms = ms_since(t);
 
   // 2. depth integration: validates the rest (rigid pose, memory cap) before touching the

@@ -113,7 +113,7 @@ class Reader : public detail::YamlReader<ConfigFileError> {
   void saliency(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
     expect_map(n, p,
                {"gamma", "threshold", "ior_threshold", "beta", "pixel_stride", "processing_scale",
-                "keep_top_fraction"});
+                "keep_top_fraction", "source"});
     SaliencyMappingConfig& m = c.engine.perception.saliency_mapping;
     opt(n, p, "gamma",
         [&](const auto& v, const auto& q) { m.gamma = static_cast<float>(fraction(v, q)); });
@@ -136,6 +136,15 @@ class Reader : public detail::YamlReader<ConfigFileError> {
     });
     opt(n, p, "keep_top_fraction", [&](const auto& v, const auto& q) {
       c.engine.perception.saliency.keep_top_fraction = fraction(v, q);
+    });
+    opt(n, p, "source", [&](const auto& v, const auto& q) {
+      const std::string s = string(v, q);
+      if (s == "model")
+        c.camera.saliency_source = sim::SaliencySource::kModel;
+      else if (s == "scene_labels")
+        c.camera.saliency_source = sim::SaliencySource::kSceneLabels;
+      else
+        fail(v, q, "expected model or scene_labels (got '" + s + "')");
     });
   }
 
@@ -315,6 +324,7 @@ std::string to_yaml(const MissionConfig& c) {
     << c.engine.perception.saliency.processing_scale;
   e << YAML::Key << "keep_top_fraction" << YAML::Value
     << c.engine.perception.saliency.keep_top_fraction;
+  e << YAML::Key << "source" << YAML::Value << sim::to_string(c.camera.saliency_source);
   e << YAML::EndMap;
   e << YAML::Key << "gains" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "tau" << YAML::Value << c.engine.gains.tau;

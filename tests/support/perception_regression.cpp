@@ -49,8 +49,12 @@ std::vector<CameraFrame> load_frames(const io::ScanDataset& d) {
   std::vector<CameraFrame> frames;
   for (std::size_t i = 0; i < d.scans.size(); ++i) {
     if (!d.scans[i].stamp_s) throw std::runtime_error("load_frames: scan without stamp_s");
-    frames.push_back(
-        {io::load_colour(d, i), io::load_depth(d, i), d.K, d.scans[i].T_W_C, *d.scans[i].stamp_s});
+    frames.push_back({io::load_colour(d, i),
+                      io::load_depth(d, i),
+                      d.K,
+                      d.scans[i].T_W_C,
+                      *d.scans[i].stamp_s,
+                      {}});
   }
   return frames;
 }

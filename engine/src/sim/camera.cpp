@@ -5,6 +5,16 @@
 
 namespace vsep::sim {
 
+const char* to_string(SaliencySource s) {
+  switch (s) {
+    case SaliencySource::kModel:
+      return "model";
+    case SaliencySource::kSceneLabels:
+      return "scene_labels";
+  }
+  return "unknown";
+}
+
 PinholeIntrinsics table_one_intrinsics() {
   PinholeIntrinsics K;
   K.fx = 704.58;
@@ -61,9 +71,19 @@ CameraFrame SimCamera::capture(const State4& xi, double stamp_s, uint64_t frame_
   f.K = K_;
   f.T_W_C = T_W_C(xi);
   f.stamp_s = stamp_s;
-  RenderedView view = render(f.T_W_C, false, frame_index);
+  const bool labels = config_.saliency_source == SaliencySource::kSceneLabels;
+  RenderedView view = render(f.T_W_C, labels, frame_index);
   f.bgr = std::move(view.bgr);
   f.depth_m = std::move(view.depth_m);
+  if (labels) {
+    f.saliency.create(view.object_ids.size(), CV_8UC1);
+    for (int y = 0; y < view.object_ids.rows; ++y) {
+      const int32_t* id = view.object_ids.ptr<int32_t>(y);
+      uint8_t* s = f.saliency.ptr<uint8_t>(y);
+      for (int x = 0; x < view.object_ids.cols; ++x)
+        s[x] = id[x] >= 0 && world_.is_salient(static_cast<uint32_t>(id[x])) ? 255 : 0;
+    }
+  }
   return f;
 }
 

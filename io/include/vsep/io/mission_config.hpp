@@ -12,7 +12,8 @@
 //   map:      resolution_m, margin_m, prob_hit, prob_miss, clamp_min, clamp_max,
 //             occupied_threshold
 //   saliency: gamma, threshold, ior_threshold, beta, pixel_stride, processing_scale,
-//             keep_top_fraction
+//             keep_top_fraction, source (model | scene_labels: the simulator supplies the
+//             scene's ground truth as the saliency image, an ablation; sim::SaliencySource)
 //   gains:    tau, weights [unmapped, occupied, free]
 //   planner:  velocity_m_s, yaw_rate_deg_s, collision_box_m [x, y, z],
 //             exploration {n_min, n_max, edge_length_m, lambda, min_gain_voxels},

@@ -28,11 +28,21 @@ namespace vsep::sim {
 /// A stereo-like noise model: sigma 5 mm + 2 mm per m^2 (about 5.5 cm at 5 m), 1 % dropouts.
 [[nodiscard]] DepthNoiseConfig stereo_noise(uint64_t seed);
 
+/// Where a captured frame's saliency image comes from.
+///  - kModel: nowhere; the perception pipeline runs the bottom-up model on the colour image
+///    (the system as the paper describes it).
+///  - kSceneLabels: the scene's ground truth, 255 on the pixels of objects marked salient
+///    and 0 elsewhere (CameraFrame::saliency). An ablation that takes the attention model
+///    out of the loop, so that the planner can be judged on its own.
+enum class SaliencySource : uint8_t { kModel = 0, kSceneLabels };
+[[nodiscard]] const char* to_string(SaliencySource s);
+
 struct CameraConfig {
   PinholeIntrinsics intrinsics = table_one_intrinsics();    // full-resolution camera
   double render_scale = 0.25;                               // rendered size / full size
   double pitch_down_rad = 17.5 * std::numbers::pi / 180.0;  // eta^m
   RenderConfig render;                                      // max_depth_m, light, noise
+  SaliencySource saliency_source = SaliencySource::kModel;
 
   /// Throws std::invalid_argument naming the field.
   void validate() const;
