@@ -65,6 +65,21 @@ TEST(MissionConfigFile, SceneLabelPresetIsSimWithGroundTruthSaliency) {
   EXPECT_EQ(io::to_yaml(io::load_mission_config(write("labels.yaml", y))), y);
 }
 
+TEST(MissionConfigFile, PathGainPresetsDifferFromTheirBaseOnlyInTheGainSampling) {
+  const MissionConfig sim = io::load_mission_config(test::data_path("configs/sim.yaml"));
+  const MissionConfig labels =
+      io::load_mission_config(test::data_path("configs/sim_scene_labels.yaml"));
+  EXPECT_EQ(sim.engine.planner.saliency.gain_sample_period_s, 0.0);  // the paper: at vertices
+  const std::pair<const char*, const MissionConfig*> cases[] = {
+      {"configs/sim_path_gain.yaml", &sim}, {"configs/sim_scene_labels_path_gain.yaml", &labels}};
+  for (const auto& [file, base] : cases) {
+    MissionConfig c = io::load_mission_config(test::data_path(file));
+    EXPECT_DOUBLE_EQ(c.engine.planner.saliency.gain_sample_period_s, 2.0) << file;
+    c.engine.planner.saliency.gain_sample_period_s = 0.0;
+    EXPECT_EQ(io::to_yaml(c), io::to_yaml(*base)) << file;
+  }
+}
+
 TEST(MissionConfigFile, ToYamlReadsBackToTheSameValues) {
   const MissionConfig c = io::load_mission_config(test::data_path("configs/sim.yaml"));
   const std::string y = io::to_yaml(c);
@@ -90,6 +105,8 @@ TEST(MissionConfigFile, BadFilesNameFileLineAndKey) {
       {"camera:\n  fov_deg: [55]\n", "camera.fov_deg: expected a list of 2 numbers"},
       {"saliency:\n  gamma: 1.5\n", "saliency.gamma: must be in [0, 1]"},
       {"saliency:\n  source: oracle\n", "saliency.source: expected model or scene_labels"},
+      {"planner:\n  saliency:\n    gain_sample_period_s: -1\n",
+       "planner.saliency.gain_sample_period_s: must be >= 0"},
       {"mission: [1, 2\n", "not valid YAML"},
       {"planner:\n  exploration:\n    n_min: 10\n    n_min: 12\n", "duplicate key 'n_min'"},
   };

@@ -160,6 +160,75 @@ TEST(Planner, SecondLayerBranchesAreAdmissible) {
   EXPECT_GT(bent, 0) << "no seed produced a saliency-aware detour";
 }
 
+VoxelGrid with_poster() {
+  VoxelGrid g = half_known(5.0);
+  for (int32_t x = 5; x < 10; ++x)
+    for (int32_t z = 4; z < 7; ++z) {
+      const VoxelKey k{x, 29, z};
+      set(g, k, 2.0f);
+      g.set_saliency(g.get_or_allocate(block_of(k)), local_index(k), 220.f, SaliencyState::kSalient,
+                     0.f);
+    }
+  return g;
+}
+
+TEST(Planner, GainSamplingCoarserThanEveryEdgeIsTheVertexGain) {
+  const VoxelGrid g = with_poster();
+  const AnalyticGains gains(g);
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    PlannerConfig a = config(PlannerMode::kVsep, seed), b = a;
+    b.saliency.gain_sample_period_s = 1e6;  // one view per edge: its end
+    const State4 s{Vec3d(1.0, 2.0, 1.0), 0.0};
+    Planner pa(a), pb(b);
+    const PlanResult ra = pa.plan(g, gains, s, 0.0, no_deadline());
+    const PlanResult rb = pb.plan(g, gains, s, 0.0, no_deadline());
+    ASSERT_EQ(ra.path.size(), rb.path.size()) << "seed " << seed;
+    for (std::size_t i = 0; i < ra.path.size(); ++i) {
+      EXPECT_EQ(ra.path[i].position, rb.path[i].position);
+      EXPECT_EQ(ra.path[i].yaw_rad, rb.path[i].yaw_rad);
+    }
+    EXPECT_EQ(ra.saliency_gain, rb.saliency_gain);
+    EXPECT_EQ(ra.straight_saliency_gain, rb.straight_saliency_gain);
+  }
+}
+
+TEST(Planner, SampledGainScoresTheStatesAlongThePath) {
+  // With gain_sample_period_s = T, a path scores Σ over its edges of the gains at the states
+  // the robot passes every T seconds of travel (each edge's end included).
+  const VoxelGrid g = with_poster();
+  const AnalyticGains gains(g);
+  constexpr double kPeriod = 2.0;
+  int bent = 0;
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    PlannerConfig c = config(PlannerMode::kVsep, seed);
+    c.saliency.gain_sample_period_s = kPeriod;
+    Planner p(c);
+    const PlanResult r = p.plan(g, gains, {Vec3d(1.0, 2.0, 1.0), 0.0}, 0.0, no_deadline());
+    ASSERT_TRUE(r.has_path());
+    bent += r.path.size() > 2 ? 1 : 0;
+    double expected = 0.0;
+    std::vector<State4> views;
+    for (std::size_t i = 1; i < r.path.size(); ++i) {
+      const State4 &a = r.path[i - 1], &b = r.path[i];
+      const int k =
+          std::max(1, static_cast<int>(std::ceil(travel_time_s(a, b, c.motion) / kPeriod - 1e-9)));
+      views.clear();
+      for (int j = 1; j <= k; ++j)
+        views.push_back(j == k ? b : interpolate(a, b, static_cast<double>(j) / k));
+      std::vector<double> v(views.size());
+      gains.saliency_gains(views, v);
+      for (const double x : v)
+        expected += x;
+    }
+    EXPECT_NEAR(r.saliency_gain, expected, 1e-9 * std::max(1.0, expected)) << "seed " << seed;
+    EXPECT_GE(r.saliency_gain, r.straight_saliency_gain);
+  }
+  EXPECT_GT(bent, 0);
+  PlannerConfig bad = config(PlannerMode::kVsep, 1);
+  bad.saliency.gain_sample_period_s = -1.0;
+  EXPECT_THROW(Planner{bad}, std::invalid_argument);
+}
+
 TEST(Planner, WithoutSalientVoxelsTheSecondLayerKeepsTheStraightEdge) {
   const VoxelGrid g = half_known(4.0);
   const AnalyticGains gains(g);
@@ -191,6 +260,33 @@ TEST(Planner, ExplorationDoneEndsNbvpAndStartsTheSaliencyDrivenPhase) {
   EXPECT_EQ(sd.phase, PlanPhase::kSaliencyDriven);
   EXPECT_EQ(sd.path.size(), 2u);
   EXPECT_GT(sd.saliency_gain, 0.0);
+}
+
+TEST(Planner, UnexploredSpaceOutOfReachOfTheEnduranceStartsTheSaliencyDrivenPhase) {
+  // Unknown space only beyond x = 7 m (seen from x > 5 m), the robot at x = 0.6 m with 30 s
+  // of endurance left (3.75 m of travel at 0.125 m/s): gain remains, but no branch that sees
+  // it fits t_r.
+  VoxelGrid g = half_known(7.0);
+  const VoxelKey k{3, 25, 5};  // a salient voxel 1 m from the robot
+  set(g, k, 2.0f);
+  g.set_saliency(g.get_or_allocate(block_of(k)), local_index(k), 220.f, SaliencyState::kSalient,
+                 0.f);
+  const AnalyticGains gains(g);
+  const State4 s{Vec3d(0.6, 4.2, 1.0), 0.0};
+  PlannerConfig c = config(PlannerMode::kNbvp, 1);
+  const double now = c.endurance_s - 30.0;
+  Planner nbvp(c);
+  const PlanResult n = nbvp.plan(g, gains, s, now, no_deadline());
+  EXPECT_EQ(n.status, PlanStatus::kNoAdmissiblePath) << n.message;
+  EXPECT_EQ(nbvp.phase(), PlanPhase::kExploration);
+
+  Planner vsep(config(PlannerMode::kVsep, 1));
+  const PlanResult v = vsep.plan(g, gains, s, now, no_deadline());
+  EXPECT_EQ(vsep.phase(), PlanPhase::kSaliencyDriven);
+  ASSERT_EQ(v.status, PlanStatus::kPathFound) << v.message;
+  EXPECT_EQ(v.phase, PlanPhase::kSaliencyDriven);
+  EXPECT_GT(v.saliency_gain, 0.0);
+  EXPECT_LE(travel_time_s(v.path.front(), v.path.back(), c.motion), 30.0);
 }
 
 TEST(Planner, StatusesForBadInputAndSpentEndurance) {

@@ -187,7 +187,8 @@ class Reader : public detail::YamlReader<ConfigFileError> {
     });
     opt(n, p, "saliency", [&](const auto& s, const auto& q) {
       expect_map(s, q,
-                 {"n_max", "n_hard_max", "local_set_radius_m", "min_edge_length_m", "budget"});
+                 {"n_max", "n_hard_max", "local_set_radius_m", "min_edge_length_m",
+                  "gain_sample_period_s", "budget"});
       SaliencyLayerConfig& x = pc.saliency;
       opt(s, q, "n_max",
           [&](const auto& v, const auto& r) { x.n_max = integer(v, r, 1, 1000000); });
@@ -197,6 +198,8 @@ class Reader : public detail::YamlReader<ConfigFileError> {
           [&](const auto& v, const auto& r) { x.local_set_radius_m = positive(v, r); });
       opt(s, q, "min_edge_length_m",
           [&](const auto& v, const auto& r) { x.min_edge_length_m = positive(v, r); });
+      opt(s, q, "gain_sample_period_s",
+          [&](const auto& v, const auto& r) { x.gain_sample_period_s = non_negative(v, r); });
       opt(s, q, "budget", [&](const auto& b, const auto& r) {
         expect_map(b, r, {"mode", "nu", "zeta_max", "fixed_ratio"});
         TimeBudgetConfig& t = x.budget;
@@ -350,6 +353,7 @@ std::string to_yaml(const MissionConfig& c) {
   e << YAML::Key << "n_hard_max" << YAML::Value << pc.saliency.n_hard_max;
   e << YAML::Key << "local_set_radius_m" << YAML::Value << pc.saliency.local_set_radius_m;
   e << YAML::Key << "min_edge_length_m" << YAML::Value << pc.saliency.min_edge_length_m;
+  e << YAML::Key << "gain_sample_period_s" << YAML::Value << pc.saliency.gain_sample_period_s;
   e << YAML::Key << "budget" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "mode" << YAML::Value
     << (pc.saliency.budget.mode == TimeBudgetConfig::Mode::kAdaptive ? "adaptive" : "fixed_ratio");

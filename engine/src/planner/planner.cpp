@@ -46,6 +46,8 @@ void validate(const PlannerConfig& c) {
   if (!(s.local_set_radius_m > 0.0)) bad("saliency.local_set_radius_m must be > 0");
   if (!(s.min_edge_length_m > 0.0)) bad("saliency.min_edge_length_m must be > 0");
   if (s.batch < 1) bad("saliency.batch must be >= 1");
+  if (!(s.gain_sample_period_s >= 0.0) || !std::isfinite(s.gain_sample_period_s))
+    bad("saliency.gain_sample_period_s must be >= 0");
   validate(s.budget);
   const auto& d = c.saliency_driven;
   if (!(d.start_explored_fraction > 0.0 && d.start_explored_fraction <= 1.0))
@@ -89,6 +91,7 @@ Planner::Planner(const PlannerConfig& config) : config_(config), budget_(config.
 
 void Planner::reset() {
   branch_memory_.clear();
+  saliency_branch_memory_.clear();
   budget_.reset();
   iteration_ = 0;
   phase_ = PlanPhase::kExploration;
@@ -139,6 +142,8 @@ struct Planner::Iteration {
   Rng rng;
   Aabb sample_box;  // V^E shrunk by half the collision box
   bool deadline_hit = false;
+  /// Set by plan_exploration(): gain remains, but no branch that sees it fits t_r.
+  bool gain_out_of_reach = false;
   std::vector<State4> views;  // scratch for batched gains
   std::vector<double> values;
 
@@ -166,18 +171,62 @@ struct Planner::Iteration {
 
   enum class GainKind { kExploration, kSaliency };
   /// The gains of the `pending` nodes into their `gain`, in one batched (parallel) call.
-  void evaluate(Tree& tree, const std::vector<int32_t>& pending, GainKind kind) {
+  /// A saliency gain is that of the edge from the parent (edge_views()).
+  void evaluate(Tree& tree, const std::vector<int32_t>& pending, GainKind kind,
+                const MotionLimits& motion, double sample_period_s) {
     views.clear();
-    for (const int32_t i : pending)
-      views.push_back(tree[static_cast<std::size_t>(i)].state);
+    counts.clear();
+    for (const int32_t i : pending) {
+      const TreeNode& n = tree[static_cast<std::size_t>(i)];
+      if (kind == GainKind::kExploration) {
+        views.push_back(n.state);
+        counts.push_back(1);
+      } else {
+        counts.push_back(edge_views(tree[static_cast<std::size_t>(n.parent)].state, n.state, motion,
+                                    sample_period_s));
+      }
+    }
     values.assign(views.size(), 0.0);
     if (kind == GainKind::kExploration)
       gains.exploration_gains(views, values);
     else
       gains.saliency_gains(views, values);
-    for (std::size_t j = 0; j < pending.size(); ++j)
-      tree[static_cast<std::size_t>(pending[j])].gain = values[j];
+    std::size_t v = 0;
+    for (std::size_t j = 0; j < pending.size(); ++j) {
+      double g = 0.0;
+      for (int k = 0; k < counts[j]; ++k)
+        g += values[v++];
+      tree[static_cast<std::size_t>(pending[j])].gain = g;
+    }
   }
+
+  /// Appends the views at which eq. (11) is evaluated for the edge a → b and returns their
+  /// number: b alone (sample_period_s = 0), or the states every sample_period_s of travel
+  /// with b last.
+  int edge_views(const State4& a, const State4& b, const MotionLimits& motion,
+                 double sample_period_s) {
+    int k = 1;
+    if (sample_period_s > 0.0)
+      k = std::max(
+          1, static_cast<int>(std::ceil(travel_time_s(a, b, motion) / sample_period_s - 1e-9)));
+    for (int i = 1; i <= k; ++i)
+      views.push_back(i == k ? b : interpolate(a, b, static_cast<double>(i) / k));
+    return k;
+  }
+
+  /// Eq. (11) of the single edge a → b (see edge_views()).
+  double edge_saliency_gain(const State4& a, const State4& b, const MotionLimits& motion,
+                            double sample_period_s) {
+    views.clear();
+    edge_views(a, b, motion, sample_period_s);
+    values.assign(views.size(), 0.0);
+    gains.saliency_gains(views, values);
+    double g = 0.0;
+    for (const double x : values)
+      g += x;
+    return g;
+  }
+  std::vector<int> counts;  // scratch: views per pending node
 };
 
 PlanResult Planner::plan(const VoxelGrid& grid, const GainSource& gains, const State4& state,
@@ -212,6 +261,8 @@ PlanResult Planner::plan(const VoxelGrid& grid, const GainSource& gains, const S
                  Rng(mix_seed(config_.seed, iteration_)),
                  shrink(grid.bounds(), 0.5 * config_.collision.box_size_m),
                  false,
+                 false,
+                 {},
                  {},
                  {}};
     ++iteration_;
@@ -219,10 +270,14 @@ PlanResult Planner::plan(const VoxelGrid& grid, const GainSource& gains, const S
 
     if (phase_ == PlanPhase::kExploration) {
       plan_exploration(it, out);
+      // Exploration is over when no gain is left, or (VSEP) when ε reaches the threshold or
+      // what is left cannot be reached within the remaining endurance: the rest of it then
+      // goes to re-observing salient voxels instead of hovering.
       const bool done =
           out.status == PlanStatus::kExplorationDone ||
           (config_.mode == PlannerMode::kVsep &&
-           grid.explored_fraction() >= config_.saliency_driven.start_explored_fraction);
+           (it.gain_out_of_reach ||
+            grid.explored_fraction() >= config_.saliency_driven.start_explored_fraction));
       if (done && config_.mode == PlannerMode::kVsep) {
         phase_ = PlanPhase::kSaliencyDriven;
         out.path.clear();
@@ -289,7 +344,7 @@ void Planner::plan_exploration(Iteration& it, PlanResult& out) {
     it.grow(tree, pending, c.batch, c.n_max, attempts, max_attempts, ball, c.edge_length_m,
             config_.motion, uniform_yaw, any);
     if (pending.empty()) break;
-    it.evaluate(tree, pending, Iteration::GainKind::kExploration);
+    it.evaluate(tree, pending, Iteration::GainKind::kExploration, config_.motion, 0.0);
     for (std::size_t j = 0; j < pending.size(); ++j) {
       TreeNode& n = tree[static_cast<std::size_t>(pending[j])];
       // Branch gain with NBVP's discount on the path length from the root.
@@ -325,6 +380,7 @@ void Planner::plan_exploration(Iteration& it, PlanResult& out) {
     } else if (any_gain) {
       out.status = PlanStatus::kNoAdmissiblePath;
       out.message = "no branch with gain fits the remaining endurance";
+      it.gain_out_of_reach = true;
     } else {
       out.status = it.deadline_hit ? PlanStatus::kDeadlineBestSoFar : PlanStatus::kExplorationDone;
       out.message = "no positive exploration gain";
@@ -360,10 +416,8 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
   const double d_S_max = std::max(straight_len, config_.motion.v_t_m_s * out.t_S_max_s);
 
   // The straight edge σ_RH^E is always a candidate.
-  it.views.assign(1, xi_RH);
-  it.values.assign(1, 0.0);
-  it.gains.saliency_gains(it.views, it.values);
-  const double gain_RH = it.values[0];
+  const double period = c.gain_sample_period_s;
+  const double gain_RH = it.edge_saliency_gain(xi_0, xi_RH, config_.motion, period);
   out.straight_saliency_gain = gain_RH;
   out.saliency_gain = gain_RH;
   out.admissible_branches = 1;
@@ -394,7 +448,7 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
         tree, pending, c.batch, c.n_hard_max, attempts, max_attempts,
         [&] { return V_S.sample(it.rng); }, l_S, m, bounded_yaw, within_budget);
     if (pending.empty()) break;
-    it.evaluate(tree, pending, Iteration::GainKind::kSaliency);
+    it.evaluate(tree, pending, Iteration::GainKind::kSaliency, m, period);
     for (std::size_t j = 0; j < pending.size(); ++j) {
       TreeNode& n = tree[static_cast<std::size_t>(pending[j])];
       n.score =
@@ -406,7 +460,9 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
       if (total > d_S_max + 1e-9 || !it.checker.segment_free(n.state.position, xi_RH.position))
         continue;
       ++out.admissible_branches;
-      const double score = n.score + gain_RH;
+      // The last connection ends at ξ_RH: at the vertices that adds ξ_RH's own gain.
+      const double last = period > 0.0 ? it.edge_saliency_gain(n.state, xi_RH, m, period) : gain_RH;
+      const double score = n.score + last;
       if (score > best_score) {
         best_score = score;
         best_branch = tree.path_to(pending[j]);
@@ -446,11 +502,22 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
   int attempts = 0;
   const int max_attempts = 50 * c.n_max;
   std::vector<int32_t> pending;
+  // As in the first layer: the remainder of the previous best branch seeds the tree, so the
+  // robot keeps heading for the views it chose unless the new tree finds better ones.
+  for (const State4& s : saliency_branch_memory_) {
+    const double yaw = s.yaw_rad;
+    if (const auto n = extend(
+            tree, s.position, c.edge_length_m, it.checker, config_.motion,
+            [yaw](const TreeNode&, double) { return yaw; }, any))
+      pending.push_back(*n);
+  }
+  saliency_branch_memory_.clear();
   for (;;) {
     it.grow(tree, pending, c.batch, c.n_max, attempts, max_attempts, ball, c.edge_length_m,
             config_.motion, uniform_yaw, any);
     if (pending.empty()) break;
-    it.evaluate(tree, pending, Iteration::GainKind::kSaliency);
+    it.evaluate(tree, pending, Iteration::GainKind::kSaliency, config_.motion,
+                config_.saliency.gain_sample_period_s);
     for (std::size_t j = 0; j < pending.size(); ++j) {
       TreeNode& n = tree[static_cast<std::size_t>(pending[j])];
       n.score =
@@ -481,6 +548,8 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
     return;
   }
   const std::vector<int32_t> branch = tree.path_to(best);
+  for (std::size_t j = 2; j < branch.size(); ++j)
+    saliency_branch_memory_.push_back(tree[static_cast<std::size_t>(branch[j])].state);
   out.path = {it.root, tree[static_cast<std::size_t>(branch[1])].state};
   out.status = PlanStatus::kPathFound;
 }

@@ -32,6 +32,11 @@ struct SaliencyLayerConfig {
   double min_edge_length_m = 0.4;   // ℓ_S = max(ℓ'_E, this)
   int batch = 32;
   TimeBudgetConfig budget;
+  /// Where eq. (11) is evaluated along a path, here and in the saliency-driven phase.
+  /// 0 (the paper): at the vertices. > 0: at the states the robot passes through every
+  /// `gain_sample_period_s` seconds of travel along each edge (the edge's end included), so
+  /// that a path scores what the camera sees while flying it rather than at its vertices.
+  double gain_sample_period_s = 0.0;
 };
 
 /// Post-exploration saliency-driven phase: one tree T^SD in V^E scored by saliency gain.
