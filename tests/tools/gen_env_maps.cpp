@@ -1,6 +1,8 @@
 // gen_env_maps: writes the fixed maps of the paper's environments and their goldens.
 //
 //   build/tests/gen_env_maps [OUT_DIR]      (default: <source>/data/maps)
+//   build/tests/gen_env_maps --plans-only   the plans alone, from the stored maps (after a
+//                                           change to the planner only)
 //
 // For the half-explored arena and machine shop (support/env_maps.hpp): <name>.vsepmap from a
 // short simulated flight through the perception pipeline, and <name>.gains.csv with 16 free
@@ -13,6 +15,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <string>
 
 #include "support/env_maps.hpp"
 #include "support/gain_maps.hpp"
@@ -27,32 +30,41 @@ namespace {
 constexpr std::size_t kGoldenViewpoints = 16;
 constexpr uint64_t kGoldenSeed = 20180521;  // ICRA 2018, as gen_gain_maps
 
+/// The map of a short simulated flight and the gains at its golden viewpoints.
+void write_map_and_gains(vsep::test::EnvMap m, const std::filesystem::path& map_path) {
+  using namespace vsep;
+  std::size_t frames = 0;
+  double duration_s = 0.0;
+  io::save_map(test::build_env_map(m, &frames, &duration_s), map_path);
+  const VoxelGrid grid = io::load_map(map_path);  // goldens of exactly what is stored
+  const GainEvaluator evaluator(test::table_i_gain_config(grid.resolution()));
+  std::vector<test::GoldenGain> rows;
+  for (const State4& xi : test::sample_free_viewpoints(grid, kGoldenViewpoints, kGoldenSeed))
+    rows.push_back({xi, evaluator.exploration_counts(grid, xi),
+                    evaluator.exploration_gain(grid, xi), evaluator.saliency_gain(grid, xi)});
+  std::filesystem::path golden = map_path;
+  golden.replace_extension(".gains.csv");
+  test::save_golden(golden, rows);
+  std::cout << map_path.string() << ": " << grid.num_blocks() << " blocks, explored "
+            << 100.0 * grid.explored_fraction() << " %, " << grid.salient_voxels().size()
+            << " salient voxels, " << std::filesystem::file_size(map_path) << " bytes, " << frames
+            << " frames, last at " << duration_s << " s\n"
+            << golden.string() << ": " << rows.size() << " viewpoints\n";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace vsep;
+  const bool plans_only = argc > 1 && std::string(argv[1]) == "--plans-only";
   const std::filesystem::path out =
-      argc > 1 ? std::filesystem::path(argv[1]) : test::data_path("maps");
+      argc > 1 && !plans_only ? std::filesystem::path(argv[1]) : test::data_path("maps");
   std::filesystem::create_directories(out);
   for (const test::EnvMap m : test::kEnvMaps) {
     const std::filesystem::path map_path = out / (test::env_map_name(m) + ".vsepmap");
-    std::size_t frames = 0;
-    double duration_s = 0.0;
-    io::save_map(test::build_env_map(m, &frames, &duration_s), map_path);
-    const VoxelGrid grid = io::load_map(map_path);  // goldens of exactly what is stored
+    if (!plans_only) write_map_and_gains(m, map_path);
+    const VoxelGrid grid = io::load_map(map_path);  // plans from exactly what is stored
     const GainEvaluator evaluator(test::table_i_gain_config(grid.resolution()));
-    std::vector<test::GoldenGain> rows;
-    for (const State4& xi : test::sample_free_viewpoints(grid, kGoldenViewpoints, kGoldenSeed))
-      rows.push_back({xi, evaluator.exploration_counts(grid, xi),
-                      evaluator.exploration_gain(grid, xi), evaluator.saliency_gain(grid, xi)});
-    std::filesystem::path golden = map_path;
-    golden.replace_extension(".gains.csv");
-    test::save_golden(golden, rows);
-    std::cout << map_path.string() << ": " << grid.num_blocks() << " blocks, explored "
-              << 100.0 * grid.explored_fraction() << " %, " << grid.salient_voxels().size()
-              << " salient voxels, " << std::filesystem::file_size(map_path) << " bytes, " << frames
-              << " frames, last at " << duration_s << " s\n"
-              << golden.string() << ": " << rows.size() << " viewpoints\n";
     // The planner regression's first paths: one iteration from the flight's end.
     const KernelGainSource gains(evaluator, grid);
     for (const PlannerMode mode : {PlannerMode::kVsep, PlannerMode::kNbvp}) {

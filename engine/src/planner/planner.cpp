@@ -100,7 +100,10 @@ void Planner::reset() {
 namespace {
 
 /// Extends the tree from the node nearest to `target` by at most `max_len` towards it.
-/// Returns the new node's index, or nothing when the motion collides or is degenerate.
+/// Returns the new node's index, or nothing when the motion collides or is shorter than
+/// one voxel (a target that close to the tree adds no view; and the robot's own voxels are
+/// exempt from the collision check, so such a motion could "escape" a box of unknown
+/// space by creeping inside it).
 template <class YawFn, class AcceptFn>
 std::optional<int32_t> extend(Tree& tree, const Vec3d& target, double max_len,
                               const CollisionChecker& checker, const MotionLimits& motion,
@@ -109,7 +112,7 @@ std::optional<int32_t> extend(Tree& tree, const Vec3d& target, double max_len,
   const TreeNode& p = tree[static_cast<std::size_t>(parent)];
   Vec3d dir = target - p.state.position;
   const double len = dir.norm();
-  if (len < 1e-6) return std::nullopt;
+  if (len < checker.resolution()) return std::nullopt;
   if (len > max_len) dir *= max_len / len;
   const Vec3d pos = p.state.position + dir;
   const double step = dir.norm();
@@ -314,8 +317,11 @@ void Planner::plan_exploration(Iteration& it, PlanResult& out) {
   const ExplorationLayerConfig& c = config_.exploration;
   Tree& tree = out.exploration_tree;
   tree.reset(it.root);
-  const double radius = it.grid.bounds().size().norm();
-  auto ball = [&]() -> Vec3d { return it.root.position + radius * it.rng.in_unit_ball(); };
+  // NBVP samples in the ball around the root whose radius is the diagonal of V^E and drops
+  // what falls outside V^E. That ball holds all of V^E, so its samples that are kept are
+  // uniform in V^E: sample there directly (in long, flat volumes such as the arena, 98 % of
+  // the ball's samples fall outside and used up the attempt budget with a dozen nodes).
+  auto in_V_E = [&]() -> Vec3d { return sample_in_box(it.sample_box, it.rng); };
   const double r3 = std::pow(it.grid.resolution(), 3);
   const double min_gain = c.min_gain_voxels * r3;
   const int max_attempts = 50 * c.n_max;
@@ -339,9 +345,8 @@ void Planner::plan_exploration(Iteration& it, PlanResult& out) {
   branch_memory_.clear();
 
   for (;;) {
-    // Sample in the ball around the root with the diagonal of V^E as radius, inside V^E
-    // (NBVP's sampling, which does not bias the tree towards the centre of the volume).
-    it.grow(tree, pending, c.batch, c.n_max, attempts, max_attempts, ball, c.edge_length_m,
+    // Uniform in V^E (NBVP's sampling, see in_V_E), not biased towards the root.
+    it.grow(tree, pending, c.batch, c.n_max, attempts, max_attempts, in_V_E, c.edge_length_m,
             config_.motion, uniform_yaw, any);
     if (pending.empty()) break;
     it.evaluate(tree, pending, Iteration::GainKind::kExploration, config_.motion, 0.0);
@@ -493,8 +498,7 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
   }
   Tree& tree = out.saliency_tree;
   tree.reset(it.root);
-  const double radius = it.grid.bounds().size().norm();
-  auto ball = [&]() -> Vec3d { return it.root.position + radius * it.rng.in_unit_ball(); };
+  auto in_V_E = [&]() -> Vec3d { return sample_in_box(it.sample_box, it.rng); };  // as T^E
   auto uniform_yaw = [&](const TreeNode&, double) { return it.rng.uniform(-kPi, kPi); };
   auto any = [](const TreeNode&, const Vec3d&, double) { return true; };
   int32_t best = -1;
@@ -513,7 +517,7 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
   }
   saliency_branch_memory_.clear();
   for (;;) {
-    it.grow(tree, pending, c.batch, c.n_max, attempts, max_attempts, ball, c.edge_length_m,
+    it.grow(tree, pending, c.batch, c.n_max, attempts, max_attempts, in_V_E, c.edge_length_m,
             config_.motion, uniform_yaw, any);
     if (pending.empty()) break;
     it.evaluate(tree, pending, Iteration::GainKind::kSaliency, config_.motion,

@@ -39,6 +39,8 @@ class CollisionChecker {
   [[nodiscard]] bool segment_free(const Vec3d& a, const Vec3d& b) const;
 
   [[nodiscard]] const Vec3d& half_extents() const { return half_; }
+  /// The resolution of the grid checked against.
+  [[nodiscard]] double resolution() const { return grid_->resolution(); }
 
  private:
   const VoxelGrid* grid_;
