@@ -117,9 +117,10 @@ TEST(Planner, SameSeedSameResultDifferentSeedDifferentTree) {
   EXPECT_NE(ra.exploration_tree[1].state.position, rc.exploration_tree[1].state.position);
 }
 
-TEST(Planner, SecondLayerBranchesAreAdmissible) {
+/// half_known(5) with salient voxels on a "poster" at y = 5.8, x in [1, 2], z in [0.8, 1.4],
+/// off the straight line.
+VoxelGrid with_poster() {
   VoxelGrid g = half_known(5.0);
-  // Salient voxels on a "poster" at y = 5.8, x in [1, 2], z in [0.8, 1.4], off the straight line.
   for (int32_t x = 5; x < 10; ++x)
     for (int32_t z = 4; z < 7; ++z) {
       const VoxelKey k{x, 29, z};
@@ -127,6 +128,11 @@ TEST(Planner, SecondLayerBranchesAreAdmissible) {
       g.set_saliency(g.get_or_allocate(block_of(k)), local_index(k), 220.f, SaliencyState::kSalient,
                      0.f);
     }
+  return g;
+}
+
+TEST(Planner, SecondLayerBranchesAreAdmissible) {
+  const VoxelGrid g = with_poster();
   const AnalyticGains gains(g);
   int bent = 0;
   for (uint64_t seed = 1; seed <= 12; ++seed) {
@@ -158,18 +164,6 @@ TEST(Planner, SecondLayerBranchesAreAdmissible) {
     }
   }
   EXPECT_GT(bent, 0) << "no seed produced a saliency-aware detour";
-}
-
-VoxelGrid with_poster() {
-  VoxelGrid g = half_known(5.0);
-  for (int32_t x = 5; x < 10; ++x)
-    for (int32_t z = 4; z < 7; ++z) {
-      const VoxelKey k{x, 29, z};
-      set(g, k, 2.0f);
-      g.set_saliency(g.get_or_allocate(block_of(k)), local_index(k), 220.f, SaliencyState::kSalient,
-                     0.f);
-    }
-  return g;
 }
 
 TEST(Planner, GainSamplingCoarserThanEveryEdgeIsTheVertexGain) {

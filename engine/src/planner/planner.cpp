@@ -172,6 +172,21 @@ struct Planner::Iteration {
     }
   }
 
+  /// Extends `tree` towards the states of a remembered branch, in order and with their yaws,
+  /// into `pending`, and forgets the branch.
+  void seed(Tree& tree, std::vector<State4>& memory, std::vector<int32_t>& pending,
+            double edge_length_m, const MotionLimits& motion) {
+    auto any = [](const TreeNode&, const Vec3d&, double) { return true; };
+    for (const State4& s : memory) {
+      const double yaw = s.yaw_rad;
+      if (const auto n = extend(
+              tree, s.position, edge_length_m, checker, motion,
+              [yaw](const TreeNode&, double) { return yaw; }, any))
+        pending.push_back(*n);
+    }
+    memory.clear();
+  }
+
   enum class GainKind { kExploration, kSaliency };
   /// The gains of the `pending` nodes into their `gain`, in one batched (parallel) call.
   /// A saliency gain is that of the edge from the parent (edge_views()).
@@ -335,14 +350,7 @@ void Planner::plan_exploration(Iteration& it, PlanResult& out) {
   std::vector<int32_t> pending;
 
   // NBVP's re-use: the remainder of the previous best branch seeds the tree (its yaws kept).
-  for (const State4& s : branch_memory_) {
-    const double yaw = s.yaw_rad;
-    if (const auto n = extend(
-            tree, s.position, c.edge_length_m, it.checker, config_.motion,
-            [yaw](const TreeNode&, double) { return yaw; }, any))
-      pending.push_back(*n);
-  }
-  branch_memory_.clear();
+  it.seed(tree, branch_memory_, pending, c.edge_length_m, config_.motion);
 
   for (;;) {
     // Uniform in V^E (NBVP's sampling, see in_V_E), not biased towards the root.
@@ -508,14 +516,7 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
   std::vector<int32_t> pending;
   // As in the first layer: the remainder of the previous best branch seeds the tree, so the
   // robot keeps heading for the views it chose unless the new tree finds better ones.
-  for (const State4& s : saliency_branch_memory_) {
-    const double yaw = s.yaw_rad;
-    if (const auto n = extend(
-            tree, s.position, c.edge_length_m, it.checker, config_.motion,
-            [yaw](const TreeNode&, double) { return yaw; }, any))
-      pending.push_back(*n);
-  }
-  saliency_branch_memory_.clear();
+  it.seed(tree, saliency_branch_memory_, pending, c.edge_length_m, config_.motion);
   for (;;) {
     it.grow(tree, pending, c.batch, c.n_max, attempts, max_attempts, in_V_E, c.edge_length_m,
             config_.motion, uniform_yaw, any);
