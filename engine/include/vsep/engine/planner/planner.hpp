@@ -102,7 +102,7 @@ class Planner {
 
   PlannerConfig config_;
   TimeBudget budget_;
-  std::vector<State4> branch_memory_;  // remainder of the last best exploration branch
+  std::vector<State4> branch_memory_;           // remainder of the last best exploration branch
   std::vector<State4> saliency_branch_memory_;  // the same for the saliency-driven tree
   uint64_t iteration_ = 0;
   PlanPhase phase_ = PlanPhase::kExploration;
