@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "vsep/engine/motion.hpp"
 #include "vsep/engine/planner/planner.hpp"
@@ -75,6 +76,14 @@ PlannerConfig config(PlannerMode mode, uint64_t seed) {
   return c;
 }
 
+void expect_same_path(const std::vector<State4>& a, const std::vector<State4>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].position, b[i].position) << "waypoint " << i;
+    EXPECT_EQ(a[i].yaw_rad, b[i].yaw_rad) << "waypoint " << i;
+  }
+}
+
 double path_length(const std::vector<State4>& p) {
   double l = 0.0;
   for (std::size_t i = 1; i < p.size(); ++i)
@@ -109,11 +118,7 @@ TEST(Planner, SameSeedSameResultDifferentSeedDifferentTree) {
   const PlanResult ra = a.plan(g, gains, s, 0.0, no_deadline());
   const PlanResult rb = b.plan(g, gains, s, 0.0, no_deadline());
   const PlanResult rc = c.plan(g, gains, s, 0.0, no_deadline());
-  ASSERT_EQ(ra.path.size(), rb.path.size());
-  for (std::size_t i = 0; i < ra.path.size(); ++i) {
-    EXPECT_EQ(ra.path[i].position, rb.path[i].position);
-    EXPECT_EQ(ra.path[i].yaw_rad, rb.path[i].yaw_rad);
-  }
+  expect_same_path(ra.path, rb.path);
   EXPECT_NE(ra.exploration_tree[1].state.position, rc.exploration_tree[1].state.position);
 }
 
@@ -176,11 +181,8 @@ TEST(Planner, GainSamplingCoarserThanEveryEdgeIsTheVertexGain) {
     Planner pa(a), pb(b);
     const PlanResult ra = pa.plan(g, gains, s, 0.0, no_deadline());
     const PlanResult rb = pb.plan(g, gains, s, 0.0, no_deadline());
-    ASSERT_EQ(ra.path.size(), rb.path.size()) << "seed " << seed;
-    for (std::size_t i = 0; i < ra.path.size(); ++i) {
-      EXPECT_EQ(ra.path[i].position, rb.path[i].position);
-      EXPECT_EQ(ra.path[i].yaw_rad, rb.path[i].yaw_rad);
-    }
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    expect_same_path(ra.path, rb.path);
     EXPECT_EQ(ra.saliency_gain, rb.saliency_gain);
     EXPECT_EQ(ra.straight_saliency_gain, rb.straight_saliency_gain);
   }

@@ -229,6 +229,15 @@ std::vector<State4> sample_free_viewpoints(const VoxelGrid& grid, std::size_t n,
   return out;
 }
 
+std::vector<GoldenGain> golden_gains(const VoxelGrid& grid, const GainEvaluator& evaluator,
+                                     std::size_t n, uint64_t seed) {
+  std::vector<GoldenGain> rows;
+  for (const State4& xi : sample_free_viewpoints(grid, n, seed))
+    rows.push_back({xi, evaluator.exploration_counts(grid, xi),
+                    evaluator.exploration_gain(grid, xi), evaluator.saliency_gain(grid, xi)});
+  return rows;
+}
+
 void save_golden(const std::filesystem::path& path, const std::vector<GoldenGain>& rows) {
   std::ofstream f(path);
   if (!f) throw std::runtime_error("save_golden: cannot write " + path.string());

@@ -64,6 +64,11 @@ struct GoldenGain {
   double exploration_gain_m3 = 0.0;
   double saliency_gain = 0.0;
 };
+/// The golden rows of a map: sample_free_viewpoints(grid, n, seed) and what `evaluator`
+/// gives there.
+[[nodiscard]] std::vector<GoldenGain> golden_gains(const VoxelGrid& grid,
+                                                   const GainEvaluator& evaluator, std::size_t n,
+                                                   uint64_t seed);
 void save_golden(const std::filesystem::path& path, const std::vector<GoldenGain>& rows);
 [[nodiscard]] std::vector<GoldenGain> load_golden(const std::filesystem::path& path);
 

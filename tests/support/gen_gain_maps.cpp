@@ -32,10 +32,8 @@ int main(int argc, char** argv) {
     const VoxelGrid grid = test::build_box_room_map(kResolutionM, coverage);
     const std::filesystem::path map_path = out / test::map_file_name(coverage);
     io::save_map(grid, map_path);
-    std::vector<test::GoldenGain> rows;
-    for (const State4& xi : test::sample_free_viewpoints(grid, kGoldenViewpoints, kGoldenSeed))
-      rows.push_back({xi, evaluator.exploration_counts(grid, xi),
-                      evaluator.exploration_gain(grid, xi), evaluator.saliency_gain(grid, xi)});
+    const std::vector<test::GoldenGain> rows =
+        test::golden_gains(grid, evaluator, kGoldenViewpoints, kGoldenSeed);
     std::filesystem::path golden = map_path;
     golden.replace_extension(".gains.csv");
     test::save_golden(golden, rows);

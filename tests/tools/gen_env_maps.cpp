@@ -38,10 +38,8 @@ void write_map_and_gains(vsep::test::EnvMap m, const std::filesystem::path& map_
   io::save_map(test::build_env_map(m, &frames, &duration_s), map_path);
   const VoxelGrid grid = io::load_map(map_path);  // goldens of exactly what is stored
   const GainEvaluator evaluator(test::table_i_gain_config(grid.resolution()));
-  std::vector<test::GoldenGain> rows;
-  for (const State4& xi : test::sample_free_viewpoints(grid, kGoldenViewpoints, kGoldenSeed))
-    rows.push_back({xi, evaluator.exploration_counts(grid, xi),
-                    evaluator.exploration_gain(grid, xi), evaluator.saliency_gain(grid, xi)});
+  const std::vector<test::GoldenGain> rows =
+      test::golden_gains(grid, evaluator, kGoldenViewpoints, kGoldenSeed);
   std::filesystem::path golden = map_path;
   golden.replace_extension(".gains.csv");
   test::save_golden(golden, rows);

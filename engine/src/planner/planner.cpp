@@ -150,6 +150,15 @@ struct Planner::Iteration {
   std::vector<State4> views;  // scratch for batched gains
   std::vector<double> values;
 
+  /// A target for T^E and T^SD. NBVP samples in the ball around the root whose radius is
+  /// the diagonal of V^E and drops what falls outside V^E. That ball holds all of V^E, so its
+  /// samples that are kept are uniform in V^E: sample there directly (in long, flat volumes
+  /// such as the arena, 98 % of the ball's samples fall outside and used up the attempt
+  /// budget with a dozen nodes).
+  [[nodiscard]] Vec3d sample_V_E() { return sample_in_box(sample_box, rng); }
+  /// The acceptance test of trees without one (all but T^S).
+  static bool any_motion(const TreeNode&, const Vec3d&, double) { return true; }
+
   [[nodiscard]] bool out_of_time() {
     if (!deadline_hit && SteadyClock::now() >= deadline) deadline_hit = true;
     return deadline_hit;
@@ -176,12 +185,11 @@ struct Planner::Iteration {
   /// into `pending`, and forgets the branch.
   void seed(Tree& tree, std::vector<State4>& memory, std::vector<int32_t>& pending,
             double edge_length_m, const MotionLimits& motion) {
-    auto any = [](const TreeNode&, const Vec3d&, double) { return true; };
     for (const State4& s : memory) {
       const double yaw = s.yaw_rad;
       if (const auto n = extend(
               tree, s.position, edge_length_m, checker, motion,
-              [yaw](const TreeNode&, double) { return yaw; }, any))
+              [yaw](const TreeNode&, double) { return yaw; }, any_motion))
         pending.push_back(*n);
     }
     memory.clear();
@@ -332,11 +340,7 @@ void Planner::plan_exploration(Iteration& it, PlanResult& out) {
   const ExplorationLayerConfig& c = config_.exploration;
   Tree& tree = out.exploration_tree;
   tree.reset(it.root);
-  // NBVP samples in the ball around the root whose radius is the diagonal of V^E and drops
-  // what falls outside V^E. That ball holds all of V^E, so its samples that are kept are
-  // uniform in V^E: sample there directly (in long, flat volumes such as the arena, 98 % of
-  // the ball's samples fall outside and used up the attempt budget with a dozen nodes).
-  auto in_V_E = [&]() -> Vec3d { return sample_in_box(it.sample_box, it.rng); };
+  auto in_V_E = [&] { return it.sample_V_E(); };
   const double r3 = std::pow(it.grid.resolution(), 3);
   const double min_gain = c.min_gain_voxels * r3;
   const int max_attempts = 50 * c.n_max;
@@ -346,16 +350,15 @@ void Planner::plan_exploration(Iteration& it, PlanResult& out) {
   double best_view_gain = 0.0;  // the largest undiscounted gain of an admissible node
 
   auto uniform_yaw = [&](const TreeNode&, double) { return it.rng.uniform(-kPi, kPi); };
-  auto any = [](const TreeNode&, const Vec3d&, double) { return true; };
   std::vector<int32_t> pending;
 
   // NBVP's re-use: the remainder of the previous best branch seeds the tree (its yaws kept).
   it.seed(tree, branch_memory_, pending, c.edge_length_m, config_.motion);
 
   for (;;) {
-    // Uniform in V^E (NBVP's sampling, see in_V_E), not biased towards the root.
+    // Uniform in V^E (NBVP's sampling, see Iteration::sample_V_E()).
     it.grow(tree, pending, c.batch, c.n_max, attempts, max_attempts, in_V_E, c.edge_length_m,
-            config_.motion, uniform_yaw, any);
+            config_.motion, uniform_yaw, Iteration::any_motion);
     if (pending.empty()) break;
     it.evaluate(tree, pending, Iteration::GainKind::kExploration, config_.motion, 0.0);
     for (std::size_t j = 0; j < pending.size(); ++j) {
@@ -506,9 +509,8 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
   }
   Tree& tree = out.saliency_tree;
   tree.reset(it.root);
-  auto in_V_E = [&]() -> Vec3d { return sample_in_box(it.sample_box, it.rng); };  // as T^E
+  auto in_V_E = [&] { return it.sample_V_E(); };
   auto uniform_yaw = [&](const TreeNode&, double) { return it.rng.uniform(-kPi, kPi); };
-  auto any = [](const TreeNode&, const Vec3d&, double) { return true; };
   int32_t best = -1;
   double best_score = 0.0;
   int attempts = 0;
@@ -519,7 +521,7 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
   it.seed(tree, saliency_branch_memory_, pending, c.edge_length_m, config_.motion);
   for (;;) {
     it.grow(tree, pending, c.batch, c.n_max, attempts, max_attempts, in_V_E, c.edge_length_m,
-            config_.motion, uniform_yaw, any);
+            config_.motion, uniform_yaw, Iteration::any_motion);
     if (pending.empty()) break;
     it.evaluate(tree, pending, Iteration::GainKind::kSaliency, config_.motion,
                 config_.saliency.gain_sample_period_s);
