@@ -67,13 +67,6 @@ vsep_add_test(test_mission_config SOURCES test_mission_config.cpp LABELS unit)
 # Gain kernels (issue 6). gen_gain_maps regenerates data/maps/box_room_* (see data/README.md).
 vsep_add_test(test_gains SOURCES test_gains.cpp test_gains_rays.cpp LABELS unit)
 vsep_add_test(test_gains_maps SOURCES test_gains_maps.cpp LABELS oracle)
-# KNOWN FAILURE, kept visible: on machine_shop_half the fast exploration kernel's worst
-# per-viewpoint error (4.6 %) exceeds the test's bound (4.2 %, the reference's own 1 cm
-# sensitivity); issue 6 stays open for it. Label known_failure: scripts/test.sh runs it and
-# prints its result but does not fail CI on it; the tolerance is not loosened.
-vsep_test_properties(test_gains_maps
-                     MATCHING "FastKernelsAgreeWithTheExhaustiveReference/machine_shop_half"
-                     LABELS oracle known_failure)
 vsep_add_test(test_gains_golden SOURCES test_gains_golden.cpp LABELS regression)
 add_executable(gen_gain_maps support/gen_gain_maps.cpp)
 target_link_libraries(gen_gain_maps PRIVATE vsep_test_support)

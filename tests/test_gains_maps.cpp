@@ -29,19 +29,19 @@ constexpr uint64_t kSeed = 6;
 /// Fast kernel vs exhaustive reference (issue 6): the mean over viewpoints of the relative
 /// error, and the relative error of the summed gains.
 constexpr double kMaxRelativeError = 0.02;
-/// Per viewpoint, the ray set cannot follow every centre line exactly: a voxel's visibility is
-/// decided by a ray within R ≈ r / (2 d_max) of its centre line, and near silhouettes and
-/// grazing surfaces that flips some voxels. The reference itself is as sensitive: moving the
-/// viewpoint by kShiftM changes it by several percent at such viewpoints. The test requires
-/// the fast kernel's worst error to be no larger than max(2 %, the reference's own worst
-/// change under that shift), and prints both.
+/// The same bound per viewpoint. The fast kernel decides near occupied voxels by the centre
+/// line itself and elsewhere by a proof (gains.cpp), so it never counts a voxel the reference
+/// does not; it can miss a voxel whose clear line of sight no unblocked ray follows. For
+/// scale, the test also prints how much the reference itself changes when the viewpoint
+/// moves by kShiftM (several percent at viewpoints near silhouettes).
+constexpr double kMaxWorstRelativeError = 0.02;
 constexpr double kShiftM = 0.01;
 /// Relative errors are taken where the reference sees at least this many voxels (or this
 /// saliency gain): below, a single voxel on an occlusion boundary is several percent. The
 /// absolute differences there are reported and bounded separately.
 constexpr uint32_t kMinVoxelsForRelative = 100;
 constexpr double kMinSaliencyForRelative = 10.0;  // ~ one salient voxel of S = 150 at 3.6 m
-constexpr uint32_t kMaxAbsoluteVoxels = 5;        // below kMinVoxelsForRelative
+constexpr uint32_t kMaxAbsoluteVoxels = 2;        // below kMinVoxelsForRelative
 constexpr double kMaxAbsoluteSaliency = 0.2;      // below kMinSaliencyForRelative
 /// OctoMap baseline vs reference: a different DDA (float coordinates, its own tie rules).
 constexpr double kMaxOctomapRelativeError = 0.01;
@@ -100,9 +100,15 @@ TEST_P(GainMaps, FastKernelsAgreeWithTheExhaustiveReference) {
       shifted_visible{"reference, 1 cm shift, all"};
   std::mt19937_64 rng(kSeed);
   std::normal_distribution<double> normal(0.0, 1.0);
+  std::size_t differ = 0;
   for (std::size_t i = 0; i < xi.size(); ++i) {
     const ExplorationCounts f = eval.exploration_counts(grid, xi[i]);
     const ExplorationCounts r = test::reference_exploration_counts(grid, config_, xi[i]);
+    // Never more than the definition, class by class.
+    EXPECT_LE(f.unknown, r.unknown) << i;
+    EXPECT_LE(f.free, r.free) << i;
+    EXPECT_LE(f.occupied, r.occupied) << i;
+    differ += f == r ? 0 : 1;
     unknown.add(f.unknown, r.unknown, kMinVoxelsForRelative);
     visible.add(f.total(), r.total(), kMinVoxelsForRelative);
     saliency.add(fast_sal[i], test::reference_saliency_gain(grid, config_, xi[i]),
@@ -115,10 +121,11 @@ TEST_P(GainMaps, FastKernelsAgreeWithTheExhaustiveReference) {
   }
   shifted_unknown.print(name());
   shifted_visible.print(name());
-  const std::pair<const ErrorStats*, double> checks[] = {
-      {&unknown, std::max(kMaxRelativeError, shifted_unknown.worst)},
-      {&visible, std::max(kMaxRelativeError, shifted_visible.worst)},
-      {&saliency, kMaxRelativeError}};
+  std::printf("%s exploration counts equal to the reference's at %zu of %zu viewpoints\n",
+              name().c_str(), xi.size() - differ, xi.size());
+  const std::pair<const ErrorStats*, double> checks[] = {{&unknown, kMaxWorstRelativeError},
+                                                         {&visible, kMaxWorstRelativeError},
+                                                         {&saliency, kMaxWorstRelativeError}};
   for (const auto& [s, max_worst] : checks) {
     s->print(name());
     EXPECT_LE(s->mean(), kMaxRelativeError) << s->what;

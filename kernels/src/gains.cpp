@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "vsep/kernels/dda.hpp"
 #include "vsep/kernels/grid_accessor.hpp"
 
 namespace vsep {
@@ -38,9 +39,9 @@ struct SalientIndex {
 // Per-thread scratch. The visited set is a dense cube of 32-bit stamps centred on the
 // viewpoint's voxel, large enough for every voxel a ray of length d_max can reach:
 //   bits 31..24 epoch (1..255): the voxel was visited in this call when it matches;
-//   bit 23      done: counted already, or can never count (outside V^E or the frustum);
+//   bit 23      done: decided already, or can never count (outside V^E or the frustum);
 //   bits 22..21 class: unknown 0, free 1, occupied 2;
-//   bits 20..0  owner: the ray whose cell holds the voxel's centre direction.
+//   bit 20      near: an occupied voxel lies in its 3x3x3 neighbourhood (itself included).
 // The first visit reads the grid and fills the stamp; later rays read only the stamp. On
 // epoch wrap-around the cube is cleared, once every 255 calls.
 struct GainScratch {
@@ -53,9 +54,14 @@ struct GainScratch {
   struct NearVoxel {
     int64_t idx;  // in the visited cube
     double dist_sq_m2;
-    uint32_t cls;
+    uint32_t flags;  // class | kNearOccupied
   };
   std::vector<NearVoxel> near;  // exploration: eligible, non-occupied voxels of the near field
+  struct Visited {
+    int64_t idx;  // in the visited cube
+    VoxelKey key;
+  };
+  std::vector<Visited> visited;  // exploration: eligible voxels first reached by a ray
 
   static constexpr uint32_t kMaxEpoch = 255;
   void next_epoch() {
@@ -109,6 +115,10 @@ double exit_parameter(const Vec3d& o, const Vec3d& d, const Vec3d& inv_d, const 
 }
 
 constexpr uint32_t kUnknown = 0, kFree = 1, kOccupied = 2;  // voxel classes in the stamps
+/// Flag next to the class (Classes::classify): an occupied voxel lies in the voxel's 3x3x3
+/// neighbourhood (itself included). The exploration kernel re-checks with the voxel's own line
+/// of sight every count that such a voxel could have made wrong (see exploration()).
+constexpr uint32_t kNearOccupied = 4;
 
 /// Class of voxel k, read from its block (inlined; GridAccessor::state also derives the
 /// saliency label, which the marches do not need).
@@ -125,6 +135,17 @@ class AccessorClasses {
  public:
   explicit AccessorClasses(const VoxelGrid& grid) : acc_(grid), lo_occ_(grid.log_odds_occupied()) {}
   uint32_t operator()(const VoxelKey& k) { return voxel_class(acc_, lo_occ_, k); }
+  /// Class | kNearOccupied (27 lookups; the dense copy stores the flag instead).
+  uint32_t classify(const VoxelKey& k) {
+    const uint32_t cls = (*this)(k);
+    if (cls == kOccupied) return cls | kNearOccupied;
+    for (int32_t dz = -1; dz <= 1; ++dz)
+      for (int32_t dy = -1; dy <= 1; ++dy)
+        for (int32_t dx = -1; dx <= 1; ++dx)
+          if ((*this)(VoxelKey{k.x + dx, k.y + dy, k.z + dz}) == kOccupied)
+            return cls | kNearOccupied;
+    return cls;
+  }
 
  private:
   GridAccessor acc_;
@@ -139,6 +160,9 @@ struct DenseClasses {
   /// Larger boxes (maps of hundreds of metres at fine resolution) are not copied; the
   /// kernels then classify through the grid's hash map as the single calls do.
   static constexpr std::size_t kMaxBytes = std::size_t{64} << 20;
+  /// Per voxel: class (bits 0-1) | kNearOccupied. The box has one voxel of margin around
+  /// the allocated blocks, so that the unknown voxels next to an occupied voxel on a block
+  /// of the boundary carry the flag too; every voxel outside the box is unknown, no flag.
   std::vector<uint8_t> cls;
   VoxelKey lo{0, 0, 0};
   uint32_t nx = 0, ny = 0, nz = 0;
@@ -151,10 +175,10 @@ struct DenseClasses {
       bmin = {std::min(bmin.x, b.x), std::min(bmin.y, b.y), std::min(bmin.z, b.z)};
       bmax = {std::max(bmax.x, b.x), std::max(bmax.y, b.y), std::max(bmax.z, b.z)};
     });
-    lo = {bmin.x * kBlockSide, bmin.y * kBlockSide, bmin.z * kBlockSide};
-    nx = static_cast<uint32_t>((bmax.x - bmin.x + 1) * kBlockSide);
-    ny = static_cast<uint32_t>((bmax.y - bmin.y + 1) * kBlockSide);
-    nz = static_cast<uint32_t>((bmax.z - bmin.z + 1) * kBlockSide);
+    lo = {bmin.x * kBlockSide - 1, bmin.y * kBlockSide - 1, bmin.z * kBlockSide - 1};
+    nx = static_cast<uint32_t>((bmax.x - bmin.x + 1) * kBlockSide + 2);
+    ny = static_cast<uint32_t>((bmax.y - bmin.y + 1) * kBlockSide + 2);
+    nz = static_cast<uint32_t>((bmax.z - bmin.z + 1) * kBlockSide + 2);
     const std::size_t bytes = static_cast<std::size_t>(nx) * ny * nz;
     if (bytes > kMaxBytes) {
       dense = false;
@@ -163,6 +187,7 @@ struct DenseClasses {
     }
     cls.assign(bytes, static_cast<uint8_t>(kUnknown));
     const float lo_occ = grid.log_odds_occupied();
+    std::vector<std::size_t> occupied;
     grid.for_each_block([&](const BlockKey& b, const VoxelBlock& block) {
       // Local index v = x + 8 y + 64 z (voxel_key.hpp): rows of 8 voxels are contiguous in
       // both the block and the dense box.
@@ -172,23 +197,92 @@ struct DenseClasses {
         const auto x = static_cast<std::size_t>(v & (kBlockSide - 1));
         const auto y = static_cast<std::size_t>((v >> kBlockShift) & (kBlockSide - 1));
         const auto z = static_cast<std::size_t>(v >> (2 * kBlockShift));
-        cls[base + (z * ny + y) * nx + x] = static_cast<uint8_t>(
-            block.log_odds[static_cast<std::size_t>(v)] >= lo_occ ? kOccupied : kFree);
+        const std::size_t i = base + (z * ny + y) * nx + x;
+        const bool occ = block.log_odds[static_cast<std::size_t>(v)] >= lo_occ;
+        cls[i] = static_cast<uint8_t>(occ ? kOccupied : kFree);
+        if (occ) occupied.push_back(i);
       }
     });
+    // Every occupied voxel lies inside the margin, so its 26 neighbours are in the box.
+    const std::size_t sy = nx, sz = static_cast<std::size_t>(nx) * ny;
+    for (const std::size_t i : occupied)
+      for (std::size_t z = i - sz; z <= i + sz; z += sz)
+        for (std::size_t y = z - sy; y <= z + sy; y += sy)
+          for (std::size_t x = y - 1; x <= y + 1; ++x)
+            cls[x] |= static_cast<uint8_t>(kNearOccupied);
   }
   [[nodiscard]] std::size_t index(const VoxelKey& k) const {
     return (static_cast<std::size_t>(k.z - lo.z) * ny + static_cast<std::size_t>(k.y - lo.y)) * nx +
            static_cast<std::size_t>(k.x - lo.x);
   }
-  [[nodiscard]] uint32_t operator()(const VoxelKey& k) const {
+  [[nodiscard]] bool contains(const VoxelKey& k) const {
+    return static_cast<uint32_t>(k.x - lo.x) < nx && static_cast<uint32_t>(k.y - lo.y) < ny &&
+           static_cast<uint32_t>(k.z - lo.z) < nz;
+  }
+  /// Class | kNearOccupied.
+  [[nodiscard]] uint32_t classify(const VoxelKey& k) const {
     // Unsigned wrap-around turns the two range tests per axis into one.
     const auto x = static_cast<uint32_t>(k.x - lo.x), y = static_cast<uint32_t>(k.y - lo.y),
                z = static_cast<uint32_t>(k.z - lo.z);
     if (x >= nx || y >= ny || z >= nz) return kUnknown;
     return cls[(static_cast<std::size_t>(z) * ny + y) * nx + x];
   }
+  [[nodiscard]] uint32_t operator()(const VoxelKey& k) const { return classify(k) & 3u; }
 };
+
+namespace {
+
+/// The line-of-sight definition itself, as the exhaustive reference evaluates it: no occupied
+/// voxel other than k on vsep::traverse's walk from the viewpoint o to c, the centre of k.
+template <class Classes>
+bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, double inv_r,
+                         Classes& classes) {
+  bool clear = true;
+  traverse(o, c, inv_r, [&](const VoxelKey& v) {
+    if (v == k) return false;
+    clear = classes(v) != kOccupied;
+    return clear;
+  });
+  return clear;
+}
+
+/// The same on the dense copy, about 5x faster: the same walk (detail::DdaWalk's set-up,
+/// arithmetic and tie order, so the same voxels), with the per-axis state in scalars and an
+/// index into the box stepped instead of keys looked up.
+bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, double inv_r,
+                         const DenseClasses& classes) {
+  const detail::DdaWalk w(o, c, inv_r);
+  const VoxelKey start = w.current();
+  // Both ends in the box, hence the whole walk (the box is convex); else the generic walk.
+  if (!classes.contains(start) || !classes.contains(k))
+    return line_of_sight_clear<const DenseClasses>(o, c, k, inv_r, classes);
+  const uint8_t* const cls = classes.cls.data();
+  const auto target = static_cast<int64_t>(classes.index(k));
+  auto idx = static_cast<int64_t>(classes.index(start));
+  const int64_t sx = w.step[0], sy = w.step[1] * static_cast<int64_t>(classes.nx),
+                sz = w.step[2] * static_cast<int64_t>(classes.nx) * classes.ny;
+  // Face crossings left per axis (DdaWalk stops an axis at its end key).
+  int64_t lx = std::abs(static_cast<int64_t>(w.end_key[0]) - w.key[0]);
+  int64_t ly = std::abs(static_cast<int64_t>(w.end_key[1]) - w.key[1]);
+  int64_t lz = std::abs(static_cast<int64_t>(w.end_key[2]) - w.key[2]);
+  double tx = w.t_max[0], ty = w.t_max[1], tz = w.t_max[2];
+  const double dx = w.t_delta[0], dy = w.t_delta[1], dz = w.t_delta[2];
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (;;) {
+    if (idx == target) return true;
+    if ((cls[idx] & 3u) == kOccupied) return false;
+    if (lx + ly + lz == 0) return true;
+    if (tx <= ty ? tx <= tz : false) {  // ties x before y before z, as DdaWalk::advance
+      idx += sx, tx = --lx == 0 ? kInf : tx + dx;
+    } else if (ty <= tz) {
+      idx += sy, ty = --ly == 0 ? kInf : ty + dy;
+    } else {
+      idx += sz, tz = --lz == 0 ? kInf : tz + dz;
+    }
+  }
+}
+
+}  // namespace
 
 namespace {
 
@@ -305,19 +399,28 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
   }
 
   // Phase 2: march, classify each voxel on its first visit, stop at the first occupied one.
-  // A voxel is counted only by the ray whose cell holds its centre direction (ray_set.hpp):
-  // that ray passes within R of the centre line and always enters the voxel unless blocked.
-  // Letting any ray count it would also count voxels whose centre is hidden (seen through a
-  // small gap in a surface, or just past an occluder's silhouette by a ray off the centre
-  // line), which the line-of-sight definition does not.
+  // Which voxels a ray may count: an occupied voxel is flagged together with its 3x3x3
+  // neighbourhood ("near", kNearOccupied), and a ray becomes "suspect" once it has passed a
+  // flagged voxel. A ray that is not suspect counts every unflagged voxel it enters, and
+  // that count is the line-of-sight definition's: suppose the ray enters v at the point
+  // e (|e - c| <= √3 r / 2, c the centre of v) while an occupied o != v blocks the centre
+  // line at p = λ c, λ < 1. The ray's point λ e lies before e and within λ |e - c| < r of p,
+  // so in a voxel of o's neighbourhood, which the ray entered before v (or the ray was
+  // stopped at o itself): the ray was suspect. Everything else, i.e. flagged voxels (all
+  // occupied ones among them) and voxels entered only by suspect rays, is decided after the
+  // marches by the centre line itself (line_of_sight_clear, the reference's test). What
+  // remains approximate: a voxel whose centre line is clear but that no unblocked ray enters
+  // (a line of sight through a gap narrower than the ray spacing) is missed. In an empty
+  // map every voxel centre in the frustum is entered (ray_set.hpp), so none is missed.
   s.next_epoch();
-  constexpr uint32_t kEpochShift = 24, kDone = 1u << 23, kClassShift = 21,
-                     kOwnerMask = (1u << 21) - 1;
+  s.visited.clear();
+  constexpr uint32_t kEpochShift = 24, kDone = 1u << 23, kClassShift = 21, kNear = 1u << 20;
   const uint32_t epoch_bits = s.epoch << kEpochShift;
-  // Fast path test: visited in this call, done, class unknown or free (bit 22 clear).
+  // Fast path test: visited in this call, done, class unknown or free (bit 22 clear), and
+  // while the ray is not suspect, not near-occupied.
   constexpr uint32_t kFastMask = 0xFFu << kEpochShift | kDone | (2u << kClassShift);
   const uint32_t fast_value = epoch_bits | kDone;
-  const Eigen::Matrix3d R_C_W = frustum.R_W_C().transpose();
+  const double inv_r = grid.inv_resolution();
   const VoxelKey k0 = grid.key_of(o);
   const int32_t bx = k0.x - half, by = k0.y - half, bz = k0.z - half;
   const int64_t stride[3] = {1, side, static_cast<int64_t>(side) * side};
@@ -327,15 +430,16 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
 
   // Phase 2a: the clear near field. Near the camera every voxel is crossed by many rays (at
   // 0.5 m a voxel by ~100 of them), most of the march. If no occupied voxel lies within
-  // distance t_clear of the camera anywhere a ray can pass, no ray is blocked before t_clear,
-  // so (i) every eligible voxel with centre distance |c| <= t_clear is reached by its owner
-  // ray and counted, which is decided here directly; and (ii) each other voxel v is entered by
-  // its owner at the parameter s = |c| cos θ <= |c| of the owner's closest approach to c
-  // (θ <= R, ray_set.hpp), s > t_clear cos R, so the rays may start at t_start = t_clear cos R
-  // and count exactly what they count when marched from the camera (up to the rounding of
-  // exact edge crossings). Rays leave the FoV pyramid by less than 2R (outermost rows), hence
-  // the clearance test inflates each voxel by `margin`. Voxels are enumerated in the box of
-  // the near pyramid; the nearest occupied centre bounds t_clear.
+  // distance t_clear of the camera anywhere a ray can pass, (i) every eligible voxel with
+  // centre distance |c| <= t_clear has a clear line of sight (it lies in a ball no occupied
+  // voxel touches) and is counted here directly; (ii) each other voxel v is entered by the
+  // ray nearest its centre direction at the parameter s = |c| cos θ of its closest approach
+  // to c (θ <= R, ray_set.hpp), s > t_clear cos R; and (iii) the point λ e of phase 2's
+  // argument lies at a ray parameter > t_clear - r. So the rays may start at
+  // t_start = t_clear - r and count exactly what they count when marched from the camera (up
+  // to the rounding of exact edge crossings). Rays leave the FoV pyramid by less than 2R
+  // (outermost rows), hence the clearance test inflates each voxel by `margin`. Voxels are
+  // enumerated in the box of the near pyramid; the nearest occupied centre bounds t_clear.
   double t_start = 0.0;
   {
     const double near_m = std::min(kNearFieldM, length);
@@ -366,11 +470,11 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
           const VoxelKey k{x, y, z};
           const Vec3d c = grid.center_of(k);  // as the march computes it
           if (!frustum.may_intersect_ball(c, margin)) continue;
-          const uint32_t cls = classes(k);
-          if (cls == kOccupied) {
+          const uint32_t flags = classes.classify(k);
+          if ((flags & 3u) == kOccupied) {
             occ_sq = d_sq;
           } else if (key_in(k, bmin, bmax) && frustum.contains(c)) {
-            s.near.push_back({idx, d_sq, cls});
+            s.near.push_back({idx, d_sq, flags});
           }
         }
       }
@@ -380,10 +484,13 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
       const double t_clear_sq = t_clear * t_clear;
       for (const GainScratch::NearVoxel& v : s.near) {
         if (v.dist_sq_m2 > t_clear_sq) continue;
-        ++n[v.cls];
-        stamps[v.idx] = epoch_bits | kDone | v.cls << kClassShift;
+        const uint32_t cls = v.flags & 3u;
+        ++n[cls];
+        // The flag is kept: a ray passing this voxel near an occupied one becomes suspect.
+        stamps[v.idx] =
+            epoch_bits | kDone | cls << kClassShift | ((v.flags & kNearOccupied) != 0 ? kNear : 0u);
       }
-      t_start = t_clear * std::cos(rays.covering_radius_rad()) - 1e-9 * r;
+      t_start = t_clear - r;
     }
   }
 
@@ -391,7 +498,6 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
     const double t_end = s.t_end_m[i];
     if (t_end <= t_start) continue;
     const Vec3d& u = s.dir_W[i];
-    const auto ray = static_cast<uint32_t>(i);
     // Amanatides-Woo from the viewpoint's voxel; plain scalars keep the walk in registers.
     double tx, ty, tz, dx, dy, dz;
     int32_t sx, sy, sz;
@@ -405,24 +511,29 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
     int32_t kx = ks.x, ky = ks.y, kz = ks.z;
     int64_t idx =
         idx0 + (ks.x - k0.x) * stride[0] + (ks.y - k0.y) * stride[1] + (ks.z - k0.z) * stride[2];
+    uint32_t fast_mask = kFastMask | kNear;  // until suspect, flagged voxels take the slow path
+    bool suspect = false;
     for (;;) {
       assert(idx >= 0 && static_cast<std::size_t>(idx) < s.stamps.size());
       uint32_t stamp = stamps[idx];
-      if ((stamp & kFastMask) != fast_value) {
+      if ((stamp & fast_mask) != fast_value) {
         if ((stamp & (0xFFu << kEpochShift)) != epoch_bits) {  // first visit in this call
           const VoxelKey k{kx, ky, kz};
-          const uint32_t cls = classes(k);
+          const uint32_t flags = classes.classify(k);
           const Vec3d c = grid.center_of(k);
           const bool eligible = key_in(k, bmin, bmax) && frustum.contains(c);
-          stamp =
-              epoch_bits | cls << kClassShift | (eligible ? rays.owner(R_C_W * (c - o)) : kDone);
+          stamp = epoch_bits | (flags & 3u) << kClassShift |
+                  ((flags & kNearOccupied) != 0 ? kNear : 0u) | (eligible ? 0u : kDone);
+          if (eligible) s.visited.push_back({idx, k});
         }
-        if ((stamp & kDone) == 0 && (stamp & kOwnerMask) == ray) {
-          ++n[stamp >> kClassShift & 3u];
+        const uint32_t cls = stamp >> kClassShift & 3u;
+        if ((stamp & kDone) == 0 && !suspect && (stamp & kNear) == 0) {
+          ++n[cls];
           stamp |= kDone;
         }
         stamps[idx] = stamp;
-        if ((stamp >> kClassShift & 3u) == kOccupied) break;
+        if (cls == kOccupied) break;
+        if ((stamp & kNear) != 0) suspect = true, fast_mask = kFastMask;
       }
       // Nearest face crossing; ties go to x, then y, then z (as in vsep::traverse).
       if (tz < (ty < tx ? ty : tx)) {
@@ -436,6 +547,14 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
         kx += sx, idx += ix, tx += dx;
       }
     }
+  }
+  // Phase 3: the voxels the marches left undecided, by their own line of sight.
+  for (const GainScratch::Visited& v : s.visited) {
+    uint32_t& stamp = stamps[v.idx];
+    if ((stamp & kDone) != 0) continue;
+    stamp |= kDone;
+    if (line_of_sight_clear(o, grid.center_of(v.key), v.key, inv_r, classes))
+      ++n[stamp >> kClassShift & 3u];
   }
   counts.unknown = n[kUnknown];
   counts.free = n[kFree];

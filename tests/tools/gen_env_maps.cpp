@@ -3,6 +3,8 @@
 //   build/tests/gen_env_maps [OUT_DIR]      (default: <source>/data/maps)
 //   build/tests/gen_env_maps --plans-only   the plans alone, from the stored maps (after a
 //                                           change to the planner only)
+//   build/tests/gen_env_maps --gains-only   the gain goldens and the plans, from the stored
+//                                           maps (after a change to the gain kernels)
 //
 // For the half-explored arena and machine shop (support/env_maps.hpp): <name>.vsepmap from a
 // short simulated flight through the perception pipeline, and <name>.gains.csv with 16 free
@@ -30,12 +32,19 @@ namespace {
 constexpr std::size_t kGoldenViewpoints = 16;
 constexpr uint64_t kGoldenSeed = 20180521;  // ICRA 2018, as gen_gain_maps
 
-/// The map of a short simulated flight and the gains at its golden viewpoints.
-void write_map_and_gains(vsep::test::EnvMap m, const std::filesystem::path& map_path) {
+/// The map of a short simulated flight.
+void write_map(vsep::test::EnvMap m, const std::filesystem::path& map_path) {
   using namespace vsep;
   std::size_t frames = 0;
   double duration_s = 0.0;
   io::save_map(test::build_env_map(m, &frames, &duration_s), map_path);
+  std::cout << map_path.string() << ": " << std::filesystem::file_size(map_path) << " bytes, "
+            << frames << " frames, last at " << duration_s << " s\n";
+}
+
+/// The gains at the golden viewpoints of the stored map.
+void write_gains(const std::filesystem::path& map_path) {
+  using namespace vsep;
   const VoxelGrid grid = io::load_map(map_path);  // goldens of exactly what is stored
   const GainEvaluator evaluator(test::table_i_gain_config(grid.resolution()));
   const std::vector<test::GoldenGain> rows =
@@ -45,8 +54,7 @@ void write_map_and_gains(vsep::test::EnvMap m, const std::filesystem::path& map_
   test::save_golden(golden, rows);
   std::cout << map_path.string() << ": " << grid.num_blocks() << " blocks, explored "
             << 100.0 * grid.explored_fraction() << " %, " << grid.salient_voxels().size()
-            << " salient voxels, " << std::filesystem::file_size(map_path) << " bytes, " << frames
-            << " frames, last at " << duration_s << " s\n"
+            << " salient voxels\n"
             << golden.string() << ": " << rows.size() << " viewpoints\n";
 }
 
@@ -54,13 +62,21 @@ void write_map_and_gains(vsep::test::EnvMap m, const std::filesystem::path& map_
 
 int main(int argc, char** argv) {
   using namespace vsep;
-  const bool plans_only = argc > 1 && std::string(argv[1]) == "--plans-only";
-  const std::filesystem::path out =
-      argc > 1 && !plans_only ? std::filesystem::path(argv[1]) : test::data_path("maps");
+  const std::string mode_arg = argc > 1 ? argv[1] : "";
+  const bool plans_only = mode_arg == "--plans-only", gains_only = mode_arg == "--gains-only";
+  if (!plans_only && !gains_only && mode_arg.starts_with("--")) {
+    std::cerr << "gen_env_maps: unknown option " << mode_arg
+              << " (usage: gen_env_maps [OUT_DIR | --plans-only | --gains-only])\n";
+    return 2;
+  }
+  const std::filesystem::path out = argc > 1 && !plans_only && !gains_only
+                                        ? std::filesystem::path(argv[1])
+                                        : test::data_path("maps");
   std::filesystem::create_directories(out);
   for (const test::EnvMap m : test::kEnvMaps) {
     const std::filesystem::path map_path = out / (test::env_map_name(m) + ".vsepmap");
-    if (!plans_only) write_map_and_gains(m, map_path);
+    if (!plans_only && !gains_only) write_map(m, map_path);
+    if (!plans_only) write_gains(map_path);
     const VoxelGrid grid = io::load_map(map_path);  // plans from exactly what is stored
     const GainEvaluator evaluator(test::table_i_gain_config(grid.resolution()));
     // The planner regression's first paths: one iteration from the flight's end.

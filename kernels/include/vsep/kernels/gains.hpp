@@ -8,21 +8,22 @@
 // bounds V^E (an unknown voxel outside V^E is not explorable and counts nothing), and a
 // line of sight on which no occupied voxel lies before it. Unknown voxels do not block
 // (NBVP); a voxel never blocks itself, so the first occupied voxel along a ray is counted.
-// Visibility is a fixed ray set (ray_set.hpp) marched with the caching GridAccessor
-// through the grid and cut at the first occupied voxel. A voxel counts when the ray whose
-// cell holds its centre direction (its owner, within R ≈ r / (2 d_max) of the centre line)
-// reaches it unblocked: in an empty map that is every voxel centre in the frustum, exactly;
-// elsewhere it is the line-of-sight definition up to that angular offset. Each voxel is
-// counted once per viewpoint through a per-thread stamped visited set. Near the camera, where
-// tens of rays cross every voxel, the kernel first enumerates the voxels within 1 m: when no
-// occupied voxel lies there, it counts the eligible ones directly and starts the rays at the
-// edge of that clear ball, which counts the same voxels (proof in gains.cpp). The exhaustive
+// Visibility is a fixed ray set (ray_set.hpp, every voxel centre in the frustum is entered
+// by a ray) marched with the DDA through the grid and cut at the first occupied voxel. Each
+// voxel is decided once per viewpoint (a per-thread stamped visited set). A ray counts the
+// voxels it enters as long as it has not passed near an occupied voxel (the 3x3x3
+// neighbourhood of one): there, provably, the voxel's own line of sight is clear too
+// (gains.cpp). The voxels next to occupied ones, the occupied ones, and those entered only by
+// rays that passed near an occupied voxel are decided by their own line of sight, the
+// definition itself. So the kernel never counts a voxel the definition does not; it misses a
+// voxel whose clear line of sight no unblocked ray follows (a gap narrower than the ray
+// spacing). Near the camera, where tens of rays cross every voxel, the kernel first
+// enumerates the voxels within 1 m: when no occupied voxel lies there, it counts the eligible
+// ones directly and starts the rays just inside the edge of that clear ball. The exhaustive
 // definition (every voxel centre tested with its own line of sight, NBVP's method) is in
-// tests/support/gain_reference.hpp. On the fixed maps (tests/test_gains_maps.cpp) the fast
-// kernel's mean relative error is at most 1.1 % and that of the summed gains at most 0.35 %;
-// per viewpoint it reaches 4.6 %. On the box rooms and the arena that is below the
-// reference's own change when the viewpoint moves by 1 cm; on the machine shop it is not
-// (4.6 % against 4.2 %, and 8 voxels against the test's 5 on small gains): known failure.
+// tests/support/gain_reference.hpp. On the fixed maps (tests/test_gains_maps.cpp, 200
+// viewpoints each) the counts equal the reference's at 186-191 of 200 viewpoints, the worst
+// relative error of a gain is 0.57 % and the mean at most 0.05 %.
 //
 // Saliency gain of a vertex, eq. (11): Σ_m S_m exp(-τ z_m² / (f_x f_y)) over the voxels m
 // that are occupied, labelled salient (not inhibited), have their centre in the frustum, and
@@ -43,9 +44,10 @@
 // Threading: a GainEvaluator is immutable after construction; all its methods are const
 // and may be called concurrently from any threads. Each thread gets its own scratch (the
 // visited set and ray buffers), created on its first call and kept for the evaluator's
-// lifetime, so no call allocates after a thread's first one (a saliency batch allocates
-// its candidate list once per batch). The scratch of a thread is a cube of (2 d/r + 5)^3
-// 4-byte stamps: 470 kB at Table I (r = 0.2 m, d_max = 4.5 m), 3.4 MB at r = 0.1 m. The grid must
+// lifetime, so once those buffers have grown to the largest viewpoint's needs no call
+// allocates (a saliency batch allocates its candidate list once per batch). The scratch of a
+// thread is a cube of (2 d/r + 5)^3 4-byte stamps: 470 kB at Table I (r = 0.2 m,
+// d_max = 4.5 m), 3.4 MB at r = 0.1 m, plus the visited list (24 B per voxel). The grid must
 // not be mutated during a call (VoxelGrid's reader/writer contract). Batched calls run a
 // tbb::parallel_for across viewpoints; run them inside a tbb::task_arena to bound the threads. A
 // viewpoint's evaluation never waits on TBB, so a thread's scratch is never used by two evaluations
@@ -135,7 +137,8 @@ class GainEvaluator;
 /// over the allocated blocks (0.9 M instructions for box_room_half), so build it once per
 /// plan, as KernelGainSource does, not once per batch. A box larger than 64 MiB is not
 /// copied (the kernels then use the hash map, same results).
-/// Memory: 1 byte per voxel of the bounding box of the allocated blocks.
+/// Memory: 1 byte per voxel (its class and whether an occupied voxel is next to it) of the
+/// bounding box of the allocated blocks grown by one voxel.
 /// Lifetime: keeps a pointer to the grid, which must outlive it and must not change while it
 /// is used (the copy is not refreshed). Immutable after construction: share between threads.
 class PreparedGrid {
