@@ -100,10 +100,13 @@ void Planner::reset() {
 namespace {
 
 /// Extends the tree from the node nearest to `target` by at most `max_len` towards it.
-/// Returns the new node's index, or nothing when the motion collides or is shorter than
-/// one voxel (a target that close to the tree adds no view; and the robot's own voxels are
-/// exempt from the collision check, so such a motion could "escape" a box of unknown
-/// space by creeping inside it).
+/// Returns the new node's index, or nothing when the motion collides, or starts at the root
+/// and is shorter than one voxel: the robot's own voxels are exempt from the collision check
+/// (collision.hpp), and a first step that short would leave the robot inside them, so the
+/// executed segment would not move it. Deeper in the tree short motions are allowed (NBVP's
+/// RRT has no minimum step): rejecting them there made a tree that fills a small V^S at
+/// voxel spacing spend its whole attempt budget on rejections (BM_PlanIteration: 22.5 ms
+/// against 4 ms, bench/README.md).
 template <class YawFn, class AcceptFn>
 std::optional<int32_t> extend(Tree& tree, const Vec3d& target, double max_len,
                               const CollisionChecker& checker, const MotionLimits& motion,
@@ -112,7 +115,7 @@ std::optional<int32_t> extend(Tree& tree, const Vec3d& target, double max_len,
   const TreeNode& p = tree[static_cast<std::size_t>(parent)];
   Vec3d dir = target - p.state.position;
   const double len = dir.norm();
-  if (len < checker.resolution()) return std::nullopt;
+  if (len < (parent == 0 ? checker.resolution() : 1e-6)) return std::nullopt;
   if (len > max_len) dir *= max_len / len;
   const Vec3d pos = p.state.position + dir;
   const double step = dir.norm();
