@@ -292,7 +292,7 @@ TEST(GainEvaluator, ViewpointsThatSeeNothingGetZero) {
 TEST(GainEvaluator, BatchesAreBitIdenticalForOneAndTwoThreadsAndMatchSingleCalls) {
   const VoxelGrid grid = io::load_map(test::data_path("maps/box_room_half.vsepmap"));
   const GainEvaluator eval(test::table_i_gain_config(grid.resolution()));
-  // More viewpoints than the 127 epochs of the visited set, so that it wraps around.
+  // More viewpoints than the 255 epochs of the visited set, so that it wraps around.
   const std::vector<State4> xi = test::sample_free_viewpoints(grid, 300, 99);
   auto run = [&](int threads, std::vector<double>& expl, std::vector<double>& sal) {
     expl.assign(xi.size(), -1.0);

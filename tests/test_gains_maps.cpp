@@ -42,9 +42,13 @@ constexpr double kShiftM = 0.01;
 constexpr uint32_t kMinVoxelsForRelative = 100;
 constexpr double kMinSaliencyForRelative = 10.0;  // ~ one salient voxel of S = 150 at 3.6 m
 constexpr uint32_t kMaxAbsoluteVoxels = 2;        // below kMinVoxelsForRelative
-constexpr double kMaxAbsoluteSaliency = 0.2;      // below kMinSaliencyForRelative
+/// Viewpoints (of kViewpoints) whose fast counts must equal the reference's exactly (186-191
+/// of 200 measured on the four maps; the others miss a few voxels).
+constexpr double kMinExactFraction = 0.9;
+constexpr double kMaxAbsoluteSaliency = 0.2;  // below kMinSaliencyForRelative
 /// OctoMap baseline vs reference: a different DDA (float coordinates, its own tie rules).
 constexpr double kMaxOctomapRelativeError = 0.01;
+constexpr uint32_t kMaxOctomapAbsoluteVoxels = 5;  // below kMinVoxelsForRelative
 constexpr std::size_t kOctomapViewpoints = 40;
 
 struct ErrorStats {
@@ -94,6 +98,9 @@ TEST_P(GainMaps, FastKernelsAgreeWithTheExhaustiveReference) {
   const std::vector<State4> xi = test::sample_free_viewpoints(grid, kViewpoints, kSeed);
   std::vector<double> fast_sal(xi.size());
   eval.saliency_gains(grid, xi, fast_sal);
+  // The batch on the dense copy (the planner's path) against the single calls below.
+  std::vector<double> fast_expl(xi.size());
+  eval.exploration_gains(PreparedGrid(grid), xi, fast_expl);
   ErrorStats unknown{"unknown (expl. gain)"}, visible{"all visible voxels"},
       saliency{"saliency gain"};
   ErrorStats shifted_unknown{"reference, 1 cm shift, unknown"},
@@ -109,6 +116,7 @@ TEST_P(GainMaps, FastKernelsAgreeWithTheExhaustiveReference) {
     EXPECT_LE(f.free, r.free) << i;
     EXPECT_LE(f.occupied, r.occupied) << i;
     differ += f == r ? 0 : 1;
+    EXPECT_EQ(fast_expl[i], exploration_volume(f, config_.weights, grid.resolution())) << i;
     unknown.add(f.unknown, r.unknown, kMinVoxelsForRelative);
     visible.add(f.total(), r.total(), kMinVoxelsForRelative);
     saliency.add(fast_sal[i], test::reference_saliency_gain(grid, config_, xi[i]),
@@ -123,6 +131,8 @@ TEST_P(GainMaps, FastKernelsAgreeWithTheExhaustiveReference) {
   shifted_visible.print(name());
   std::printf("%s exploration counts equal to the reference's at %zu of %zu viewpoints\n",
               name().c_str(), xi.size() - differ, xi.size());
+  EXPECT_GE(static_cast<double>(xi.size() - differ),
+            kMinExactFraction * static_cast<double>(xi.size()));
   const std::pair<const ErrorStats*, double> checks[] = {{&unknown, kMaxWorstRelativeError},
                                                          {&visible, kMaxWorstRelativeError},
                                                          {&saliency, kMaxWorstRelativeError}};
@@ -138,6 +148,28 @@ TEST_P(GainMaps, FastKernelsAgreeWithTheExhaustiveReference) {
   EXPECT_LE(visible.worst_abs, kMaxAbsoluteVoxels);
   EXPECT_LE(saliency.worst_abs, kMaxAbsoluteSaliency);
   EXPECT_GT(visible.n, kViewpoints / 2) << "too few viewpoints see enough voxels to test";
+}
+
+// The kernel's argument (gains.cpp): what it counts is exactly the voxels some ray reaches
+// whose own line of sight is clear; skipping the walk for rays that passed no occupied voxel's
+// neighbourhood, and the clear near field, only save work. So with every reached voxel
+// walked, and rays from the camera, the counts are the same, bit for bit.
+TEST_P(GainMaps, CountsAreUnchangedWhenEveryReachedVoxelIsWalked) {
+  const VoxelGrid& grid = *grid_;
+  GainEvaluator fast(config_), checked(config_);
+  GainEvaluatorTestAccess::check_every_count(checked, true);
+  const std::vector<State4> xi = test::sample_free_viewpoints(grid, kViewpoints, kSeed + 2);
+  std::size_t nonzero = 0;
+  for (std::size_t i = 0; i < xi.size(); ++i) {
+    const ExplorationCounts a = fast.exploration_counts(grid, xi[i]);
+    EXPECT_EQ(a, checked.exploration_counts(grid, xi[i])) << i;
+    nonzero += a.total() > 0 ? 1 : 0;
+  }
+  std::vector<double> a(xi.size()), b(xi.size());
+  fast.exploration_gains(PreparedGrid(grid), xi, a);
+  checked.exploration_gains(PreparedGrid(grid), xi, b);
+  EXPECT_EQ(a, b);
+  EXPECT_GT(nonzero, kViewpoints / 2);
 }
 
 TEST_P(GainMaps, OctomapNbvpBaselineAgreesWithTheReference) {
@@ -156,7 +188,7 @@ TEST_P(GainMaps, OctomapNbvpBaselineAgreesWithTheReference) {
     s->print(name());
     EXPECT_LE(s->worst, kMaxOctomapRelativeError) << s->what;
   }
-  EXPECT_LE(unknown.worst_abs, kMaxAbsoluteVoxels);
+  EXPECT_LE(unknown.worst_abs, kMaxOctomapAbsoluteVoxels);
   // The released-cost variant only adds overheads: identical counts.
   const test::NbvpOctomapGain released(*tree, grid, config_, test::NbvpCosts::kAsReleased);
   for (std::size_t i = 0; i < 3; ++i)

@@ -369,6 +369,7 @@ struct GainEvaluator::Impl {
   int half;               // visited cube: keys within ±half of the viewpoint's key
   int side;
   mutable tbb::enumerable_thread_specific<GainScratch> scratch;
+  bool check_every_count = false;  // GainEvaluatorTestAccess
 };
 
 template <class Classes>
@@ -400,18 +401,18 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
 
   // Phase 2: march, classify each voxel on its first visit, stop at the first occupied one.
   // Which voxels a ray may count: an occupied voxel is flagged together with its 3x3x3
-  // neighbourhood ("near", kNearOccupied), and a ray becomes "suspect" once it has passed a
-  // flagged voxel. A ray that is not suspect counts every unflagged voxel it enters, and
-  // that count is the line-of-sight definition's: suppose the ray enters v at the point
-  // e (|e - c| <= √3 r / 2, c the centre of v) while an occupied o != v blocks the centre
-  // line at p = λ c, λ < 1. The ray's point λ e lies before e and within λ |e - c| < r of p,
-  // so in a voxel of o's neighbourhood, which the ray entered before v (or the ray was
-  // stopped at o itself): the ray was suspect. Everything else, i.e. flagged voxels (all
-  // occupied ones among them) and voxels entered only by suspect rays, is decided after the
-  // marches by the centre line itself (line_of_sight_clear, the reference's test). What
-  // remains approximate: a voxel whose centre line is clear but that no unblocked ray enters
-  // (a line of sight through a gap narrower than the ray spacing) is missed. In an empty
-  // map every voxel centre in the frustum is entered (ray_set.hpp), so none is missed.
+  // neighbourhood ("near", kNearOccupied), and a ray becomes "suspect" once it has left a
+  // flagged voxel. A ray that is not suspect counts every voxel it enters, and that count is
+  // the line-of-sight definition's: suppose the ray enters v at the point e (|e - c| <=
+  // √3 r / 2, c the centre of v; the camera at the origin) while an occupied o != v blocks the
+  // centre line at p = λ c, λ < 1. The ray's point λ e lies before e, so outside v, and within
+  // λ |e - c| < r of p, so in a voxel of o's neighbourhood, which the ray left before it
+  // entered v (or it was stopped at o itself): the ray was suspect. The voxels entered only by
+  // suspect rays are decided after the marches by the centre line itself
+  // (line_of_sight_clear, the reference's test). What remains approximate: a voxel whose
+  // centre line is clear but that no unblocked ray enters (a line of sight through a gap
+  // narrower than the ray spacing) is missed. In an empty map every voxel centre in the
+  // frustum is entered (ray_set.hpp), so none is missed.
   s.next_epoch();
   s.visited.clear();
   constexpr uint32_t kEpochShift = 24, kDone = 1u << 23, kClassShift = 21, kNear = 1u << 20;
@@ -432,12 +433,14 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
   // 0.5 m a voxel by ~100 of them), most of the march. If no occupied voxel lies within
   // distance t_clear of the camera anywhere a ray can pass, (i) every eligible voxel with
   // centre distance |c| <= t_clear has a clear line of sight (it lies in a ball no occupied
-  // voxel touches) and is counted here directly; (ii) each other voxel v is entered by the
-  // ray nearest its centre direction at the parameter s = |c| cos θ of its closest approach
-  // to c (θ <= R, ray_set.hpp), s > t_clear cos R; and (iii) the point λ e of phase 2's
-  // argument lies at a ray parameter > t_clear - r. So the rays may start at
-  // t_start = t_clear - r and count exactly what they count when marched from the camera (up
-  // to the rounding of exact edge crossings). Rays leave the FoV pyramid by less than 2R
+  // voxel touches) and is counted here directly; (ii) every other voxel is entered by any
+  // ray through it at a parameter > |c| - √3 r / 2 > t_clear - r, so no entry is lost; and
+  // (iii) the point λ e of phase 2's argument lies at a ray parameter > t_clear - √3 r / 2
+  // (every occupied point is beyond t_clear), so no flag is lost either (the near-field
+  // stamps keep theirs). So the rays may start at t_start = t_clear - r: what is counted is
+  // still exactly {voxels some ray reaches} ∩ {clear line of sight}, plus the near field (the
+  // suspect logic only decides which of them need the walk), up to the rounding of exact edge
+  // crossings. Rays leave the FoV pyramid by less than 2R
   // (outermost rows), hence the clearance test inflates each voxel by `margin`. Voxels are
   // enumerated in the box of the near pyramid; the nearest occupied centre bounds t_clear.
   double t_start = 0.0;
@@ -480,7 +483,7 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
       }
     }
     const double t_clear = std::min(near_m, std::sqrt(occ_sq) - half_diag);
-    if (t_clear > 2.0 * r) {  // below, the march is cheap anyway
+    if (t_clear > 2.0 * r && !check_every_count) {  // below, the march is cheap anyway
       const double t_clear_sq = t_clear * t_clear;
       for (const GainScratch::NearVoxel& v : s.near) {
         if (v.dist_sq_m2 > t_clear_sq) continue;
@@ -511,8 +514,9 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
     int32_t kx = ks.x, ky = ks.y, kz = ks.z;
     int64_t idx =
         idx0 + (ks.x - k0.x) * stride[0] + (ks.y - k0.y) * stride[1] + (ks.z - k0.z) * stride[2];
-    uint32_t fast_mask = kFastMask | kNear;  // until suspect, flagged voxels take the slow path
-    bool suspect = false;
+    bool suspect = check_every_count;
+    uint32_t fast_mask = suspect ? kFastMask : kFastMask | kNear;  // until suspect, flagged
+                                                                   // voxels take the slow path
     for (;;) {
       assert(idx >= 0 && static_cast<std::size_t>(idx) < s.stamps.size());
       uint32_t stamp = stamps[idx];
@@ -527,7 +531,7 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
           if (eligible) s.visited.push_back({idx, k});
         }
         const uint32_t cls = stamp >> kClassShift & 3u;
-        if ((stamp & kDone) == 0 && !suspect && (stamp & kNear) == 0) {
+        if ((stamp & kDone) == 0 && !suspect) {
           ++n[cls];
           stamp |= kDone;
         }
@@ -691,6 +695,10 @@ const GainConfig& GainEvaluator::config() const {
 }
 const RaySet& GainEvaluator::rays() const {
   return impl_->rays;
+}
+
+void GainEvaluatorTestAccess::check_every_count(GainEvaluator& evaluator, bool on) {
+  evaluator.impl_->check_every_count = on;
 }
 
 struct PreparedGrid::Data {

@@ -11,15 +11,15 @@
 // Visibility is a fixed ray set (ray_set.hpp, every voxel centre in the frustum is entered
 // by a ray) marched with the DDA through the grid and cut at the first occupied voxel. Each
 // voxel is decided once per viewpoint (a per-thread stamped visited set). A ray counts the
-// voxels it enters as long as it has not passed near an occupied voxel (the 3x3x3
-// neighbourhood of one): there, provably, the voxel's own line of sight is clear too
-// (gains.cpp). The voxels next to occupied ones, the occupied ones, and those entered only by
-// rays that passed near an occupied voxel are decided by their own line of sight, the
-// definition itself. So the kernel never counts a voxel the definition does not; it misses a
-// voxel whose clear line of sight no unblocked ray follows (a gap narrower than the ray
-// spacing). Near the camera, where tens of rays cross every voxel, the kernel first
-// enumerates the voxels within 1 m: when no occupied voxel lies there, it counts the eligible
-// ones directly and starts the rays just inside the edge of that clear ball. The exhaustive
+// voxels it enters until it has passed through the 3x3x3 neighbourhood of an occupied voxel:
+// up to there, provably, each voxel's own line of sight is clear too (gains.cpp). The voxels
+// entered only by rays that had passed such a neighbourhood are decided by their own line of
+// sight, the definition itself. So the kernel never counts a voxel the definition does not
+// (up to the rounding of exact edge crossings); it misses a voxel whose clear line of sight no
+// unblocked ray follows (a gap narrower than the ray spacing). Near the camera, where tens of
+// rays cross every voxel, the kernel first enumerates the voxels within 1 m: when no occupied
+// voxel lies there, it counts the eligible ones directly and starts the rays just inside the
+// edge of that clear ball. The exhaustive
 // definition (every voxel centre tested with its own line of sight, NBVP's method) is in
 // tests/support/gain_reference.hpp. On the fixed maps (tests/test_gains_maps.cpp, 200
 // viewpoints each) the counts equal the reference's at 186-191 of 200 viewpoints, the worst
@@ -54,14 +54,12 @@
 // at once, nested parallelism included. Every gain is computed by one thread in a fixed order, so
 // results are bit-identical for any thread count and equal to the single-call results.
 //
-// Occlusion source. This round a ray is cut by the DDA itself when it enters an occupied
-// voxel. The march is split so that the cut can come from the Embree scene of occupied
-// voxels instead: per viewpoint the kernel first fills each ray's world direction and end
-// distance (range, V^E clip), then marches; a MapScene would shorten the end distances in
-// between (rtcIntersect on the ray buffer). For the exploration gain every cell up to the
-// cut is classified through the grid anyway, so the switch only pays if Embree beats the
-// occupancy bit the DDA already reads. The saliency gain's lines of sight are blocked by
-// unknown voxels too, which the Embree scene does not hold, so they stay grid walks.
+// Occlusion source. A ray is cut by the DDA itself when it enters an occupied voxel. An
+// Embree scene of the occupied voxels could only shorten the marches, not replace them: the
+// march must read every cell up to the cut anyway, for its class and its near-occupied flag,
+// so Embree would have to beat the occupancy bit the DDA already reads. The saliency gain's
+// lines of sight are blocked by unknown voxels too, which the Embree scene does not hold, so
+// they stay grid walks.
 
 #include <cmath>
 #include <cstdint>
@@ -128,6 +126,15 @@ inline constexpr double kExplorationLambda = 0.5;  // λ, Table I
 }
 
 class GainEvaluator;
+
+/// For tests only: makes the exploration kernel skip its clear near field and treat every ray
+/// as having passed near an occupied voxel, so that every voxel a ray reaches is decided by
+/// its own line of sight. The counts must not change (that is the kernel's correctness
+/// argument, gains.cpp); the kernel is several times slower. Not thread-safe against concurrent
+/// calls on the same evaluator.
+struct GainEvaluatorTestAccess {
+  static void check_every_count(GainEvaluator& evaluator, bool on);
+};
 
 /// A grid prepared for many gain evaluations (one planning iteration): a dense copy of its
 /// voxel classes, 1 byte per voxel over the box of its allocated blocks, so that classifying
@@ -197,6 +204,7 @@ class GainEvaluator {
                       std::span<double> out) const;
 
  private:
+  friend struct GainEvaluatorTestAccess;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

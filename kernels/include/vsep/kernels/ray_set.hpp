@@ -32,9 +32,9 @@
 // directions with β in its row's band [β_j - Δβ/2, β_j + Δβ/2) and α in
 // [α_k - Δα_j/2, α_k + Δα_j/2) (the outermost rows and columns extended to cover everything).
 // Every direction lies in exactly one cell, and the cell's ray is within R of it (the proof
-// above). The gain kernels count a voxel only through the ray whose cell holds the voxel's
-// centre direction, so each voxel's visibility is decided by one ray next to its centre
-// line, as the line-of-sight definition decides it by the centre line itself.
+// above). owner(d) returns that ray. (The exploration kernel used to decide each voxel by its
+// owner ray alone; it now decides by any ray that provably sees it, or by the voxel's own
+// line of sight, gains.cpp, and needs only the covering property.)
 //
 // tests/test_gains_rays.cpp checks the covering radius by dense sampling and checks that
 // every voxel centre in the frustum is reached by the rays in an empty map.
