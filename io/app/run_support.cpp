@@ -1,6 +1,7 @@
 #include "run_support.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -63,8 +64,12 @@ std::vector<fs::path> write_mission_pictures(const fs::path& dir, const sim::Wor
   std::vector<int> top(static_cast<std::size_t>(nx * ny), INT32_MIN);
   std::vector<VoxelState> top_state(top.size(), VoxelState::kUnknown);
   std::vector<uint8_t> any_free(top.size(), 0);
-  // Floor and ceiling would hide everything: only the band between them is drawn.
-  const int z_lo = lo.z + 2, z_hi = hi.z - 2;
+  // Floor and ceiling would hide everything: only the band between them is drawn, without
+  // the voxels within 0.3 m of the bounds' bottom and top (at least one voxel each; all of
+  // them when the bounds are too low for a band).
+  const int cut = std::max(1, static_cast<int>(std::ceil(0.3 / map.resolution() - 1e-9)));
+  int z_lo = lo.z + cut, z_hi = hi.z - cut;
+  if (z_lo > z_hi) z_lo = lo.z, z_hi = hi.z;
   map.for_each_known_voxel([&](const VoxelKey& k, VoxelState s) {
     if (!map.in_bounds(k) || k.z < z_lo || k.z > z_hi) return;
     const std::size_t c = static_cast<std::size_t>((k.y - lo.y) * nx + (k.x - lo.x));
@@ -104,8 +109,8 @@ std::vector<fs::path> write_mission_pictures(const fs::path& dir, const sim::Wor
   for (const IterationRecord& it : r.iterations)
     cv::circle(img, to_px(it.state.position), std::max(2, px / 3), cv::Scalar(255, 255, 255),
                cv::FILLED, cv::LINE_AA);
-  cv::drawMarker(img, to_px(world.start().position), cv::Scalar(0, 0, 230), cv::MARKER_STAR, 4 * px,
-                 2);
+  cv::drawMarker(img, to_px(world.start().position), cv::Scalar(0, 0, 230), cv::MARKER_STAR,
+                 std::clamp(4 * px, 12, 40), 2);
   // Legend.
   const int lh = 22;
   cv::Mat legend(lh * 6, img.cols, CV_8UC3, cv::Scalar(255, 255, 255));
