@@ -116,8 +116,8 @@ double exit_parameter(const Vec3d& o, const Vec3d& d, const Vec3d& inv_d, const 
 
 constexpr uint32_t kUnknown = 0, kFree = 1, kOccupied = 2;  // voxel classes in the stamps
 /// Flag next to the class (Classes::classify): an occupied voxel lies in the voxel's 3x3x3
-/// neighbourhood (itself included). The exploration kernel re-checks with the voxel's own line
-/// of sight every count that such a voxel could have made wrong (see exploration()).
+/// neighbourhood (itself included). A ray that has passed such a voxel no longer counts on
+/// its own; the voxels it alone reaches are decided by their own line of sight (exploration()).
 constexpr uint32_t kNearOccupied = 4;
 
 /// Class of voxel k, read from its block (inlined; GridAccessor::state also derives the
@@ -246,9 +246,9 @@ bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, doub
   return clear;
 }
 
-/// The same on the dense copy, about 5x faster: the same walk (detail::DdaWalk's set-up,
-/// arithmetic and tie order, so the same voxels), with the per-axis state in scalars and an
-/// index into the box stepped instead of keys looked up.
+/// The same on the dense copy: the same walk (detail::DdaWalk's set-up, arithmetic and tie
+/// order, so the same voxels), with the per-axis state in scalars and an index into the box
+/// stepped instead of a key built and range-tested per voxel.
 bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, double inv_r,
                          const DenseClasses& classes) {
   const detail::DdaWalk w(o, c, inv_r);
@@ -281,10 +281,6 @@ bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, doub
     }
   }
 }
-
-}  // namespace
-
-namespace {
 
 /// Set-up of one axis of an Amanatides-Woo walk from point p along direction component u
 /// (inv_u = 1 / u), voxels of side r, current key k: parameter t of the next face crossing,
@@ -440,9 +436,9 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
   // stamps keep theirs). So the rays may start at t_start = t_clear - r: what is counted is
   // still exactly {voxels some ray reaches} ∩ {clear line of sight}, plus the near field (the
   // suspect logic only decides which of them need the walk), up to the rounding of exact edge
-  // crossings. Rays leave the FoV pyramid by less than 2R
-  // (outermost rows), hence the clearance test inflates each voxel by `margin`. Voxels are
-  // enumerated in the box of the near pyramid; the nearest occupied centre bounds t_clear.
+  // crossings. Rays leave the FoV pyramid by less than 2R (outermost rows), hence the
+  // clearance test inflates each voxel by `margin`. Voxels are enumerated in the box of the
+  // near pyramid; the nearest occupied centre bounds t_clear.
   double t_start = 0.0;
   {
     const double near_m = std::min(kNearFieldM, length);
@@ -514,9 +510,9 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
     int32_t kx = ks.x, ky = ks.y, kz = ks.z;
     int64_t idx =
         idx0 + (ks.x - k0.x) * stride[0] + (ks.y - k0.y) * stride[1] + (ks.z - k0.z) * stride[2];
+    // Until the ray is suspect, flagged voxels take the slow path (to make it suspect).
     bool suspect = check_every_count;
-    uint32_t fast_mask = suspect ? kFastMask : kFastMask | kNear;  // until suspect, flagged
-                                                                   // voxels take the slow path
+    uint32_t fast_mask = suspect ? kFastMask : kFastMask | kNear;
     for (;;) {
       assert(idx >= 0 && static_cast<std::size_t>(idx) < s.stamps.size());
       uint32_t stamp = stamps[idx];
