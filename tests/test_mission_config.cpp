@@ -80,6 +80,18 @@ TEST(MissionConfigFile, PathGainPresetsDifferFromTheirBaseOnlyInTheGainSampling)
   }
 }
 
+TEST(MissionConfigFile, IorSecondsPresetDiffersFromSimOnlyInTheClockUnit) {
+  const MissionConfig sim = io::load_mission_config(test::data_path("configs/sim.yaml"));
+  EXPECT_EQ(sim.engine.perception.saliency_mapping.clock_unit, IorClockUnit::kSaliencyFrames);
+  MissionConfig c = io::load_mission_config(test::data_path("configs/sim_ior_seconds.yaml"));
+  EXPECT_EQ(c.engine.perception.saliency_mapping.clock_unit, IorClockUnit::kSeconds);
+  const std::string y = io::to_yaml(c);
+  EXPECT_NE(y.find("ior_clock: seconds"), std::string::npos);
+  EXPECT_EQ(io::to_yaml(io::load_mission_config(write("seconds.yaml", y))), y);
+  c.engine.perception.saliency_mapping.clock_unit = IorClockUnit::kSaliencyFrames;
+  EXPECT_EQ(io::to_yaml(c), io::to_yaml(sim));
+}
+
 TEST(MissionConfigFile, ToYamlReadsBackToTheSameValues) {
   const MissionConfig c = io::load_mission_config(test::data_path("configs/sim.yaml"));
   const std::string y = io::to_yaml(c);
@@ -105,6 +117,8 @@ TEST(MissionConfigFile, BadFilesNameFileLineAndKey) {
       {"camera:\n  fov_deg: [55]\n", "camera.fov_deg: expected a list of 2 numbers"},
       {"saliency:\n  gamma: 1.5\n", "saliency.gamma: must be in [0, 1]"},
       {"saliency:\n  source: oracle\n", "saliency.source: expected model or scene_labels"},
+      {"saliency:\n  ior_clock: hours\n",
+       "saliency.ior_clock: expected saliency_frames or seconds"},
       {"planner:\n  saliency:\n    gain_sample_period_s: -1\n",
        "planner.saliency.gain_sample_period_s: must be >= 0"},
       {"mission: [1, 2\n", "not valid YAML"},

@@ -23,6 +23,7 @@ saliency:
   threshold: 125            # S^thres
   ior_threshold: 125        # S^IOR
   beta: 0.0008              # per saliency frame (DESIGN.md)
+  ior_clock: saliency_frames  # the unit of beta: saliency_frames (released code) or seconds (eq. 8)
 gains:
   tau: 1.0e+5
 planner:

@@ -112,8 +112,8 @@ class Reader : public detail::YamlReader<ConfigFileError> {
 
   void saliency(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
     expect_map(n, p,
-               {"gamma", "threshold", "ior_threshold", "beta", "pixel_stride", "processing_scale",
-                "keep_top_fraction", "source"});
+               {"gamma", "threshold", "ior_threshold", "beta", "ior_clock", "pixel_stride",
+                "processing_scale", "keep_top_fraction", "source"});
     SaliencyMappingConfig& m = c.engine.perception.saliency_mapping;
     opt(n, p, "gamma",
         [&](const auto& v, const auto& q) { m.gamma = static_cast<float>(fraction(v, q)); });
@@ -127,6 +127,15 @@ class Reader : public detail::YamlReader<ConfigFileError> {
     opt(n, p, "threshold", value255(m.s_thres));
     opt(n, p, "ior_threshold", value255(m.s_ior));
     opt(n, p, "beta", [&](const auto& v, const auto& q) { m.beta = non_negative(v, q); });
+    opt(n, p, "ior_clock", [&](const auto& v, const auto& q) {
+      const std::string s = string(v, q);
+      if (s == "saliency_frames")
+        m.clock_unit = IorClockUnit::kSaliencyFrames;
+      else if (s == "seconds")
+        m.clock_unit = IorClockUnit::kSeconds;
+      else
+        fail(v, q, "expected saliency_frames or seconds (got '" + s + "')");
+    });
     opt(n, p, "pixel_stride",
         [&](const auto& v, const auto& q) { m.full_res_pixel_stride = integer(v, q, 1, 1024); });
     opt(n, p, "processing_scale", [&](const auto& v, const auto& q) {
@@ -322,6 +331,8 @@ std::string to_yaml(const MissionConfig& c) {
   e << YAML::Key << "threshold" << YAML::Value << sm.s_thres;
   e << YAML::Key << "ior_threshold" << YAML::Value << sm.s_ior;
   e << YAML::Key << "beta" << YAML::Value << sm.beta;
+  e << YAML::Key << "ior_clock" << YAML::Value
+    << (sm.clock_unit == IorClockUnit::kSeconds ? "seconds" : "saliency_frames");
   e << YAML::Key << "pixel_stride" << YAML::Value << sm.full_res_pixel_stride;
   e << YAML::Key << "processing_scale" << YAML::Value
     << c.engine.perception.saliency.processing_scale;

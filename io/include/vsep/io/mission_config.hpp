@@ -11,7 +11,8 @@
 //             planner_range_m (d_max^planner)
 //   map:      resolution_m, margin_m, prob_hit, prob_miss, clamp_min, clamp_max,
 //             occupied_threshold
-//   saliency: gamma, threshold, ior_threshold, beta, pixel_stride, processing_scale,
+//   saliency: gamma, threshold, ior_threshold, beta, ior_clock (saliency_frames | seconds:
+//             the unit of beta, DESIGN.md), pixel_stride, processing_scale,
 //             keep_top_fraction, source (model | scene_labels: the simulator supplies the
 //             scene's ground truth as the saliency image, an ablation; sim::SaliencySource)
 //   gains:    tau, weights [unmapped, occupied, free]
