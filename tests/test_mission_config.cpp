@@ -134,5 +134,50 @@ TEST(MissionConfigFile, BadFilesNameFileLineAndKey) {
   EXPECT_NE(error_of("/nonexistent/x.yaml").find("cannot open"), std::string::npos);
 }
 
+TEST(MissionConfigOverrides, SetValuesAsAFileWould) {
+  const MissionConfig sim = io::load_mission_config(test::data_path("configs/sim.yaml"));
+  EXPECT_EQ(io::to_yaml(io::apply_overrides(sim, {})), io::to_yaml(sim));
+  // The same as the preset that spells it out.
+  EXPECT_EQ(io::to_yaml(io::apply_overrides(sim, {"saliency.ior_clock=seconds"})),
+            io::to_yaml(io::load_mission_config(test::data_path("configs/sim_ior_seconds.yaml"))));
+  const MissionConfig c = io::apply_overrides(
+      sim, {"planner.saliency.n_max=300", "camera.fov_deg=[50, 80]", "map.resolution_m=0.2",
+            "planner.saliency.budget.mode=fixed_ratio"});
+  EXPECT_EQ(c.engine.planner.saliency.n_max, 300);
+  EXPECT_NEAR(c.engine.gains.camera.fov_vertical_rad, 50.0 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_NEAR(c.engine.gains.camera.fov_horizontal_rad, 80.0 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_DOUBLE_EQ(c.engine.gains.resolution_m, 0.2);  // tied as a file ties it
+  EXPECT_EQ(c.engine.planner.saliency.budget.mode, TimeBudgetConfig::Mode::kFixedRatio);
+  EXPECT_DOUBLE_EQ(c.engine.planner.endurance_s, 400.0);  // the rest stays
+}
+
+TEST(MissionConfigOverrides, BadOverridesNameTheSetAndTheKey) {
+  struct Case {
+    std::vector<std::string> sets;
+    const char* expect;
+  };
+  const Case cases[] = {
+      {{"planner.saliency.n_max"}, "--set 'planner.saliency.n_max': expected key.path=value"},
+      {{"=3"}, "expected key.path=value"},
+      {{"planner..n_max=3"}, "empty key in 'planner..n_max'"},
+      {{"map.resolution_m="}, "no value after '='"},
+      {{"map.resolution_m=[1, 2"}, "not a valid YAML value"},
+      {{"map.resolution_m=0.2", "map.resolution_m=0.3"}, "the key is set twice"},
+      {{"map=1", "map.resolution_m=0.3"}, "'map' is set to a value by another --set"},
+      {{"map.resolution_m=-1"}, "--set: map.resolution_m: must be > 0 (got -1)"},
+      {{"planner.exploration.nmax=3"}, "--set: planner.exploration: unknown key 'nmax'"},
+      {{"saliency.ior_clock=hours"}, "--set: saliency.ior_clock: expected saliency_frames"},
+  };
+  for (const Case& c : cases) {
+    std::string e;
+    try {
+      (void)io::apply_overrides(MissionConfig{}, c.sets);
+    } catch (const io::ConfigFileError& x) {
+      e = x.what();
+    }
+    EXPECT_NE(e.find(c.expect), std::string::npos) << "got: " << e;
+  }
+}
+
 }  // namespace
 }  // namespace vsep

@@ -1,4 +1,5 @@
 // vsep compare --scenes FILE... --planners vsep nbvp --seeds 5 --out DIR [--config FILE]
+//              [--set key.path=value ...]
 //
 // Every (scene, planner, seed) mission, several at a time (one core each), then
 // DIR/summary.json (mean and sample standard deviation per scene x planner), DIR/summary.md
@@ -45,6 +46,7 @@ struct CompareOptions {
   uint64_t first_seed = 1;
   std::string out = "vsep_compare";
   std::string config;
+  std::vector<std::string> sets;  // --set key.path=value over the config
   std::string protocol = "paired";
   double vsep_time_ratio = 4.0 / 3.0;
   int jobs = 0;  // 0: one per core
@@ -108,7 +110,8 @@ int run_compare(const CompareOptions& o) {
   const auto wall0 = std::chrono::steady_clock::now();
   const int jobs =
       o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const MissionConfig base = o.config.empty() ? MissionConfig{} : io::load_mission_config(o.config);
+  const MissionConfig base = io::apply_overrides(
+      o.config.empty() ? MissionConfig{} : io::load_mission_config(o.config), o.sets);
   std::vector<sim::SceneSpec> specs;
   std::vector<std::unique_ptr<sim::World>> worlds;
   for (const std::string& s : o.scenes) {
@@ -198,6 +201,7 @@ int run_compare(const CompareOptions& o) {
   summary["protocol"] = paired ? "paired" : "fixed";
   summary["vsep_time_ratio"] = paired ? o.vsep_time_ratio : 0.0;
   summary["config"] = o.config.empty() ? "defaults (Table I)" : o.config;
+  summary["set"] = o.sets;
   summary["seeds"] = o.seeds;
   summary["first_seed"] = o.first_seed;
   summary["entries"] = json::array();
@@ -350,6 +354,9 @@ void add_compare(CLI::App& app, Runner& run) {
   cmd->add_option("--out", o->out, "output directory")->capture_default_str();
   cmd->add_option("--config", o->config, "mission config (data/configs/*.yaml)")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--set", o->sets,
+                  "override a config value, key.path=value as in a config file "
+                  "(e.g. planner.saliency.n_max=300); repeatable");
   cmd->add_option(
          "--protocol", o->protocol,
          "paired: VSEP flies vsep-time-ratio x NBVP's mission time; fixed: the config's endurance")

@@ -1,4 +1,5 @@
-// vsep run --scene FILE --planner vsep|nbvp --seed N --out DIR [--config FILE] [--duration S]
+// vsep run --scene FILE --planner vsep|nbvp --seed N --out DIR [--config FILE]
+//          [--set key.path=value ...] [--duration S]
 //
 // Flies one simulated mission and writes DIR/metrics.json, trajectory.csv, iterations.csv,
 // config.yaml, map.vsepmap, and pictures (see io/mission_report.hpp and print_outputs()).
@@ -26,7 +27,8 @@ struct RunOptions {
   uint64_t seed = 1;
   std::string out = "vsep_run";
   std::string config;
-  double duration_s = 0.0;  // 0: the config's endurance
+  std::vector<std::string> sets;  // --set key.path=value over the config
+  double duration_s = 0.0;        // 0: the config's endurance
   int threads = 0;
   int saliency_frames = 4;
   bool quiet = false;
@@ -44,7 +46,8 @@ int run_mission(const RunOptions& o) {
   run.saliency_frames = o.saliency_frames;
   run.progress = !o.quiet;
   MissionConfig& c = run.config;
-  c = o.config.empty() ? MissionConfig{} : io::load_mission_config(o.config);
+  c = io::apply_overrides(o.config.empty() ? MissionConfig{} : io::load_mission_config(o.config),
+                          o.sets);
   c.engine.planner.mode = o.planner == "nbvp" ? PlannerMode::kNbvp : PlannerMode::kVsep;
   c.engine.planner.seed = o.seed;
   c.engine.threads = o.threads;
@@ -55,6 +58,8 @@ int run_mission(const RunOptions& o) {
       spec.name.c_str(), o.scene.c_str(), o.planner.c_str(),
       static_cast<unsigned long long>(o.seed), c.engine.planner.endurance_s,
       c.engine.perception.map.resolution_m, o.config.empty() ? "" : ", config ", o.config.c_str());
+  for (const std::string& set : o.sets)
+    std::fprintf(stderr, "  --set %s\n", set.c_str());
   std::fprintf(stderr, "  the observable volume of the scene (for the explored share)...\n");
   const std::vector<VoxelKey> observable = observable_voxels(world, c);
   const RunOutcome r = run_and_write(run, observable);
@@ -85,6 +90,9 @@ void add_run(CLI::App& app, Runner& run) {
   cmd->add_option("--out", o->out, "output directory")->capture_default_str();
   cmd->add_option("--config", o->config, "mission config (data/configs/table1.yaml, sim.yaml)")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--set", o->sets,
+                  "override a config value, key.path=value as in a config file "
+                  "(e.g. saliency.ior_clock=seconds); repeatable; config.yaml records the result");
   cmd->add_option("--duration", o->duration_s, "override the endurance (mission time), s")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--threads", o->threads,

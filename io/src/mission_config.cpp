@@ -248,19 +248,10 @@ void tie(MissionConfig& c) {
   c.engine.gains.resolution_m = c.engine.perception.map.resolution_m;
 }
 
-}  // namespace
-
-MissionConfig load_mission_config(const std::filesystem::path& file, const MissionConfig& base) {
-  std::ifstream in(file);
-  if (!in) throw ConfigFileError(file.string() + ": cannot open the config file");
-  YAML::Node root;
-  try {
-    root = YAML::Load(in);
-  } catch (const YAML::Exception& e) {
-    throw ConfigFileError(file.string() + ":" + std::to_string(e.mark.line + 1) + ":" +
-                          std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
-  }
-  const Reader r(file);
+/// `root` (a whole config document) over `base`; errors name `source`.
+MissionConfig read(const YAML::Node& root, const std::filesystem::path& source,
+                   const MissionConfig& base, bool with_marks) {
+  const Reader r(source, with_marks);
   MissionConfig c = base;
   if (root.IsNull()) {
     tie(c);
@@ -281,9 +272,66 @@ MissionConfig load_mission_config(const std::filesystem::path& file, const Missi
     validate(c.engine.perception.saliency);
     validate(c.engine.perception.saliency_mapping);
   } catch (const std::invalid_argument& e) {
-    throw ConfigFileError(file.string() + ": inconsistent configuration: " + e.what());
+    throw ConfigFileError(source.string() + ": inconsistent configuration: " + e.what());
   }
   return c;
+}
+
+}  // namespace
+
+MissionConfig load_mission_config(const std::filesystem::path& file, const MissionConfig& base) {
+  std::ifstream in(file);
+  if (!in) throw ConfigFileError(file.string() + ": cannot open the config file");
+  YAML::Node root;
+  try {
+    root = YAML::Load(in);
+  } catch (const YAML::Exception& e) {
+    throw ConfigFileError(file.string() + ":" + std::to_string(e.mark.line + 1) + ":" +
+                          std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
+  }
+  return read(root, file, base, true);
+}
+
+MissionConfig apply_overrides(const MissionConfig& base, const std::vector<std::string>& sets) {
+  if (sets.empty()) return base;
+  // One document from all of them, read as a file would be: the checks are the same, and
+  // values that are only consistent together (clamp_min with prob_miss) can be set together.
+  YAML::Node root(YAML::NodeType::Map);
+  for (const std::string& set : sets) {
+    const auto bad = [&](const std::string& what) {
+      throw ConfigFileError("--set '" + set + "': " + what);
+    };
+    const std::size_t eq = set.find('=');
+    if (eq == std::string::npos || eq == 0) bad("expected key.path=value");
+    std::vector<std::string> keys;
+    for (std::size_t b = 0; b <= eq;) {
+      const std::size_t e = std::min(set.find('.', b), eq);
+      if (e == b) bad("empty key in '" + set.substr(0, eq) + "'");
+      keys.push_back(set.substr(b, e - b));
+      b = e + 1;
+    }
+    YAML::Node value;
+    try {
+      value = YAML::Load(set.substr(eq + 1));
+    } catch (const YAML::Exception& e) {
+      bad("not a valid YAML value: " + e.msg);
+    }
+    if (value.IsNull()) bad("no value after '='");
+    YAML::Node at = root;  // walked with reset(): assigning a yaml-cpp node copies into it
+    for (std::size_t i = 0; i + 1 < keys.size(); ++i) {
+      YAML::Node next = at[keys[i]];
+      if (!next) {
+        at[keys[i]] = YAML::Node(YAML::NodeType::Map);
+        next.reset(at[keys[i]]);
+      } else if (!next.IsMap()) {
+        bad("'" + keys[i] + "' is set to a value by another --set");
+      }
+      at.reset(next);
+    }
+    if (at[keys.back()]) bad("the key is set twice");
+    at[keys.back()] = value;
+  }
+  return read(root, "--set", base, false);
 }
 
 std::string to_yaml(const MissionConfig& c) {

@@ -30,14 +30,17 @@ inline std::string join(const std::vector<std::string>& items) {
 template <class Error>
 class YamlReader {
  public:
-  explicit YamlReader(std::filesystem::path file) : file_(std::move(file)) {}
+  /// `with_marks` false: errors name `file` without line and column (for documents that were
+  /// not read from a file, such as the command line's overrides).
+  explicit YamlReader(std::filesystem::path file, bool with_marks = true)
+      : file_(std::move(file)), with_marks_(with_marks) {}
 
   [[nodiscard]] const std::filesystem::path& file() const { return file_; }
 
   [[noreturn]] void fail(const YAML::Mark& mark, const std::string& path,
                          const std::string& what) const {
     std::string where = file_.string();
-    if (mark.line >= 0)
+    if (with_marks_ && mark.line >= 0)
       where += ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
     throw Error(where + ": " + (path.empty() ? "" : path + ": ") + what);
   }
@@ -126,6 +129,7 @@ class YamlReader {
 
  private:
   std::filesystem::path file_;
+  bool with_marks_ = true;
 };
 
 }  // namespace vsep::io::detail

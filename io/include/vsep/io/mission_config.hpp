@@ -32,6 +32,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "vsep/engine/mission.hpp"
 
@@ -45,6 +46,13 @@ class ConfigFileError : public std::runtime_error {
 /// Reads `file` over `base`. Throws ConfigFileError.
 [[nodiscard]] MissionConfig load_mission_config(const std::filesystem::path& file,
                                                 const MissionConfig& base = {});
+
+/// `base` with `key.path=value` overrides (the command line's --set), e.g.
+/// "planner.saliency.n_max=300", "camera.fov_deg=[60, 90]", "saliency.ior_clock=seconds":
+/// keys and values as in a file, read together as one file over `base` with the same checks.
+/// A key given twice is an error. Throws ConfigFileError naming the --set and the key path.
+[[nodiscard]] MissionConfig apply_overrides(const MissionConfig& base,
+                                            const std::vector<std::string>& sets);
 
 /// The configuration as a complete YAML document in the format above (load_mission_config
 /// reads it back to the same values); written next to results so a run can be repeated.
