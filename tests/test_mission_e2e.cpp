@@ -69,12 +69,12 @@ TEST_F(MissionE2E, OutputsParseAndHoldTheDesignNames) {
   EXPECT_EQ(m["planner"], "vsep");
   EXPECT_EQ(m["seed"], kSeed);
   // The endurance bounds the mission; it may end a little earlier when no motion that fits
-  // the time left is worth flying (the planner then ends the saliency-driven phase).
+  // the time left is worth flying (the planner then says the endurance ended it), or when the
+  // saliency-driven phase has nothing left to look at.
   const double t = m["mission_time_s"].get<double>();
   EXPECT_LE(t, kDurationS + 1e-6);
-  if (t < kDurationS - 1e-6) {
-    EXPECT_EQ(m["end"], "saliency-driven phase complete");
-  }
+  const std::string end = m["end"].get<std::string>();
+  EXPECT_TRUE(end == "endurance spent" || end == "saliency-driven phase complete") << end;
   EXPECT_GT(t, 0.9 * kDurationS);
   EXPECT_GT(m["explored_fraction"].get<double>(), 0.3);
   EXPECT_GE(m["iterations"].get<int>(), 1);

@@ -258,6 +258,44 @@ TEST(Planner, ExplorationDoneEndsNbvpAndStartsTheSaliencyDrivenPhase) {
   EXPECT_GT(sd.saliency_gain, 0.0);
 }
 
+TEST(Planner, TheSaliencyDrivenPhaseSaysWhetherTheEnduranceOrTheWorkEndedIt) {
+  VoxelGrid g = half_known(100.0);  // everything known: the saliency-driven phase at once
+  const AnalyticGains gains(g);
+  const State4 s{Vec3d(0.6, 0.6, 1.0), 0.0};
+  const PlannerConfig c = config(PlannerMode::kVsep, 1);
+  {
+    Planner p(c);
+    const PlanResult r = p.plan(g, gains, s, 10.0, no_deadline());
+    ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
+    EXPECT_FALSE(r.endurance_limited) << r.message;  // no salient voxel: the work is done
+  }
+  // A salient voxel 8.7 m away, seen (AnalyticGains: within 4.5 m) only from nodes 4.2 m or
+  // more from the robot, 34 s of travel or more, with 10 s of endurance left.
+  const VoxelKey k{38, 28, 5};
+  set(g, k, 2.0f);
+  g.set_saliency(g.get_or_allocate(block_of(k)), local_index(k), 220.f, SaliencyState::kSalient,
+                 0.f);
+  {
+    Planner p(c);
+    const PlanResult r = p.plan(g, gains, s, c.endurance_s - 10.0, no_deadline());
+    ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
+    EXPECT_EQ(r.phase, PlanPhase::kSaliencyDriven);
+    EXPECT_TRUE(r.endurance_limited) << r.message;
+    EXPECT_NE(r.message.find("beyond the endurance left"), std::string::npos) << r.message;
+  }
+  {
+    Planner p(c);  // with the time to get there, the phase goes on
+    const PlanResult r = p.plan(g, gains, s, 10.0, no_deadline());
+    EXPECT_EQ(r.status, PlanStatus::kPathFound) << r.message;
+  }
+  {
+    Planner p(c);
+    const PlanResult r = p.plan(g, gains, s, c.endurance_s + 1.0, no_deadline());
+    ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
+    EXPECT_TRUE(r.endurance_limited);
+  }
+}
+
 TEST(Planner, UnexploredSpaceOutOfReachOfTheEnduranceStartsTheSaliencyDrivenPhase) {
   // Unknown space only beyond x = 7 m (seen from x > 5 m), the robot at x = 0.6 m with 30 s
   // of endurance left (3.75 m of travel at 0.125 m/s): gain remains, but no branch that sees

@@ -138,8 +138,8 @@ MissionResult Mission::run(const MissionProgress& progress) {
       break;
     }
     if (r.status == PlanStatus::kMissionOver) {
-      out.end = r.phase == PlanPhase::kSaliencyDriven && robot.time_s() < endurance ? MissionEnd::kSaliencyDone
-                                                                                    : MissionEnd::kEnduranceSpent;
+      out.end = r.phase == PlanPhase::kSaliencyDriven && !r.endurance_limited ? MissionEnd::kSaliencyDone
+                                                                              : MissionEnd::kEnduranceSpent;
       break;
     }
     if (!r.has_path()) {

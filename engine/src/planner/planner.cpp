@@ -279,6 +279,7 @@ PlanResult Planner::plan(const VoxelGrid& grid, const GainSource& gains, const S
     if (t_r <= 0.0) {
       out.status = PlanStatus::kMissionOver;
       out.message = "endurance spent";
+      out.endurance_limited = true;
       return out;
     }
     Iteration it{grid,
@@ -516,6 +517,7 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
   auto uniform_yaw = [&](const TreeNode&, double) { return it.rng.uniform(-kPi, kPi); };
   int32_t best = -1;
   double best_score = 0.0;
+  int seen_beyond_t_r = 0;  // nodes that see a salient voxel but do not fit the endurance
   int attempts = 0;
   const int max_attempts = 50 * c.n_max;
   std::vector<int32_t> pending;
@@ -532,6 +534,7 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
       TreeNode& n = tree[static_cast<std::size_t>(pending[j])];
       n.score =
           tree[static_cast<std::size_t>(n.parent)].score + n.gain;  // eq. (11) over the branch
+      if (n.gain > 0.0 && n.time_s > it.t_r) ++seen_beyond_t_r;
       if (n.time_s <= it.t_r && n.score > best_score) {
         best_score = n.score;
         best = pending[j];
@@ -554,7 +557,12 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
     }
     out.path.clear();
     out.status = PlanStatus::kMissionOver;
-    out.message = "no remaining salient voxel is visible from any admissible node";
+    out.endurance_limited = seen_beyond_t_r > 0;
+    out.message = out.endurance_limited
+                      ? std::to_string(seen_beyond_t_r) +
+                            " nodes see a salient voxel, all beyond the endurance left (" +
+                            std::to_string(it.t_r) + " s)"
+                      : "no remaining salient voxel is visible from any node of the tree";
     return;
   }
   const std::vector<int32_t> branch = tree.path_to(best);

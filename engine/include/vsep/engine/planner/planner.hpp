@@ -43,6 +43,7 @@ enum class PlanStatus : uint8_t {
   kNoAdmissiblePath,   // no collision-free node fits the remaining endurance
   kExplorationDone,    // no positive exploration gain (NBVP mode: the mission is complete)
   kMissionOver,        // endurance spent, or (VSEP) no salient voxel left after exploration
+                       // (PlanResult::endurance_limited says which)
   kInvalidInput,       // non-finite state or a state outside the bounds
   kInternalError,      // an exception inside the planner (message says which)
 };
@@ -71,6 +72,10 @@ struct PlanResult {
   int admissible_branches = 0;  // of T^S, the straight edge included
   PlanTimings timings;
   std::string message;
+  /// With kMissionOver: true when the endurance ended it (spent, or the nodes that would see
+  /// a salient voxel all lie beyond the time left), false when the work is done (no salient
+  /// voxel left, or none visible from anywhere the tree reached).
+  bool endurance_limited = false;
   /// The trees of this iteration, for inspection and drawing.
   Tree exploration_tree;
   Tree saliency_tree;
