@@ -10,6 +10,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <span>
 #include <string>
 
 #include "support/test_paths.hpp"
@@ -141,6 +142,31 @@ TEST_F(MissionE2E, NvRecountsFromTheStoredTrajectory) {
   EXPECT_DOUBLE_EQ(mean, m["nv_mean"].get<double>());
   EXPECT_DOUBLE_EQ(100.0 * mean / static_cast<double>(states.size()),
                    m["nv_per_frame_pct"].get<double>());
+
+  // Per phase: the frames up to the end of the exploration phase, and the rest.
+  const double t_e = m["exploration_phase_s"].get<double>();
+  std::size_t frames_e = 0;
+  while (frames_e < rows.size() && rows[frames_e].stamp_s <= t_e)
+    ++frames_e;
+  EXPECT_EQ(frames_e, m["exploration_phase_frames"].get<std::size_t>());
+  const std::vector<uint32_t> nv_e = count_views(
+      world, gt, r, std::span<const State4>(states).first(frames_e), c.engine.gains.camera);
+  double sum_e = 0.0;
+  for (uint32_t v : nv_e)
+    sum_e += v;
+  const double n = static_cast<double>(gt.size());
+  std::printf("phases: %zu and %zu frames, nv_per_frame_pct %.3f and %.3f\n", frames_e,
+              rows.size() - frames_e, m["nv_per_frame_pct_exploration_phase"].get<double>(),
+              m["nv_per_frame_pct_saliency_driven_phase"].get<double>());
+  ASSERT_GT(frames_e, 0u);
+  EXPECT_DOUBLE_EQ(100.0 * sum_e / n / static_cast<double>(frames_e),
+                   m["nv_per_frame_pct_exploration_phase"].get<double>());
+  if (frames_e < rows.size()) {
+    EXPECT_DOUBLE_EQ(100.0 * (sum - sum_e) / n / static_cast<double>(rows.size() - frames_e),
+                     m["nv_per_frame_pct_saliency_driven_phase"].get<double>());
+  } else {
+    EXPECT_EQ(m["nv_per_frame_pct_saliency_driven_phase"].get<double>(), 0.0);
+  }
 }
 
 TEST_F(MissionE2E, SameSeedSameResultsOnOneAndTwoThreads) {

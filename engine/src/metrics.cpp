@@ -169,7 +169,10 @@ MissionMetrics compute_metrics(const sim::World& world, const MissionResult& mis
   const double r = map.resolution();
   std::vector<State4> states;
   for (const FrameRecord& f : mission.frames)
-    if (f.status == FrameStatus::kOk) states.push_back(f.state);
+    if (f.status == FrameStatus::kOk) {
+      states.push_back(f.state);
+      m.exploration_phase_frames += f.stamp_s <= mission.exploration_phase_s ? 1 : 0;
+    }
   m.camera_frames = states.size();
 
   m.gt_keys = ground_truth_salient_voxels(world, r);
@@ -183,6 +186,20 @@ MissionMetrics compute_metrics(const sim::World& world, const MissionResult& mis
   m.nv_mean = m.nv.empty() ? 0.0 : sum / static_cast<double>(m.nv.size());
   m.nv_per_frame_pct =
       m.camera_frames == 0 ? 0.0 : 100.0 * m.nv_mean / static_cast<double>(m.camera_frames);
+  {  // per phase: the frames are in time order, so the exploration phase is a prefix
+    const std::vector<uint32_t> nv_e =
+        count_views(world, m.gt_keys, r,
+                    std::span<const State4>(states).first(m.exploration_phase_frames), camera);
+    double sum_e = 0.0;
+    for (const uint32_t n : nv_e)
+      sum_e += n;
+    const double n_gt = std::max<double>(1.0, static_cast<double>(m.nv.size()));
+    const auto frames_e = static_cast<double>(m.exploration_phase_frames);
+    const auto frames_s = static_cast<double>(m.camera_frames - m.exploration_phase_frames);
+    m.nv_per_frame_pct_exploration_phase = frames_e == 0.0 ? 0.0 : 100.0 * sum_e / n_gt / frames_e;
+    m.nv_per_frame_pct_saliency_driven_phase =
+        frames_s == 0.0 ? 0.0 : 100.0 * (sum - sum_e) / n_gt / frames_s;
+  }
 
   std::vector<VoxelKey> labelled;
   map.for_each_known_voxel([&](const VoxelKey& k, VoxelState s) {

@@ -54,11 +54,24 @@ struct CompareOptions {
 };
 
 /// Metrics summarised per scene x planner (keys of metrics.json; planning_ms.* nested).
-const char* const kSummaryKeys[] = {
-    "nv_mean",        "nv_per_frame_pct",    "nv_mean_map_salient",     "camera_frames",
-    "mission_time_s", "explored_fraction",   "explored_reachable",      "explored_observable",
-    "path_length_m",  "planning_ms.mean",    "planning_ms.p95",         "planning_ms.max",
-    "iterations",     "exploration_phase_s", "saliency_driven_phase_s", "sim_over_wall"};
+const char* const kSummaryKeys[] = {"nv_mean",
+                                    "nv_per_frame_pct",
+                                    "nv_mean_map_salient",
+                                    "camera_frames",
+                                    "mission_time_s",
+                                    "explored_fraction",
+                                    "explored_reachable",
+                                    "explored_observable",
+                                    "path_length_m",
+                                    "planning_ms.mean",
+                                    "planning_ms.p95",
+                                    "planning_ms.max",
+                                    "iterations",
+                                    "exploration_phase_s",
+                                    "saliency_driven_phase_s",
+                                    "sim_over_wall",
+                                    "nv_per_frame_pct_exploration_phase",
+                                    "nv_per_frame_pct_saliency_driven_phase"};
 
 double get(const json& j, const std::string& key) {
   const auto dot = key.find('.');

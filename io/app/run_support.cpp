@@ -44,6 +44,11 @@ void print_metrics(const MissionMetrics& m, std::size_t observable_voxels) {
   std::printf("     over the %zu voxels the map labelled salient: nv_mean %.2f\n",
               m.map_salient_voxels, m.nv_mean_map_salient);
   std::printf(
+      "     nv_per_frame_pct by phase: exploration %.2f %% (%zu frames), saliency-driven "
+      "%.2f %% (%zu frames)\n",
+      m.nv_per_frame_pct_exploration_phase, m.exploration_phase_frames,
+      m.nv_per_frame_pct_saliency_driven_phase, m.camera_frames - m.exploration_phase_frames);
+  std::printf(
       "planning: mean %.1f ms, p95 %.1f ms, max %.1f ms; phases: exploration %.1f s, "
       "saliency-driven %.1f s\n",
       m.planning_ms.mean_ms, m.planning_ms.p95_ms, m.planning_ms.max_ms, m.exploration_phase_s,
