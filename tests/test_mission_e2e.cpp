@@ -169,6 +169,48 @@ TEST_F(MissionE2E, NvRecountsFromTheStoredTrajectory) {
   }
 }
 
+TEST_F(MissionE2E, PerPhaseViewsSplitAtTheEndOfExploration) {
+  // A made-up mission from two states of the stored one: three frames from the state that
+  // sees the most ground-truth salient voxels (the exploration phase), then two from one that
+  // sees none (the saliency-driven phase).
+  const sim::World world(io::load_scene(test::data_path("scenes/e_x.yaml")));
+  const MissionConfig c = io::load_mission_config(*two_ / "config.yaml");
+  const double r = c.engine.perception.map.resolution_m;
+  const std::vector<VoxelKey> gt = ground_truth_salient_voxels(world, r);
+  const auto rows = io::read_trajectory_csv(*two_ / "trajectory.csv");
+  std::size_t best = 0, none = rows.size();
+  uint32_t best_views = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const std::vector<uint32_t> nv = count_views(
+        world, gt, r, std::span<const State4>(&rows[i].state, 1), c.engine.gains.camera);
+    uint32_t v = 0;
+    for (const uint32_t x : nv)
+      v += x;
+    if (v > best_views) best_views = v, best = i;
+    if (v == 0 && none == rows.size()) none = i;
+  }
+  ASSERT_GT(best_views, 0u);
+  ASSERT_LT(none, rows.size());
+  MissionResult mission;
+  mission.map = std::make_shared<const VoxelGrid>(io::load_map(*two_ / "map.vsepmap"));
+  for (int i = 0; i < 5; ++i) {
+    FrameRecord f;
+    f.stamp_s = 0.25 * i;
+    f.state = rows[i < 3 ? best : none].state;
+    mission.frames.push_back(f);
+  }
+  mission.exploration_phase_s = 0.5;  // the third frame's stamp
+  mission.mission_time_s = 1.0;
+  mission.saliency_driven_phase_s = 0.5;
+  const MissionMetrics m = compute_metrics(world, mission, c.engine.gains.camera, {});
+  const double n = static_cast<double>(gt.size());
+  EXPECT_EQ(m.camera_frames, 5u);
+  EXPECT_EQ(m.exploration_phase_frames, 3u);
+  EXPECT_DOUBLE_EQ(m.nv_per_frame_pct_exploration_phase, 100.0 * best_views / n);
+  EXPECT_EQ(m.nv_per_frame_pct_saliency_driven_phase, 0.0);
+  EXPECT_DOUBLE_EQ(m.nv_per_frame_pct, 100.0 * 3.0 * best_views / n / 5.0);
+}
+
 TEST_F(MissionE2E, SameSeedSameResultsOnOneAndTwoThreads) {
   json a = io::read_json(*one_ / "metrics.json"), b = io::read_json(*two_ / "metrics.json");
   for (json* j : {&a, &b})  // wall-clock quantities
