@@ -76,6 +76,9 @@ TEST_F(MissionE2E, OutputsParseAndHoldTheDesignNames) {
   EXPECT_LE(t, kDurationS + 1e-6);
   const std::string end = m["end"].get<std::string>();
   EXPECT_TRUE(end == "endurance spent" || end == "saliency-driven phase complete") << end;
+  if (end == "saliency-driven phase complete") {
+    EXPECT_LT(t, kDurationS - 1e-6);
+  }
   EXPECT_GT(t, 0.9 * kDurationS);
   EXPECT_GT(m["explored_fraction"].get<double>(), 0.3);
   EXPECT_GE(m["iterations"].get<int>(), 1);
@@ -155,9 +158,9 @@ TEST_F(MissionE2E, NvRecountsFromTheStoredTrajectory) {
   for (uint32_t v : nv_e)
     sum_e += v;
   const double n = static_cast<double>(gt.size());
-  std::printf("phases: %zu and %zu frames, nv_per_frame_pct %.3f and %.3f\n", frames_e,
+  std::printf("phases: %zu and %zu frames, nv_per_frame_pct %.3f and %s\n", frames_e,
               rows.size() - frames_e, m["nv_per_frame_pct_exploration_phase"].get<double>(),
-              m["nv_per_frame_pct_saliency_driven_phase"].get<double>());
+              m["nv_per_frame_pct_saliency_driven_phase"].dump().c_str());
   ASSERT_GT(frames_e, 0u);
   EXPECT_DOUBLE_EQ(100.0 * sum_e / n / static_cast<double>(frames_e),
                    m["nv_per_frame_pct_exploration_phase"].get<double>());
@@ -165,14 +168,13 @@ TEST_F(MissionE2E, NvRecountsFromTheStoredTrajectory) {
     EXPECT_DOUBLE_EQ(100.0 * (sum - sum_e) / n / static_cast<double>(rows.size() - frames_e),
                      m["nv_per_frame_pct_saliency_driven_phase"].get<double>());
   } else {
-    EXPECT_EQ(m["nv_per_frame_pct_saliency_driven_phase"].get<double>(), 0.0);
+    EXPECT_TRUE(m["nv_per_frame_pct_saliency_driven_phase"].is_null());
   }
 }
 
 TEST_F(MissionE2E, PerPhaseViewsSplitAtTheEndOfExploration) {
-  // A made-up mission from two states of the stored one: three frames from the state that
-  // sees the most ground-truth salient voxels (the exploration phase), then two from one that
-  // sees none (the saliency-driven phase).
+  // A made-up mission from two states of the stored one, B that sees the most ground-truth
+  // salient voxels and O that sees none: B O in the exploration phase, B B O after it.
   const sim::World world(io::load_scene(test::data_path("scenes/e_x.yaml")));
   const MissionConfig c = io::load_mission_config(*two_ / "config.yaml");
   const double r = c.engine.perception.map.resolution_m;
@@ -193,22 +195,30 @@ TEST_F(MissionE2E, PerPhaseViewsSplitAtTheEndOfExploration) {
   ASSERT_LT(none, rows.size());
   MissionResult mission;
   mission.map = std::make_shared<const VoxelGrid>(io::load_map(*two_ / "map.vsepmap"));
+  const std::size_t order[] = {best, none, best, best, none};
   for (int i = 0; i < 5; ++i) {
     FrameRecord f;
     f.stamp_s = 0.25 * i;
-    f.state = rows[i < 3 ? best : none].state;
+    f.state = rows[order[i]].state;
     mission.frames.push_back(f);
   }
-  mission.exploration_phase_s = 0.5;  // the third frame's stamp
+  mission.exploration_phase_s = 0.25;  // the second frame's stamp
   mission.mission_time_s = 1.0;
-  mission.saliency_driven_phase_s = 0.5;
-  const MissionMetrics m = compute_metrics(world, mission, c.engine.gains.camera, {});
+  mission.saliency_driven_phase_s = 0.75;
+  MissionMetrics m = compute_metrics(world, mission, c.engine.gains.camera, {});
   const double n = static_cast<double>(gt.size());
   EXPECT_EQ(m.camera_frames, 5u);
-  EXPECT_EQ(m.exploration_phase_frames, 3u);
-  EXPECT_DOUBLE_EQ(m.nv_per_frame_pct_exploration_phase, 100.0 * best_views / n);
-  EXPECT_EQ(m.nv_per_frame_pct_saliency_driven_phase, 0.0);
+  EXPECT_EQ(m.exploration_phase_frames, 2u);
+  EXPECT_DOUBLE_EQ(m.nv_per_frame_pct_exploration_phase, 100.0 * best_views / n / 2.0);
+  ASSERT_TRUE(m.nv_per_frame_pct_saliency_driven_phase.has_value());
+  EXPECT_DOUBLE_EQ(*m.nv_per_frame_pct_saliency_driven_phase, 100.0 * 2.0 * best_views / n / 3.0);
   EXPECT_DOUBLE_EQ(m.nv_per_frame_pct, 100.0 * 3.0 * best_views / n / 5.0);
+
+  mission.exploration_phase_s = mission.mission_time_s;  // never left exploration
+  m = compute_metrics(world, mission, c.engine.gains.camera, {});
+  EXPECT_EQ(m.exploration_phase_frames, 5u);
+  EXPECT_DOUBLE_EQ(m.nv_per_frame_pct_exploration_phase, m.nv_per_frame_pct);
+  EXPECT_FALSE(m.nv_per_frame_pct_saliency_driven_phase.has_value());
 }
 
 TEST_F(MissionE2E, SameSeedSameResultsOnOneAndTwoThreads) {

@@ -296,6 +296,48 @@ TEST(Planner, TheSaliencyDrivenPhaseSaysWhetherTheEnduranceOrTheWorkEndedIt) {
   }
 }
 
+/// Salient voxels exist, but no view sees one (as when they are all occluded).
+class UnseenSalientGains : public AnalyticGains {
+ public:
+  using AnalyticGains::AnalyticGains;
+  void saliency_gains(std::span<const State4> views, std::span<double> out) const override {
+    std::fill(out.begin(), out.end(), 0.0);
+    (void)views;
+  }
+  bool any_salient() const override { return true; }
+};
+
+TEST(Planner, ASaliencyDrivenPhaseWithNothingInViewIsDoneUnlessExplorationIsOutOfReach) {
+  const State4 s{Vec3d(0.6, 4.2, 1.0), 0.0};
+  const PlannerConfig c = config(PlannerMode::kVsep, 1);
+  {  // everything known: nothing left to do, whatever the time left
+    const VoxelGrid g = half_known(100.0);
+    const UnseenSalientGains gains(g);
+    Planner p(c);
+    const PlanResult r = p.plan(g, gains, s, c.endurance_s - 10.0, no_deadline());
+    ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
+    EXPECT_EQ(r.phase, PlanPhase::kSaliencyDriven);
+    EXPECT_FALSE(r.endurance_limited) << r.message;
+  }
+  {  // unknown space beyond x = 7 m, 30 s left: the endurance ends it
+    const VoxelGrid g = half_known(7.0);
+    const UnseenSalientGains gains(g);
+    Planner p(c);
+    const PlanResult r = p.plan(g, gains, s, c.endurance_s - 30.0, no_deadline());
+    ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
+    EXPECT_EQ(r.phase, PlanPhase::kSaliencyDriven);
+    EXPECT_TRUE(r.endurance_limited) << r.message;
+    EXPECT_NE(r.message.find("unexplored space"), std::string::npos) << r.message;
+  }
+  {  // boxed in by unknown space: not the end of the mission
+    const VoxelGrid g(room());
+    const UnseenSalientGains gains(g);
+    Planner p(c);
+    const PlanResult r = p.plan(g, gains, {Vec3d(4, 3, 1), 0.0}, 10.0, no_deadline());
+    EXPECT_EQ(r.status, PlanStatus::kNoAdmissiblePath) << r.message;
+  }
+}
+
 TEST(Planner, UnexploredSpaceOutOfReachOfTheEnduranceStartsTheSaliencyDrivenPhase) {
   // Unknown space only beyond x = 7 m (seen from x > 5 m), the robot at x = 0.6 m with 30 s
   // of endurance left (3.75 m of travel at 0.125 m/s): gain remains, but no branch that sees

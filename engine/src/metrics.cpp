@@ -197,8 +197,8 @@ MissionMetrics compute_metrics(const sim::World& world, const MissionResult& mis
     const auto frames_e = static_cast<double>(m.exploration_phase_frames);
     const auto frames_s = static_cast<double>(m.camera_frames - m.exploration_phase_frames);
     m.nv_per_frame_pct_exploration_phase = frames_e == 0.0 ? 0.0 : 100.0 * sum_e / n_gt / frames_e;
-    m.nv_per_frame_pct_saliency_driven_phase =
-        frames_s == 0.0 ? 0.0 : 100.0 * (sum - sum_e) / n_gt / frames_s;
+    if (frames_s > 0.0)
+      m.nv_per_frame_pct_saliency_driven_phase = 100.0 * (sum - sum_e) / n_gt / frames_s;
   }
 
   std::vector<VoxelKey> labelled;

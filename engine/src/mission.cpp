@@ -138,8 +138,9 @@ MissionResult Mission::run(const MissionProgress& progress) {
       break;
     }
     if (r.status == PlanStatus::kMissionOver) {
-      out.end = r.phase == PlanPhase::kSaliencyDriven && !r.endurance_limited ? MissionEnd::kSaliencyDone
-                                                                              : MissionEnd::kEnduranceSpent;
+      out.end = r.phase == PlanPhase::kSaliencyDriven && !r.endurance_limited
+                    ? MissionEnd::kSaliencyDone
+                    : MissionEnd::kEnduranceSpent;
       break;
     }
     if (!r.has_path()) {

@@ -79,6 +79,12 @@ double get(const json& j, const std::string& key) {
   return j.at(key.substr(0, dot)).at(key.substr(dot + 1)).get<double>();
 }
 
+bool is_null(const json& j, const std::string& key) {
+  const auto dot = key.find('.');
+  if (dot == std::string::npos) return j.at(key).is_null();
+  return j.at(key.substr(0, dot)).at(key.substr(dot + 1)).is_null();
+}
+
 struct Stat {
   double mean = 0.0, stdev = 0.0;
 };
@@ -227,15 +233,18 @@ int run_compare(const CompareOptions& o) {
       e["scene"] = specs[s].name;
       e["planner"] = p;
       std::size_t n = 0;
+      for (const Job& j : all)
+        n += j.scene == s && j.planner == p && !j.result.contains("error") ? 1 : 0;
       for (const char* key : kSummaryKeys) {
-        std::vector<double> v;
+        std::vector<double> v;  // a null (no saliency-driven phase) is left out
         for (const Job& j : all)
-          if (j.scene == s && j.planner == p && !j.result.contains("error"))
+          if (j.scene == s && j.planner == p && !j.result.contains("error") &&
+              !is_null(j.result, key))
             v.push_back(get(j.result, key));
-        n = v.size();
         const Stat st = stat(v);
         stats[{s, p}][key] = st;
         e[key] = {{"mean", st.mean}, {"std", st.stdev}};
+        if (v.size() != n) e[key]["runs"] = v.size();  // the runs that have the value
       }
       e["runs"] = n;
       summary["entries"].push_back(e);

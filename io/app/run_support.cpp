@@ -43,11 +43,14 @@ void print_metrics(const MissionMetrics& m, std::size_t observable_voxels) {
       m.nv_mean, m.gt_salient_voxels, m.gt_salient_voxels_seen, m.nv_per_frame_pct);
   std::printf("     over the %zu voxels the map labelled salient: nv_mean %.2f\n",
               m.map_salient_voxels, m.nv_mean_map_salient);
-  std::printf(
-      "     nv_per_frame_pct by phase: exploration %.2f %% (%zu frames), saliency-driven "
-      "%.2f %% (%zu frames)\n",
-      m.nv_per_frame_pct_exploration_phase, m.exploration_phase_frames,
-      m.nv_per_frame_pct_saliency_driven_phase, m.camera_frames - m.exploration_phase_frames);
+  std::printf("     nv_per_frame_pct by phase: exploration %.2f %% (%zu frames)",
+              m.nv_per_frame_pct_exploration_phase, m.exploration_phase_frames);
+  if (m.nv_per_frame_pct_saliency_driven_phase)
+    std::printf(", saliency-driven %.2f %% (%zu frames)\n",
+                *m.nv_per_frame_pct_saliency_driven_phase,
+                m.camera_frames - m.exploration_phase_frames);
+  else
+    std::printf(", no saliency-driven phase\n");
   std::printf(
       "planning: mean %.1f ms, p95 %.1f ms, max %.1f ms; phases: exploration %.1f s, "
       "saliency-driven %.1f s\n",

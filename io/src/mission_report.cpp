@@ -76,7 +76,9 @@ json metrics_to_json(const RunIdentity& id, const MissionResult& r, const Missio
   j["nv_per_frame_pct_map_salient"] = m.nv_per_frame_pct_map_salient;
   j["exploration_phase_frames"] = m.exploration_phase_frames;
   j["nv_per_frame_pct_exploration_phase"] = m.nv_per_frame_pct_exploration_phase;
-  j["nv_per_frame_pct_saliency_driven_phase"] = m.nv_per_frame_pct_saliency_driven_phase;
+  j["nv_per_frame_pct_saliency_driven_phase"] =  // null without a saliency-driven frame
+      m.nv_per_frame_pct_saliency_driven_phase ? json(*m.nv_per_frame_pct_saliency_driven_phase)
+                                               : json(nullptr);
   j["gt_salient_voxels"] = m.gt_salient_voxels;
   j["gt_salient_voxels_seen"] = m.gt_salient_voxels_seen;
   j["map_salient_voxels"] = m.map_salient_voxels;

@@ -1,6 +1,7 @@
 #pragma once
 // Strict YAML reading shared by the io/ parsers (scene files, mission configs): every error
-// names the file, line and column, the dotted key path, and what was expected; unknown and
+// names the file, line and column (the source alone for documents not read from a file, such
+// as the command line's --set), the dotted key path, and what was expected; unknown and
 // duplicate keys are errors. Private to vsep::io.
 
 #include <yaml-cpp/yaml.h>

@@ -556,13 +556,26 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
       return;
     }
     out.path.clear();
+    if (tree.size() <= 1 || it.deadline_hit) {  // nothing decided: not the end of the mission
+      out.status = it.deadline_hit ? PlanStatus::kDeadlineBestSoFar : PlanStatus::kNoAdmissiblePath;
+      out.message = it.deadline_hit ? "the deadline stopped the saliency-driven tree"
+                                    : "no collision-free motion from the current state";
+      return;
+    }
     out.status = PlanStatus::kMissionOver;
-    out.endurance_limited = seen_beyond_t_r > 0;
-    out.message = out.endurance_limited
-                      ? std::to_string(seen_beyond_t_r) +
-                            " nodes see a salient voxel, all beyond the endurance left (" +
-                            std::to_string(it.t_r) + " s)"
-                      : "no remaining salient voxel is visible from any node of the tree";
+    // No node within the endurance left sees a salient voxel (best < 0 means every such node
+    // scores 0), and nothing within it is left to explore.
+    out.endurance_limited = seen_beyond_t_r > 0 || it.gain_out_of_reach;
+    if (seen_beyond_t_r > 0)
+      out.message = std::to_string(seen_beyond_t_r) +
+                    " nodes see a salient voxel, all beyond the endurance left (" +
+                    std::to_string(it.t_r) + " s)";
+    else if (it.gain_out_of_reach)
+      out.message =
+          "no node sees a salient voxel, and the unexplored space left is beyond the "
+          "endurance left";
+    else
+      out.message = "no remaining salient voxel is visible from any node of the tree";
     return;
   }
   const std::vector<int32_t> branch = tree.path_to(best);

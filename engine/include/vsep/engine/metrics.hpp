@@ -18,6 +18,7 @@
 // Everything is recomputed from the frame records (camera poses), so the counts can be
 // checked by recounting a stored trajectory.
 
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -64,10 +65,11 @@ struct MissionMetrics {
   double nv_mean_map_salient = 0.0;
   double nv_per_frame_pct_map_salient = 0.0;
   // nv_per_frame_pct over the frames of each phase: those up to exploration_phase_s (the
-  // whole mission in NBVP mode) and those after (VSEP's saliency-driven phase; 0 without).
+  // whole mission in NBVP mode) and those after (VSEP's saliency-driven phase; none without
+  // a frame in it).
   std::size_t exploration_phase_frames = 0;
   double nv_per_frame_pct_exploration_phase = 0.0;
-  double nv_per_frame_pct_saliency_driven_phase = 0.0;
+  std::optional<double> nv_per_frame_pct_saliency_driven_phase;
   std::size_t gt_salient_voxels = 0;
   std::size_t gt_salient_voxels_seen = 0;  // N_V > 0
   std::size_t map_salient_voxels = 0;      // labelled salient or inhibited at the end

@@ -73,8 +73,10 @@ struct PlanResult {
   PlanTimings timings;
   std::string message;
   /// With kMissionOver: true when the endurance ended it (spent, or the nodes that would see
-  /// a salient voxel all lie beyond the time left), false when the work is done (no salient
-  /// voxel left, or none visible from anywhere the tree reached).
+  /// a salient voxel, or the unexplored space left, all lie beyond the time left); false when
+  /// nothing is left to do within reach: no salient voxel left, or none visible from any node
+  /// of the saliency-driven tree, and no exploration gain anywhere. (Boxed in, or stopped by
+  /// the deadline, is kNoAdmissiblePath or kDeadlineBestSoFar, not kMissionOver.)
   bool endurance_limited = false;
   /// The trees of this iteration, for inspection and drawing.
   Tree exploration_tree;
