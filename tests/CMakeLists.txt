@@ -132,6 +132,12 @@ foreach(threads 1 2)
   set_tests_properties(mission.fly_e_x_${threads}thread PROPERTIES
                        LABELS mission FIXTURES_SETUP mission_e2e)
 endforeach()
+# And vsep compare on one seed of e_x with a --set override (both planners, a few seconds).
+add_test(NAME mission.compare_e_x
+         COMMAND vsep compare --scenes ${PROJECT_SOURCE_DIR}/data/scenes/e_x.yaml
+                 --planners vsep nbvp --seeds 1 --config ${PROJECT_SOURCE_DIR}/data/configs/sim.yaml
+                 --set mission.endurance_s=60 --jobs 2 --out ${VSEP_MISSION_E2E_DIR}/compare)
+set_tests_properties(mission.compare_e_x PROPERTIES LABELS mission FIXTURES_SETUP mission_e2e)
 vsep_add_test(test_mission_e2e SOURCES test_mission_e2e.cpp LABELS mission)
 target_compile_definitions(test_mission_e2e PRIVATE VSEP_MISSION_E2E_DIR="${VSEP_MISSION_E2E_DIR}")
 vsep_test_properties(test_mission_e2e FIXTURES_REQUIRED mission_e2e)

@@ -221,6 +221,45 @@ TEST_F(MissionE2E, PerPhaseViewsSplitAtTheEndOfExploration) {
   EXPECT_FALSE(m.nv_per_frame_pct_saliency_driven_phase.has_value());
 }
 
+/// Written by the ctest fixture mission.compare_e_x (tests/CMakeLists.txt): `vsep compare`
+/// of vsep and nbvp on e_x, one seed, sim.yaml with --set mission.endurance_s=60.
+TEST(MissionCompare, SummaryHoldsEveryRunAndLeavesOutPhasesARunDidNotHave) {
+  const fs::path dir = fs::path(VSEP_MISSION_E2E_DIR) / "compare";
+  ASSERT_TRUE(fs::exists(dir / "summary.json"))
+      << "run through ctest (fixture mission.compare_e_x)";
+  const json s = io::read_json(dir / "summary.json");
+  EXPECT_EQ(s["set"], json::array({"mission.endurance_s=60"}));
+  EXPECT_EQ(s["protocol"], "paired");
+  ASSERT_EQ(s["runs"].size(), 2u);
+  ASSERT_EQ(s["entries"].size(), 2u);
+  for (const json& e : s["entries"]) {
+    EXPECT_EQ(e["scene"], "e_x");
+    EXPECT_EQ(e["runs"], 1);
+    const fs::path run = dir / "e_x" / (e["planner"].get<std::string>() + "_seed1");
+    const json m = io::read_json(run / "metrics.json");
+    // One run: the mean is that run's value, the deviation 0.
+    EXPECT_DOUBLE_EQ(e["nv_mean"]["mean"].get<double>(), m["nv_mean"].get<double>());
+    EXPECT_EQ(e["nv_mean"]["std"].get<double>(), 0.0);
+    EXPECT_DOUBLE_EQ(e["planning_ms.p95"]["mean"].get<double>(),
+                     m["planning_ms"]["p95"].get<double>());
+    const MissionConfig c = io::load_mission_config(run / "config.yaml");
+    EXPECT_DOUBLE_EQ(c.engine.perception.map.resolution_m, 0.4);  // sim.yaml
+    const json& sd = e["nv_per_frame_pct_saliency_driven_phase"];
+    if (m["nv_per_frame_pct_saliency_driven_phase"].is_null()) {
+      EXPECT_TRUE(sd["mean"].is_null()) << sd;
+      EXPECT_EQ(sd["runs"], 0) << sd;
+    } else {
+      EXPECT_DOUBLE_EQ(sd["mean"].get<double>(),
+                       m["nv_per_frame_pct_saliency_driven_phase"].get<double>());
+    }
+    if (e["planner"] == "nbvp") {
+      EXPECT_TRUE(m["nv_per_frame_pct_saliency_driven_phase"].is_null());  // never has one
+      EXPECT_DOUBLE_EQ(c.engine.planner.endurance_s, 60.0);                // the --set
+      EXPECT_LE(m["mission_time_s"].get<double>(), 60.0 + 1e-6);
+    }
+  }
+}
+
 TEST_F(MissionE2E, SameSeedSameResultsOnOneAndTwoThreads) {
   json a = io::read_json(*one_ / "metrics.json"), b = io::read_json(*two_ / "metrics.json");
   for (json* j : {&a, &b})  // wall-clock quantities

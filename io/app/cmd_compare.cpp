@@ -243,7 +243,8 @@ int run_compare(const CompareOptions& o) {
             v.push_back(get(j.result, key));
         const Stat st = stat(v);
         stats[{s, p}][key] = st;
-        e[key] = {{"mean", st.mean}, {"std", st.stdev}};
+        e[key] = v.empty() ? json{{"mean", nullptr}, {"std", nullptr}}
+                           : json{{"mean", st.mean}, {"std", st.stdev}};
         if (v.size() != n) e[key]["runs"] = v.size();  // the runs that have the value
       }
       e["runs"] = n;
