@@ -258,42 +258,40 @@ TEST(Planner, ExplorationDoneEndsNbvpAndStartsTheSaliencyDrivenPhase) {
   EXPECT_GT(sd.saliency_gain, 0.0);
 }
 
+/// The first plan of a fresh VSEP planner (seed 1) at mission time `now`.
+PlanResult first_vsep_plan(const VoxelGrid& g, const GainSource& gains, const State4& s,
+                           double now) {
+  Planner p(config(PlannerMode::kVsep, 1));
+  return p.plan(g, gains, s, now, no_deadline());
+}
+
 TEST(Planner, TheSaliencyDrivenPhaseSaysWhetherTheEnduranceOrTheWorkEndedIt) {
   VoxelGrid g = half_known(100.0);  // everything known: the saliency-driven phase at once
   const AnalyticGains gains(g);
   const State4 s{Vec3d(0.6, 0.6, 1.0), 0.0};
-  const PlannerConfig c = config(PlannerMode::kVsep, 1);
-  {
-    Planner p(c);
-    const PlanResult r = p.plan(g, gains, s, 10.0, no_deadline());
-    ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
-    EXPECT_FALSE(r.endurance_limited) << r.message;  // no salient voxel: the work is done
-  }
+  const double endurance = config(PlannerMode::kVsep, 1).endurance_s;
+  PlanResult r = first_vsep_plan(g, gains, s, 10.0);
+  ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
+  EXPECT_FALSE(r.endurance_limited) << r.message;  // no salient voxel: the work is done
+
   // A salient voxel 8.7 m away, seen (AnalyticGains: within 4.5 m) only from nodes 4.2 m or
   // more from the robot, 34 s of travel or more, with 10 s of endurance left.
   const VoxelKey k{38, 28, 5};
   set(g, k, 2.0f);
   g.set_saliency(g.get_or_allocate(block_of(k)), local_index(k), 220.f, SaliencyState::kSalient,
                  0.f);
-  {
-    Planner p(c);
-    const PlanResult r = p.plan(g, gains, s, c.endurance_s - 10.0, no_deadline());
-    ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
-    EXPECT_EQ(r.phase, PlanPhase::kSaliencyDriven);
-    EXPECT_TRUE(r.endurance_limited) << r.message;
-    EXPECT_NE(r.message.find("beyond the endurance left"), std::string::npos) << r.message;
-  }
-  {
-    Planner p(c);  // with the time to get there, the phase goes on
-    const PlanResult r = p.plan(g, gains, s, 10.0, no_deadline());
-    EXPECT_EQ(r.status, PlanStatus::kPathFound) << r.message;
-  }
-  {
-    Planner p(c);
-    const PlanResult r = p.plan(g, gains, s, c.endurance_s + 1.0, no_deadline());
-    ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
-    EXPECT_TRUE(r.endurance_limited);
-  }
+  r = first_vsep_plan(g, gains, s, endurance - 10.0);
+  ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
+  EXPECT_EQ(r.phase, PlanPhase::kSaliencyDriven);
+  EXPECT_TRUE(r.endurance_limited) << r.message;
+  EXPECT_NE(r.message.find("beyond the endurance left"), std::string::npos) << r.message;
+
+  r = first_vsep_plan(g, gains, s, 10.0);  // with the time to get there, the phase goes on
+  EXPECT_EQ(r.status, PlanStatus::kPathFound) << r.message;
+
+  r = first_vsep_plan(g, gains, s, endurance + 1.0);
+  ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
+  EXPECT_TRUE(r.endurance_limited);
 }
 
 /// Salient voxels exist, but no view sees one (as when they are all occluded).
@@ -309,33 +307,25 @@ class UnseenSalientGains : public AnalyticGains {
 
 TEST(Planner, ASaliencyDrivenPhaseWithNothingInViewIsDoneUnlessExplorationIsOutOfReach) {
   const State4 s{Vec3d(0.6, 4.2, 1.0), 0.0};
-  const PlannerConfig c = config(PlannerMode::kVsep, 1);
-  {  // everything known: nothing left to do, whatever the time left
-    const VoxelGrid g = half_known(100.0);
-    const UnseenSalientGains gains(g);
-    Planner p(c);
-    const PlanResult r = p.plan(g, gains, s, c.endurance_s - 10.0, no_deadline());
-    ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
-    EXPECT_EQ(r.phase, PlanPhase::kSaliencyDriven);
-    EXPECT_FALSE(r.endurance_limited) << r.message;
-  }
-  {  // unknown space beyond x = 7 m, 30 s left: the endurance ends it
-    const VoxelGrid g = half_known(7.0);
-    const UnseenSalientGains gains(g);
-    Planner p(c);
-    const PlanResult r = p.plan(g, gains, s, c.endurance_s - 30.0, no_deadline());
-    ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
-    EXPECT_EQ(r.phase, PlanPhase::kSaliencyDriven);
-    EXPECT_TRUE(r.endurance_limited) << r.message;
-    EXPECT_NE(r.message.find("unexplored space"), std::string::npos) << r.message;
-  }
-  {  // boxed in by unknown space: not the end of the mission
-    const VoxelGrid g(room());
-    const UnseenSalientGains gains(g);
-    Planner p(c);
-    const PlanResult r = p.plan(g, gains, {Vec3d(4, 3, 1), 0.0}, 10.0, no_deadline());
-    EXPECT_EQ(r.status, PlanStatus::kNoAdmissiblePath) << r.message;
-  }
+  const double endurance = config(PlannerMode::kVsep, 1).endurance_s;
+  const VoxelGrid known = half_known(100.0), half = half_known(7.0), unknown(room());
+
+  // Everything known: nothing left to do, whatever the time left.
+  PlanResult r = first_vsep_plan(known, UnseenSalientGains(known), s, endurance - 10.0);
+  ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
+  EXPECT_EQ(r.phase, PlanPhase::kSaliencyDriven);
+  EXPECT_FALSE(r.endurance_limited) << r.message;
+
+  // Unknown space beyond x = 7 m, 30 s left: the endurance ends it.
+  r = first_vsep_plan(half, UnseenSalientGains(half), s, endurance - 30.0);
+  ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
+  EXPECT_EQ(r.phase, PlanPhase::kSaliencyDriven);
+  EXPECT_TRUE(r.endurance_limited) << r.message;
+  EXPECT_NE(r.message.find("unexplored space"), std::string::npos) << r.message;
+
+  // Boxed in by unknown space: not the end of the mission.
+  r = first_vsep_plan(unknown, UnseenSalientGains(unknown), {Vec3d(4, 3, 1), 0.0}, 10.0);
+  EXPECT_EQ(r.status, PlanStatus::kNoAdmissiblePath) << r.message;
 }
 
 TEST(Planner, UnexploredSpaceOutOfReachOfTheEnduranceStartsTheSaliencyDrivenPhase) {

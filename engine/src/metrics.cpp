@@ -176,23 +176,24 @@ MissionMetrics compute_metrics(const sim::World& world, const MissionResult& mis
   m.camera_frames = states.size();
 
   m.gt_keys = ground_truth_salient_voxels(world, r);
-  m.nv = count_views(world, m.gt_keys, r, states, camera);
+  // Counted per phase (the frames are in time order, so the exploration phase is a prefix)
+  // and added up, so that no frame is tested twice.
+  const std::span<const State4> all(states);
+  const std::vector<uint32_t> nv_e =
+      count_views(world, m.gt_keys, r, all.first(m.exploration_phase_frames), camera);
+  m.nv = count_views(world, m.gt_keys, r, all.subspan(m.exploration_phase_frames), camera);
   m.gt_salient_voxels = m.gt_keys.size();
-  double sum = 0.0;
-  for (const uint32_t n : m.nv) {
-    sum += n;
-    m.gt_salient_voxels_seen += n > 0 ? 1 : 0;
+  double sum = 0.0, sum_e = 0.0;
+  for (std::size_t i = 0; i < m.nv.size(); ++i) {
+    m.nv[i] += nv_e[i];
+    sum += m.nv[i];
+    sum_e += nv_e[i];
+    m.gt_salient_voxels_seen += m.nv[i] > 0 ? 1 : 0;
   }
   m.nv_mean = m.nv.empty() ? 0.0 : sum / static_cast<double>(m.nv.size());
   m.nv_per_frame_pct =
       m.camera_frames == 0 ? 0.0 : 100.0 * m.nv_mean / static_cast<double>(m.camera_frames);
-  {  // per phase: the frames are in time order, so the exploration phase is a prefix
-    const std::vector<uint32_t> nv_e =
-        count_views(world, m.gt_keys, r,
-                    std::span<const State4>(states).first(m.exploration_phase_frames), camera);
-    double sum_e = 0.0;
-    for (const uint32_t n : nv_e)
-      sum_e += n;
+  {
     const double n_gt = std::max<double>(1.0, static_cast<double>(m.nv.size()));
     const auto frames_e = static_cast<double>(m.exploration_phase_frames);
     const auto frames_s = static_cast<double>(m.camera_frames - m.exploration_phase_frames);

@@ -73,16 +73,11 @@ const char* const kSummaryKeys[] = {"nv_mean",
                                     "nv_per_frame_pct_exploration_phase",
                                     "nv_per_frame_pct_saliency_driven_phase"};
 
-double get(const json& j, const std::string& key) {
+/// j[key], with "a.b" for j["a"]["b"].
+const json& at(const json& j, const std::string& key) {
   const auto dot = key.find('.');
-  if (dot == std::string::npos) return j.at(key).get<double>();
-  return j.at(key.substr(0, dot)).at(key.substr(dot + 1)).get<double>();
-}
-
-bool is_null(const json& j, const std::string& key) {
-  const auto dot = key.find('.');
-  if (dot == std::string::npos) return j.at(key).is_null();
-  return j.at(key.substr(0, dot)).at(key.substr(dot + 1)).is_null();
+  if (dot == std::string::npos) return j.at(key);
+  return j.at(key.substr(0, dot)).at(key.substr(dot + 1));
 }
 
 struct Stat {
@@ -239,8 +234,8 @@ int run_compare(const CompareOptions& o) {
         std::vector<double> v;  // a null (no saliency-driven phase) is left out
         for (const Job& j : all)
           if (j.scene == s && j.planner == p && !j.result.contains("error") &&
-              !is_null(j.result, key))
-            v.push_back(get(j.result, key));
+              !at(j.result, key).is_null())
+            v.push_back(at(j.result, key).get<double>());
         const Stat st = stat(v);
         stats[{s, p}][key] = st;
         e[key] = v.empty() ? json{{"mean", nullptr}, {"std", nullptr}}
