@@ -5,6 +5,8 @@
 
 #include <fstream>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "support/test_paths.hpp"
 #include "vsep/io/mission_config.hpp"
@@ -80,6 +82,23 @@ TEST(MissionConfigFile, PathGainPresetsDifferFromTheirBaseOnlyInTheGainSampling)
   }
 }
 
+TEST(MissionConfigFile, BestYawPresetsDifferFromTheirBaseOnlyInTheYawCandidates) {
+  const MissionConfig sim = io::load_mission_config(test::data_path("configs/sim.yaml"));
+  const MissionConfig labels =
+      io::load_mission_config(test::data_path("configs/sim_scene_labels.yaml"));
+  const std::vector<std::string> sets = {"planner.saliency.yaw_candidates=8",
+                                         "planner.saliency_driven.yaw_candidates=8"};
+  const std::pair<const char*, const MissionConfig*> cases[] = {
+      {"configs/sim_best_yaw.yaml", &sim}, {"configs/sim_scene_labels_best_yaw.yaml", &labels}};
+  for (const auto& [file, base] : cases) {
+    const MissionConfig c = io::load_mission_config(test::data_path(file));
+    EXPECT_EQ(c.engine.planner.saliency.yaw_candidates, 8) << file;
+    EXPECT_EQ(c.engine.planner.saliency_driven.yaw_candidates, 8) << file;
+    // The preset is its base with the two --set overrides the README's runs used.
+    EXPECT_EQ(io::to_yaml(c), io::to_yaml(io::apply_overrides(*base, sets))) << file;
+  }
+}
+
 TEST(MissionConfigFile, IorSecondsPresetDiffersFromSimOnlyInTheClockUnit) {
   const MissionConfig sim = io::load_mission_config(test::data_path("configs/sim.yaml"));
   EXPECT_EQ(sim.engine.perception.saliency_mapping.clock_unit, IorClockUnit::kSaliencyFrames);
@@ -121,6 +140,10 @@ TEST(MissionConfigFile, BadFilesNameFileLineAndKey) {
        "saliency.ior_clock: expected saliency_frames or seconds"},
       {"planner:\n  saliency:\n    gain_sample_period_s: -1\n",
        "planner.saliency.gain_sample_period_s: must be >= 0"},
+      {"planner:\n  saliency_driven:\n    yaw_candidates: 0\n",
+       "planner.saliency_driven.yaw_candidates: must be in [1, 360] (got 0)"},
+      {"planner:\n  saliency:\n    yaw_candidates: 2.5\n",
+       "planner.saliency.yaw_candidates: expected an integer"},
       {"mission: [1, 2\n", "not valid YAML"},
       {"planner:\n  exploration:\n    n_min: 10\n    n_min: 12\n", "duplicate key 'n_min'"},
   };
@@ -142,8 +165,12 @@ TEST(MissionConfigOverrides, SetValuesAsAFileWould) {
             io::to_yaml(io::load_mission_config(test::data_path("configs/sim_ior_seconds.yaml"))));
   const MissionConfig c = io::apply_overrides(
       sim, {"planner.saliency.n_max=300", "camera.fov_deg=[50, 80]", "map.resolution_m=0.2",
-            "planner.saliency.budget.mode=fixed_ratio"});
+            "planner.saliency.budget.mode=fixed_ratio", "planner.saliency.yaw_candidates=8",
+            "planner.saliency_driven.yaw_candidates=12"});
   EXPECT_EQ(c.engine.planner.saliency.n_max, 300);
+  EXPECT_EQ(c.engine.planner.saliency.yaw_candidates, 8);
+  EXPECT_EQ(c.engine.planner.saliency_driven.yaw_candidates, 12);
+  EXPECT_EQ(sim.engine.planner.saliency.yaw_candidates, 1);  // the default: one random yaw
   EXPECT_NEAR(c.engine.gains.camera.fov_vertical_rad, 50.0 * std::numbers::pi / 180.0, 1e-12);
   EXPECT_NEAR(c.engine.gains.camera.fov_horizontal_rad, 80.0 * std::numbers::pi / 180.0, 1e-12);
   EXPECT_DOUBLE_EQ(c.engine.gains.resolution_m, 0.2);  // tied as a file ties it

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "vsep/engine/motion.hpp"
@@ -223,6 +224,106 @@ TEST(Planner, SampledGainScoresTheStatesAlongThePath) {
   PlannerConfig bad = config(PlannerMode::kVsep, 1);
   bad.saliency.gain_sample_period_s = -1.0;
   EXPECT_THROW(Planner{bad}, std::invalid_argument);
+}
+
+/// Saliency gain that depends on the heading: Σ over salient voxels of max(0, cos(ψ − β)),
+/// β the horizontal bearing from the view to the voxel. With one salient voxel the best of a
+/// set of yaws is the one nearest to β.
+class HeadingGains : public AnalyticGains {
+ public:
+  explicit HeadingGains(const VoxelGrid& g) : AnalyticGains(g), g_(g) {}
+  void saliency_gains(std::span<const State4> views, std::span<double> out) const override {
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      double s = 0.0;
+      for (const VoxelKey& k : g_.salient_voxels())
+        s += std::max(0.0, std::cos(views[i].yaw_rad - bearing(views[i].position, k)));
+      out[i] = s;
+    }
+  }
+  [[nodiscard]] double bearing(const Vec3d& from, const VoxelKey& k) const {
+    const Vec3d d = g_.center_of(k) - from;
+    return std::atan2(d.y(), d.x());
+  }
+
+ private:
+  const VoxelGrid& g_;
+};
+
+void make_salient(VoxelGrid& g, const VoxelKey& k) {
+  set(g, k, 2.0f);
+  g.set_saliency(g.get_or_allocate(block_of(k)), local_index(k), 220.f, SaliencyState::kSalient,
+                 0.f);
+}
+
+TEST(Planner, YawCandidatesTurnSaliencyDrivenVerticesTowardsTheSalientVoxel) {
+  VoxelGrid g = half_known(100.0);  // everything known: the saliency-driven phase at once
+  const VoxelKey target{20, 15, 5};
+  make_salient(g, target);
+  const HeadingGains gains(g);
+  const State4 s{Vec3d(1.0, 1.0, 1.0), 0.0};
+  // The fraction of the tree's vertices whose yaw is within π/k of the bearing to the voxel.
+  auto aligned = [&](int k, uint64_t seed) {
+    PlannerConfig c = config(PlannerMode::kVsep, seed);
+    c.saliency_driven.yaw_candidates = k;
+    Planner p(c);
+    const PlanResult r = p.plan(g, gains, s, 0.0, no_deadline());
+    EXPECT_EQ(r.phase, PlanPhase::kSaliencyDriven);
+    EXPECT_EQ(r.status, PlanStatus::kPathFound) << r.message;
+    const Tree& t = r.saliency_tree;
+    EXPECT_GT(t.size(), 50u);
+    int n = 0;
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      const double off =
+          wrap_angle(t[i].state.yaw_rad - gains.bearing(t[i].state.position, target));
+      n += std::abs(off) <= std::numbers::pi / 8 + 1e-9 ? 1 : 0;
+    }
+    return static_cast<double>(n) / static_cast<double>(t.size() - 1);
+  };
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    // 8 yaws stratified over the circle: the best is the one nearest to the bearing.
+    EXPECT_EQ(aligned(8, seed), 1.0);
+    // One uniform yaw: about 1/8 of them.
+    EXPECT_LT(aligned(1, seed), 0.3);
+  }
+  PlannerConfig bad = config(PlannerMode::kVsep, 1);
+  bad.saliency_driven.yaw_candidates = 0;
+  EXPECT_THROW(Planner{bad}, std::invalid_argument);
+}
+
+TEST(Planner, YawCandidatesTurnSecondLayerVerticesTowardsTheSalientVoxelWithinTheYawRate) {
+  VoxelGrid g = half_known(5.0);
+  const VoxelKey target{7, 29, 5};  // (1.5, 5.9, 1.1) m, on the far wall of the known part
+  make_salient(g, target);
+  const HeadingGains gains(g);
+  constexpr int kCandidates = 8;
+  int checked = 0;
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    PlannerConfig c = config(PlannerMode::kVsep, seed);
+    c.saliency.yaw_candidates = kCandidates;
+    Planner p(c);
+    const PlanResult r = p.plan(g, gains, {Vec3d(1.0, 2.0, 1.0), 0.0}, 0.0, no_deadline());
+    ASSERT_TRUE(r.has_path()) << r.message;
+    const Tree& t = r.saliency_tree;
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      const TreeNode& n = t[i];
+      const TreeNode& parent = t[static_cast<std::size_t>(n.parent)];
+      const double step = n.length_m - parent.length_m;
+      const double max_turn =
+          std::min(std::numbers::pi, c.motion.yaw_rate_max_rad_s * step / c.motion.v_t_m_s);
+      const double turn = wrap_angle(n.state.yaw_rad - parent.state.yaw_rad);
+      EXPECT_LE(std::abs(turn), max_turn + 1e-9) << "vertex " << i;  // the yaw rate holds
+      // Where the bearing is within the allowed turn, the chosen yaw is the candidate nearest
+      // to it: within one stratum (2 max_turn / k) of it, the candidates being spaced so.
+      const double want =
+          wrap_angle(gains.bearing(n.state.position, target) - parent.state.yaw_rad);
+      if (std::abs(want) > max_turn) continue;
+      ++checked;
+      EXPECT_LE(std::abs(wrap_angle(turn - want)), 2.0 * max_turn / kCandidates + 1e-9)
+          << "seed " << seed << " vertex " << i;
+    }
+  }
+  EXPECT_GT(checked, 100);
 }
 
 TEST(Planner, WithoutSalientVoxelsTheSecondLayerKeepsTheStraightEdge) {

@@ -197,7 +197,7 @@ class Reader : public detail::YamlReader<ConfigFileError> {
     opt(n, p, "saliency", [&](const auto& s, const auto& q) {
       expect_map(s, q,
                  {"n_max", "n_hard_max", "local_set_radius_m", "min_edge_length_m",
-                  "gain_sample_period_s", "budget"});
+                  "gain_sample_period_s", "yaw_candidates", "budget"});
       SaliencyLayerConfig& x = pc.saliency;
       opt(s, q, "n_max",
           [&](const auto& v, const auto& r) { x.n_max = integer(v, r, 1, 1000000); });
@@ -209,6 +209,8 @@ class Reader : public detail::YamlReader<ConfigFileError> {
           [&](const auto& v, const auto& r) { x.min_edge_length_m = positive(v, r); });
       opt(s, q, "gain_sample_period_s",
           [&](const auto& v, const auto& r) { x.gain_sample_period_s = non_negative(v, r); });
+      opt(s, q, "yaw_candidates",
+          [&](const auto& v, const auto& r) { x.yaw_candidates = integer(v, r, 1, 360); });
       opt(s, q, "budget", [&](const auto& b, const auto& r) {
         expect_map(b, r, {"mode", "nu", "zeta_max", "fixed_ratio"});
         TimeBudgetConfig& t = x.budget;
@@ -228,7 +230,7 @@ class Reader : public detail::YamlReader<ConfigFileError> {
       });
     });
     opt(n, p, "saliency_driven", [&](const auto& s, const auto& q) {
-      expect_map(s, q, {"start_explored_fraction", "n_max", "edge_length_m"});
+      expect_map(s, q, {"start_explored_fraction", "n_max", "edge_length_m", "yaw_candidates"});
       SaliencyDrivenConfig& x = pc.saliency_driven;
       opt(s, q, "start_explored_fraction",
           [&](const auto& v, const auto& r) { x.start_explored_fraction = fraction(v, r); });
@@ -236,6 +238,8 @@ class Reader : public detail::YamlReader<ConfigFileError> {
           [&](const auto& v, const auto& r) { x.n_max = integer(v, r, 1, 1000000); });
       opt(s, q, "edge_length_m",
           [&](const auto& v, const auto& r) { x.edge_length_m = positive(v, r); });
+      opt(s, q, "yaw_candidates",
+          [&](const auto& v, const auto& r) { x.yaw_candidates = integer(v, r, 1, 360); });
     });
   }
 };
@@ -413,6 +417,7 @@ std::string to_yaml(const MissionConfig& c) {
   e << YAML::Key << "local_set_radius_m" << YAML::Value << pc.saliency.local_set_radius_m;
   e << YAML::Key << "min_edge_length_m" << YAML::Value << pc.saliency.min_edge_length_m;
   e << YAML::Key << "gain_sample_period_s" << YAML::Value << pc.saliency.gain_sample_period_s;
+  e << YAML::Key << "yaw_candidates" << YAML::Value << pc.saliency.yaw_candidates;
   e << YAML::Key << "budget" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "mode" << YAML::Value
     << (pc.saliency.budget.mode == TimeBudgetConfig::Mode::kAdaptive ? "adaptive" : "fixed_ratio");
@@ -425,6 +430,7 @@ std::string to_yaml(const MissionConfig& c) {
     << pc.saliency_driven.start_explored_fraction;
   e << YAML::Key << "n_max" << YAML::Value << pc.saliency_driven.n_max;
   e << YAML::Key << "edge_length_m" << YAML::Value << pc.saliency_driven.edge_length_m;
+  e << YAML::Key << "yaw_candidates" << YAML::Value << pc.saliency_driven.yaw_candidates;
   e << YAML::EndMap;
   e << YAML::EndMap;
   e << YAML::EndMap;

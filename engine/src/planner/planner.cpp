@@ -46,6 +46,7 @@ void validate(const PlannerConfig& c) {
   if (!(s.local_set_radius_m > 0.0)) bad("saliency.local_set_radius_m must be > 0");
   if (!(s.min_edge_length_m > 0.0)) bad("saliency.min_edge_length_m must be > 0");
   if (s.batch < 1) bad("saliency.batch must be >= 1");
+  if (s.yaw_candidates < 1) bad("saliency.yaw_candidates must be >= 1");
   if (!(s.gain_sample_period_s >= 0.0) || !std::isfinite(s.gain_sample_period_s))
     bad("saliency.gain_sample_period_s must be >= 0");
   validate(s.budget);
@@ -54,6 +55,7 @@ void validate(const PlannerConfig& c) {
     bad("saliency_driven.start_explored_fraction must be in (0, 1]");
   if (d.n_max < 1 || d.batch < 1 || !(d.edge_length_m > 0.0))
     bad("saliency_driven: n_max, batch, edge_length_m must be positive");
+  if (d.yaw_candidates < 1) bad("saliency_driven.yaw_candidates must be >= 1");
   if (!(c.endurance_s > 0.0) || !std::isfinite(c.endurance_s)) bad("endurance_s must be > 0");
   validate(c.collision);
   c.motion.validate();
@@ -122,7 +124,7 @@ std::optional<int32_t> extend(Tree& tree, const Vec3d& target, double max_len,
   if (!accept(p, pos, step)) return std::nullopt;
   if (!checker.segment_free(p.state.position, pos)) return std::nullopt;
   TreeNode n;
-  n.state = {pos, yaw_of(p, step)};
+  n.state = {pos, yaw_of(p, pos, step)};
   n.parent = parent;
   n.length_m = p.length_m + step;
   n.time_s = p.time_s + travel_time_s(p.state, n.state, motion);
@@ -192,7 +194,7 @@ struct Planner::Iteration {
       const double yaw = s.yaw_rad;
       if (const auto n = extend(
               tree, s.position, edge_length_m, checker, motion,
-              [yaw](const TreeNode&, double) { return yaw; }, any_motion))
+              [yaw](const TreeNode&, const Vec3d&, double) { return yaw; }, any_motion))
         pending.push_back(*n);
     }
     memory.clear();
@@ -212,7 +214,7 @@ struct Planner::Iteration {
         counts.push_back(1);
       } else {
         counts.push_back(edge_views(tree[static_cast<std::size_t>(n.parent)].state, n.state, motion,
-                                    sample_period_s));
+                                    sample_period_s, views));
       }
     }
     values.assign(views.size(), 0.0);
@@ -232,8 +234,8 @@ struct Planner::Iteration {
   /// Appends the views at which eq. (11) is evaluated for the edge a → b and returns their
   /// number: b alone (sample_period_s = 0), or the states every sample_period_s of travel
   /// with b last.
-  int edge_views(const State4& a, const State4& b, const MotionLimits& motion,
-                 double sample_period_s) {
+  static int edge_views(const State4& a, const State4& b, const MotionLimits& motion,
+                        double sample_period_s, std::vector<State4>& views) {
     int k = 1;
     if (sample_period_s > 0.0)
       k = std::max(
@@ -247,7 +249,7 @@ struct Planner::Iteration {
   double edge_saliency_gain(const State4& a, const State4& b, const MotionLimits& motion,
                             double sample_period_s) {
     views.clear();
-    edge_views(a, b, motion, sample_period_s);
+    edge_views(a, b, motion, sample_period_s, views);
     values.assign(views.size(), 0.0);
     gains.saliency_gains(views, values);
     double g = 0.0;
@@ -256,6 +258,42 @@ struct Planner::Iteration {
     return g;
   }
   std::vector<int> counts;  // scratch: views per pending node
+
+  /// The yaw of a new vertex at `pos` reached from `parent`, as an offset from `center` in
+  /// [-half, half): of k offsets stratified over that interval with one random phase, the
+  /// one whose edge from `parent` has the largest eq. (11) (edge_views()), the first on ties.
+  /// With k = 1 it is one uniform offset and no gain is evaluated; when no candidate sees a
+  /// salient voxel, a random one of them.
+  double best_yaw_offset(const State4& parent, const Vec3d& pos, double center, double half, int k,
+                         const MotionLimits& motion, double sample_period_s) {
+    const double u = rng.uniform();
+    auto offset = [&](int i) { return -half + (2.0 * half) * ((i + u) / k); };
+    if (k <= 1) return offset(0);
+    cand_views.clear();
+    cand_counts.clear();
+    for (int i = 0; i < k; ++i)
+      cand_counts.push_back(edge_views(parent, {pos, wrap_angle(center + offset(i))}, motion,
+                                       sample_period_s, cand_views));
+    cand_values.assign(cand_views.size(), 0.0);
+    gains.saliency_gains(cand_views, cand_values);
+    int best_i = -1;
+    double best_g = 0.0;
+    std::size_t v = 0;
+    for (int i = 0; i < k; ++i) {
+      double g = 0.0;
+      for (int j = 0; j < cand_counts[static_cast<std::size_t>(i)]; ++j)
+        g += cand_values[v++];
+      if (g > best_g) {
+        best_g = g;
+        best_i = i;
+      }
+    }
+    if (best_i < 0) best_i = std::min(k - 1, static_cast<int>(rng.uniform() * k));
+    return offset(best_i);
+  }
+  std::vector<State4> cand_views;  // scratch of best_yaw_offset()
+  std::vector<double> cand_values;
+  std::vector<int> cand_counts;
 };
 
 PlanResult Planner::plan(const VoxelGrid& grid, const GainSource& gains, const State4& state,
@@ -292,6 +330,9 @@ PlanResult Planner::plan(const VoxelGrid& grid, const GainSource& gains, const S
                  shrink(grid.bounds(), 0.5 * config_.collision.box_size_m),
                  false,
                  false,
+                 {},
+                 {},
+                 {},
                  {},
                  {},
                  {}};
@@ -353,7 +394,9 @@ void Planner::plan_exploration(Iteration& it, PlanResult& out) {
   double best_score = 0.0;
   double best_view_gain = 0.0;  // the largest undiscounted gain of an admissible node
 
-  auto uniform_yaw = [&](const TreeNode&, double) { return it.rng.uniform(-kPi, kPi); };
+  auto uniform_yaw = [&](const TreeNode&, const Vec3d&, double) {
+    return it.rng.uniform(-kPi, kPi);
+  };
   std::vector<int32_t> pending;
 
   // NBVP's re-use: the remainder of the previous best branch seeds the tree (its yaws kept).
@@ -448,9 +491,13 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
   const ProlateSpheroid V_S(xi_0.position, xi_RH.position, d_S_max);
   const double l_S = std::max(straight_len, c.min_edge_length_m);  // ℓ_S = ℓ'_E
   const MotionLimits& m = config_.motion;
-  auto bounded_yaw = [&](const TreeNode& parent, double step) {
+  // The yaw of a new vertex: within the turn the yaw rate allows over the edge, the best of
+  // c.yaw_candidates stratified yaws by the edge's eq. (11) (one random yaw when 1).
+  auto bounded_yaw = [&](const TreeNode& parent, const Vec3d& pos, double step) {
     const double max_turn = std::min(kPi, m.yaw_rate_max_rad_s * step / m.v_t_m_s);
-    return wrap_angle(parent.state.yaw_rad + it.rng.uniform(-max_turn, max_turn));
+    return wrap_angle(parent.state.yaw_rad + it.best_yaw_offset(parent.state, pos,
+                                                                parent.state.yaw_rad, max_turn,
+                                                                c.yaw_candidates, m, period));
   };
   // A node from which ξ_RH cannot be reached within the length budget is useless.
   auto within_budget = [&](const TreeNode& parent, const Vec3d& pos, double step) {
@@ -514,7 +561,11 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
   Tree& tree = out.saliency_tree;
   tree.reset(it.root);
   auto in_V_E = [&] { return it.sample_V_E(); };
-  auto uniform_yaw = [&](const TreeNode&, double) { return it.rng.uniform(-kPi, kPi); };
+  // Yaw: the best of c.yaw_candidates stratified over the circle (one random yaw when 1).
+  auto sd_yaw = [&](const TreeNode& parent, const Vec3d& pos, double) {
+    return it.best_yaw_offset(parent.state, pos, 0.0, kPi, c.yaw_candidates, config_.motion,
+                              config_.saliency.gain_sample_period_s);
+  };
   int32_t best = -1;
   double best_score = 0.0;
   int seen_beyond_t_r = 0;  // nodes that see a salient voxel but do not fit the endurance
@@ -526,7 +577,7 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
   it.seed(tree, saliency_branch_memory_, pending, c.edge_length_m, config_.motion);
   for (;;) {
     it.grow(tree, pending, c.batch, c.n_max, attempts, max_attempts, in_V_E, c.edge_length_m,
-            config_.motion, uniform_yaw, Iteration::any_motion);
+            config_.motion, sd_yaw, Iteration::any_motion);
     if (pending.empty()) break;
     it.evaluate(tree, pending, Iteration::GainKind::kSaliency, config_.motion,
                 config_.saliency.gain_sample_period_s);

@@ -19,9 +19,9 @@
 //   planner:  velocity_m_s, yaw_rate_deg_s, collision_box_m [x, y, z],
 //             exploration {n_min, n_max, edge_length_m, lambda, min_gain_voxels},
 //             saliency {n_max, n_hard_max, local_set_radius_m, min_edge_length_m,
-//                       gain_sample_period_s,
+//                       gain_sample_period_s, yaw_candidates,
 //                       budget {mode: adaptive|fixed_ratio, nu, zeta_max, fixed_ratio}},
-//             saliency_driven {start_explored_fraction, n_max, edge_length_m}
+//             saliency_driven {start_explored_fraction, n_max, edge_length_m, yaw_candidates}
 //
 // One quantity has one key: the camera's pitch, FoV and focal lengths feed the simulator,
 // the gain kernels and eq. (11) alike; the map resolution feeds the grid and the gains; the

@@ -37,6 +37,10 @@ struct SaliencyLayerConfig {
   /// `gain_sample_period_s` seconds of travel along each edge (the edge's end included), so
   /// that a path scores what the camera sees while flying it rather than at its vertices.
   double gain_sample_period_s = 0.0;
+  /// The yaw of a new vertex, within the turn ψ̇_max allows over its edge: 1 (so far), one
+  /// uniform sample; k > 1, the best by eq. (11) of its edge of k yaws stratified over that
+  /// range (the released code also optimises the yaws of a branch, by sampling sets of them).
+  int yaw_candidates = 1;
 };
 
 /// Post-exploration saliency-driven phase: one tree T^SD in V^E scored by saliency gain.
@@ -47,6 +51,9 @@ struct SaliencyDrivenConfig {
   int n_max = 150;
   double edge_length_m = 2.0;
   int batch = 16;
+  /// The yaw of a new vertex: 1, uniform on the circle; k > 1, the best by eq. (11) of its
+  /// edge of k yaws stratified over the circle (as SaliencyLayerConfig::yaw_candidates).
+  int yaw_candidates = 1;
 };
 
 struct PlannerConfig {
