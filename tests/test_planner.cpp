@@ -326,6 +326,77 @@ TEST(Planner, YawCandidatesTurnSecondLayerVerticesTowardsTheSalientVoxelWithinTh
   EXPECT_GT(checked, 100);
 }
 
+/// As the real eq. (11): the yaw matters only through which voxels are in view. Here a voxel
+/// counts 1 when its bearing is within ±45° of the yaw, so neighbouring yaws tie.
+class InViewGains : public HeadingGains {
+ public:
+  using HeadingGains::HeadingGains;
+  void saliency_gains(std::span<const State4> views, std::span<double> out) const override {
+    HeadingGains::saliency_gains(views, out);  // Σ max(0, cos(ψ − β))
+    for (double& x : out)
+      x = x >= std::cos(std::numbers::pi / 4) ? 1.0 : 0.0;  // one voxel: in view or not
+  }
+};
+
+TEST(Planner, TiedYawCandidatesPutTheSalientVoxelInTheMiddleOfTheView) {
+  // Saliency-driven tree, 8 yaws 45° apart: two of them have the voxel in view. Taking the
+  // first of them would leave it 22.5° off centre on average, always on the same side.
+  VoxelGrid g = half_known(100.0);
+  const VoxelKey target{20, 15, 5};
+  make_salient(g, target);
+  const InViewGains gains(g);
+  double sum = 0.0;
+  int n = 0;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    PlannerConfig c = config(PlannerMode::kVsep, seed);
+    c.saliency_driven.yaw_candidates = 8;
+    Planner p(c);
+    const PlanResult r = p.plan(g, gains, {Vec3d(1.0, 1.0, 1.0), 0.0}, 0.0, no_deadline());
+    ASSERT_EQ(r.status, PlanStatus::kPathFound) << r.message;
+    for (std::size_t i = 1; i < r.saliency_tree.size(); ++i) {
+      const State4& v = r.saliency_tree[i].state;
+      const double off = wrap_angle(v.yaw_rad - gains.bearing(v.position, target));
+      EXPECT_LT(std::abs(off), std::numbers::pi / 4) << "seed " << seed << " vertex " << i;
+      sum += off;
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 300);
+  EXPECT_LT(std::abs(sum / n), 0.1) << "mean offset " << sum / n << " rad over " << n;
+
+  // Second layer: where every allowed turn keeps the voxel in view, all candidates tie and
+  // the middle one, no turn, is taken (the first would be the largest clockwise turn).
+  VoxelGrid h = half_known(5.0);
+  const VoxelKey poster{7, 29, 5};
+  make_salient(h, poster);
+  const InViewGains hg(h);
+  double turn_sum = 0.0, turn_max_sum = 0.0;
+  int m = 0;
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    PlannerConfig c = config(PlannerMode::kVsep, seed);
+    c.saliency.yaw_candidates = 8;
+    Planner p(c);
+    const PlanResult r = p.plan(h, hg, {Vec3d(1.0, 2.0, 1.0), 0.0}, 0.0, no_deadline());
+    ASSERT_TRUE(r.has_path()) << r.message;
+    const Tree& t = r.saliency_tree;
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      const TreeNode& v = t[i];
+      const TreeNode& parent = t[static_cast<std::size_t>(v.parent)];
+      const double max_turn =
+          std::min(std::numbers::pi,
+                   c.motion.yaw_rate_max_rad_s * (v.length_m - parent.length_m) / c.motion.v_t_m_s);
+      const double want = wrap_angle(hg.bearing(v.state.position, poster) - parent.state.yaw_rad);
+      if (std::abs(want) + max_turn >= std::numbers::pi / 4 - 1e-6) continue;  // not all tie
+      turn_sum += std::abs(wrap_angle(v.state.yaw_rad - parent.state.yaw_rad));
+      turn_max_sum += max_turn;
+      ++m;
+    }
+  }
+  ASSERT_GT(m, 20);
+  // The middle of 8 stratified offsets over [-max_turn, max_turn): within max_turn / 4.
+  EXPECT_LE(turn_sum, 0.25 * turn_max_sum + 1e-9) << m << " vertices";
+}
+
 TEST(Planner, WithoutSalientVoxelsTheSecondLayerKeepsTheStraightEdge) {
   const VoxelGrid g = half_known(4.0);
   const AnalyticGains gains(g);

@@ -261,11 +261,18 @@ struct Planner::Iteration {
 
   /// The yaw of a new vertex at `pos` reached from `parent`, as an offset from `center` in
   /// [-half, half): of k offsets stratified over that interval with one random phase, the
-  /// one whose edge from `parent` has the largest eq. (11) (edge_views()), the first on ties.
-  /// With k = 1 it is one uniform offset and no gain is evaluated; when no candidate sees a
-  /// salient voxel, a random one of them.
+  /// one whose edge from `parent` has the largest eq. (11) (edge_views()). With k = 1 it is
+  /// one uniform offset and no gain is evaluated; when no candidate sees a salient voxel, a
+  /// random one of them.
+  ///
+  /// Ties are the rule, not the exception: eq. (11) depends on the yaw only through which
+  /// voxels are in the frustum, so neighbouring candidates that see the same voxels score the
+  /// same. Of the longest run of adjacent best candidates (`circular`: the run may wrap
+  /// around, as on the full circle) the middle one is taken, a random one of the two middle
+  /// ones for an even run, so that the salient voxels end up in the middle of the view and
+  /// not at one edge of it.
   double best_yaw_offset(const State4& parent, const Vec3d& pos, double center, double half, int k,
-                         const MotionLimits& motion, double sample_period_s) {
+                         bool circular, const MotionLimits& motion, double sample_period_s) {
     const double u = rng.uniform();
     auto offset = [&](int i) { return -half + (2.0 * half) * ((i + u) / k); };
     if (k <= 1) return offset(0);
@@ -276,24 +283,49 @@ struct Planner::Iteration {
                                        sample_period_s, cand_views));
     cand_values.assign(cand_views.size(), 0.0);
     gains.saliency_gains(cand_views, cand_values);
-    int best_i = -1;
+    cand_gains.assign(static_cast<std::size_t>(k), 0.0);
     double best_g = 0.0;
     std::size_t v = 0;
     for (int i = 0; i < k; ++i) {
       double g = 0.0;
       for (int j = 0; j < cand_counts[static_cast<std::size_t>(i)]; ++j)
         g += cand_values[v++];
-      if (g > best_g) {
-        best_g = g;
-        best_i = i;
-      }
+      cand_gains[static_cast<std::size_t>(i)] = g;
+      best_g = std::max(best_g, g);
     }
-    if (best_i < 0) best_i = std::min(k - 1, static_cast<int>(rng.uniform() * k));
-    return offset(best_i);
+    if (!(best_g > 0.0)) return offset(std::min(k - 1, static_cast<int>(rng.uniform() * k)));
+    auto is_best = [&](int i) {
+      return cand_gains[static_cast<std::size_t>(((i % k) + k) % k)] >= best_g;
+    };
+    // Scan from a candidate that is not best (on a circle), so that no run is cut in two.
+    int first = 0;
+    if (circular)
+      while (first < k && is_best(first))
+        ++first;
+    if (first == k) first = 0;  // every candidate is best: one run, the whole circle
+    int run_start = -1, run_len = 0;
+    for (int i = first; i < first + k;) {
+      if (!is_best(i)) {
+        ++i;
+        continue;
+      }
+      int j = i;
+      while (j < first + k && is_best(j))
+        ++j;
+      if (j - i > run_len) {
+        run_start = i;
+        run_len = j - i;
+      }
+      i = j;
+    }
+    int mid = run_start + (run_len - 1) / 2;
+    if (run_len % 2 == 0 && rng.uniform() < 0.5) ++mid;
+    return offset(((mid % k) + k) % k);
   }
   std::vector<State4> cand_views;  // scratch of best_yaw_offset()
   std::vector<double> cand_values;
   std::vector<int> cand_counts;
+  std::vector<double> cand_gains;
 };
 
 PlanResult Planner::plan(const VoxelGrid& grid, const GainSource& gains, const State4& state,
@@ -330,6 +362,7 @@ PlanResult Planner::plan(const VoxelGrid& grid, const GainSource& gains, const S
                  shrink(grid.bounds(), 0.5 * config_.collision.box_size_m),
                  false,
                  false,
+                 {},
                  {},
                  {},
                  {},
@@ -495,9 +528,9 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
   // c.yaw_candidates stratified yaws by the edge's eq. (11) (one random yaw when 1).
   auto bounded_yaw = [&](const TreeNode& parent, const Vec3d& pos, double step) {
     const double max_turn = std::min(kPi, m.yaw_rate_max_rad_s * step / m.v_t_m_s);
-    return wrap_angle(parent.state.yaw_rad + it.best_yaw_offset(parent.state, pos,
-                                                                parent.state.yaw_rad, max_turn,
-                                                                c.yaw_candidates, m, period));
+    return wrap_angle(parent.state.yaw_rad +
+                      it.best_yaw_offset(parent.state, pos, parent.state.yaw_rad, max_turn,
+                                         c.yaw_candidates, false, m, period));
   };
   // A node from which ξ_RH cannot be reached within the length budget is useless.
   auto within_budget = [&](const TreeNode& parent, const Vec3d& pos, double step) {
@@ -562,9 +595,13 @@ void Planner::plan_saliency_driven(Iteration& it, PlanResult& out) {
   tree.reset(it.root);
   auto in_V_E = [&] { return it.sample_V_E(); };
   // Yaw: the best of c.yaw_candidates stratified over the circle (one random yaw when 1).
+  // (k = 1 returns the offset unwrapped, in [-π, π), as the uniform yaw always was; k > 1
+  // stores the wrapped yaw its gain was evaluated at.) With gain_sample_period_s > 0 a larger
+  // turn on a short edge takes longer and so has more sampled views.
   auto sd_yaw = [&](const TreeNode& parent, const Vec3d& pos, double) {
-    return it.best_yaw_offset(parent.state, pos, 0.0, kPi, c.yaw_candidates, config_.motion,
-                              config_.saliency.gain_sample_period_s);
+    const double off = it.best_yaw_offset(parent.state, pos, 0.0, kPi, c.yaw_candidates, true,
+                                          config_.motion, config_.saliency.gain_sample_period_s);
+    return c.yaw_candidates > 1 ? wrap_angle(off) : off;
   };
   int32_t best = -1;
   double best_score = 0.0;

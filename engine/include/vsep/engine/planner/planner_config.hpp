@@ -37,9 +37,10 @@ struct SaliencyLayerConfig {
   /// `gain_sample_period_s` seconds of travel along each edge (the edge's end included), so
   /// that a path scores what the camera sees while flying it rather than at its vertices.
   double gain_sample_period_s = 0.0;
-  /// The yaw of a new vertex, within the turn ψ̇_max allows over its edge: 1 (so far), one
-  /// uniform sample; k > 1, the best by eq. (11) of its edge of k yaws stratified over that
-  /// range (the released code also optimises the yaws of a branch, by sampling sets of them).
+  /// The yaw of a new vertex, within the turn ψ̇_max allows over its edge: 1 (the default),
+  /// one uniform sample; k > 1, the best by eq. (11) of its edge of k yaws stratified over
+  /// that range, the middle of the best on ties (the released implementation's second layer
+  /// also optimises headings: it scores several sampled sets of them per branch).
   int yaw_candidates = 1;
 };
 
