@@ -95,13 +95,16 @@ std::map<std::string, std::vector<double>>& plan_timings() {
 }
 
 void run_plan(benchmark::State& state, const std::string& key, PlannerMode mode,
-              const GainSource& gains, int threads) {
+              const GainSource& gains, int threads, int yaw_candidates = 1) {
   const PlanFixture& f = plan_fixture();
   tbb::task_arena arena(threads);
   PlanResult last;
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
-    Planner planner(test::env_planner_config(mode));
+    PlannerConfig config = test::env_planner_config(mode);
+    config.saliency.yaw_candidates = yaw_candidates;
+    config.saliency_driven.yaw_candidates = yaw_candidates;
+    Planner planner(config);
     last = arena.execute([&] {
       return planner.plan(*f.grid, gains, f.start, test::kEnvMissionTimeS, no_deadline());
     });
@@ -121,6 +124,14 @@ void BM_PlanIteration_vsep(benchmark::State& state) {
   const PlanFixture& f = plan_fixture();
   const KernelGainSource gains(*f.eval, *f.grid);
   run_plan(state, "vsep", PlannerMode::kVsep, gains, kThreads);
+}
+
+// The same iteration with each T^S vertex the best of 8 yaws by eq. (11)
+// (sim_best_yaw.yaml's yaw_candidates): the cost of the option.
+void BM_PlanIteration_vsep_yaw8(benchmark::State& state) {
+  const PlanFixture& f = plan_fixture();
+  const KernelGainSource gains(*f.eval, *f.grid);
+  run_plan(state, "vsep_yaw8", PlannerMode::kVsep, gains, kThreads, 8);
 }
 
 void BM_PlanIteration_vsep_nbvp_mode(benchmark::State& state) {
@@ -145,6 +156,12 @@ void BM_PlanIterationRatio(benchmark::State& state) {
     return v[v.size() / 2];
   };
   const double fast = median(t.at("vsep")), slow = median(t.at("nbvp_octomap"));
+  if (t.contains("vsep_yaw8")) {
+    const double yaw8 = median(t.at("vsep_yaw8"));
+    state.counters["vsep_yaw8_over_vsep"] = yaw8 / fast;
+    std::printf("PlanIteration vsep_yaw8 / vsep %5.2fx (medians %.4g s / %.4g s)\n", yaw8 / fast,
+                yaw8, fast);
+  }
   state.counters["nbvp_octomap_over_vsep"] = slow / fast;
   std::printf(
       "PlanIteration nbvp_octomap / vsep %7.1fx  target 100x (medians %.4g s / %.4g s); "
@@ -154,6 +171,10 @@ void BM_PlanIterationRatio(benchmark::State& state) {
 
 BENCHMARK(BM_PlanIteration_vsep)
     ->Name("BM_PlanIteration/vsep")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanIteration_vsep_yaw8)
+    ->Name("BM_PlanIteration/vsep_yaw8")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlanIteration_vsep_nbvp_mode)
