@@ -255,6 +255,12 @@ void make_salient(VoxelGrid& g, const VoxelKey& k) {
                  0.f);
 }
 
+/// The largest yaw change ψ̇_max allows on the edge into vertex `n` of the T^S tree `t`.
+double allowed_turn(const PlannerConfig& c, const Tree& t, const TreeNode& n) {
+  const double step = n.length_m - t[static_cast<std::size_t>(n.parent)].length_m;
+  return std::min(std::numbers::pi, c.motion.yaw_rate_max_rad_s * step / c.motion.v_t_m_s);
+}
+
 TEST(Planner, YawCandidatesTurnSaliencyDrivenVerticesTowardsTheSalientVoxel) {
   VoxelGrid g = half_known(100.0);  // everything known: the saliency-driven phase at once
   const VoxelKey target{20, 15, 5};
@@ -308,9 +314,7 @@ TEST(Planner, YawCandidatesTurnSecondLayerVerticesTowardsTheSalientVoxelWithinTh
     for (std::size_t i = 1; i < t.size(); ++i) {
       const TreeNode& n = t[i];
       const TreeNode& parent = t[static_cast<std::size_t>(n.parent)];
-      const double step = n.length_m - parent.length_m;
-      const double max_turn =
-          std::min(std::numbers::pi, c.motion.yaw_rate_max_rad_s * step / c.motion.v_t_m_s);
+      const double max_turn = allowed_turn(c, t, n);
       const double turn = wrap_angle(n.state.yaw_rad - parent.state.yaw_rad);
       EXPECT_LE(std::abs(turn), max_turn + 1e-9) << "vertex " << i;  // the yaw rate holds
       // Where the bearing is within the allowed turn, the chosen yaw is the candidate nearest
@@ -382,9 +386,7 @@ TEST(Planner, TiedYawCandidatesPutTheSalientVoxelInTheMiddleOfTheView) {
     for (std::size_t i = 1; i < t.size(); ++i) {
       const TreeNode& v = t[i];
       const TreeNode& parent = t[static_cast<std::size_t>(v.parent)];
-      const double max_turn =
-          std::min(std::numbers::pi,
-                   c.motion.yaw_rate_max_rad_s * (v.length_m - parent.length_m) / c.motion.v_t_m_s);
+      const double max_turn = allowed_turn(c, t, v);
       const double want = wrap_angle(hg.bearing(v.state.position, poster) - parent.state.yaw_rad);
       if (std::abs(want) + max_turn >= std::numbers::pi / 4 - 1e-6) continue;  // not all tie
       turn_sum += std::abs(wrap_angle(v.state.yaw_rad - parent.state.yaw_rad));
