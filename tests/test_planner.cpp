@@ -196,9 +196,12 @@ TEST(Planner, SampledGainScoresTheStatesAlongThePath) {
   const AnalyticGains gains(g);
   constexpr double kPeriod = 2.0;
   int bent = 0;
-  for (uint64_t seed = 1; seed <= 6; ++seed) {
+  // Also with the yaw of every vertex chosen from 8 candidates by the same sampled gain.
+  for (uint64_t run = 0; run < 12; ++run) {
+    const uint64_t seed = 1 + run % 6;
     PlannerConfig c = config(PlannerMode::kVsep, seed);
     c.saliency.gain_sample_period_s = kPeriod;
+    c.saliency.yaw_candidates = run < 6 ? 1 : 8;
     Planner p(c);
     const PlanResult r = p.plan(g, gains, {Vec3d(1.0, 2.0, 1.0), 0.0}, 0.0, no_deadline());
     ASSERT_TRUE(r.has_path());
@@ -500,6 +503,21 @@ TEST(Planner, ASaliencyDrivenPhaseWithNothingInViewIsDoneUnlessExplorationIsOutO
   // Boxed in by unknown space: not the end of the mission.
   r = first_vsep_plan(unknown, UnseenSalientGains(unknown), {Vec3d(4, 3, 1), 0.0}, 10.0);
   EXPECT_EQ(r.status, PlanStatus::kNoAdmissiblePath) << r.message;
+
+  // With yaw candidates that all score 0, a vertex takes a random one of them: the tree's
+  // yaws stay spread over the circle (mean resultant length well below 1).
+  PlannerConfig c = config(PlannerMode::kVsep, 1);
+  c.saliency_driven.yaw_candidates = 8;
+  Planner p(c);
+  r = p.plan(known, UnseenSalientGains(known), s, 10.0, no_deadline());
+  ASSERT_EQ(r.status, PlanStatus::kMissionOver) << r.message;
+  ASSERT_GT(r.saliency_tree.size(), 50u);
+  double cx = 0.0, cy = 0.0;
+  for (std::size_t i = 1; i < r.saliency_tree.size(); ++i) {
+    cx += std::cos(r.saliency_tree[i].state.yaw_rad);
+    cy += std::sin(r.saliency_tree[i].state.yaw_rad);
+  }
+  EXPECT_LT(std::hypot(cx, cy) / static_cast<double>(r.saliency_tree.size() - 1), 0.3);
 }
 
 TEST(Planner, UnexploredSpaceOutOfReachOfTheEnduranceStartsTheSaliencyDrivenPhase) {
