@@ -264,6 +264,35 @@ double allowed_turn(const PlannerConfig& c, const Tree& t, const TreeNode& n) {
   return std::min(std::numbers::pi, c.motion.yaw_rate_max_rad_s * step / c.motion.v_t_m_s);
 }
 
+/// One vertex of a T^S tree: its yaw change from the parent, the change ψ̇_max allows, and
+/// the change that would face `target`.
+struct VertexTurn {
+  uint64_t seed;
+  std::size_t vertex;
+  double turn, max_turn, want;
+};
+
+/// The T^S vertices of the first VSEP plans (seeds 1-6, 8 yaw candidates) from (1, 2, 1) m.
+std::vector<VertexTurn> second_layer_turns(const VoxelGrid& g, const HeadingGains& gains,
+                                           const VoxelKey& target) {
+  std::vector<VertexTurn> out;
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    PlannerConfig c = config(PlannerMode::kVsep, seed);
+    c.saliency.yaw_candidates = 8;
+    Planner p(c);
+    const PlanResult r = p.plan(g, gains, {Vec3d(1.0, 2.0, 1.0), 0.0}, 0.0, no_deadline());
+    EXPECT_TRUE(r.has_path()) << r.message;
+    const Tree& t = r.saliency_tree;
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      const TreeNode& n = t[i];
+      const double parent_yaw = t[static_cast<std::size_t>(n.parent)].state.yaw_rad;
+      out.push_back({seed, i, wrap_angle(n.state.yaw_rad - parent_yaw), allowed_turn(c, t, n),
+                     wrap_angle(gains.bearing(n.state.position, target) - parent_yaw)});
+    }
+  }
+  return out;
+}
+
 TEST(Planner, YawCandidatesTurnSaliencyDrivenVerticesTowardsTheSalientVoxel) {
   VoxelGrid g = half_known(100.0);  // everything known: the saliency-driven phase at once
   const VoxelKey target{20, 15, 5};
@@ -307,28 +336,14 @@ TEST(Planner, YawCandidatesTurnSecondLayerVerticesTowardsTheSalientVoxelWithinTh
   const HeadingGains gains(g);
   constexpr int kCandidates = 8;
   int checked = 0;
-  for (uint64_t seed = 1; seed <= 6; ++seed) {
-    PlannerConfig c = config(PlannerMode::kVsep, seed);
-    c.saliency.yaw_candidates = kCandidates;
-    Planner p(c);
-    const PlanResult r = p.plan(g, gains, {Vec3d(1.0, 2.0, 1.0), 0.0}, 0.0, no_deadline());
-    ASSERT_TRUE(r.has_path()) << r.message;
-    const Tree& t = r.saliency_tree;
-    for (std::size_t i = 1; i < t.size(); ++i) {
-      const TreeNode& n = t[i];
-      const TreeNode& parent = t[static_cast<std::size_t>(n.parent)];
-      const double max_turn = allowed_turn(c, t, n);
-      const double turn = wrap_angle(n.state.yaw_rad - parent.state.yaw_rad);
-      EXPECT_LE(std::abs(turn), max_turn + 1e-9) << "vertex " << i;  // the yaw rate holds
-      // Where the bearing is within the allowed turn, the chosen yaw is the candidate nearest
-      // to it: within one stratum (2 max_turn / k) of it, the candidates being spaced so.
-      const double want =
-          wrap_angle(gains.bearing(n.state.position, target) - parent.state.yaw_rad);
-      if (std::abs(want) > max_turn) continue;
-      ++checked;
-      EXPECT_LE(std::abs(wrap_angle(turn - want)), 2.0 * max_turn / kCandidates + 1e-9)
-          << "seed " << seed << " vertex " << i;
-    }
+  for (const VertexTurn& v : second_layer_turns(g, gains, target)) {
+    EXPECT_LE(std::abs(v.turn), v.max_turn + 1e-9) << "vertex " << v.vertex;  // the yaw rate
+    // Where the bearing is within the allowed turn, the chosen yaw is the candidate nearest
+    // to it: within one stratum (2 max_turn / k) of it, the candidates being spaced so.
+    if (std::abs(v.want) > v.max_turn) continue;
+    ++checked;
+    EXPECT_LE(std::abs(wrap_angle(v.turn - v.want)), 2.0 * v.max_turn / kCandidates + 1e-9)
+        << "seed " << v.seed << " vertex " << v.vertex;
   }
   EXPECT_GT(checked, 100);
 }
@@ -379,23 +394,11 @@ TEST(Planner, TiedYawCandidatesPutTheSalientVoxelInTheMiddleOfTheView) {
   const InViewGains hg(h);
   double turn_sum = 0.0, turn_max_sum = 0.0;
   int m = 0;
-  for (uint64_t seed = 1; seed <= 6; ++seed) {
-    PlannerConfig c = config(PlannerMode::kVsep, seed);
-    c.saliency.yaw_candidates = 8;
-    Planner p(c);
-    const PlanResult r = p.plan(h, hg, {Vec3d(1.0, 2.0, 1.0), 0.0}, 0.0, no_deadline());
-    ASSERT_TRUE(r.has_path()) << r.message;
-    const Tree& t = r.saliency_tree;
-    for (std::size_t i = 1; i < t.size(); ++i) {
-      const TreeNode& v = t[i];
-      const TreeNode& parent = t[static_cast<std::size_t>(v.parent)];
-      const double max_turn = allowed_turn(c, t, v);
-      const double want = wrap_angle(hg.bearing(v.state.position, poster) - parent.state.yaw_rad);
-      if (std::abs(want) + max_turn >= std::numbers::pi / 4 - 1e-6) continue;  // not all tie
-      turn_sum += std::abs(wrap_angle(v.state.yaw_rad - parent.state.yaw_rad));
-      turn_max_sum += max_turn;
-      ++m;
-    }
+  for (const VertexTurn& v : second_layer_turns(h, hg, poster)) {
+    if (std::abs(v.want) + v.max_turn >= std::numbers::pi / 4 - 1e-6) continue;  // not all tie
+    turn_sum += std::abs(v.turn);
+    turn_max_sum += v.max_turn;
+    ++m;
   }
   ASSERT_GT(m, 20);
   // The middle of 8 stratified offsets over [-max_turn, max_turn): within max_turn / 4.

@@ -222,13 +222,19 @@ struct Planner::Iteration {
       gains.exploration_gains(views, values);
     else
       gains.saliency_gains(views, values);
+    sum_groups(counts, values, sums);
+    for (std::size_t j = 0; j < pending.size(); ++j)
+      tree[static_cast<std::size_t>(pending[j])].gain = sums[j];
+  }
+
+  /// sums[j] = the sum of the counts[j] consecutive values of group j, groups in order.
+  static void sum_groups(const std::vector<int>& counts, const std::vector<double>& values,
+                         std::vector<double>& sums) {
+    sums.assign(counts.size(), 0.0);
     std::size_t v = 0;
-    for (std::size_t j = 0; j < pending.size(); ++j) {
-      double g = 0.0;
+    for (std::size_t j = 0; j < counts.size(); ++j)
       for (int k = 0; k < counts[j]; ++k)
-        g += values[v++];
-      tree[static_cast<std::size_t>(pending[j])].gain = g;
-    }
+        sums[j] += values[v++];
   }
 
   /// Appends the views at which eq. (11) is evaluated for the edge a → b and returns their
@@ -257,7 +263,8 @@ struct Planner::Iteration {
       g += x;
     return g;
   }
-  std::vector<int> counts;  // scratch: views per pending node
+  std::vector<int> counts;   // scratch: views per pending node
+  std::vector<double> sums;  // scratch: gain per pending node
 
   /// The yaw of a new vertex at `pos` reached from `parent`, as an offset from `center` in
   /// [-half, half): of k offsets stratified over that interval with one random phase, the
@@ -283,20 +290,11 @@ struct Planner::Iteration {
                                        sample_period_s, cand_views));
     cand_values.assign(cand_views.size(), 0.0);
     gains.saliency_gains(cand_views, cand_values);
-    cand_gains.assign(static_cast<std::size_t>(k), 0.0);
-    double best_g = 0.0;
-    std::size_t v = 0;
-    for (int i = 0; i < k; ++i) {
-      double g = 0.0;
-      for (int j = 0; j < cand_counts[static_cast<std::size_t>(i)]; ++j)
-        g += cand_values[v++];
-      cand_gains[static_cast<std::size_t>(i)] = g;
-      best_g = std::max(best_g, g);
-    }
+    sum_groups(cand_counts, cand_values, cand_gains);
+    const double best_g = *std::max_element(cand_gains.begin(), cand_gains.end());
     if (!(best_g > 0.0)) return offset(std::min(k - 1, static_cast<int>(rng.uniform() * k)));
-    auto is_best = [&](int i) {
-      return cand_gains[static_cast<std::size_t>(((i % k) + k) % k)] >= best_g;
-    };
+    // Indices run over [0, 2k) below: the scan of a circle starts anywhere in [0, k).
+    auto is_best = [&](int i) { return cand_gains[static_cast<std::size_t>(i % k)] >= best_g; };
     // Scan from a candidate that is not best (on a circle), so that no run is cut in two.
     int first = 0;
     if (circular)
@@ -320,7 +318,7 @@ struct Planner::Iteration {
     }
     int mid = run_start + (run_len - 1) / 2;
     if (run_len % 2 == 0 && rng.uniform() < 0.5) ++mid;
-    return offset(((mid % k) + k) % k);
+    return offset(mid % k);
   }
   std::vector<State4> cand_views;  // scratch of best_yaw_offset()
   std::vector<double> cand_values;
@@ -362,6 +360,7 @@ PlanResult Planner::plan(const VoxelGrid& grid, const GainSource& gains, const S
                  shrink(grid.bounds(), 0.5 * config_.collision.box_size_m),
                  false,
                  false,
+                 {},
                  {},
                  {},
                  {},
