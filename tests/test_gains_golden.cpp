@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "support/gain_maps.hpp"
+#include "support/gain_reference.hpp"
 #include "support/test_paths.hpp"
 #include "vsep/io/map_file.hpp"
 
@@ -41,6 +42,8 @@ TEST_P(GainMaps, GoldenGainsAreUnchanged) {
   std::size_t nonzero_expl = 0, nonzero_sal = 0;
   for (const test::GoldenGain& g : rows) {
     EXPECT_EQ(eval.exploration_counts(*grid_, g.xi), g.counts);
+    // The goldens are the definition's counts, not only the kernel's of the day.
+    EXPECT_EQ(test::reference_exploration_counts(*grid_, config_, g.xi), g.counts);
     EXPECT_EQ(eval.exploration_gain(*grid_, g.xi), g.exploration_gain_m3);
     EXPECT_NEAR(eval.saliency_gain(*grid_, g.xi), g.saliency_gain,
                 kGoldenSaliencyRelTol * g.saliency_gain);

@@ -29,7 +29,7 @@ constexpr uint64_t kSeed = 6;
 /// Fast kernel vs exhaustive reference (issue 6): the mean over viewpoints of the relative
 /// error, and the relative error of the summed gains.
 constexpr double kMaxRelativeError = 0.02;
-/// The same bound per viewpoint. The fast kernel decides near occupied voxels by the centre
+/// The same bound per viewpoint. The ray kernel decides near occupied voxels by the centre
 /// line itself and elsewhere by a proof (gains.cpp), so it never counts a voxel the reference
 /// does not; it can miss a voxel whose clear line of sight no unblocked ray follows. For
 /// scale, the test also prints how much the reference itself changes when the viewpoint
@@ -42,8 +42,9 @@ constexpr double kShiftM = 0.01;
 constexpr uint32_t kMinVoxelsForRelative = 100;
 constexpr double kMinSaliencyForRelative = 10.0;  // ~ one salient voxel of S = 150 at 3.6 m
 constexpr uint32_t kMaxAbsoluteVoxels = 2;        // below kMinVoxelsForRelative
-/// Viewpoints (of kViewpoints) whose fast counts must equal the reference's exactly (186-191
-/// of 200 measured on the four maps; the others miss a few voxels).
+/// Viewpoints (of kViewpoints) whose counts from the ray kernel must equal the reference's
+/// exactly (186-191 of 200 measured on the four maps; the others miss a few voxels). The
+/// shadow scan must equal it at all of them.
 constexpr double kMinExactFraction = 0.9;
 constexpr double kMaxAbsoluteSaliency = 0.2;  // below kMinSaliencyForRelative
 /// OctoMap baseline vs reference: a different DDA (float coordinates, its own tie rules).
@@ -92,84 +93,106 @@ class GainMaps : public ::testing::TestWithParam<std::filesystem::path> {
   GainConfig config_;
 };
 
+/// Both exploration kernels: the shadow scan (the default) must equal the definition at every
+/// viewpoint; the ray set may miss voxels behind gaps narrower than its spacing.
+struct KernelCase {
+  ExplorationKernel kernel;
+  const char* name;
+  double min_exact_fraction;
+};
+constexpr KernelCase kKernels[] = {{ExplorationKernel::kShadowScan, "scan", 1.0},
+                                   {ExplorationKernel::kRays, "rays", kMinExactFraction}};
+
 TEST_P(GainMaps, FastKernelsAgreeWithTheExhaustiveReference) {
-  const VoxelGrid& grid = *grid_;
-  const GainEvaluator eval(config_);
-  const std::vector<State4> xi = test::sample_free_viewpoints(grid, kViewpoints, kSeed);
-  std::vector<double> fast_sal(xi.size());
-  eval.saliency_gains(grid, xi, fast_sal);
-  // The batch on the dense copy (the planner's path) against the single calls below.
-  std::vector<double> fast_expl(xi.size());
-  eval.exploration_gains(PreparedGrid(grid), xi, fast_expl);
-  ErrorStats unknown{"unknown (expl. gain)"}, visible{"all visible voxels"},
-      saliency{"saliency gain"};
-  ErrorStats shifted_unknown{"reference, 1 cm shift, unknown"},
-      shifted_visible{"reference, 1 cm shift, all"};
-  std::mt19937_64 rng(kSeed);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  std::size_t differ = 0;
-  for (std::size_t i = 0; i < xi.size(); ++i) {
-    const ExplorationCounts f = eval.exploration_counts(grid, xi[i]);
-    const ExplorationCounts r = test::reference_exploration_counts(grid, config_, xi[i]);
-    // Never more than the definition, class by class.
-    EXPECT_LE(f.unknown, r.unknown) << i;
-    EXPECT_LE(f.free, r.free) << i;
-    EXPECT_LE(f.occupied, r.occupied) << i;
-    differ += f == r ? 0 : 1;
-    EXPECT_EQ(fast_expl[i], exploration_volume(f, config_.weights, grid.resolution())) << i;
-    unknown.add(f.unknown, r.unknown, kMinVoxelsForRelative);
-    visible.add(f.total(), r.total(), kMinVoxelsForRelative);
-    saliency.add(fast_sal[i], test::reference_saliency_gain(grid, config_, xi[i]),
-                 kMinSaliencyForRelative);
-    State4 moved = xi[i];
-    moved.position += kShiftM * Vec3d(normal(rng), normal(rng), normal(rng)).normalized();
-    const ExplorationCounts rs = test::reference_exploration_counts(grid, config_, moved);
-    shifted_unknown.add(rs.unknown, r.unknown, kMinVoxelsForRelative);
-    shifted_visible.add(rs.total(), r.total(), kMinVoxelsForRelative);
+  for (const KernelCase& kc : kKernels) {
+    SCOPED_TRACE(kc.name);
+    const std::string label = name() + " [" + kc.name + "]";
+    const VoxelGrid& grid = *grid_;
+    GainConfig config = config_;
+    config.exploration_kernel = kc.kernel;
+    const GainEvaluator eval(config);
+    const std::vector<State4> xi = test::sample_free_viewpoints(grid, kViewpoints, kSeed);
+    std::vector<double> fast_sal(xi.size());
+    eval.saliency_gains(grid, xi, fast_sal);
+    // The batch on the dense copy (the planner's path) against the single calls below.
+    std::vector<double> fast_expl(xi.size());
+    eval.exploration_gains(PreparedGrid(grid), xi, fast_expl);
+    ErrorStats unknown{"unknown (expl. gain)"}, visible{"all visible voxels"},
+        saliency{"saliency gain"};
+    ErrorStats shifted_unknown{"reference, 1 cm shift, unknown"},
+        shifted_visible{"reference, 1 cm shift, all"};
+    std::mt19937_64 rng(kSeed);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < xi.size(); ++i) {
+      const ExplorationCounts f = eval.exploration_counts(grid, xi[i]);
+      const ExplorationCounts r = test::reference_exploration_counts(grid, config_, xi[i]);
+      // Never more than the definition, class by class.
+      EXPECT_LE(f.unknown, r.unknown) << i;
+      EXPECT_LE(f.free, r.free) << i;
+      EXPECT_LE(f.occupied, r.occupied) << i;
+      differ += f == r ? 0 : 1;
+      EXPECT_EQ(fast_expl[i], exploration_volume(f, config_.weights, grid.resolution())) << i;
+      unknown.add(f.unknown, r.unknown, kMinVoxelsForRelative);
+      visible.add(f.total(), r.total(), kMinVoxelsForRelative);
+      saliency.add(fast_sal[i], test::reference_saliency_gain(grid, config_, xi[i]),
+                   kMinSaliencyForRelative);
+      State4 moved = xi[i];
+      moved.position += kShiftM * Vec3d(normal(rng), normal(rng), normal(rng)).normalized();
+      const ExplorationCounts rs = test::reference_exploration_counts(grid, config_, moved);
+      shifted_unknown.add(rs.unknown, r.unknown, kMinVoxelsForRelative);
+      shifted_visible.add(rs.total(), r.total(), kMinVoxelsForRelative);
+    }
+    shifted_unknown.print(label);
+    shifted_visible.print(label);
+    std::printf("%s exploration counts equal to the reference's at %zu of %zu viewpoints\n",
+                label.c_str(), xi.size() - differ, xi.size());
+    EXPECT_GE(static_cast<double>(xi.size() - differ),
+              kc.min_exact_fraction * static_cast<double>(xi.size()));
+    const std::pair<const ErrorStats*, double> checks[] = {{&unknown, kMaxWorstRelativeError},
+                                                           {&visible, kMaxWorstRelativeError},
+                                                           {&saliency, kMaxWorstRelativeError}};
+    for (const auto& [s, max_worst] : checks) {
+      s->print(label);
+      EXPECT_LE(s->mean(), kMaxRelativeError) << s->what;
+      EXPECT_LE(s->worst, max_worst) << s->what;
+      const double total_error =
+          std::abs(s->fast_total - s->ref_total) / std::max(1e-300, s->ref_total);
+      EXPECT_LE(total_error, kMaxRelativeError) << s->what;
+    }
+    EXPECT_LE(unknown.worst_abs, kMaxAbsoluteVoxels);
+    EXPECT_LE(visible.worst_abs, kMaxAbsoluteVoxels);
+    EXPECT_LE(saliency.worst_abs, kMaxAbsoluteSaliency);
+    EXPECT_GT(visible.n, kViewpoints / 2) << "too few viewpoints see enough voxels to test";
   }
-  shifted_unknown.print(name());
-  shifted_visible.print(name());
-  std::printf("%s exploration counts equal to the reference's at %zu of %zu viewpoints\n",
-              name().c_str(), xi.size() - differ, xi.size());
-  EXPECT_GE(static_cast<double>(xi.size() - differ),
-            kMinExactFraction * static_cast<double>(xi.size()));
-  const std::pair<const ErrorStats*, double> checks[] = {{&unknown, kMaxWorstRelativeError},
-                                                         {&visible, kMaxWorstRelativeError},
-                                                         {&saliency, kMaxWorstRelativeError}};
-  for (const auto& [s, max_worst] : checks) {
-    s->print(name());
-    EXPECT_LE(s->mean(), kMaxRelativeError) << s->what;
-    EXPECT_LE(s->worst, max_worst) << s->what;
-    const double total_error =
-        std::abs(s->fast_total - s->ref_total) / std::max(1e-300, s->ref_total);
-    EXPECT_LE(total_error, kMaxRelativeError) << s->what;
-  }
-  EXPECT_LE(unknown.worst_abs, kMaxAbsoluteVoxels);
-  EXPECT_LE(visible.worst_abs, kMaxAbsoluteVoxels);
-  EXPECT_LE(saliency.worst_abs, kMaxAbsoluteSaliency);
-  EXPECT_GT(visible.n, kViewpoints / 2) << "too few viewpoints see enough voxels to test";
 }
 
-// The kernel's argument (gains.cpp): what it counts is exactly the voxels some ray reaches
-// whose own line of sight is clear; skipping the walk for rays that passed no occupied voxel's
-// neighbourhood, and the clear near field, only save work. So with every reached voxel
-// walked, and rays from the camera, the counts are the same, bit for bit.
+// The kernels' arguments (gains.cpp). Rays: what they count is exactly the voxels some ray
+// reaches whose own line of sight is clear; skipping the walk for rays that passed no occupied
+// voxel's neighbourhood, and the clear near field, only save work. Shadow scan: the depth bound
+// only certifies clear lines of sight and lets the walks start at it. So with every voxel
+// walked from the camera (check_every_count), the counts are the same, bit for bit.
 TEST_P(GainMaps, CountsAreUnchangedWhenEveryReachedVoxelIsWalked) {
-  const VoxelGrid& grid = *grid_;
-  GainEvaluator fast(config_), checked(config_);
-  GainEvaluatorTestAccess::check_every_count(checked, true);
-  const std::vector<State4> xi = test::sample_free_viewpoints(grid, kViewpoints, kSeed + 2);
-  std::size_t nonzero = 0;
-  for (std::size_t i = 0; i < xi.size(); ++i) {
-    const ExplorationCounts a = fast.exploration_counts(grid, xi[i]);
-    EXPECT_EQ(a, checked.exploration_counts(grid, xi[i])) << i;
-    nonzero += a.total() > 0 ? 1 : 0;
+  for (const KernelCase& kc : kKernels) {
+    SCOPED_TRACE(kc.name);
+    const VoxelGrid& grid = *grid_;
+    GainConfig config = config_;
+    config.exploration_kernel = kc.kernel;
+    GainEvaluator fast(config), checked(config);
+    GainEvaluatorTestAccess::check_every_count(checked, true);
+    const std::vector<State4> xi = test::sample_free_viewpoints(grid, kViewpoints, kSeed + 2);
+    std::size_t nonzero = 0;
+    for (std::size_t i = 0; i < xi.size(); ++i) {
+      const ExplorationCounts a = fast.exploration_counts(grid, xi[i]);
+      EXPECT_EQ(a, checked.exploration_counts(grid, xi[i])) << i;
+      nonzero += a.total() > 0 ? 1 : 0;
+    }
+    std::vector<double> a(xi.size()), b(xi.size());
+    fast.exploration_gains(PreparedGrid(grid), xi, a);
+    checked.exploration_gains(PreparedGrid(grid), xi, b);
+    EXPECT_EQ(a, b);
+    EXPECT_GT(nonzero, kViewpoints / 2);
   }
-  std::vector<double> a(xi.size()), b(xi.size());
-  fast.exploration_gains(PreparedGrid(grid), xi, a);
-  checked.exploration_gains(PreparedGrid(grid), xi, b);
-  EXPECT_EQ(a, b);
-  EXPECT_GT(nonzero, kViewpoints / 2);
 }
 
 TEST_P(GainMaps, OctomapNbvpBaselineAgreesWithTheReference) {

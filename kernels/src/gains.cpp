@@ -9,6 +9,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "vsep/kernels/dda.hpp"
@@ -34,6 +35,49 @@ struct SalientIndex {
   };
   std::vector<SalientPoint> points;  // sorted by block, then by key
   std::vector<Bucket> buckets;
+};
+
+/// The occupied voxels of a grid, grouped by block, each group with a bounding ball: the
+/// occluders of the shadow scan (exploration_scan). The order is the grid's block order; the
+/// scan only takes minima over it, so its results do not depend on the order.
+struct OccupiedIndex {
+  struct Bucket {
+    Vec3d centre;
+    double radius;  // of the group's centres
+    uint32_t begin, end;
+  };
+  std::vector<Vec3d> centres;
+  std::vector<Bucket> buckets;
+
+  void build(const VoxelGrid& grid) {
+    centres.clear();
+    buckets.clear();
+    const float lo_occ = grid.log_odds_occupied();
+    // One group per 4^3 brick of a block: tighter balls than whole blocks cull more voxels.
+    constexpr int kBrick = kBlockSide / 2;
+    grid.for_each_block([&](const BlockKey& b, const VoxelBlock& block) {
+      for (int brick = 0; brick < 8; ++brick) {
+        const int bx = (brick & 1) * kBrick, by = (brick >> 1 & 1) * kBrick,
+                  bz = (brick >> 2) * kBrick;
+        const auto begin = static_cast<uint32_t>(centres.size());
+        Aabb box{Vec3d::Constant(std::numeric_limits<double>::infinity()),
+                 Vec3d::Constant(-std::numeric_limits<double>::infinity())};
+        for (int z = bz; z < bz + kBrick; ++z)
+          for (int y = by; y < by + kBrick; ++y)
+            for (int x = bx; x < bx + kBrick; ++x) {
+              const int v = x + kBlockSide * (y + kBlockSide * z);  // local_index order
+              if (!block.is_known(v) || block.log_odds[static_cast<std::size_t>(v)] < lo_occ)
+                continue;
+              const Vec3d c = grid.center_of(voxel_of(b, v));
+              centres.push_back(c);
+              box.min = box.min.cwiseMin(c);
+              box.max = box.max.cwiseMax(c);
+            }
+        const auto end = static_cast<uint32_t>(centres.size());
+        if (end > begin) buckets.push_back({box.center(), 0.5 * box.size().norm(), begin, end});
+      }
+    });
+  }
 };
 
 // Per-thread scratch. The visited set is a dense cube of 32-bit stamps centred on the
@@ -62,6 +106,8 @@ struct GainScratch {
     VoxelKey key;
   };
   std::vector<Visited> visited;  // exploration: eligible voxels first reached by a ray
+  std::vector<float> min_depth;  // shadow scan: per pixel, a lower bound of occluder distance
+  OccupiedIndex occupied;        // single shadow-scan calls: the occluders
 
   static constexpr uint32_t kMaxEpoch = 255;
   void next_epoch() {
@@ -298,6 +344,17 @@ inline void dda_axis(double u, double inv_u, double p, int32_t k, double r, int6
   }
 }
 
+/// floor and ceil to int for |v| < 2^31 (the x86-64 baseline has no rounding instruction, and
+/// std::floor costs a library sequence; these are a truncation and a compare).
+inline int32_t floor_to_int(double v) {
+  const auto i = static_cast<int32_t>(v);
+  return i - static_cast<int32_t>(static_cast<double>(i) > v);
+}
+inline int32_t ceil_to_int(double v) {
+  const auto i = static_cast<int32_t>(v);
+  return i + static_cast<int32_t>(static_cast<double>(i) < v);
+}
+
 inline bool key_in(const VoxelKey& k, const VoxelKey& lo, const VoxelKey& hi) {
   return k.x >= lo.x && k.y >= lo.y && k.z >= lo.z && k.x <= hi.x && k.y <= hi.y && k.z <= hi.z;
 }
@@ -336,8 +393,22 @@ struct GainEvaluator::Impl {
           s.dir_W.resize(rays.size());
           s.inv_dir.resize(rays.size());
           s.t_end_m.resize(rays.size());
+          s.min_depth.resize(static_cast<std::size_t>(image_w) * static_cast<std::size_t>(image_h));
           return s;
         }) {}
+
+  /// The shadow scan's image: the camera's image plane (tangent coordinates u = x_C / z_C in
+  /// [-tan(a_h/2), tan(a_h/2)], v = y_C / z_C) in pixels of kPixelVoxelAngles times the angle
+  /// a voxel subtends at d_max (r / d_max), at most kMaxImageSide per side. Pixel sizes of 0.5,
+  /// 1, 2 and 3 measured 466 k, 429 k, 418 k, 416 k instructions per viewpoint on
+  /// box_room_half (callgrind, an earlier version of the splat): coarse pixels cost walks,
+  /// fine ones the splat's writes; 21 x 12 pixels at Table I.
+  static constexpr double kPixelVoxelAngles = 2.0;
+  static constexpr int kMaxImageSide = 256;
+  static int image_side(double half_extent, double resolution_m, double range_m) {
+    const double pixel = kPixelVoxelAngles * resolution_m / range_m;
+    return std::clamp(static_cast<int>(std::ceil(2.0 * half_extent / pixel)), 1, kMaxImageSide);
+  }
 
   void check(const VoxelGrid& grid) const {
     if (std::abs(grid.resolution() - config.resolution_m) > 1e-9 * config.resolution_m)
@@ -355,6 +426,13 @@ struct GainEvaluator::Impl {
   template <class Classes>
   ExplorationCounts exploration(const VoxelGrid& grid, Classes& classes, const State4& xi,
                                 GainScratch& s) const;
+  /// class_mask: bit c set to count class c (the others are skipped, counted 0).
+  template <class Classes>
+  ExplorationCounts exploration_scan(const VoxelGrid& grid, Classes& classes,
+                                     const OccupiedIndex& occupied, const State4& xi,
+                                     GainScratch& s, uint32_t class_mask) const;
+  /// Classes whose weight is not 0: the only ones a gain needs counted.
+  [[nodiscard]] uint32_t weighted_classes() const;
   template <class Classes>
   double saliency(const VoxelGrid& grid, Classes& classes, const State4& xi,
                   const SalientIndex& salient, GainScratch& s) const;
@@ -364,6 +442,10 @@ struct GainEvaluator::Impl {
   Eigen::Matrix3d R_B_C;  // camera mount
   int half;               // visited cube: keys within ±half of the viewpoint's key
   int side;
+  double tan_h = std::tan(0.5 * config.camera.fov_horizontal_rad);
+  double tan_v = std::tan(0.5 * config.camera.fov_vertical_rad);
+  int image_w = image_side(tan_h, config.resolution_m, config.camera.max_range_m);
+  int image_h = image_side(tan_v, config.resolution_m, config.camera.max_range_m);
   mutable tbb::enumerable_thread_specific<GainScratch> scratch;
   bool check_every_count = false;  // GainEvaluatorTestAccess
 };
@@ -562,6 +644,346 @@ ExplorationCounts GainEvaluator::Impl::exploration(const VoxelGrid& grid, Classe
   return counts;
 }
 
+namespace {
+
+/// The dense class bytes, or nullptr when the classes come from the hash map.
+inline const uint8_t* dense_classes(const DenseClasses& c) {
+  return c.cls.empty() ? nullptr : c.cls.data();
+}
+inline const uint8_t* dense_classes(const AccessorClasses&) {
+  return nullptr;
+}
+
+}  // namespace
+
+namespace {
+
+/// The line of sight from o to the centre c of k (at distance dist_m) from the distance s0_m
+/// on: false at the first occupied voxel other than k. The voxels are those of the segment
+/// from o + s0_m (c - o) / dist_m to c, walked as vsep::traverse walks (the same set-up per
+/// axis, ties x before y before z); they are the part of traverse's walk from o that lies
+/// beyond s0_m, up to the order of exact edge crossings. On the dense copy, the index into
+/// the box is stepped when both ends are inside it (hence the whole segment).
+template <class Classes>
+bool line_of_sight_clear_from(const Vec3d& o, const Vec3d& c, const VoxelKey& k, double s0_m,
+                              double dist_m, double inv_r, Classes& classes) {
+  // In voxel units from O = o / r: point(t) = O + t D, t = s0 / dist .. 1.
+  const Vec3d O = o * inv_r, D = (c - o) * inv_r;
+  const Vec3d start = O + (s0_m / dist_m) * D;
+  const VoxelKey ks{floor_to_int(start.x()), floor_to_int(start.y()), floor_to_int(start.z())};
+  double tx, ty, tz, dx, dy, dz;
+  int32_t sx, sy, sz;
+  int64_t ix = 0, iy = 0, iz = 0;
+  int64_t sy_stride = 0, sz_stride = 0;
+  const uint8_t* cls = nullptr;
+  if constexpr (std::is_same_v<std::remove_const_t<Classes>, DenseClasses>) {
+    if (!classes.cls.empty() && classes.contains(ks) && classes.contains(k)) {
+      cls = classes.cls.data();
+      sy_stride = static_cast<int64_t>(classes.nx);
+      sz_stride = static_cast<int64_t>(classes.nx) * classes.ny;
+    }
+  }
+  dda_axis(D.x(), 1.0 / D.x(), O.x(), ks.x, 1.0, 1, tx, dx, sx, ix);
+  dda_axis(D.y(), 1.0 / D.y(), O.y(), ks.y, 1.0, sy_stride, ty, dy, sy, iy);
+  dda_axis(D.z(), 1.0 / D.z(), O.z(), ks.z, 1.0, sz_stride, tz, dz, sz, iz);
+  // k is reached after |k - ks|_1 steps; the budget only guards against rounding.
+  int64_t budget = std::abs(k.x - ks.x) + std::abs(k.y - ks.y) + std::abs(k.z - ks.z) + 2;
+  if (cls != nullptr) {
+    if constexpr (std::is_same_v<std::remove_const_t<Classes>, DenseClasses>) {
+      auto idx = static_cast<int64_t>(classes.index(ks));
+      const auto target = static_cast<int64_t>(classes.index(k));
+      for (;;) {
+        if (idx == target) return true;
+        if ((cls[idx] & 3u) == kOccupied) return false;
+        if (--budget < 0) return line_of_sight_clear(o, c, k, inv_r, classes);
+        if (tz < (ty < tx ? ty : tx)) {
+          idx += iz, tz += dz;
+        } else if (ty < tx) {
+          idx += iy, ty += dy;
+        } else {
+          idx += ix, tx += dx;
+        }
+      }
+    }
+  }
+  VoxelKey v = ks;
+  for (;;) {
+    if (v == k) return true;
+    if (classes(v) == kOccupied) return false;
+    if (--budget < 0) return line_of_sight_clear(o, c, k, inv_r, classes);
+    if (tz < (ty < tx ? ty : tx)) {
+      v.z += sz, tz += dz;
+    } else if (ty < tx) {
+      v.y += sy, ty += dy;
+    } else {
+      v.x += sx, tx += dx;
+    }
+  }
+}
+
+}  // namespace
+
+uint32_t GainEvaluator::Impl::weighted_classes() const {
+  const ExplorationWeights& w = config.weights;
+  return (w.unmapped != 0.0 ? 1u << kUnknown : 0u) | (w.free != 0.0 ? 1u << kFree : 0u) |
+         (w.occupied != 0.0 ? 1u << kOccupied : 0u);
+}
+
+// The shadow scan: every voxel whose centre is in the frustum and in V^E is visited once, row
+// by row, and decided by a bound or by its own line of sight.
+//
+// The bound. Before the scan, every occupied voxel B that can meet the frustum within d_max
+// is splatted into a small image of the camera's tangent plane: over the pixels its projected
+// bounding ball covers (a conservative rectangle, below; the whole image when the ball is not
+// in front of the camera), the image keeps the least distance d(B) from the camera to B's box.
+// If the line of sight to a voxel k (vsep::traverse from o to the centre c) is blocked by an
+// occupied B != k, the segment o -> c passes through B at some distance s < |c - o| from o, so
+// d(B) <= s, and the direction of c lies in B's projection, so in a pixel B covers. Hence
+// (i) when |c - o| <= the image's value b at c's pixel, no occupied voxel other than k lies on
+// the line of sight: k is visible without a walk; (ii) otherwise no occupied voxel lies on the
+// part of the line of sight nearer than b, so the walk starts at distance b (the stored value
+// is rounded down by 1e-6 relative, far more than float's rounding, and the walk starts
+// another 1e-6 r earlier). The walk (line_of_sight_clear_from) visits the reference's cells
+// beyond b, up to the order of exact edge crossings, so the counts are the definition's; the
+// bound only saves work. GainEvaluatorTestAccess::check_every_count turns both shortcuts off
+// (every voxel walked from o, the reference's walk itself), and the counts must not change
+// (tests/test_gains_maps.cpp). An occupied target always takes the walk (its own box is in the
+// image, nearer than c).
+//
+// Cost: one visit per voxel of the frustum (per row, the interval of centres inside is solved
+// from the four side planes and the range sphere, then checked with Frustum::contains at its
+// two ends, which is exact because the frustum is convex), a splat per occluder near the
+// frustum, and a short walk per voxel behind the nearest occluder of its pixel. Voxels of a
+// class with weight 0 are skipped when only the gain is wanted (class_mask).
+
+template <class Classes>
+ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, Classes& classes,
+                                                        const OccupiedIndex& occupied,
+                                                        const State4& xi, GainScratch& s,
+                                                        uint32_t class_mask) const {
+  ExplorationCounts counts;
+  if (sees_nothing(grid, xi) || class_mask == 0) return counts;
+  const Frustum frustum(config.camera, R_B_C, xi);
+  const Vec3d& o = xi.position;
+  const double r = grid.resolution();
+  const double range = config.camera.max_range_m;
+  const Eigen::Matrix3d Rt = frustum.R_W_C().transpose();  // world -> camera axes
+  const int w = image_w, h = image_h;
+  const double su = w / (2.0 * tan_h), sv = h / (2.0 * tan_v);  // pixels per tangent unit
+  float* const depth = s.min_depth.data();
+  std::fill(depth, depth + static_cast<std::ptrdiff_t>(w) * h,
+            std::numeric_limits<float>::infinity());
+
+  // Splat the occluders: each voxel's bounding ball (radius R = √3 r / 2, centre q in camera
+  // coordinates, q_z > R) projects into the rectangle |u - q_x/q_z| <= du, |v - q_y/q_z| <= dv
+  // with du = R sqrt(q_x² + q_z²) / (q_z (q_z - R)) (for a point q + δ, |δ| <= R:
+  // u - q_x/q_z = (δ_x q_z - q_x δ_z) / (q_z (q_z + δ_z)), Cauchy-Schwarz above, q_z + δ_z >=
+  // q_z - R below), dv alike; a ball not in front of the camera covers the whole image. The
+  // rectangle is widened by kSplatPad pixels against rounding.
+  const double half_r = 0.5 * r, half_diag = 0.5 * std::sqrt(3.0) * r;
+  constexpr double kSplatPad = 1e-6;
+  const double nh = 1.0 / std::sqrt(1.0 + tan_h * tan_h), nv = 1.0 / std::sqrt(1.0 + tan_v * tan_v);
+  const double reach_sq = (range + half_diag) * (range + half_diag);
+  const double reach_h = half_diag / nh, reach_v = half_diag / nv;  // the side planes' margins
+  // Rows of Rt as scalars (this loop runs per occluder).
+  const double r00 = Rt(0, 0), r01 = Rt(0, 1), r02 = Rt(0, 2), r10 = Rt(1, 0), r11 = Rt(1, 1),
+               r12 = Rt(1, 2), r20 = Rt(2, 0), r21 = Rt(2, 1), r22 = Rt(2, 2);
+  const Vec3d* const centres = occupied.centres.data();
+  for (const OccupiedIndex::Bucket& bucket : occupied.buckets) {
+    if (!frustum.may_intersect_ball(bucket.centre, bucket.radius + half_diag)) continue;
+    for (uint32_t j = bucket.begin; j < bucket.end; ++j) {
+      // Frustum::may_intersect_ball on the voxel's ball, in camera coordinates.
+      const double wx = centres[j].x() - o.x(), wy = centres[j].y() - o.y(),
+                   wz = centres[j].z() - o.z();
+      if (wx * wx + wy * wy + wz * wz > reach_sq) continue;
+      const double qz = r20 * wx + r21 * wy + r22 * wz;
+      const double qx = r00 * wx + r01 * wy + r02 * wz;
+      if (tan_h * qz - qx < -reach_h || tan_h * qz + qx < -reach_h) continue;
+      const double qy = r10 * wx + r11 * wy + r12 * wz;
+      if (tan_v * qz - qy < -reach_v || tan_v * qz + qy < -reach_v) continue;
+      const double bx = std::max(std::abs(wx) - half_r, 0.0),
+                   by = std::max(std::abs(wy) - half_r, 0.0),
+                   bz = std::max(std::abs(wz) - half_r, 0.0);
+      const double d_box_sq = bx * bx + by * by + bz * bz;  // from o to the voxel's box
+      if (d_box_sq > range * range) continue;               // it can only block beyond d_max
+      int x0 = 0, x1 = w - 1, y0 = 0, y1 = h - 1;
+      if (qz > 1.01 * half_diag) {
+        const double inv_z = 1.0 / qz;
+        const double k = half_diag * inv_z / (qz - half_diag);
+        const double uc = qx * inv_z + tan_h, vc = qy * inv_z + tan_v;
+        const double du = k * std::sqrt(qx * qx + qz * qz), dv = k * std::sqrt(qy * qy + qz * qz);
+        const double fx0 = (uc - du) * su - kSplatPad, fx1 = (uc + du) * su + kSplatPad;
+        const double fy0 = (vc - dv) * sv - kSplatPad, fy1 = (vc + dv) * sv + kSplatPad;
+        if (fx1 < 0.0 || fy1 < 0.0 || fx0 >= w || fy0 >= h) continue;  // off the image
+        // Pixel of t = u + tan: floor(t s), clamped to the image.
+        x0 = fx0 <= 0.0 ? 0 : static_cast<int>(fx0);
+        x1 = std::min(w - 1, static_cast<int>(fx1));
+        y0 = fy0 <= 0.0 ? 0 : static_cast<int>(fy0);
+        y1 = std::min(h - 1, static_cast<int>(fy1));
+      }
+      // Rounded down by 1e-6 relative, far more than float's rounding.
+      const auto d = static_cast<float>(std::sqrt(d_box_sq) * (1.0 - 1e-6));
+      float* row = depth + static_cast<std::ptrdiff_t>(y0) * w;
+      for (int y = y0; y <= y1; ++y, row += w)
+        for (int x = x0; x <= x1; ++x)
+          if (d < row[x]) row[x] = d;
+    }
+  }
+
+  // Scan the frustum's voxels inside V^E, as the reference enumerates them (centres in the
+  // frustum's bounding box), a row along x at a time.
+  const VoxelKey bmin = grid.bounds_min_key(), bmax = grid.bounds_max_key();
+  const Aabb fbox = frustum.bounding_box();
+  VoxelKey lo, hi;
+  for (int i = 0; i < 3; ++i) {
+    (&lo.x)[i] = std::max(static_cast<int32_t>(std::ceil(fbox.min[i] / r - 0.5)), (&bmin.x)[i]);
+    (&hi.x)[i] = std::min(static_cast<int32_t>(std::floor(fbox.max[i] / r - 0.5)), (&bmax.x)[i]);
+    if ((&lo.x)[i] > (&hi.x)[i]) return counts;
+  }
+  const double inv_r = grid.inv_resolution();
+  const double range_sq = range * range;
+  const bool walk_all = check_every_count;
+  uint32_t n[3] = {0, 0, 0};
+  constexpr double kRowEps = 1e-9;  // m
+  auto inside = [&](int32_t x, int32_t y, int32_t z) {
+    return frustum.contains(grid.center_of(VoxelKey{x, y, z}));
+  };
+  // A row's centres, relative to o, are (x, cy, cz) with camera coordinates q = x a + cy b +
+  // cz e (a, b, e the columns of Rt). Inside the frustum: g_i . q >= 0 for the image plane and
+  // the four side planes, i.e. alpha_i + beta_i x >= 0, and x^2 <= d^2 - cy^2 - cz^2.
+  const Vec3d a = Rt.col(0), b = Rt.col(1), e = Rt.col(2);
+  const Vec3d g[5] = {{0.0, 0.0, 1.0},
+                      {-1.0, 0.0, tan_h},
+                      {1.0, 0.0, tan_h},
+                      {0.0, -1.0, tan_v},
+                      {0.0, 1.0, tan_v}};
+  double beta[5], inv_beta[5], gb[5], ge[5];
+  for (int i = 0; i < 5; ++i) {
+    beta[i] = g[i].dot(a);
+    inv_beta[i] = beta[i] != 0.0 ? 1.0 / beta[i] : 0.0;
+    gb[i] = g[i].dot(b);
+    ge[i] = g[i].dot(e);
+  }
+  // The frustum lies in the pyramid of o and its four corners at depth d_max; a slice's rows
+  // are limited to the y-extent of the pyramid's section, where its 8 edges cross the slice.
+  Vec3d corner[4];
+  for (int i = 0; i < 4; ++i)
+    corner[i] = o + frustum.R_W_C() * Vec3d(((i & 1) != 0 ? tan_h : -tan_h) * range,
+                                            ((i & 2) != 0 ? tan_v : -tan_v) * range, range);
+  const Vec3d* const edges[8][2] = {{&o, &corner[0]},         {&o, &corner[1]},
+                                    {&o, &corner[2]},         {&o, &corner[3]},
+                                    {&corner[0], &corner[1]}, {&corner[1], &corner[3]},
+                                    {&corner[3], &corner[2]}, {&corner[2], &corner[0]}};
+  const uint8_t* const dense_cls = dense_classes(classes);
+  for (int32_t z = lo.z; z <= hi.z; ++z) {
+    const double wz = (z + 0.5) * r, cz = wz - o.z();
+    if (cz * cz > range_sq) continue;
+    double ymin = std::numeric_limits<double>::infinity(), ymax = -ymin;
+    for (const auto& edge : edges) {
+      const Vec3d &p = *edge[0], &q = *edge[1];
+      if ((p.z() - wz) * (q.z() - wz) > 0.0) continue;
+      if (p.z() == q.z()) {
+        ymin = std::min({ymin, p.y(), q.y()}), ymax = std::max({ymax, p.y(), q.y()});
+      } else {
+        const double y = p.y() + (wz - p.z()) / (q.z() - p.z()) * (q.y() - p.y());
+        ymin = std::min(ymin, y), ymax = std::max(ymax, y);
+      }
+    }
+    if (ymin > ymax) continue;
+    // One row of margin each side: the rows' own intervals are exact.
+    const int32_t y_first = std::max(lo.y, floor_to_int(ymin * inv_r - 0.5));
+    const int32_t y_last = std::min(hi.y, ceil_to_int(ymax * inv_r - 0.5));
+    for (int32_t y = y_first; y <= y_last; ++y) {
+      const double cy = (y + 0.5) * r - o.y();
+      const double rest = range_sq - cz * cz - cy * cy;
+      if (rest < 0.0) continue;
+      const double root = std::sqrt(rest);
+      double xa = -root, xb = root;
+      for (int i = 0; i < 5; ++i) {
+        const double alpha = cy * gb[i] + cz * ge[i];
+        if (beta[i] > 0.0) {
+          xa = std::max(xa, -alpha * inv_beta[i]);
+        } else if (beta[i] < 0.0) {
+          xb = std::min(xb, -alpha * inv_beta[i]);
+        } else if (alpha < 0.0) {
+          xb = xa - 1.0;
+        }
+      }
+      if (xa > xb + kRowEps) continue;
+      // Centres inside [xa, xb] by more than kRowEps are inside (the rounding of the two
+      // computations is ~1e-15 m); Frustum::contains decides the ends, which is exact because
+      // the centres inside form an interval (the frustum is convex).
+      auto cx = [&](int32_t x) { return (x + 0.5) * r - o.x(); };
+      int32_t x0 = std::max(lo.x, ceil_to_int((xa + o.x()) * inv_r - 0.5));
+      int32_t x1 = std::min(hi.x, floor_to_int((xb + o.x()) * inv_r - 0.5));
+      while (x0 <= x1 && cx(x0) < xa + kRowEps && !inside(x0, y, z))
+        ++x0;
+      while (x1 >= x0 && cx(x1) > xb - kRowEps && !inside(x1, y, z))
+        --x1;
+      while (x0 > lo.x && cx(x0 - 1) >= xa - kRowEps && inside(x0 - 1, y, z))
+        --x0;
+      while (x1 < hi.x && cx(x1 + 1) <= xb + kRowEps && inside(x1 + 1, y, z))
+        ++x1;
+      // Decides the voxel (x, y, z) of class cls.
+      auto decide = [&](int32_t x, uint32_t cls) {
+        const VoxelKey k{x, y, z};
+        const Vec3d c = grid.center_of(k);  // as the reference computes it
+        const Vec3d d = c - o;
+        const Vec3d q = Rt * d;  // z_C > 0 inside the frustum
+        const double inv_z = 1.0 / q.z();
+        const int px = std::clamp(static_cast<int>((q.x() * inv_z + tan_h) * su), 0, w - 1);
+        const int py = std::clamp(static_cast<int>((q.y() * inv_z + tan_v) * sv), 0, h - 1);
+        const double bound = depth[static_cast<std::ptrdiff_t>(py) * w + px];
+        const double dist_sq = d.squaredNorm();
+        if (!walk_all && dist_sq <= bound * bound) {
+          ++n[cls];
+          return;
+        }
+        const bool clear = walk_all
+                               ? line_of_sight_clear(o, c, k, inv_r, classes)
+                               : line_of_sight_clear_from(o, c, k, std::max(0.0, bound - 1e-6 * r),
+                                                          std::sqrt(dist_sq), inv_r, classes);
+        if (clear) ++n[cls];
+      };
+      // The row's part in the dense copy, if any; every voxel outside it is unknown.
+      int32_t xs = x1 + 1, xe = x1;  // dense part [xs, xe]; empty by default
+      const uint8_t* row = nullptr;  // row[i]: the voxel x = row_x + i
+      int32_t row_x = 0;
+      if constexpr (std::is_same_v<std::remove_const_t<Classes>, DenseClasses>) {
+        if (dense_cls != nullptr && static_cast<uint32_t>(y - classes.lo.y) < classes.ny &&
+            static_cast<uint32_t>(z - classes.lo.z) < classes.nz) {
+          xs = std::max(x0, classes.lo.x);
+          xe = std::min(x1, classes.lo.x + static_cast<int32_t>(classes.nx) - 1);
+          row = dense_cls + classes.index(VoxelKey{classes.lo.x, y, z});
+          row_x = classes.lo.x;
+        }
+      }
+      if (row == nullptr) {
+        for (int32_t x = x0; x <= x1; ++x) {
+          const uint32_t cls = classes(VoxelKey{x, y, z});
+          if ((class_mask >> cls & 1u) != 0) decide(x, cls);
+        }
+        continue;
+      }
+      const bool unknown_counts = (class_mask & 1u << kUnknown) != 0;
+      if (unknown_counts)
+        for (int32_t x = x0; x < std::min(xs, x1 + 1); ++x)
+          decide(x, kUnknown);
+      for (int32_t x = xs; x <= xe; ++x) {
+        const uint32_t cls = row[x - row_x] & 3u;
+        if ((class_mask >> cls & 1u) != 0) decide(x, cls);
+      }
+      if (unknown_counts)
+        for (int32_t x = std::max(xe + 1, x0); x <= x1; ++x)
+          decide(x, kUnknown);
+    }
+  }
+  counts.unknown = n[kUnknown];
+  counts.free = n[kFree];
+  counts.occupied = n[kOccupied];
+  return counts;
+}
+
 /// The salient points of the grid (occupied, labelled salient), grouped by block.
 void collect_salient(const VoxelGrid& grid, SalientIndex& out) {
   out.points.clear();
@@ -698,10 +1120,14 @@ void GainEvaluatorTestAccess::check_every_count(GainEvaluator& evaluator, bool o
 }
 
 struct PreparedGrid::Data {
-  explicit Data(const VoxelGrid& g) : grid(&g), classes(g) { collect_salient(g, salient); }
+  explicit Data(const VoxelGrid& g) : grid(&g), classes(g) {
+    collect_salient(g, salient);
+    occupied.build(g);
+  }
   const VoxelGrid* grid;
   DenseClasses classes;
   SalientIndex salient;
+  OccupiedIndex occupied;
 };
 
 PreparedGrid::PreparedGrid(const VoxelGrid& grid) : data_(std::make_unique<Data>(grid)) {}
@@ -715,7 +1141,11 @@ const VoxelGrid& PreparedGrid::grid() const {
 ExplorationCounts GainEvaluator::exploration_counts(const VoxelGrid& grid, const State4& xi) const {
   impl_->check(grid);
   AccessorClasses classes(grid);
-  return impl_->exploration(grid, classes, xi, impl_->scratch.local());
+  GainScratch& s = impl_->scratch.local();
+  if (impl_->config.exploration_kernel == ExplorationKernel::kRays)
+    return impl_->exploration(grid, classes, xi, s);
+  s.occupied.build(grid);
+  return impl_->exploration_scan(grid, classes, s.occupied, xi, s, 7u);
 }
 
 double GainEvaluator::exploration_gain(const VoxelGrid& grid, const State4& xi) const {
@@ -762,14 +1192,22 @@ void GainEvaluator::exploration_gains(const PreparedGrid& prepared, std::span<co
   check_sizes(xi, out);
   const Impl& impl = *impl_;
   const DenseClasses& dense = prepared.data_->classes;
+  const OccupiedIndex& occupied = prepared.data_->occupied;
+  const bool rays = impl.config.exploration_kernel == ExplorationKernel::kRays;
+  const uint32_t mask = impl.weighted_classes();  // a class of weight 0 adds nothing
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, xi.size()),
       [&](const tbb::blocked_range<std::size_t>& range) {
         GainScratch& s = impl.scratch.local();
         AccessorClasses hashed(grid);
         for (std::size_t i = range.begin(); i < range.end(); ++i) {
-          const ExplorationCounts n = dense.dense ? impl.exploration(grid, dense, xi[i], s)
-                                                  : impl.exploration(grid, hashed, xi[i], s);
+          ExplorationCounts n;
+          if (rays)
+            n = dense.dense ? impl.exploration(grid, dense, xi[i], s)
+                            : impl.exploration(grid, hashed, xi[i], s);
+          else
+            n = dense.dense ? impl.exploration_scan(grid, dense, occupied, xi[i], s, mask)
+                            : impl.exploration_scan(grid, hashed, occupied, xi[i], s, mask);
           out[i] = exploration_volume(n, impl.config.weights, impl.config.resolution_m);
         }
       });

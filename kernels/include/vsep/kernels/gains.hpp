@@ -8,7 +8,18 @@
 // bounds V^E (an unknown voxel outside V^E is not explorable and counts nothing), and a
 // line of sight on which no occupied voxel lies before it. Unknown voxels do not block
 // (NBVP); a voxel never blocks itself, so the first occupied voxel along a ray is counted.
-// Visibility is a fixed ray set (ray_set.hpp, every voxel centre in the frustum is entered
+// Two kernels decide visibility (GainConfig::exploration_kernel):
+//  - kShadowScan (default): every voxel whose centre is in the frustum and in V^E is visited
+//    once, row by row (the row's interval inside the frustum is solved, its ends checked with
+//    Frustum::contains). Before that, every occupied voxel near the frustum is splatted into a
+//    21 x 12 image of the camera plane (Table I), which keeps per pixel a lower bound of the
+//    distance to any occupied voxel seen through it. A voxel nearer than its pixel's bound is
+//    visible; any other voxel walks its own line of sight from the bound on (no occupied voxel
+//    lies nearer). The counts are the definition's (up to the order of exact edge crossings):
+//    on the fixed maps (tests/test_gains_maps.cpp, 200 viewpoints each) they equal the
+//    reference's at 200 of 200 viewpoints on all four maps. With only the gain wanted
+//    (batched calls), classes of weight 0 are not visited.
+//  - kRays: a fixed ray set (ray_set.hpp, every voxel centre in the frustum is entered
 // by a ray) marched with the DDA through the grid and cut at the first occupied voxel. Each
 // voxel is decided once per viewpoint (a per-thread stamped visited set). A ray counts the
 // voxels it enters until it has passed through the 3x3x3 neighbourhood of an occupied voxel:
@@ -19,11 +30,12 @@
 // unblocked ray follows (a gap narrower than the ray spacing). Near the camera, where tens of
 // rays cross every voxel, the kernel first enumerates the voxels within 1 m: when no occupied
 // voxel lies there, it counts the eligible ones directly and starts the rays just inside the
-// edge of that clear ball. The exhaustive
-// definition (every voxel centre tested with its own line of sight, NBVP's method) is in
-// tests/support/gain_reference.hpp. On the fixed maps (tests/test_gains_maps.cpp, 200
-// viewpoints each) the counts equal the reference's at 186-191 of 200 viewpoints, the worst
-// relative error of a gain is 0.57 % and the mean at most 0.05 %.
+// edge of that clear ball. On the fixed maps the counts equal the reference's at 186-191 of
+// 200 viewpoints, the worst relative error of a gain is 0.57 % and the mean at most 0.05 %.
+// It is about 2.5x slower than the shadow scan (bench/README.md) and kept as the issue's
+// ray-set design and as a second, independent implementation.
+// The exhaustive definition (every voxel centre tested with its own line of sight, NBVP's
+// method) is in tests/support/gain_reference.hpp.
 //
 // Saliency gain of a vertex, eq. (11): Σ_m S_m exp(-τ z_m² / (f_x f_y)) over the voxels m
 // that are occupied, labelled salient (not inhibited), have their centre in the frustum, and
@@ -45,9 +57,11 @@
 // and may be called concurrently from any threads. Each thread gets its own scratch (the
 // visited set and ray buffers), created on its first call and kept for the evaluator's
 // lifetime, so once those buffers have grown to the largest viewpoint's needs no call
-// allocates (a saliency batch allocates its candidate list once per batch). The scratch of a
+// allocates (a saliency batch allocates its candidate list once per batch; a single
+// shadow-scan call on a VoxelGrid refills its per-thread list of occupied voxels). The scratch of a
 // thread is a cube of (2 d/r + 5)^3 4-byte stamps: 470 kB at Table I (r = 0.2 m,
-// d_max = 4.5 m), 3.4 MB at r = 0.1 m, plus the visited list (24 B per voxel). The grid must
+// d_max = 4.5 m), 3.4 MB at r = 0.1 m, plus the visited list (24 B per voxel) and the
+// shadow scan's image (at most 256 x 256 floats). The grid must
 // not be mutated during a call (VoxelGrid's reader/writer contract). Batched calls run a
 // tbb::parallel_for across viewpoints; run them inside a tbb::task_arena to bound the threads. A
 // viewpoint's evaluation never waits on TBB, so a thread's scratch is never used by two evaluations
@@ -79,12 +93,20 @@ struct ExplorationWeights {
   double free = 0.0;
 };
 
+/// How the exploration kernel decides visibility (the header comment has both).
+enum class ExplorationKernel {
+  kShadowScan,  // default: every voxel of the frustum once, a conservative depth bound, the
+                // line of sight where the bound cannot decide: the definition exactly
+  kRays,        // the ray set marched through the grid (misses gaps narrower than its spacing)
+};
+
 struct GainConfig {
   CameraModel camera;          // FoV [a_v, a_h], pitch η^m, range d_max^planner
   double resolution_m = 0.2;   // r of the grids evaluated (the ray set depends on it)
   ExplorationWeights weights;  // defaults (1, 0, 0): unmapped volume
-  double tau = 1e5;            // τ, eq. (11)
-  double fx = 704.58;          // focal lengths in pixels, eq. (11) (1280 x 720 camera)
+  ExplorationKernel exploration_kernel = ExplorationKernel::kShadowScan;
+  double tau = 1e5;    // τ, eq. (11)
+  double fx = 704.58;  // focal lengths in pixels, eq. (11) (1280 x 720 camera)
   double fy = 705.71;
 };
 
@@ -127,10 +149,11 @@ inline constexpr double kExplorationLambda = 0.5;  // λ, Table I
 
 class GainEvaluator;
 
-/// For tests only: makes the exploration kernel skip its clear near field and treat every ray
-/// as having passed near an occupied voxel, so that every voxel a ray reaches is decided by
-/// its own line of sight. The counts must not change (that is the kernel's correctness
-/// argument, gains.cpp); the kernel is several times slower. Not thread-safe against concurrent
+/// For tests only: makes the exploration kernels decide every voxel by its own line of sight
+/// walked from the camera. Rays: no clear near field, every ray treated as having passed near
+/// an occupied voxel. Shadow scan: the depth bound is not used. The counts must not change
+/// (that is each kernel's correctness argument, gains.cpp); the kernels are several times
+/// slower. Not thread-safe against concurrent
 /// calls on the same evaluator.
 struct GainEvaluatorTestAccess {
   static void check_every_count(GainEvaluator& evaluator, bool on);
@@ -145,7 +168,8 @@ struct GainEvaluatorTestAccess {
 /// plan, as KernelGainSource does, not once per batch. A box larger than 64 MiB is not
 /// copied (the kernels then use the hash map, same results).
 /// Memory: 1 byte per voxel (its class and whether an occupied voxel is next to it) of the
-/// bounding box of the allocated blocks grown by one voxel.
+/// bounding box of the allocated blocks grown by one voxel, and 24 B per occupied voxel (the
+/// shadow scan's occluders, grouped by 4^3 brick).
 /// Lifetime: keeps a pointer to the grid, which must outlive it and must not change while it
 /// is used (the copy is not refreshed). Immutable after construction: share between threads.
 class PreparedGrid {
