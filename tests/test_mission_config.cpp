@@ -144,6 +144,8 @@ TEST(MissionConfigFile, BadFilesNameFileLineAndKey) {
        "planner.saliency_driven.yaw_candidates: must be in [1, 360] (got 0)"},
       {"planner:\n  saliency:\n    yaw_candidates: 2.5\n",
        "planner.saliency.yaw_candidates: expected an integer"},
+      {"gains:\n  exploration_kernel: octree\n",
+       "gains.exploration_kernel: expected scan or rays (got 'octree')"},
       {"mission: [1, 2\n", "not valid YAML"},
       {"planner:\n  exploration:\n    n_min: 10\n    n_min: 12\n", "duplicate key 'n_min'"},
   };
@@ -166,8 +168,11 @@ TEST(MissionConfigOverrides, SetValuesAsAFileWould) {
   const MissionConfig c = io::apply_overrides(
       sim, {"planner.saliency.n_max=300", "camera.fov_deg=[50, 80]", "map.resolution_m=0.2",
             "planner.saliency.budget.mode=fixed_ratio", "planner.saliency.yaw_candidates=8",
-            "planner.saliency_driven.yaw_candidates=12"});
+            "planner.saliency_driven.yaw_candidates=12", "gains.exploration_kernel=rays"});
   EXPECT_EQ(c.engine.planner.saliency.n_max, 300);
+  EXPECT_EQ(c.engine.gains.exploration_kernel, ExplorationKernel::kRays);
+  EXPECT_EQ(sim.engine.gains.exploration_kernel, ExplorationKernel::kShadowScan);  // default
+  EXPECT_NE(io::to_yaml(c).find("exploration_kernel: rays"), std::string::npos);
   EXPECT_EQ(c.engine.planner.saliency.yaw_candidates, 8);
   EXPECT_EQ(c.engine.planner.saliency_driven.yaw_candidates, 12);
   EXPECT_EQ(sim.engine.planner.saliency.yaw_candidates, 1);  // the default: one random yaw

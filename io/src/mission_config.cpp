@@ -158,8 +158,17 @@ class Reader : public detail::YamlReader<ConfigFileError> {
   }
 
   void gains(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
-    expect_map(n, p, {"tau", "weights"});
+    expect_map(n, p, {"tau", "weights", "exploration_kernel"});
     opt(n, p, "tau", [&](const auto& v, const auto& q) { c.engine.gains.tau = positive(v, q); });
+    opt(n, p, "exploration_kernel", [&](const auto& v, const auto& q) {
+      const std::string s = string(v, q);
+      if (s == "scan")
+        c.engine.gains.exploration_kernel = ExplorationKernel::kShadowScan;
+      else if (s == "rays")
+        c.engine.gains.exploration_kernel = ExplorationKernel::kRays;
+      else
+        fail(v, q, "expected scan or rays (got '" + s + "')");
+    });
     opt(n, p, "weights", [&](const auto& v, const auto& q) {
       const auto w = numbers(v, q, 3);
       c.engine.gains.weights = {w[0], w[1], w[2]};
@@ -397,6 +406,8 @@ std::string to_yaml(const MissionConfig& c) {
   e << YAML::Key << "weights" << YAML::Value << YAML::Flow << YAML::BeginSeq
     << c.engine.gains.weights.unmapped << c.engine.gains.weights.occupied
     << c.engine.gains.weights.free << YAML::EndSeq;
+  e << YAML::Key << "exploration_kernel" << YAML::Value
+    << (c.engine.gains.exploration_kernel == ExplorationKernel::kRays ? "rays" : "scan");
   e << YAML::EndMap;
   e << YAML::Key << "planner" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "velocity_m_s" << YAML::Value << pc.motion.v_t_m_s;

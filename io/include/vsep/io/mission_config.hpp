@@ -15,7 +15,9 @@
 //             the unit of beta, DESIGN.md), pixel_stride, processing_scale,
 //             keep_top_fraction, source (model | scene_labels: the simulator supplies the
 //             scene's ground truth as the saliency image, an ablation; sim::SaliencySource)
-//   gains:    tau, weights [unmapped, occupied, free]
+//   gains:    tau, weights [unmapped, occupied, free], exploration_kernel (scan | rays: the
+//             exploration gain's visibility, GainConfig::exploration_kernel; both count the
+//             same voxels up to the ray set's misses, scan is the default and faster)
 //   planner:  velocity_m_s, yaw_rate_deg_s, collision_box_m [x, y, z],
 //             exploration {n_min, n_max, edge_length_m, lambda, min_gain_voxels},
 //             saliency {n_max, n_hard_max, local_set_radius_m, min_edge_length_m,
