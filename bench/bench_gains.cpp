@@ -8,7 +8,9 @@
 // from sample_free_viewpoints(map, 650, 150500) (150 + 500: Table I's N^E_max + N^S_max),
 // Table I's camera (FoV [55°, 85°], 17.5° down, d_max^planner 4.5 m) at the map's r.
 // One iteration evaluates all 650 viewpoints; times are wall-clock (UseRealTime).
-//   vsep          GainEvaluator batch call in a tbb::task_arena of 2 threads
+//   vsep          GainEvaluator batch call in a tbb::task_arena of 2 threads (the default
+//                 exploration kernel, the shadow scan)
+//   vsep_rays     the same with ExplorationKernel::kRays (the ray-set kernel)
 //   reference     tests/support/gain_reference (one line of sight per voxel), 1 thread
 //   octomap_nbvp  tests/support/nbvp_octomap (NBVP's gain() on an OcTree), 1 thread
 //   octomap_nbvp_released  the same with the released code's per-voxel overheads
@@ -18,6 +20,8 @@
 // BM_ExplorationGainScaling/<impl>/<r in mm>: the same room generated at r = 0.2 and 0.1 m
 // (gain_maps.hpp), on the first 40 of those viewpoints that are free in both maps, for the
 // (d/r)^4 claim of the paper's §IV-C; its time per viewpoint is the ms/iteration divided by 40.
+// vsep_1thread is the batch call on a PreparedGrid built outside the timing (as the planner
+// builds one per plan), in a 1-thread arena.
 
 #include <benchmark/benchmark.h>
 #include <tbb/task_arena.h>
@@ -49,6 +53,7 @@ struct Fixture {
   std::unique_ptr<VoxelGrid> grid;
   GainConfig config;
   std::unique_ptr<GainEvaluator> eval;
+  std::unique_ptr<GainEvaluator> eval_rays;  // ExplorationKernel::kRays
   std::vector<State4> xi;
   std::unique_ptr<octomap::OcTree> tree;
   std::unique_ptr<test::NbvpOctomapGain> nbvp;
@@ -65,6 +70,9 @@ Fixture make_fixture(VoxelGrid grid, std::vector<State4> xi) {
   f.grid = std::make_unique<VoxelGrid>(std::move(grid));
   f.config = test::table_i_gain_config(f.grid->resolution());
   f.eval = std::make_unique<GainEvaluator>(f.config);
+  GainConfig rays = f.config;
+  rays.exploration_kernel = ExplorationKernel::kRays;
+  f.eval_rays = std::make_unique<GainEvaluator>(rays);
   f.xi = std::move(xi);
   f.tree = test::to_octree(*f.grid);
   f.nbvp = std::make_unique<test::NbvpOctomapGain>(*f.tree, *f.grid, f.config);
@@ -106,6 +114,11 @@ tbb::task_arena& arena() {
   return a;
 }
 
+tbb::task_arena& one_thread() {
+  static tbb::task_arena a(1);
+  return a;
+}
+
 /// Wall time per iteration of each run, by benchmark name, for BM_GainRatios.
 std::map<std::string, std::vector<double>>& timings() {
   static std::map<std::string, std::vector<double>> t;
@@ -128,6 +141,15 @@ void BM_ExplorationGain_vsep(benchmark::State& state) {
   std::vector<double> out(f.xi.size());
   timed(state, "explo_vsep", f.xi.size(), [&] {
     arena().execute([&] { f.eval->exploration_gains(*f.grid, f.xi, out); });
+    benchmark::DoNotOptimize(out.data());
+  });
+}
+
+void BM_ExplorationGain_vsep_rays(benchmark::State& state) {
+  const Fixture& f = fixture();
+  std::vector<double> out(f.xi.size());
+  timed(state, "explo_vsep_rays", f.xi.size(), [&] {
+    arena().execute([&] { f.eval_rays->exploration_gains(*f.grid, f.xi, out); });
     benchmark::DoNotOptimize(out.data());
   });
 }
@@ -202,6 +224,8 @@ void BM_GainRatios(benchmark::State& state) {
   };
   ratio("explo_octomap_nbvp_over_vsep", "explo_octomap", "explo_vsep", 100);
   ratio("explo_reference_over_vsep", "explo_reference", "explo_vsep", 0);
+  ratio("explo_vsep_rays_over_vsep", "explo_vsep_rays", "explo_vsep", 0);
+  ratio("explo_octomap_nbvp_over_vsep_rays", "explo_octomap", "explo_vsep_rays", 0);
   ratio("explo_octomap_released_over_vsep", "explo_octomap_released", "explo_vsep", 0);
   ratio("saliency_reference_over_vsep", "sal_reference", "sal_vsep", 20);
 }
@@ -210,13 +234,15 @@ void BM_ExplorationGainScaling(benchmark::State& state, int impl) {
   const int r_mm = static_cast<int>(state.range(0));
   const Fixture& f = scaling_fixture(r_mm);
   std::vector<double> out(f.xi.size());
+  // The planner's path: the grid prepared once per plan (not timed), a batch of viewpoints.
+  const PreparedGrid prepared(*f.grid);
   double sum = 0.0;
   static const char* const kImpl[] = {"vsep1", "reference", "octomap"};
   timed(state, std::string("scaling_") + kImpl[impl] + "_" + std::to_string(r_mm), f.xi.size(),
         [&] {
           if (impl == 0) {  // one thread: the scaling of the kernel, not of the thread pool
-            for (const State4& s : f.xi)
-              sum += f.eval->exploration_gain(*f.grid, s);
+            one_thread().execute([&] { f.eval->exploration_gains(prepared, f.xi, out); });
+            sum += out[0];
           } else if (impl == 1) {
             for (const State4& s : f.xi)
               sum += test::reference_exploration_gain(*f.grid, f.config, s);
@@ -230,6 +256,10 @@ void BM_ExplorationGainScaling(benchmark::State& state, int impl) {
 
 BENCHMARK(BM_ExplorationGain_vsep)
     ->Name("BM_ExplorationGain/vsep")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExplorationGain_vsep_rays)
+    ->Name("BM_ExplorationGain/vsep_rays")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExplorationGain_reference)
