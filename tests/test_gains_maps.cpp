@@ -10,9 +10,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <numbers>
 #include <random>
 
 #include "support/gain_maps.hpp"
@@ -193,6 +195,43 @@ TEST_P(GainMaps, CountsAreUnchangedWhenEveryReachedVoxelIsWalked) {
     EXPECT_EQ(a, b);
     EXPECT_GT(nonzero, kViewpoints / 2);
   }
+}
+
+// Viewpoints on the voxel lattice (centres and corners) looking along the axes: rows of voxel
+// centres then lie in a side plane of the frustum up to rounding (e.g. Table I's lower plane is
+// at 45 degrees), where the scan's row intervals must not be trusted blindly. Also the batch
+// path with every class weighted (the mask path of all three classes).
+TEST_P(GainMaps, ShadowScanEqualsTheReferenceOnTheLatticeAtAxisYaws) {
+  const VoxelGrid& grid = *grid_;
+  GainConfig config = config_;
+  config.weights = {1.0, 1.0, 1.0};
+  const GainEvaluator eval(config);
+  const double r = grid.resolution();
+  std::vector<State4> xi;
+  for (const State4& s : test::sample_free_viewpoints(grid, 40, kSeed + 3)) {
+    for (const double shift : {0.0, 0.5}) {  // corners, centres
+      State4 v = s;
+      for (int a = 0; a < 3; ++a)
+        v.position[a] = (std::floor(s.position[a] / r) + shift) * r;
+      if (grid.state(v.position) != VoxelState::kFree) continue;
+      for (const double yaw : {0.0, 0.5 * std::numbers::pi, -0.5 * std::numbers::pi,
+                               std::numbers::pi, 0.25 * std::numbers::pi}) {
+        v.yaw_rad = yaw;
+        xi.push_back(v);
+      }
+    }
+  }
+  ASSERT_GT(xi.size(), 100u);
+  std::vector<double> batch(xi.size());
+  eval.exploration_gains(PreparedGrid(grid), xi, batch);
+  std::size_t nonzero = 0;
+  for (std::size_t i = 0; i < xi.size(); ++i) {
+    const ExplorationCounts r_counts = test::reference_exploration_counts(grid, config, xi[i]);
+    EXPECT_EQ(eval.exploration_counts(grid, xi[i]), r_counts) << i;
+    EXPECT_EQ(batch[i], exploration_volume(r_counts, config.weights, r)) << i;
+    nonzero += r_counts.total() > 0 ? 1 : 0;
+  }
+  EXPECT_GT(nonzero, xi.size() / 2);
 }
 
 TEST_P(GainMaps, OctomapNbvpBaselineAgreesWithTheReference) {

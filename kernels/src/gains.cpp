@@ -294,9 +294,14 @@ bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, doub
 
 /// The same on the dense copy: the same walk (detail::DdaWalk's set-up, arithmetic and tie
 /// order, so the same voxels), with the per-axis state in scalars and an index into the box
-/// stepped instead of a key built and range-tested per voxel.
+/// stepped instead of a key built and range-tested per voxel. With t_skip > 0 the voxels the
+/// walk enters at a segment parameter t < t_skip are not read (the caller knows that none of
+/// them is occupied): each axis first takes its own face crossings below t_skip. Every axis's
+/// parameters come from its own additions only, and the walk takes crossings in the order of
+/// their parameters, so the state reached is exactly the walk's after all crossings below
+/// t_skip, bit for bit, and the rest of the walk is unchanged.
 bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, double inv_r,
-                         const DenseClasses& classes) {
+                         const DenseClasses& classes, double t_skip = 0.0) {
   const detail::DdaWalk w(o, c, inv_r);
   const VoxelKey start = w.current();
   // Both ends in the box, hence the whole walk (the box is convex); else the generic walk.
@@ -314,6 +319,14 @@ bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, doub
   double tx = w.t_max[0], ty = w.t_max[1], tz = w.t_max[2];
   const double dx = w.t_delta[0], dy = w.t_delta[1], dz = w.t_delta[2];
   constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (t_skip > 0.0) {  // as the loop below steps, per axis (an axis at its end key has t = inf)
+    while (tx < t_skip)
+      idx += sx, tx = --lx == 0 ? kInf : tx + dx;
+    while (ty < t_skip)
+      idx += sy, ty = --ly == 0 ? kInf : ty + dy;
+    while (tz < t_skip)
+      idx += sz, tz = --lz == 0 ? kInf : tz + dz;
+  }
   for (;;) {
     if (idx == target) return true;
     if ((cls[idx] & 3u) == kOccupied) return false;
@@ -402,7 +415,7 @@ struct GainEvaluator::Impl {
   /// a voxel subtends at d_max (r / d_max), at most kMaxImageSide per side. Pixel sizes of 0.5,
   /// 1, 2 and 3 measured 466 k, 429 k, 418 k, 416 k instructions per viewpoint on
   /// box_room_half (callgrind, an earlier version of the splat): coarse pixels cost walks,
-  /// fine ones the splat's writes; 21 x 12 pixels at Table I.
+  /// fine ones the splat's writes; 21 x 12 pixels at Table I and r = 0.2 m.
   static constexpr double kPixelVoxelAngles = 2.0;
   static constexpr int kMaxImageSide = 256;
   static int image_side(double half_extent, double resolution_m, double range_m) {
@@ -656,73 +669,6 @@ inline const uint8_t* dense_classes(const AccessorClasses&) {
 
 }  // namespace
 
-namespace {
-
-/// The line of sight from o to the centre c of k (at distance dist_m) from the distance s0_m
-/// on: false at the first occupied voxel other than k. The voxels are those of the segment
-/// from o + s0_m (c - o) / dist_m to c, walked as vsep::traverse walks (the same set-up per
-/// axis, ties x before y before z); they are the part of traverse's walk from o that lies
-/// beyond s0_m, up to the order of exact edge crossings. On the dense copy, the index into
-/// the box is stepped when both ends are inside it (hence the whole segment).
-template <class Classes>
-bool line_of_sight_clear_from(const Vec3d& o, const Vec3d& c, const VoxelKey& k, double s0_m,
-                              double dist_m, double inv_r, Classes& classes) {
-  // In voxel units from O = o / r: point(t) = O + t D, t = s0 / dist .. 1.
-  const Vec3d O = o * inv_r, D = (c - o) * inv_r;
-  const Vec3d start = O + (s0_m / dist_m) * D;
-  const VoxelKey ks{floor_to_int(start.x()), floor_to_int(start.y()), floor_to_int(start.z())};
-  double tx, ty, tz, dx, dy, dz;
-  int32_t sx, sy, sz;
-  int64_t ix = 0, iy = 0, iz = 0;
-  int64_t sy_stride = 0, sz_stride = 0;
-  const uint8_t* cls = nullptr;
-  if constexpr (std::is_same_v<std::remove_const_t<Classes>, DenseClasses>) {
-    if (!classes.cls.empty() && classes.contains(ks) && classes.contains(k)) {
-      cls = classes.cls.data();
-      sy_stride = static_cast<int64_t>(classes.nx);
-      sz_stride = static_cast<int64_t>(classes.nx) * classes.ny;
-    }
-  }
-  dda_axis(D.x(), 1.0 / D.x(), O.x(), ks.x, 1.0, 1, tx, dx, sx, ix);
-  dda_axis(D.y(), 1.0 / D.y(), O.y(), ks.y, 1.0, sy_stride, ty, dy, sy, iy);
-  dda_axis(D.z(), 1.0 / D.z(), O.z(), ks.z, 1.0, sz_stride, tz, dz, sz, iz);
-  // k is reached after |k - ks|_1 steps; the budget only guards against rounding.
-  int64_t budget = std::abs(k.x - ks.x) + std::abs(k.y - ks.y) + std::abs(k.z - ks.z) + 2;
-  if (cls != nullptr) {
-    if constexpr (std::is_same_v<std::remove_const_t<Classes>, DenseClasses>) {
-      auto idx = static_cast<int64_t>(classes.index(ks));
-      const auto target = static_cast<int64_t>(classes.index(k));
-      for (;;) {
-        if (idx == target) return true;
-        if ((cls[idx] & 3u) == kOccupied) return false;
-        if (--budget < 0) return line_of_sight_clear(o, c, k, inv_r, classes);
-        if (tz < (ty < tx ? ty : tx)) {
-          idx += iz, tz += dz;
-        } else if (ty < tx) {
-          idx += iy, ty += dy;
-        } else {
-          idx += ix, tx += dx;
-        }
-      }
-    }
-  }
-  VoxelKey v = ks;
-  for (;;) {
-    if (v == k) return true;
-    if (classes(v) == kOccupied) return false;
-    if (--budget < 0) return line_of_sight_clear(o, c, k, inv_r, classes);
-    if (tz < (ty < tx ? ty : tx)) {
-      v.z += sz, tz += dz;
-    } else if (ty < tx) {
-      v.y += sy, ty += dy;
-    } else {
-      v.x += sx, tx += dx;
-    }
-  }
-}
-
-}  // namespace
-
 uint32_t GainEvaluator::Impl::weighted_classes() const {
   const ExplorationWeights& w = config.weights;
   return (w.unmapped != 0.0 ? 1u << kUnknown : 0u) | (w.free != 0.0 ? 1u << kFree : 0u) |
@@ -739,22 +685,23 @@ uint32_t GainEvaluator::Impl::weighted_classes() const {
 // If the line of sight to a voxel k (vsep::traverse from o to the centre c) is blocked by an
 // occupied B != k, the segment o -> c passes through B at some distance s < |c - o| from o, so
 // d(B) <= s, and the direction of c lies in B's projection, so in a pixel B covers. Hence
-// (i) when |c - o| <= the image's value b at c's pixel, no occupied voxel other than k lies on
-// the line of sight: k is visible without a walk; (ii) otherwise no occupied voxel lies on the
-// part of the line of sight nearer than b, so the walk starts at distance b (the stored value
-// is rounded down by 1e-6 relative, far more than float's rounding, and the walk starts
-// another 1e-6 r earlier). The walk (line_of_sight_clear_from) visits the reference's cells
-// beyond b, up to the order of exact edge crossings, so the counts are the definition's; the
-// bound only saves work. GainEvaluatorTestAccess::check_every_count turns both shortcuts off
-// (every voxel walked from o, the reference's walk itself), and the counts must not change
+// when |c - o| <= the image's value at c's pixel, no occupied voxel other than k lies on the
+// line of sight and k is visible without a walk (the stored value is rounded down by 1e-6
+// relative, far more than float's rounding). Every other voxel takes the reference's own walk
+// from o (line_of_sight_clear: the same cells in the same order, exact edge crossings
+// included, which viewpoints on the voxel lattice make common). So the counts are the
+// definition's, bit for bit; the bound only saves walks. GainEvaluatorTestAccess::
+// check_every_count turns the bound off, and the counts must not change
 // (tests/test_gains_maps.cpp). An occupied target always takes the walk (its own box is in the
-// image, nearer than c).
+// image, nearer than c). (Starting the walks at the bound, where no occupied voxel can lie,
+// would halve their steps, but not bit for bit: the DDA's state there is not the one the
+// reference reaches by its additions, and at exact ties the cells differ.)
 //
 // Cost: one visit per voxel of the frustum (per row, the interval of centres inside is solved
-// from the four side planes and the range sphere, then checked with Frustum::contains at its
-// two ends, which is exact because the frustum is convex), a splat per occluder near the
-// frustum, and a short walk per voxel behind the nearest occluder of its pixel. Voxels of a
-// class with weight 0 are skipped when only the gain is wanted (class_mask).
+// from the four side planes and the range sphere and its ends checked with Frustum::contains;
+// where the solution is not reliable, every centre is checked), a splat per occluder near the
+// frustum, and a walk per voxel behind the nearest occluder of its pixel. Voxels of a class
+// with weight 0 are skipped when only the gain is wanted (class_mask).
 
 template <class Classes>
 ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, Classes& classes,
@@ -817,9 +764,9 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
         if (fx1 < 0.0 || fy1 < 0.0 || fx0 >= w || fy0 >= h) continue;  // off the image
         // Pixel of t = u + tan: floor(t s), clamped to the image.
         x0 = fx0 <= 0.0 ? 0 : static_cast<int>(fx0);
-        x1 = std::min(w - 1, static_cast<int>(fx1));
+        x1 = static_cast<int>(std::min(fx1, w - 1.0));
         y0 = fy0 <= 0.0 ? 0 : static_cast<int>(fy0);
-        y1 = std::min(h - 1, static_cast<int>(fy1));
+        y1 = static_cast<int>(std::min(fy1, h - 1.0));
       }
       // Rounded down by 1e-6 relative, far more than float's rounding.
       const auto d = static_cast<float>(std::sqrt(d_box_sq) * (1.0 - 1e-6));
@@ -844,7 +791,10 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
   const double range_sq = range * range;
   const bool walk_all = check_every_count;
   uint32_t n[3] = {0, 0, 0};
-  constexpr double kRowEps = 1e-9;  // m
+  // Rounding margins of the row intervals, relative to the size of the coordinates.
+  constexpr double kRowEps = 1e-9, kBetaMin = 1e-3;
+  const double row_eps = kRowEps * (1.0 + range + o.cwiseAbs().maxCoeff());  // m
+  const double row_eps_sq = 2.0 * range * row_eps;                           // m²
   auto inside = [&](int32_t x, int32_t y, int32_t z) {
     return frustum.contains(grid.center_of(VoxelKey{x, y, z}));
   };
@@ -896,36 +846,52 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
     for (int32_t y = y_first; y <= y_last; ++y) {
       const double cy = (y + 0.5) * r - o.y();
       const double rest = range_sq - cz * cz - cy * cy;
-      if (rest < 0.0) continue;
-      const double root = std::sqrt(rest);
+      if (rest < -row_eps_sq) continue;  // every centre of the row beyond d_max
+      // The row's interval [xa, xb] of centres (relative to o) inside. A constraint nearly
+      // parallel to the row (|beta| <= kBetaMin: -alpha / beta would be rounding noise; e.g. a
+      // side plane at 45 degrees seen at a yaw of 90 degrees) or a row tangent to the sphere
+      // cannot bound it reliably: then every centre of the interval the others give is tested
+      // with Frustum::contains (check_all).
+      bool check_all = rest < row_eps_sq, empty = false;
+      const double root = std::sqrt(std::max(rest, 0.0));
       double xa = -root, xb = root;
       for (int i = 0; i < 5; ++i) {
         const double alpha = cy * gb[i] + cz * ge[i];
-        if (beta[i] > 0.0) {
+        if (beta[i] > kBetaMin) {
           xa = std::max(xa, -alpha * inv_beta[i]);
-        } else if (beta[i] < 0.0) {
+        } else if (beta[i] < -kBetaMin) {
           xb = std::min(xb, -alpha * inv_beta[i]);
-        } else if (alpha < 0.0) {
-          xb = xa - 1.0;
+        } else {  // alpha + beta x moves by at most |beta| d_max along the row within range
+          const double slack = std::abs(beta[i]) * range + row_eps;
+          if (alpha < -slack)
+            empty = true;
+          else if (alpha <= slack)
+            check_all = true;
         }
       }
-      if (xa > xb + kRowEps) continue;
-      // Centres inside [xa, xb] by more than kRowEps are inside (the rounding of the two
-      // computations is ~1e-15 m); Frustum::contains decides the ends, which is exact because
-      // the centres inside form an interval (the frustum is convex).
+      if (empty || xa > xb + row_eps) continue;
+      // Otherwise centres inside [xa, xb] by more than row_eps are inside (the two computations
+      // differ by rounding, ~1e-16 of the coordinates' size over |beta| >= kBetaMin), and
+      // Frustum::contains decides the ends, which is exact because the centres inside form an
+      // interval (the frustum is convex).
       auto cx = [&](int32_t x) { return (x + 0.5) * r - o.x(); };
       int32_t x0 = std::max(lo.x, ceil_to_int((xa + o.x()) * inv_r - 0.5));
       int32_t x1 = std::min(hi.x, floor_to_int((xb + o.x()) * inv_r - 0.5));
-      while (x0 <= x1 && cx(x0) < xa + kRowEps && !inside(x0, y, z))
-        ++x0;
-      while (x1 >= x0 && cx(x1) > xb - kRowEps && !inside(x1, y, z))
-        --x1;
-      while (x0 > lo.x && cx(x0 - 1) >= xa - kRowEps && inside(x0 - 1, y, z))
-        --x0;
-      while (x1 < hi.x && cx(x1 + 1) <= xb + kRowEps && inside(x1 + 1, y, z))
-        ++x1;
+      if (check_all) {
+        x0 = std::max(lo.x, x0 - 1), x1 = std::min(hi.x, x1 + 1);
+      } else {
+        while (x0 <= x1 && cx(x0) < xa + row_eps && !inside(x0, y, z))
+          ++x0;
+        while (x1 >= x0 && cx(x1) > xb - row_eps && !inside(x1, y, z))
+          --x1;
+        while (x0 > lo.x && cx(x0 - 1) >= xa - row_eps && inside(x0 - 1, y, z))
+          --x0;
+        while (x1 < hi.x && cx(x1 + 1) <= xb + row_eps && inside(x1 + 1, y, z))
+          ++x1;
+      }
       // Decides the voxel (x, y, z) of class cls.
       auto decide = [&](int32_t x, uint32_t cls) {
+        if (check_all && !inside(x, y, z)) return;
         const VoxelKey k{x, y, z};
         const Vec3d c = grid.center_of(k);  // as the reference computes it
         const Vec3d d = c - o;
@@ -939,10 +905,15 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
           ++n[cls];
           return;
         }
-        const bool clear = walk_all
-                               ? line_of_sight_clear(o, c, k, inv_r, classes)
-                               : line_of_sight_clear_from(o, c, k, std::max(0.0, bound - 1e-6 * r),
-                                                          std::sqrt(dist_sq), inv_r, classes);
+        // The reference's own walk from o (the same cells in the same order, exact ties
+        // included: viewpoints on the voxel lattice make them common), without reading the
+        // voxels it enters nearer than the bound (none of them is occupied).
+        bool clear;
+        if constexpr (std::is_same_v<std::remove_const_t<Classes>, DenseClasses>)
+          clear = line_of_sight_clear(o, c, k, inv_r, classes,
+                                      walk_all ? 0.0 : bound / std::sqrt(dist_sq));
+        else
+          clear = line_of_sight_clear(o, c, k, inv_r, classes);
         if (clear) ++n[cls];
       };
       // The row's part in the dense copy, if any; every voxel outside it is unknown.

@@ -10,15 +10,17 @@
 // (NBVP); a voxel never blocks itself, so the first occupied voxel along a ray is counted.
 // Two kernels decide visibility (GainConfig::exploration_kernel):
 //  - kShadowScan (default): every voxel whose centre is in the frustum and in V^E is visited
-//    once, row by row (the row's interval inside the frustum is solved, its ends checked with
-//    Frustum::contains). Before that, every occupied voxel near the frustum is splatted into a
-//    21 x 12 image of the camera plane (Table I), which keeps per pixel a lower bound of the
-//    distance to any occupied voxel seen through it. A voxel nearer than its pixel's bound is
-//    visible; any other voxel walks its own line of sight from the bound on (no occupied voxel
-//    lies nearer). The counts are the definition's (up to the order of exact edge crossings):
-//    on the fixed maps (tests/test_gains_maps.cpp, 200 viewpoints each) they equal the
-//    reference's at 200 of 200 viewpoints on all four maps. With only the gain wanted
-//    (batched calls), classes of weight 0 are not visited.
+//    once, row by row (the row's interval inside the frustum is solved and its ends checked
+//    with Frustum::contains; where the solution is not reliable, every centre is checked).
+//    Before that, every occupied voxel near the frustum is splatted into a small image of the
+//    camera plane (pixels of twice the angle a voxel subtends at d_max: 21 x 12 at Table I and
+//    r = 0.2 m, at most 256 per side), which keeps per pixel a lower bound of the distance to
+//    any occupied voxel seen through it. A voxel nearer than its pixel's bound is visible; any
+//    other takes the reference's own walk (without reading the voxels nearer than the bound,
+//    none of which is occupied). The counts are the definition's, bit for bit: on the fixed
+//    maps (tests/test_gains_maps.cpp) they equal the reference's at 200 of 200 random
+//    viewpoints on all four maps and at every viewpoint on the voxel lattice looking along the
+//    axes. With only the gain wanted (batched calls), classes of weight 0 are not visited.
 //  - kRays: a fixed ray set (ray_set.hpp, every voxel centre in the frustum is entered
 // by a ray) marched with the DDA through the grid and cut at the first occupied voxel. Each
 // voxel is decided once per viewpoint (a per-thread stamped visited set). A ray counts the
@@ -32,7 +34,7 @@
 // voxel lies there, it counts the eligible ones directly and starts the rays just inside the
 // edge of that clear ball. On the fixed maps the counts equal the reference's at 186-191 of
 // 200 viewpoints, the worst relative error of a gain is 0.57 % and the mean at most 0.05 %.
-// It is about 2.5x slower than the shadow scan (bench/README.md) and kept as the issue's
+// It is 3-4x slower than the shadow scan (bench/README.md, round 4) and kept as the issue's
 // ray-set design and as a second, independent implementation.
 // The exhaustive definition (every voxel centre tested with its own line of sight, NBVP's
 // method) is in tests/support/gain_reference.hpp.
