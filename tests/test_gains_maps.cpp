@@ -172,8 +172,8 @@ TEST_P(GainMaps, FastKernelsAgreeWithTheExhaustiveReference) {
 // The kernels' arguments (gains.cpp). Rays: what they count is exactly the voxels some ray
 // reaches whose own line of sight is clear; skipping the walk for rays that passed no occupied
 // voxel's neighbourhood, and the clear near field, only save work. Shadow scan: the depth bound
-// only certifies clear lines of sight and lets the walks start at it. So with every voxel
-// walked from the camera (check_every_count), the counts are the same, bit for bit.
+// only certifies clear lines of sight and lets the walks skip the voxels nearer than it. So with
+// every voxel walked from the camera (check_every_count), the counts are the same, bit for bit.
 TEST_P(GainMaps, CountsAreUnchangedWhenEveryReachedVoxelIsWalked) {
   for (const KernelCase& kc : kKernels) {
     SCOPED_TRACE(kc.name);
@@ -204,7 +204,7 @@ TEST_P(GainMaps, CountsAreUnchangedWhenEveryReachedVoxelIsWalked) {
 TEST_P(GainMaps, ShadowScanEqualsTheReferenceOnTheLatticeAtAxisYaws) {
   const VoxelGrid& grid = *grid_;
   GainConfig config = config_;
-  config.weights = {1.0, 1.0, 1.0};
+  config.weights = {1.0, 1024.0, 1048576.0};  // the batch's volume encodes each class's count
   const GainEvaluator eval(config);
   const double r = grid.resolution();
   std::vector<State4> xi;

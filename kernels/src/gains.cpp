@@ -690,7 +690,7 @@ uint32_t GainEvaluator::Impl::weighted_classes() const {
 // relative, far more than float's rounding). Every other voxel takes the reference's own walk
 // from o (line_of_sight_clear: the same cells in the same order, exact edge crossings
 // included, which viewpoints on the voxel lattice make common). So the counts are the
-// definition's, bit for bit; the bound only saves walks. GainEvaluatorTestAccess::
+// definition's, bit for bit; the bound only saves walks and reads. GainEvaluatorTestAccess::
 // check_every_count turns the bound off, and the counts must not change
 // (tests/test_gains_maps.cpp). An occupied target always takes the walk (its own box is in the
 // image, nearer than c). (Starting the walks at the bound, where no occupied voxel can lie,
@@ -869,7 +869,8 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
             check_all = true;
         }
       }
-      if (empty || xa > xb + row_eps) continue;
+      // (With check_all set by a tangent sphere, sqrt's rounding may exceed row_eps: no skip.)
+      if (empty || (!check_all && xa > xb + row_eps)) continue;
       // Otherwise centres inside [xa, xb] by more than row_eps are inside (the two computations
       // differ by rounding, ~1e-16 of the coordinates' size over |beta| >= kBetaMin), and
       // Frustum::contains decides the ends, which is exact because the centres inside form an

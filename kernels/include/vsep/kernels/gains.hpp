@@ -19,8 +19,9 @@
 //    other takes the reference's own walk (without reading the voxels nearer than the bound,
 //    none of which is occupied). The counts are the definition's, bit for bit: on the fixed
 //    maps (tests/test_gains_maps.cpp) they equal the reference's at 200 of 200 random
-//    viewpoints on all four maps and at every viewpoint on the voxel lattice looking along the
-//    axes. With only the gain wanted (batched calls), classes of weight 0 are not visited.
+//    viewpoints on all four maps and at all the test's lattice viewpoints (voxel centres and
+//    corners, yaws 0, ±90°, 180°, 45°), where exact ties are common. With only the gain
+//    wanted (batched calls), classes of weight 0 are not visited.
 //  - kRays: a fixed ray set (ray_set.hpp, every voxel centre in the frustum is entered
 // by a ray) marched with the DDA through the grid and cut at the first occupied voxel. Each
 // voxel is decided once per viewpoint (a per-thread stamped visited set). A ray counts the
