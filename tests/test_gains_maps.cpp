@@ -199,9 +199,11 @@ TEST_P(GainMaps, CountsAreUnchangedWhenEveryReachedVoxelIsWalked) {
 
 // Viewpoints on the voxel lattice (centres and corners) looking along the axes: rows of voxel
 // centres then lie in a side plane of the frustum up to rounding (e.g. Table I's lower plane is
-// at 45 degrees), where the scan's row intervals must not be trusted blindly. Also the batch
-// path with every class weighted (the mask path of all three classes).
-TEST_P(GainMaps, ShadowScanEqualsTheReferenceOnTheLatticeAtAxisYaws) {
+// at 45 degrees), where the scan's row intervals must not be trusted blindly, and lines of
+// sight cross edges and corners exactly, where the walks must break ties as the reference
+// does. Also the batch path with every class weighted (the mask path of all three classes),
+// and the saliency gain (single and batched).
+TEST_P(GainMaps, KernelsEqualTheReferenceOnTheLatticeAtAxisYaws) {
   const VoxelGrid& grid = *grid_;
   GainConfig config = config_;
   config.weights = {1.0, 1024.0, 1048576.0};  // the batch's volume encodes each class's count
@@ -224,12 +226,18 @@ TEST_P(GainMaps, ShadowScanEqualsTheReferenceOnTheLatticeAtAxisYaws) {
   ASSERT_GT(xi.size(), 100u);
   std::vector<double> batch(xi.size());
   eval.exploration_gains(PreparedGrid(grid), xi, batch);
+  std::vector<double> batch_sal(xi.size());
+  eval.saliency_gains(PreparedGrid(grid), xi, batch_sal);
   std::size_t nonzero = 0;
   for (std::size_t i = 0; i < xi.size(); ++i) {
     const ExplorationCounts r_counts = test::reference_exploration_counts(grid, config, xi[i]);
     EXPECT_EQ(eval.exploration_counts(grid, xi[i]), r_counts) << i;
     EXPECT_EQ(batch[i], exploration_volume(r_counts, config.weights, r)) << i;
     nonzero += r_counts.total() > 0 ? 1 : 0;
+    // The saliency gain's walk is the reference's too: the same sum, up to libm's exp.
+    const double sal = test::reference_saliency_gain(grid, config, xi[i]);
+    EXPECT_NEAR(eval.saliency_gain(grid, xi[i]), sal, 1e-12 * std::max(1.0, sal)) << i;
+    EXPECT_NEAR(batch_sal[i], sal, 1e-12 * std::max(1.0, sal)) << i;
   }
   EXPECT_GT(nonzero, xi.size() / 2);
 }

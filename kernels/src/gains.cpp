@@ -165,6 +165,10 @@ constexpr uint32_t kUnknown = 0, kFree = 1, kOccupied = 2;  // voxel classes in 
 /// neighbourhood (itself included). A ray that has passed such a voxel no longer counts on
 /// its own; the voxels it alone reaches are decided by their own line of sight (exploration()).
 constexpr uint32_t kNearOccupied = 4;
+/// Classes that block a line of sight (bit c for class c): occupied for the exploration gain
+/// (NBVP), unknown and occupied for the saliency gain (the released VSEP).
+constexpr uint32_t kBlocksExploration = 1u << kOccupied;
+constexpr uint32_t kBlocksSaliency = 1u << kOccupied | 1u << kUnknown;
 
 /// Class of voxel k, read from its block (inlined; GridAccessor::state also derives the
 /// saliency label, which the marches do not need).
@@ -278,15 +282,58 @@ struct DenseClasses {
 
 namespace {
 
-/// The line-of-sight definition itself, as the exhaustive reference evaluates it: no occupied
-/// voxel other than k on vsep::traverse's walk from the viewpoint o to c, the centre of k.
+/// floor and ceil to int for |v| < 2^31 (the x86-64 baseline has no rounding instruction, and
+/// std::floor costs a library sequence; these are a truncation and a compare).
+inline int32_t floor_to_int(double v) {
+  const auto i = static_cast<int32_t>(v);
+  return i - static_cast<int32_t>(static_cast<double>(i) > v);
+}
+inline int32_t ceil_to_int(double v) {
+  const auto i = static_cast<int32_t>(v);
+  return i + static_cast<int32_t>(static_cast<double>(i) < v);
+}
+
+/// detail::DdaWalk's set-up, the same arithmetic in the same order (so bit-identical keys and
+/// parameters), with floor_to_int instead of std::floor (a library call on the x86-64
+/// baseline; the same integer for the |v| < 2^30 that DdaWalk asserts).
+struct FastDdaSetUp {
+  int32_t key[3], end_key[3], step[3];
+  double t_max[3], t_delta[3];
+  FastDdaSetUp(const Vec3d& start, const Vec3d& end, double inv_resolution) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+      const double sa = start[a] * inv_resolution, ea = end[a] * inv_resolution;
+      key[a] = floor_to_int(sa);
+      end_key[a] = floor_to_int(ea);
+      const double d = ea - sa;
+      if (d > 0.0) {
+        step[a] = 1;
+        t_delta[a] = 1.0 / d;
+        t_max[a] = (key[a] + 1.0 - sa) * t_delta[a];
+      } else if (d < 0.0) {
+        step[a] = -1;
+        t_delta[a] = -1.0 / d;
+        t_max[a] = (sa - key[a]) * t_delta[a];
+      } else {
+        step[a] = 0;
+        t_delta[a] = kInf;
+        t_max[a] = kInf;
+      }
+      if (key[a] == end_key[a]) t_max[a] = kInf;
+    }
+  }
+};
+
+/// The line-of-sight definition itself, as the exhaustive references evaluate it: no voxel of a
+/// blocking class (occupied; for the saliency gain also unknown) other than k on
+/// vsep::traverse's walk from the viewpoint o to c, the centre of k.
 template <class Classes>
 bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, double inv_r,
-                         Classes& classes) {
+                         Classes& classes, uint32_t blocking = kBlocksExploration) {
   bool clear = true;
   traverse(o, c, inv_r, [&](const VoxelKey& v) {
     if (v == k) return false;
-    clear = classes(v) != kOccupied;
+    clear = (blocking >> classes(v) & 1u) == 0;
     return clear;
   });
   return clear;
@@ -301,12 +348,13 @@ bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, doub
 /// their parameters, so the state reached is exactly the walk's after all crossings below
 /// t_skip, bit for bit, and the rest of the walk is unchanged.
 bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, double inv_r,
-                         const DenseClasses& classes, double t_skip = 0.0) {
-  const detail::DdaWalk w(o, c, inv_r);
-  const VoxelKey start = w.current();
+                         const DenseClasses& classes, double t_skip = 0.0,
+                         uint32_t blocking = kBlocksExploration) {
+  const FastDdaSetUp w(o, c, inv_r);
+  const VoxelKey start{w.key[0], w.key[1], w.key[2]};
   // Both ends in the box, hence the whole walk (the box is convex); else the generic walk.
   if (!classes.contains(start) || !classes.contains(k))
-    return line_of_sight_clear<const DenseClasses>(o, c, k, inv_r, classes);
+    return line_of_sight_clear<const DenseClasses>(o, c, k, inv_r, classes, blocking);
   const uint8_t* const cls = classes.cls.data();
   const auto target = static_cast<int64_t>(classes.index(k));
   auto idx = static_cast<int64_t>(classes.index(start));
@@ -329,7 +377,7 @@ bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, doub
   }
   for (;;) {
     if (idx == target) return true;
-    if ((cls[idx] & 3u) == kOccupied) return false;
+    if ((blocking >> (cls[idx] & 3u) & 1u) != 0) return false;
     if (lx + ly + lz == 0) return true;
     if (tx <= ty ? tx <= tz : false) {  // ties x before y before z, as DdaWalk::advance
       idx += sx, tx = --lx == 0 ? kInf : tx + dx;
@@ -355,17 +403,6 @@ inline void dda_axis(double u, double inv_u, double p, int32_t k, double r, int6
   } else {
     st = 0, is = 0, d = t = std::numeric_limits<double>::infinity();
   }
-}
-
-/// floor and ceil to int for |v| < 2^31 (the x86-64 baseline has no rounding instruction, and
-/// std::floor costs a library sequence; these are a truncation and a compare).
-inline int32_t floor_to_int(double v) {
-  const auto i = static_cast<int32_t>(v);
-  return i - static_cast<int32_t>(static_cast<double>(i) > v);
-}
-inline int32_t ceil_to_int(double v) {
-  const auto i = static_cast<int32_t>(v);
-  return i + static_cast<int32_t>(static_cast<double>(i) < v);
 }
 
 inline bool key_in(const VoxelKey& k, const VoxelKey& lo, const VoxelKey& hi) {
@@ -1009,6 +1046,10 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
   const int64_t idx0 = (static_cast<int64_t>(k0.z - bz) * side + (k0.y - by)) * side + (k0.x - bx);
   uint32_t* const stamps = s.stamps.data();
   const Vec3d sv = o * inv_r;  // the DDA runs in voxel units, as vsep::traverse does
+  // Parameters (0 .. 1 along the line of sight) this close count as a tie: far above the
+  // rounding of either walk's parameters (~1e-15), far below a voxel's extent along any line
+  // of sight within d_max <= 256 r (>= 1/768).
+  constexpr double kTieEps = 1e-9;
 
   double gain = 0.0;
   for (const SalientIndex::Bucket& bucket : salient.buckets) {
@@ -1023,7 +1064,8 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
       // Walked from m towards the viewpoint: blockers sit mostly next to the target (a
       // surface seen at a slant, unknown space behind it), so blocked walks end early (a third
       // fewer steps on box_room_half). The voxels are those of vsep::traverse from the
-      // viewpoint, up to the order of exact edge crossings. In voxel units, parameter 0 .. 1.
+      // viewpoint except at exact edge crossings, which hand over to traverse's own walk
+      // (below). In voxel units, parameter 0 .. 1.
       const Vec3d cv = p.centre * inv_r;
       const Vec3d d = sv - cv;
       double tx, ty, tz, dx, dy, dz;
@@ -1038,10 +1080,21 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
       // against rounding.
       int64_t budget =
           std::abs(p.key.x - k0.x) + std::abs(p.key.y - k0.y) + std::abs(p.key.z - k0.z) + 2;
-      bool visible = true;
+      bool visible = true, tie = false;
       while (idx != idx0) {  // m itself does not block; the viewpoint's voxel is checked
         if (--budget < 0) {
           visible = false;
+          break;
+        }
+        // Two axes crossing at (nearly) the same point: an edge or corner crossed exactly,
+        // where the order of the two steps decides which voxel is entered. The reference
+        // breaks such ties by its own parameters from o, which this walk from m does not
+        // reproduce, so it hands the line of sight to the reference's own walk (viewpoints on
+        // the voxel lattice make these common; random viewpoints never come this close).
+        const double t_lo = std::min({tx, ty, tz});
+        const double t_mid = std::max(std::min(tx, ty), std::min(std::max(tx, ty), tz));
+        if (t_mid - t_lo <= kTieEps) {
+          tie = true;
           break;
         }
         if (tz < (ty < tx ? ty : tx)) {
@@ -1063,6 +1116,12 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
             break;
           }
         }
+      }
+      if (tie) {
+        if constexpr (std::is_same_v<std::remove_const_t<Classes>, DenseClasses>)
+          visible = line_of_sight_clear(o, p.centre, p.key, inv_r, classes, 0.0, kBlocksSaliency);
+        else
+          visible = line_of_sight_clear(o, p.centre, p.key, inv_r, classes, kBlocksSaliency);
       }
       if (visible)
         gain += saliency_term(p.saliency, z_sq, config.tau, config.fx, config.fy);  // eq. (11)
