@@ -47,8 +47,13 @@
 // the vertex to the centre of m. The kernel starts from VoxelGrid::salient_voxels() (once
 // per call, or once per batch: grouped by block, each group with a bounding ball culled
 // against range and frustum), keeps the voxels in range and frustum, and walks one line of
-// sight per candidate (vsep::traverse's voxels, classes cached per call); it never scans the
-// frustum volume. The saliency gain of a branch is the sum over its vertices.
+// sight per candidate, from m back to the vertex (blocked walks end early; classes cached per
+// call); it never scans the frustum volume. The walk visits vsep::traverse's voxels; at an
+// exact edge or corner crossing, where the order of the steps decides the voxel and a walk
+// from m cannot reproduce traverse's choice, it hands over to traverse's own walk from the
+// vertex. So the gain is the reference's (up to libm's exp), also at vertices on the voxel
+// lattice (tests/test_gains_maps.cpp). The saliency gain of a branch is the sum over its
+// vertices.
 //
 // What the AP term means numerically: with τ = 1e5 and f_x f_y = 704.58 · 705.71 ≈ 4.97e5,
 // τ / (f_x f_y) ≈ 0.201 m⁻², so exp(-τ z²/(f_x f_y)) is a Gaussian fall-off with distance:
