@@ -1047,8 +1047,8 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
   uint32_t* const stamps = s.stamps.data();
   const Vec3d sv = o * inv_r;  // the DDA runs in voxel units, as vsep::traverse does
   // Parameters (0 .. 1 along the line of sight) this close count as a tie: far above the
-  // rounding of either walk's parameters (~1e-15), far below a voxel's extent along any line
-  // of sight within d_max <= 256 r (>= 1/768).
+  // rounding of either walk's parameters (~1e-15), so no exact crossing is missed. A false
+  // alarm only costs the reference's walk for that line of sight.
   constexpr double kTieEps = 1e-9;
 
   double gain = 0.0;
