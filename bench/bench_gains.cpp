@@ -136,22 +136,22 @@ void timed(benchmark::State& state, const std::string& key, std::size_t items, B
   state.counters["us_per_viewpoint"] = 1e6 * s / static_cast<double>(state.iterations() * items);
 }
 
-void BM_ExplorationGain_vsep(benchmark::State& state) {
+/// The batch call of one of the fixture's evaluators, timed under `key`.
+void exploration_batch(benchmark::State& state, const GainEvaluator& eval, const char* key) {
   const Fixture& f = fixture();
   std::vector<double> out(f.xi.size());
-  timed(state, "explo_vsep", f.xi.size(), [&] {
-    arena().execute([&] { f.eval->exploration_gains(*f.grid, f.xi, out); });
+  timed(state, key, f.xi.size(), [&] {
+    arena().execute([&] { eval.exploration_gains(*f.grid, f.xi, out); });
     benchmark::DoNotOptimize(out.data());
   });
 }
 
+void BM_ExplorationGain_vsep(benchmark::State& state) {
+  exploration_batch(state, *fixture().eval, "explo_vsep");
+}
+
 void BM_ExplorationGain_vsep_rays(benchmark::State& state) {
-  const Fixture& f = fixture();
-  std::vector<double> out(f.xi.size());
-  timed(state, "explo_vsep_rays", f.xi.size(), [&] {
-    arena().execute([&] { f.eval_rays->exploration_gains(*f.grid, f.xi, out); });
-    benchmark::DoNotOptimize(out.data());
-  });
+  exploration_batch(state, *fixture().eval_rays, "explo_vsep_rays");
 }
 
 void BM_ExplorationGain_reference(benchmark::State& state) {
