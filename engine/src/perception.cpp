@@ -1,5 +1,7 @@
 #include "vsep/engine/perception.hpp"
 
+#include <tbb/parallel_invoke.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -145,21 +147,34 @@ FrameResult Perception::integrate(const CameraFrame& f) {
                     "a supplied saliency image must be CV_8UC1 of the intrinsics' size");
 
   FrameResult r;
-  // 1. saliency image (touches no map state): the caller's, or the bottom-up model's.
-  auto t = Clock::now();
+  // 1-3. The saliency image touches no map state, so it is computed while the depth is
+  // integrated and the scene updated (both steps are thread-count independent, so running
+  // them side by side changes no result). The model cannot reject the frame validated above
+  // (a non-empty CV_8UC3 image); should it still fail, the frame's occupancy stands and the
+  // failure is reported as the projection's is, below.
   cv::Mat saliency;
-  if (!f.saliency.empty()) {
-    saliency = f.saliency.clone();  // the frame is the caller's; last_saliency() keeps a copy
-  } else if (const SaliencyStatus s = model_.compute(f.bgr, saliency); s != SaliencyStatus::kOk) {
-    return rejected(FrameStatus::kInternalError, std::string("saliency model: ") + to_string(s));
-  }
-  r.timings.saliency_ms = ms_since(t);
-
-  // 2. depth integration: validates the rest (rigid pose, memory cap) before touching the
-  // grid, and applies atomically.
-  t = Clock::now();
-  r.integration = integrate_depth(grid_, f.depth_m, f.K, f.T_W_C, config_.integration);
-  r.timings.integration_ms = ms_since(t);
+  SaliencyStatus model_status = SaliencyStatus::kOk;
+  tbb::parallel_invoke(
+      [&] {
+        const auto t = Clock::now();
+        if (!f.saliency.empty())
+          saliency = f.saliency.clone();  // the frame is the caller's; last_saliency() keeps a copy
+        else
+          model_status = model_.compute(f.bgr, saliency);
+        r.timings.saliency_ms = ms_since(t);
+      },
+      [&] {
+        // Integration validates the rest (rigid pose, memory cap) before touching the grid,
+        // and applies atomically.
+        auto t = Clock::now();
+        r.integration = integrate_depth(grid_, f.depth_m, f.K, f.T_W_C, config_.integration);
+        r.timings.integration_ms = ms_since(t);
+        if (!r.integration.ok()) return;
+        // The Embree scene, changed blocks only.
+        t = Clock::now();
+        scene_->update(grid_, r.integration.blocks_changed);
+        r.timings.scene_ms = ms_since(t);
+      });
   if (!r.integration.ok()) {
     FrameResult out = rejected(frame_status(r.integration.status),
                                std::string("depth integration: ") + r.integration.message);
@@ -170,30 +185,31 @@ FrameResult Perception::integrate(const CameraFrame& f) {
   const std::optional<float> now = clock_.tick(f.stamp_s);  // accepts: the stamp was checked
   r.ior_clock = now.value_or(0.0f);
 
-  // 3. the Embree scene, changed blocks only.
-  t = Clock::now();
-  scene_->update(grid_, r.integration.blocks_changed);
-  r.timings.scene_ms = ms_since(t);
-
   // 4. saliency projection, eq. (6)–(7). Its input was validated above (the model returns
   // a CV_8UC1 map of the frame's size), so a rejection here is a bug, reported as such.
-  t = Clock::now();
-  r.projection = project_saliency(grid_, *scene_,
-                                  SaliencyObservation{saliency, f.K, f.T_W_C, config_.render_scale},
-                                  config_.saliency_mapping, r.ior_clock);
-  r.timings.projection_ms = ms_since(t);
-  if (!r.projection.ok()) {
+  auto t = Clock::now();
+  if (model_status != SaliencyStatus::kOk) {
     r.status = FrameStatus::kInternalError;
-    r.message = std::string("saliency projection: ") + r.projection.message +
+    r.message = std::string("saliency model: ") + to_string(model_status) +
                 " (occupancy was updated, saliency was not)";
+  } else {
+    r.projection = project_saliency(
+        grid_, *scene_, SaliencyObservation{saliency, f.K, f.T_W_C, config_.render_scale},
+        config_.saliency_mapping, r.ior_clock);
+    if (!r.projection.ok()) {
+      r.status = FrameStatus::kInternalError;
+      r.message = std::string("saliency projection: ") + r.projection.message +
+                  " (occupancy was updated, saliency was not)";
+    }
   }
+  r.timings.projection_ms = ms_since(t);
 
   // 5. inhibition of return, eq. (8) as decided in DESIGN.md.
   t = Clock::now();
   r.inhibition = apply_inhibition(grid_, config_.saliency_mapping, r.ior_clock);
   r.timings.ior_ms = ms_since(t);
 
-  saliency_ = std::move(saliency);
+  if (model_status == SaliencyStatus::kOk) saliency_ = std::move(saliency);
   r.explored_fraction = grid_.explored_fraction();
   r.salient_voxels = grid_.salient_voxels().size();
   r.timings.total_ms = ms_since(t0);

@@ -19,8 +19,10 @@
 // Every accepted frame is one saliency frame of the IOR clock.
 //
 // Threading: one thread at a time (integrate() mutates the map); the steps use TBB inside,
-// so run integrate() inside a tbb::task_arena to bound the threads. Results are
-// bit-identical for any thread count. Lifetime: owns the grid, the scene and the model.
+// and step 1 runs as a TBB task beside steps 2-3 (it touches no map state), so run
+// integrate() inside a tbb::task_arena to bound the threads. Each step's time is its own wall
+// time, so saliency_ms overlaps integration_ms + scene_ms. Results are bit-identical for any
+// thread count. Lifetime: owns the grid, the scene and the model.
 
 #include <memory>
 #include <string>
