@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <numbers>
+#include <opencv2/core.hpp>
+#include <stdexcept>
+#include <vector>
 
 #include "vsep/engine/motion.hpp"
 #include "vsep/engine/sim/robot.hpp"
@@ -157,6 +160,53 @@ TEST(SimRobot, TakesFramesAtTheRateWithExactStampsAndPoses) {
   EXPECT_EQ(frames.front().stamp_s, 24.25);
   EXPECT_EQ(frames.back().stamp_s, 25.0);
   EXPECT_EQ(robot.frames_taken(), 61u);
+}
+
+// follow() renders frame k + 1 on a TBB task while the sink handles frame k: the frames must
+// be those rendered one by one (pixels and depth bit for bit, the noise stream included).
+TEST(SimRobot, FramesRenderedAheadEqualFramesRenderedOneByOne) {
+  const sim::World world(empty_room());
+  sim::CameraConfig cc;
+  cc.render_scale = 0.125;  // 160 x 90
+  cc.render.noise = sim::stereo_noise(7);
+  const sim::SimCamera camera(world, cc);
+  sim::RobotConfig rc;
+  sim::SimRobot robot(camera, world.start(), rc);
+  const std::vector<State4> path = {state(2, 1, 1, 0), state(2, 2, 1.2, 120)};
+  std::vector<CameraFrame> frames;
+  ASSERT_TRUE(robot.follow(path, [&](const CameraFrame& f) { frames.push_back(f); }).ok());
+  ASSERT_EQ(frames.size(), robot.frames_taken());
+  ASSERT_GT(frames.size(), 20u);
+  const double t1 = travel_time_s(world.start(), path[0], rc.limits);
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const double t = static_cast<double>(k) / rc.frame_rate_hz;
+    EXPECT_EQ(frames[k].stamp_s, t);
+    const State4 xi = t <= t1 ? state_at(world.start(), path[0], rc.limits, t)
+                              : state_at(path[0], path[1], rc.limits, t - t1);
+    const CameraFrame one = camera.capture(xi, t, k);
+    EXPECT_EQ(frames[k].T_W_C.matrix(), one.T_W_C.matrix()) << "frame " << k;
+    EXPECT_EQ(cv::norm(frames[k].bgr, one.bgr, cv::NORM_INF), 0.0) << "frame " << k;
+    EXPECT_EQ(cv::norm(frames[k].depth_m, one.depth_m, cv::NORM_INF), 0.0) << "frame " << k;
+  }
+}
+
+// A sink that throws ends the call with its exception after the frames it took, in order;
+// the frame being rendered ahead is waited for, not leaked or written after the call.
+TEST(SimRobot, AnExceptionFromTheSinkPropagatesAfterTheFramesBeforeIt) {
+  const sim::World world(empty_room());
+  sim::CameraConfig cc;
+  cc.render_scale = 0.0625;
+  const sim::SimCamera camera(world, cc);
+  sim::SimRobot robot(camera, world.start(), sim::RobotConfig{});
+  std::vector<double> stamps;
+  const std::vector<State4> path = {state(2, 1, 1, 0)};
+  EXPECT_THROW((void)robot.follow(path,
+                                  [&](const CameraFrame& f) {
+                                    stamps.push_back(f.stamp_s);
+                                    if (stamps.size() == 4) throw std::runtime_error("sink");
+                                  }),
+               std::runtime_error);
+  EXPECT_EQ(stamps, (std::vector<double>{0.0, 0.25, 0.5, 0.75}));
 }
 
 TEST(SimRobot, RejectsInvalidWaypointsWithoutMoving) {

@@ -1,8 +1,11 @@
 #include "vsep/engine/sim/robot.hpp"
 
+#include <tbb/task_group.h>
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace vsep::sim {
 namespace {
@@ -41,16 +44,41 @@ double SimRobot::next_frame_time_s() const {
   return start_time_s_ + static_cast<double>(next_frame_) / config_.frame_rate_hz;
 }
 
-std::size_t SimRobot::take_frames(const State4& a, const State4& b, double t_begin, double t_end,
-                                  const FrameSink& sink) {
+std::size_t SimRobot::schedule_frames(const State4& a, const State4& b, double t_begin,
+                                      double t_end, std::vector<Shot>& shots) {
   std::size_t n = 0;
   for (double t = next_frame_time_s(); t <= t_end; t = next_frame_time_s()) {
-    const State4 xi = state_at(a, b, config_.limits, t - t_begin);
-    if (sink) sink(camera_.capture(xi, t, next_frame_));
+    shots.push_back({state_at(a, b, config_.limits, t - t_begin), t, next_frame_});
     ++next_frame_;
     ++n;
   }
   return n;
+}
+
+void SimRobot::deliver(std::span<const Shot> shots, const FrameSink& sink) const {
+  if (!sink || shots.empty()) return;
+  auto capture = [&](const Shot& s) { return camera_.capture(s.state, s.stamp_s, s.index); };
+  CameraFrame current = capture(shots[0]);
+  tbb::task_group renders;
+  for (std::size_t i = 0; i < shots.size(); ++i) {
+    // Frame i + 1 depends only on its shot and the read-only world, so it is rendered while
+    // the sink handles frame i; the sink still sees every frame in order, on this thread.
+    CameraFrame next;
+    const bool more = i + 1 < shots.size();
+    if (more) renders.run([&, i] { next = capture(shots[i + 1]); });
+    try {
+      sink(current);
+    } catch (...) {
+      try {
+        renders.wait();  // `next` must not be written after this frame is gone
+      } catch (...) {    // the sink's exception is the one to report
+      }
+      throw;
+    }
+    if (!more) break;
+    renders.wait();  // rethrows the render's exception, if any
+    current = std::move(next);
+  }
 }
 
 FollowResult SimRobot::follow(std::span<const State4> waypoints, const FrameSink& sink) {
@@ -61,15 +89,17 @@ FollowResult SimRobot::follow(std::span<const State4> waypoints, const FrameSink
       return result;
     }
   const double t_start = time_s_;
-  if (waypoints.empty()) result.frames += take_frames(state_, state_, time_s_, time_s_, sink);
+  std::vector<Shot> shots;
+  if (waypoints.empty()) result.frames += schedule_frames(state_, state_, time_s_, time_s_, shots);
   for (const State4& w : waypoints) {
     const double T = travel_time_s(state_, w, config_.limits);
     const double t_end = time_s_ + T;
-    result.frames += take_frames(state_, w, time_s_, t_end, sink);
+    result.frames += schedule_frames(state_, w, time_s_, t_end, shots);
     state_ = interpolate(state_, w, 1.0);
     time_s_ = t_end;
   }
   result.duration_s = time_s_ - t_start;
+  deliver(shots, sink);
   return result;
 }
 
@@ -80,9 +110,11 @@ FollowResult SimRobot::hover(double duration_s, const FrameSink& sink) {
     return result;
   }
   const double t_end = time_s_ + duration_s;
-  result.frames = take_frames(state_, state_, time_s_, t_end, sink);
+  std::vector<Shot> shots;
+  result.frames = schedule_frames(state_, state_, time_s_, t_end, shots);
   time_s_ = t_end;
   result.duration_s = duration_s;
+  deliver(shots, sink);
   return result;
 }
 

@@ -9,11 +9,15 @@
 // a frame. Stamps are computed from k, so they do not drift.
 //
 // Threading and lifetime: not thread-safe (one robot, one caller); keeps a reference to the
-// camera, which must outlive it. The frame sink is called synchronously, in time order.
+// camera, which must outlive it. A call first flies its whole path (state() and time_s() are
+// at its end when the sink runs), then calls the sink on the calling thread, in time order,
+// once per frame. While the sink handles frame k, frame k + 1 is rendered on a TBB task, so
+// the sink must not change the camera or its world; frames are the same as rendered one by one.
 
 #include <cstdint>
 #include <functional>
 #include <span>
+#include <vector>
 
 #include "vsep/engine/frame.hpp"
 #include "vsep/engine/motion.hpp"
@@ -64,9 +68,17 @@ class SimRobot {
   [[nodiscard]] const RobotConfig& config() const { return config_; }
 
  private:
-  /// Takes the frames due in [.., t_end] along the segment a -> b that started at t_begin.
-  std::size_t take_frames(const State4& a, const State4& b, double t_begin, double t_end,
-                          const FrameSink& sink);
+  /// A frame due: the exact state at its stamp, and its index k (the render's noise stream).
+  struct Shot {
+    State4 state;
+    double stamp_s = 0.0;
+    uint64_t index = 0;
+  };
+  /// Appends the frames due in [.., t_end] along the segment a -> b that started at t_begin.
+  std::size_t schedule_frames(const State4& a, const State4& b, double t_begin, double t_end,
+                              std::vector<Shot>& shots);
+  /// Renders the shots and passes them to the sink in order (nothing rendered without one).
+  void deliver(std::span<const Shot> shots, const FrameSink& sink) const;
 
   const SimCamera& camera_;
   RobotConfig config_;
