@@ -93,10 +93,10 @@ vsep_test_properties(test_engine MATCHING "ReturnsWithinFiveMillisecondsOfTheDea
 # integrate() against plan() on two threads; scripts/test.sh also runs it in a TSan build.
 vsep_add_test(test_engine_threads SOURCES test_engine_threads.cpp LABELS unit)
 vsep_add_test(test_engine_threads_tsan SOURCES test_engine_threads.cpp PREFIX "tsan." LABELS tsan)
-# SimRobot renders the next frame on a TBB task while the frame sink runs: also under TSan.
-vsep_add_test(test_robot_tsan SOURCES test_robot.cpp PREFIX "tsan." LABELS tsan)
 # What the ThreadSanitizer stage of scripts/test.sh builds: every test labelled tsan.
-add_custom_target(tsan_tests DEPENDS test_engine_threads_tsan test_robot_tsan)
+# (SimRobot's render-ahead is a tbb::task_group, synchronised inside the uninstrumented
+# libtbb, so TSan reports TBB's own hand-over as races; test_robot checks it without TSan.)
+add_custom_target(tsan_tests DEPENDS test_engine_threads_tsan)
 vsep_add_test(test_planner_behaviour SOURCES test_planner_behaviour.cpp LABELS unit)
 # Stored map + seed -> stored first path (data/maps/*.plan_*.csv, written by gen_env_maps).
 vsep_add_test(test_planner_regression SOURCES test_planner_regression.cpp LABELS regression)

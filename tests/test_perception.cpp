@@ -156,6 +156,7 @@ TEST_F(PerceptionEx, RejectedFramesChangeNothing) {
     const FrameResult r = p.integrate(bad);
     EXPECT_EQ(r.status, status) << r.message;
     EXPECT_FALSE(r.message.empty());
+    EXPECT_FALSE(r.map_changed);
     EXPECT_EQ(io::encode_map(p.map()), before);
     EXPECT_EQ(p.frames(), frames_before);
   };
@@ -187,7 +188,10 @@ TEST_F(PerceptionEx, RejectedFramesChangeNothing) {
   bad.saliency = cv::Mat(100, 100, CV_8UC1, cv::Scalar(255));
   expect_rejected(bad, FrameStatus::kInvalidImage);
   // The good frame is still accepted afterwards.
-  EXPECT_TRUE(p.integrate(f).ok());
+  const FrameResult good = p.integrate(f);
+  EXPECT_TRUE(good.ok());
+  EXPECT_TRUE(good.map_changed);
+  EXPECT_NE(io::encode_map(p.map()), before);
 }
 
 TEST_F(PerceptionEx, ResumingFromAStoredMapAndClockEqualsRunningOn) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <stdexcept>
@@ -162,8 +163,18 @@ TEST(SimRobot, TakesFramesAtTheRateWithExactStampsAndPoses) {
   EXPECT_EQ(robot.frames_taken(), 61u);
 }
 
-// follow() renders frame k + 1 on a TBB task while the sink handles frame k: the frames must
-// be those rendered one by one (pixels and depth bit for bit, the noise stream included).
+/// Keeps the calling thread busy for `ms` (wall time), so that a frame rendered ahead on a
+/// TBB task really runs while the sink does.
+void busy_for(double ms) {
+  const auto until =
+      std::chrono::steady_clock::now() + std::chrono::duration<double, std::milli>(ms);
+  while (std::chrono::steady_clock::now() < until) {
+  }
+}
+
+// follow() renders frame k + 1 on a TBB task while the sink handles frame k (the sink is
+// busy for 3 ms per frame, so the two overlap): the frames must be those rendered one by one,
+// pixels and depth bit for bit, the noise stream included.
 TEST(SimRobot, FramesRenderedAheadEqualFramesRenderedOneByOne) {
   const sim::World world(empty_room());
   sim::CameraConfig cc;
@@ -174,7 +185,13 @@ TEST(SimRobot, FramesRenderedAheadEqualFramesRenderedOneByOne) {
   sim::SimRobot robot(camera, world.start(), rc);
   const std::vector<State4> path = {state(2, 1, 1, 0), state(2, 2, 1.2, 120)};
   std::vector<CameraFrame> frames;
-  ASSERT_TRUE(robot.follow(path, [&](const CameraFrame& f) { frames.push_back(f); }).ok());
+  ASSERT_TRUE(robot
+                  .follow(path,
+                          [&](const CameraFrame& f) {
+                            busy_for(3.0);
+                            frames.push_back(f);
+                          })
+                  .ok());
   ASSERT_EQ(frames.size(), robot.frames_taken());
   ASSERT_GT(frames.size(), 20u);
   const double t1 = travel_time_s(world.start(), path[0], rc.limits);
@@ -187,11 +204,13 @@ TEST(SimRobot, FramesRenderedAheadEqualFramesRenderedOneByOne) {
     EXPECT_EQ(frames[k].T_W_C.matrix(), one.T_W_C.matrix()) << "frame " << k;
     EXPECT_EQ(cv::norm(frames[k].bgr, one.bgr, cv::NORM_INF), 0.0) << "frame " << k;
     EXPECT_EQ(cv::norm(frames[k].depth_m, one.depth_m, cv::NORM_INF), 0.0) << "frame " << k;
+    EXPECT_GT(cv::countNonZero(frames[k].depth_m), 0) << "frame " << k;  // the room is in view
   }
 }
 
-// A sink that throws ends the call with its exception after the frames it took, in order;
-// the frame being rendered ahead is waited for, not leaked or written after the call.
+// A sink that throws (while the next frame is being rendered) ends the call with its
+// exception after the frames before it, in order; the robot is at the path's end, as the
+// header says, and the next call goes on from there.
 TEST(SimRobot, AnExceptionFromTheSinkPropagatesAfterTheFramesBeforeIt) {
   const sim::World world(empty_room());
   sim::CameraConfig cc;
@@ -199,14 +218,21 @@ TEST(SimRobot, AnExceptionFromTheSinkPropagatesAfterTheFramesBeforeIt) {
   const sim::SimCamera camera(world, cc);
   sim::SimRobot robot(camera, world.start(), sim::RobotConfig{});
   std::vector<double> stamps;
-  const std::vector<State4> path = {state(2, 1, 1, 0)};
+  const std::vector<State4> path = {state(2, 1, 1, 0)};  // 8 s from the start
   EXPECT_THROW((void)robot.follow(path,
                                   [&](const CameraFrame& f) {
                                     stamps.push_back(f.stamp_s);
+                                    busy_for(2.0);
                                     if (stamps.size() == 4) throw std::runtime_error("sink");
                                   }),
                std::runtime_error);
   EXPECT_EQ(stamps, (std::vector<double>{0.0, 0.25, 0.5, 0.75}));
+  EXPECT_EQ(robot.state().position, path[0].position);
+  EXPECT_NEAR(robot.time_s(), 8.0, kTimeTolerance_s);
+  EXPECT_EQ(robot.frames_taken(), 33u);  // t = 0 .. 8 s
+  stamps.clear();
+  ASSERT_TRUE(robot.hover(0.5, [&](const CameraFrame& f) { stamps.push_back(f.stamp_s); }).ok());
+  EXPECT_EQ(stamps, (std::vector<double>{8.25, 8.5}));
 }
 
 TEST(SimRobot, RejectsInvalidWaypointsWithoutMoving) {

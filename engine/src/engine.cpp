@@ -56,7 +56,9 @@ FrameResult Engine::integrate(const CameraFrame& frame) noexcept {
     std::lock_guard lock(impl_->map_mutex);
     FrameResult r =
         impl_->integrate_arena.execute([&] { return impl_->perception.integrate(frame); });
-    if (r.ok()) {
+    // The map changed whenever the depth was integrated, even if a later step failed
+    // (kInternalError after integration): plan() must not keep the older snapshot.
+    if (r.map_changed) {
       ++impl_->map_version;
       if (!impl_->mission_start) impl_->mission_start = frame.stamp_s;
     }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <stdexcept>
 
 namespace vsep {
@@ -41,6 +42,17 @@ FrameStatus frame_status(IntegrationStatus s) {
       break;
   }
   return FrameStatus::kInternalError;
+}
+
+/// The message of a caught exception.
+std::string what(const std::exception_ptr& e) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const std::exception& x) {
+    return x.what();
+  } catch (...) {
+    return "unknown exception";
+  }
 }
 
 const PerceptionConfig& validated(const PerceptionConfig& c) {
@@ -151,16 +163,24 @@ FrameResult Perception::integrate(const CameraFrame& f) {
   // integrated and the scene updated (both steps are thread-count independent, so running
   // them side by side changes no result). The model cannot reject the frame validated above
   // (a non-empty CV_8UC3 image); should it still fail, the frame's occupancy stands and the
-  // failure is reported as the projection's is, below.
+  // failure is reported as the projection's is, below. An exception from the model is held
+  // until integration has finished: thrown inside parallel_invoke it would cancel the
+  // integration task part-way through.
   cv::Mat saliency;
   SaliencyStatus model_status = SaliencyStatus::kOk;
+  std::exception_ptr model_error;
   tbb::parallel_invoke(
       [&] {
         const auto t = Clock::now();
-        if (!f.saliency.empty())
-          saliency = f.saliency.clone();  // the frame is the caller's; last_saliency() keeps a copy
-        else
-          model_status = model_.compute(f.bgr, saliency);
+        try {
+          // A supplied image is the caller's; last_saliency() keeps a copy.
+          if (!f.saliency.empty())
+            saliency = f.saliency.clone();
+          else
+            model_status = model_.compute(f.bgr, saliency);
+        } catch (...) {
+          model_error = std::current_exception();
+        }
         r.timings.saliency_ms = ms_since(t);
       },
       [&] {
@@ -176,22 +196,24 @@ FrameResult Perception::integrate(const CameraFrame& f) {
         r.timings.scene_ms = ms_since(t);
       });
   if (!r.integration.ok()) {
+    if (model_error) std::rethrow_exception(model_error);  // nothing changed: as before
     FrameResult out = rejected(frame_status(r.integration.status),
                                std::string("depth integration: ") + r.integration.message);
     out.integration = std::move(r.integration);
     return out;
   }
   // From here on the frame has been accepted: the map has changed.
+  r.map_changed = true;
   const std::optional<float> now = clock_.tick(f.stamp_s);  // accepts: the stamp was checked
   r.ior_clock = now.value_or(0.0f);
 
   // 4. saliency projection, eq. (6)–(7). Its input was validated above (the model returns
   // a CV_8UC1 map of the frame's size), so a rejection here is a bug, reported as such.
   auto t = Clock::now();
-  if (model_status != SaliencyStatus::kOk) {
+  if (model_error || model_status != SaliencyStatus::kOk) {
+    const std::string why = model_error ? what(model_error) : to_string(model_status);
     r.status = FrameStatus::kInternalError;
-    r.message = std::string("saliency model: ") + to_string(model_status) +
-                " (occupancy was updated, saliency was not)";
+    r.message = "saliency model: " + why + " (occupancy was updated, saliency was not)";
   } else {
     r.projection = project_saliency(
         grid_, *scene_, SaliencyObservation{saliency, f.K, f.T_W_C, config_.render_scale},
@@ -209,7 +231,8 @@ FrameResult Perception::integrate(const CameraFrame& f) {
   r.inhibition = apply_inhibition(grid_, config_.saliency_mapping, r.ior_clock);
   r.timings.ior_ms = ms_since(t);
 
-  if (model_status == SaliencyStatus::kOk) saliency_ = std::move(saliency);
+  // S_l of this frame; none when the model failed (the previous one is not this frame's).
+  saliency_ = model_error || model_status != SaliencyStatus::kOk ? cv::Mat() : std::move(saliency);
   r.explored_fraction = grid_.explored_fraction();
   r.salient_voxels = grid_.salient_voxels().size();
   r.timings.total_ms = ms_since(t0);

@@ -94,7 +94,9 @@ json metrics_to_json(const RunIdentity& id, const MissionResult& r, const Missio
   j["iterations"] = m.iterations;
   j["exploration_phase_s"] = m.exploration_phase_s;
   j["saliency_driven_phase_s"] = m.saliency_driven_phase_s;
-  // Where the wall time goes, per camera frame (means; the simulator's rendering is the rest).
+  // Where the wall time goes, per camera frame (means of each step's wall time; the saliency
+  // model runs beside integration and the map scene, and the simulator renders the next
+  // frame meanwhile, so the steps add up to more than `total`).
   const std::pair<const char*, double PerceptionTimings::*> steps[] = {
       {"saliency", &PerceptionTimings::saliency_ms},
       {"integration", &PerceptionTimings::integration_ms},

@@ -69,6 +69,7 @@ void SimRobot::deliver(std::span<const Shot> shots, const FrameSink& sink) const
     try {
       sink(current);
     } catch (...) {
+      renders.cancel();  // the frame ahead is not wanted any more
       try {
         renders.wait();  // `next` must not be written after this frame is gone
       } catch (...) {    // the sink's exception is the one to report

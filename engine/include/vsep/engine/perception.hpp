@@ -20,8 +20,9 @@
 //
 // Threading: one thread at a time (integrate() mutates the map); the steps use TBB inside,
 // and step 1 runs as a TBB task beside steps 2-3 (it touches no map state), so run
-// integrate() inside a tbb::task_arena to bound the threads. Each step's time is its own wall
-// time, so saliency_ms overlaps integration_ms + scene_ms. Results are bit-identical for any
+// integrate() inside a tbb::task_arena to bound the threads. Each step's time is the wall
+// time from its start to its end, so saliency_ms overlaps integration_ms + scene_ms (and a
+// thread waiting inside one may run work of the other). Results are bit-identical for any
 // thread count. Lifetime: owns the grid, the scene and the model.
 
 #include <memory>
@@ -86,6 +87,9 @@ struct FrameResult {
   ProjectionResult projection;
   InhibitionResult inhibition;
   float ior_clock = 0.0f;
+  /// The frame's depth was applied to the map: true for every ok frame, and for a
+  /// kInternalError raised by a step after integration (the message says so).
+  bool map_changed = false;
   double explored_fraction = 0.0;  // ε of the map after the frame
   std::size_t salient_voxels = 0;  // voxels labelled salient after the frame
   [[nodiscard]] bool ok() const { return status == FrameStatus::kOk; }
@@ -103,7 +107,8 @@ class Perception {
 
   [[nodiscard]] const VoxelGrid& map() const { return grid_; }
   [[nodiscard]] const MapScene& scene() const { return *scene_; }
-  /// S_ℓ of the last accepted frame (CV_8UC1, the frame's size); empty before the first.
+  /// S_ℓ of the last accepted frame (CV_8UC1, the frame's size); empty before the first and
+  /// after a frame whose occupancy was applied but whose saliency model failed.
   [[nodiscard]] const cv::Mat& last_saliency() const { return saliency_; }
   [[nodiscard]] uint64_t frames() const { return clock_.frames(); }
   /// The IOR clock: what stamped the map's salient_since values (store it with the map).

@@ -13,6 +13,8 @@
 // at its end when the sink runs), then calls the sink on the calling thread, in time order,
 // once per frame. While the sink handles frame k, frame k + 1 is rendered on a TBB task, so
 // the sink must not change the camera or its world; frames are the same as rendered one by one.
+// An exception from the sink or the renderer ends the call: the robot stays at the path's end
+// and the frames after the failing one are not delivered (frames_taken() counts them).
 
 #include <cstdint>
 #include <functional>
