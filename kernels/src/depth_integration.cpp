@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "vsep/kernels/dda.hpp"
+#include "vsep/kernels/detail/int_floor.hpp"
 
 namespace vsep {
 namespace {
@@ -129,11 +130,7 @@ class Cursor {
   int32_t li_ = 0;
 };
 
-/// floor() for |x| < 2^31 without a libm call (baseline x86-64 has no roundsd).
-inline int32_t ifloor(double x) {
-  const auto i = static_cast<int32_t>(x);
-  return i - (x < static_cast<double>(i) ? 1 : 0);
-}
+using detail::floor_to_int;  // std::floor without a libm call, for |x| < 2^31
 
 /// Cell of coordinate v = p(X) on a slab's exit face X, p moving with sign `along` as the
 /// walk advances. When v is exactly on a cell face the p crossing ties with the m crossing;
@@ -142,7 +139,7 @@ inline int32_t ifloor(double x) {
 /// The result never moves against the walk from the entry cell `k_in` (and at most one cell
 /// along it): a ray that starts exactly on a face crosses nothing there.
 inline int32_t cell_on_exit_face(double v, double along, bool m_first, int32_t k_in) {
-  int32_t k = ifloor(v);
+  int32_t k = floor_to_int(v);
   if (v == static_cast<double>(k) && ((along > 0.0 && m_first) || (along < 0.0 && !m_first))) --k;
   if (along > 0.0) return std::clamp(k, k_in, k_in + 1);
   if (along < 0.0) return std::clamp(k, k_in - 1, k_in);
@@ -173,7 +170,7 @@ void walk_slabs(const Axes& ax, const Vec3d& a, const Vec3d& b, double slope_p, 
                 int32_t i, int32_t kp, int32_t kq, uint8_t end_mark, Marker& mk) {
   const int m = ax.m, p = ax.p, q = ax.q;
   const int32_t sigma = b[m] >= a[m] ? 1 : -1;
-  const int32_t i_end = ifloor(b[m]);
+  const int32_t i_end = floor_to_int(b[m]);
   const double along_p = slope_p * sigma, along_q = slope_q * sigma;
   const bool mp = m < p, mq = m < q;
   // Where p or q crosses a face, relative to a[m]: (face - a) / slope, as a multiply.
@@ -206,7 +203,7 @@ void walk_slabs(const Axes& ax, const Vec3d& a, const Vec3d& b, double slope_p, 
     }
   }
   // The last slab ends in the end voxel floor(b), which gets end_mark instead of free.
-  const int32_t kp_out = ifloor(b[p]), kq_out = ifloor(b[q]);
+  const int32_t kp_out = floor_to_int(b[p]), kq_out = floor_to_int(b[q]);
   const bool dp = kp_out != kp, dq = kq_out != kq;
   key[m] = i;
   key[p] = kp;
@@ -232,8 +229,8 @@ void walk_segment(const Vec3d& a, const Vec3d& b, uint8_t end_mark, Marker& mk) 
   const Axes ax = axes_for(dominant_axis(d));
   const double dm = d[ax.m];
   const double slope_p = dm == 0.0 ? 0.0 : d[ax.p] / dm, slope_q = dm == 0.0 ? 0.0 : d[ax.q] / dm;
-  walk_slabs(ax, a, b, slope_p, slope_q, ifloor(a[ax.m]), ifloor(a[ax.p]), ifloor(a[ax.q]),
-             end_mark, mk);
+  walk_slabs(ax, a, b, slope_p, slope_q, floor_to_int(a[ax.m]), floor_to_int(a[ax.p]),
+             floor_to_int(a[ax.q]), end_mark, mk);
 }
 
 /// Segment [o, o + t d], t in [t0, t1], clipped to a box (slab method).
@@ -544,9 +541,9 @@ class TileWalker {
     }
     if (m < 0) {  // start at the camera
       m = mm;
-      i = ifloor(s[ax.m]);
-      kp = ifloor(s[ax.p]);
-      kq = ifloor(s[ax.q]);
+      i = floor_to_int(s[ax.m]);
+      kp = floor_to_int(s[ax.p]);
+      kq = floor_to_int(s[ax.q]);
     }
     constexpr double kMargin = 1.0 - 1e-9;
     // Every ray of the node extends at least this far along m (squared, voxel units).
@@ -888,7 +885,8 @@ class DenseScan {
   /// The voxels at the camera that walks with direction sign pattern p (bit a: negative
   /// along axis a) visit when the camera lies exactly on those faces: see gather_row.
   void walk_near_pattern(int pattern, std::array<uint8_t, 8>& near) const {
-    int32_t k[3] = {ifloor(scan_.s.x()), ifloor(scan_.s.y()), ifloor(scan_.s.z())};
+    int32_t k[3] = {floor_to_int(scan_.s.x()), floor_to_int(scan_.s.y()),
+                    floor_to_int(scan_.s.z())};
     near[near_slot(k[0], k[1], k[2])] = 1;
     for (int a = 0; a < 3; ++a)
       if (near_lo_[a] != near_hi_[a] && (pattern >> a & 1)) {
@@ -929,7 +927,7 @@ class DenseScan {
     const Vec3d b = scan_.s + w * tz;
     for (int a = 0; a < 3; ++a) {
       if (!(b[a] > box_lo_g_[a] && b[a] < box_hi_g_[a])) return r;
-      const int32_t k = ifloor(b[a]);
+      const int32_t k = floor_to_int(b[a]);
       if (!(std::abs(b[a] - k - 0.5) < 0.5 - kGuard)) return r;  // not within kGuard of a face
       r.end[a] = k;
     }
@@ -954,7 +952,8 @@ class DenseScan {
   }
 
   [[nodiscard]] std::size_t end_index(const Segment& seg) const {
-    const int32_t x = ifloor(seg.b.x()), y = ifloor(seg.b.y()), z = ifloor(seg.b.z());
+    const int32_t x = floor_to_int(seg.b.x()), y = floor_to_int(seg.b.y()),
+                  z = floor_to_int(seg.b.z());
     assert(in_box(x, y, z));
     return box_.index(x, y, z);
   }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "vsep/kernels/dda.hpp"
+#include "vsep/kernels/detail/int_floor.hpp"
 #include "vsep/kernels/grid_accessor.hpp"
 
 namespace vsep {
@@ -282,47 +283,8 @@ struct DenseClasses {
 
 namespace {
 
-/// floor and ceil to int for |v| < 2^31 (the x86-64 baseline has no rounding instruction, and
-/// std::floor costs a library sequence; these are a truncation and a compare).
-inline int32_t floor_to_int(double v) {
-  const auto i = static_cast<int32_t>(v);
-  return i - static_cast<int32_t>(static_cast<double>(i) > v);
-}
-inline int32_t ceil_to_int(double v) {
-  const auto i = static_cast<int32_t>(v);
-  return i + static_cast<int32_t>(static_cast<double>(i) < v);
-}
-
-/// detail::DdaWalk's set-up, the same arithmetic in the same order (so bit-identical keys and
-/// parameters), with floor_to_int instead of std::floor (a library call on the x86-64
-/// baseline; the same integer for the |v| < 2^30 that DdaWalk asserts).
-struct FastDdaSetUp {
-  int32_t key[3], end_key[3], step[3];
-  double t_max[3], t_delta[3];
-  FastDdaSetUp(const Vec3d& start, const Vec3d& end, double inv_resolution) {
-    constexpr double kInf = std::numeric_limits<double>::infinity();
-    for (int a = 0; a < 3; ++a) {
-      const double sa = start[a] * inv_resolution, ea = end[a] * inv_resolution;
-      key[a] = floor_to_int(sa);
-      end_key[a] = floor_to_int(ea);
-      const double d = ea - sa;
-      if (d > 0.0) {
-        step[a] = 1;
-        t_delta[a] = 1.0 / d;
-        t_max[a] = (key[a] + 1.0 - sa) * t_delta[a];
-      } else if (d < 0.0) {
-        step[a] = -1;
-        t_delta[a] = -1.0 / d;
-        t_max[a] = (sa - key[a]) * t_delta[a];
-      } else {
-        step[a] = 0;
-        t_delta[a] = kInf;
-        t_max[a] = kInf;
-      }
-      if (key[a] == end_key[a]) t_max[a] = kInf;
-    }
-  }
-};
+using detail::ceil_to_int;
+using detail::floor_to_int;
 
 /// The line-of-sight definition itself, as the exhaustive references evaluate it: no voxel of a
 /// blocking class (occupied; for the saliency gain also unknown) other than k on
@@ -350,7 +312,7 @@ bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, doub
 bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, double inv_r,
                          const DenseClasses& classes, double t_skip = 0.0,
                          uint32_t blocking = kBlocksExploration) {
-  const FastDdaSetUp w(o, c, inv_r);
+  const detail::DdaWalk w(o, c, inv_r);
   const VoxelKey start{w.key[0], w.key[1], w.key[2]};
   // Both ends in the box, hence the whole walk (the box is convex); else the generic walk.
   if (!classes.contains(start) || !classes.contains(k))

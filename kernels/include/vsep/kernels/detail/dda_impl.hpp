@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include "vsep/kernels/detail/int_floor.hpp"
 #include "vsep/kernels/voxel_key.hpp"
 
 namespace vsep {
@@ -28,8 +29,8 @@ struct DdaWalk {
     constexpr double kInf = std::numeric_limits<double>::infinity();
     remaining = 0;
     for (int a = 0; a < 3; ++a) {
-      key[a] = static_cast<int32_t>(std::floor(s[a]));
-      end_key[a] = static_cast<int32_t>(std::floor(e[a]));
+      key[a] = floor_to_int(s[a]);  // std::floor's integer for the asserted |s| < 2^30
+      end_key[a] = floor_to_int(e[a]);
       remaining += std::abs(static_cast<int64_t>(end_key[a]) - key[a]);
       const double d = e[a] - s[a];
       if (d > 0.0) {
