@@ -21,7 +21,10 @@ struct DdaWalk {
   double t_delta[3];  // parameter advance per voxel per axis
   int64_t remaining;  // face crossings left: the L1 distance between the keys
 
-  DdaWalk(const Vec3d& start, const Vec3d& end, double inv_resolution) {
+  // Always inlined: its callers set up one walk per voxel (the gain kernels' lines of sight),
+  // where GCC 12 left it an out-of-line call (inlining saves 3.6 % of the exploration kernel's
+  // instructions under callgrind, BM_ExplorationGain/vsep).
+  [[gnu::always_inline]] DdaWalk(const Vec3d& start, const Vec3d& end, double inv_resolution) {
     const Vec3d s = start * inv_resolution;  // in voxel units
     const Vec3d e = end * inv_resolution;
     assert(s.allFinite() && e.allFinite() && s.cwiseAbs().maxCoeff() < 0x1p30 &&
