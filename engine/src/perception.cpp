@@ -206,11 +206,12 @@ FrameResult Perception::integrate(const CameraFrame& f) {
   r.map_changed = true;
   const std::optional<float> now = clock_.tick(f.stamp_s);  // accepts: the stamp was checked
   r.ior_clock = now.value_or(0.0f);
+  const bool model_ok = !model_error && model_status == SaliencyStatus::kOk;
 
   // 4. saliency projection, eq. (6)–(7). Its input was validated above (the model returns
   // a CV_8UC1 map of the frame's size), so a rejection here is a bug, reported as such.
   auto t = Clock::now();
-  if (model_error || model_status != SaliencyStatus::kOk) {
+  if (!model_ok) {
     const std::string why = model_error ? what(model_error) : to_string(model_status);
     r.status = FrameStatus::kInternalError;
     r.message = "saliency model: " + why + " (occupancy was updated, saliency was not)";
@@ -232,7 +233,7 @@ FrameResult Perception::integrate(const CameraFrame& f) {
   r.timings.ior_ms = ms_since(t);
 
   // S_l of this frame; none when the model failed (the previous one is not this frame's).
-  saliency_ = model_error || model_status != SaliencyStatus::kOk ? cv::Mat() : std::move(saliency);
+  saliency_ = model_ok ? std::move(saliency) : cv::Mat();
   r.explored_fraction = grid_.explored_fraction();
   r.salient_voxels = grid_.salient_voxels().size();
   r.timings.total_ms = ms_since(t0);
