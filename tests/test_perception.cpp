@@ -8,6 +8,8 @@
 #include <memory>
 #include <opencv2/imgproc.hpp>
 #include <set>
+#include <stdexcept>
+#include <string_view>
 
 #include "support/sim_frames.hpp"
 #include "support/test_paths.hpp"
@@ -192,6 +194,99 @@ TEST_F(PerceptionEx, RejectedFramesChangeNothing) {
   EXPECT_TRUE(good.ok());
   EXPECT_TRUE(good.map_changed);
   EXPECT_NE(io::encode_map(p.map()), before);
+}
+
+// A step that fails after the depth was applied (simulated by PerceptionTestAccess's hook
+// throwing, as an allocation or an Embree error would) must be reported, not thrown: the map
+// has changed, and Engine::integrate counts a new map version on map_changed. A failed scene
+// update leaves the scene behind the grid; the next frame must rebuild it, so that its
+// projection finds the voxels the failed frame added.
+TEST_F(PerceptionEx, AStepFailingAfterIntegrationIsReportedAndTheSceneRecovers) {
+  ASSERT_GE(frames_->size(), 14u);
+  auto fail_at = [](std::string_view target) {
+    return [target](std::string_view step) {
+      if (step == target) throw std::runtime_error("injected failure");
+    };
+  };
+  // p: the scene update of frame 8 fails. q: frame 8's projection fails instead, so both
+  // skip frame 8's projection, and from frame 9 on they must label the map identically.
+  Perception p(config_for(*sim_->world)), q(config_for(*sim_->world));
+  for (std::size_t i = 0; i < 8; ++i) {
+    ASSERT_TRUE(p.integrate((*frames_)[i]).ok());
+    ASSERT_TRUE(q.integrate((*frames_)[i]).ok());
+  }
+  const std::vector<uint8_t> before = io::encode_map(p.map());
+  PerceptionTestAccess::set_fault_hook(p, fail_at("scene"));
+  PerceptionTestAccess::set_fault_hook(q, fail_at("projection"));
+  const FrameResult rp = p.integrate((*frames_)[8]), rq = q.integrate((*frames_)[8]);
+  for (const FrameResult* r : {&rp, &rq}) {
+    EXPECT_EQ(r->status, FrameStatus::kInternalError);
+    EXPECT_TRUE(r->map_changed);
+    EXPECT_NE(r->message.find("injected failure"), std::string::npos) << r->message;
+    EXPECT_NE(r->message.find("occupancy was updated"), std::string::npos) << r->message;
+  }
+  EXPECT_NE(rp.message.find("map scene update"), std::string::npos) << rp.message;
+  EXPECT_NE(rq.message.find("saliency projection"), std::string::npos) << rq.message;
+  EXPECT_FALSE(p.scene_current());
+  EXPECT_TRUE(q.scene_current());
+  EXPECT_NE(io::encode_map(p.map()), before);  // the depth was applied
+  EXPECT_EQ(p.frames(), 9u);                   // and the frame counted by the IOR clock
+  EXPECT_EQ(io::encode_map(p.map()), io::encode_map(q.map()));
+  auto occupied_in_a_fresh_scene = [&] {
+    MapScene fresh(p.config().scene);
+    fresh.build(p.map());
+    return fresh.stats().occupied_voxels;
+  };
+  ASSERT_NE(p.scene().stats().occupied_voxels, occupied_in_a_fresh_scene());  // behind the grid
+  PerceptionTestAccess::set_fault_hook(p, {});
+  PerceptionTestAccess::set_fault_hook(q, {});
+  // A frame without returns changes no block, so only the rebuild can bring the scene up to
+  // date.
+  CameraFrame blank = (*frames_)[9];
+  blank.stamp_s = 0.5 * ((*frames_)[8].stamp_s + (*frames_)[9].stamp_s);
+  blank.depth_m = cv::Mat(blank.depth_m.size(), CV_32FC1, cv::Scalar(0.0f));
+  ASSERT_TRUE(p.integrate(blank).ok());
+  ASSERT_TRUE(q.integrate(blank).ok());
+  EXPECT_TRUE(p.scene_current());
+  EXPECT_EQ(p.scene().stats().occupied_voxels, occupied_in_a_fresh_scene());
+  std::size_t salient_after = 0;
+  for (std::size_t i = 9; i < 14; ++i) {
+    const FrameResult a = p.integrate((*frames_)[i]), b = q.integrate((*frames_)[i]);
+    ASSERT_TRUE(a.ok()) << a.message;
+    ASSERT_TRUE(b.ok()) << b.message;
+    EXPECT_TRUE(p.scene_current());
+    EXPECT_EQ(a.projection.rays_hit, b.projection.rays_hit) << "frame " << i;
+    EXPECT_EQ(a.projection.voxels_observed, b.projection.voxels_observed) << "frame " << i;
+    salient_after = a.salient_voxels;
+  }
+  EXPECT_EQ(io::encode_map(p.map()), io::encode_map(q.map()));
+  EXPECT_GT(salient_after, 0u);
+
+  // The saliency model and inhibition: reported the same way. A failure in integration
+  // itself changes nothing (integration applies atomically) and propagates.
+  Perception m(config_for(*sim_->world));
+  ASSERT_TRUE(m.integrate((*frames_)[0]).ok());
+  PerceptionTestAccess::set_fault_hook(m, fail_at("model"));
+  FrameResult r = m.integrate((*frames_)[1]);
+  EXPECT_EQ(r.status, FrameStatus::kInternalError);
+  EXPECT_TRUE(r.map_changed);
+  EXPECT_NE(r.message.find("saliency model: injected failure"), std::string::npos) << r.message;
+  EXPECT_TRUE(m.last_saliency().empty());
+  PerceptionTestAccess::set_fault_hook(m, fail_at("inhibition"));
+  r = m.integrate((*frames_)[2]);
+  EXPECT_EQ(r.status, FrameStatus::kInternalError);
+  EXPECT_TRUE(r.map_changed);
+  EXPECT_NE(r.message.find("inhibition of return: injected failure"), std::string::npos)
+      << r.message;
+  EXPECT_FALSE(m.last_saliency().empty());  // this frame's model ran
+  PerceptionTestAccess::set_fault_hook(m, fail_at("integration"));
+  const std::vector<uint8_t> kept = io::encode_map(m.map());
+  const uint64_t frames_kept = m.frames();
+  EXPECT_THROW((void)m.integrate((*frames_)[3]), std::runtime_error);
+  EXPECT_EQ(io::encode_map(m.map()), kept);
+  EXPECT_EQ(m.frames(), frames_kept);
+  PerceptionTestAccess::set_fault_hook(m, {});
+  EXPECT_TRUE(m.integrate((*frames_)[3]).ok());
 }
 
 TEST_F(PerceptionEx, ResumingFromAStoredMapAndClockEqualsRunningOn) {

@@ -128,6 +128,7 @@ void Perception::reset_map(VoxelGrid grid, const IorClockState& clock) {
     throw std::invalid_argument("Perception::reset_map: the map's bounds differ from map.bounds");
   IorClock resumed(config_.saliency_mapping.clock_unit, clock);  // validates the state
   scene_->build(grid);                                           // may throw: nothing replaced yet
+  scene_stale_ = false;
   config_.map = g;
   grid_ = std::move(grid);
   clock_ = resumed;
@@ -168,11 +169,12 @@ FrameResult Perception::integrate(const CameraFrame& f) {
   // integration task part-way through.
   cv::Mat saliency;
   SaliencyStatus model_status = SaliencyStatus::kOk;
-  std::exception_ptr model_error;
+  std::exception_ptr model_error, scene_error;
   tbb::parallel_invoke(
       [&] {
         const auto t = Clock::now();
         try {
+          before_step("model");
           // A supplied image is the caller's; last_saliency() keeps a copy.
           if (!f.saliency.empty())
             saliency = f.saliency.clone();
@@ -185,14 +187,26 @@ FrameResult Perception::integrate(const CameraFrame& f) {
       },
       [&] {
         // Integration validates the rest (rigid pose, memory cap) before touching the grid,
-        // and applies atomically.
+        // and applies atomically: an exception from it leaves the grid as it was.
         auto t = Clock::now();
+        before_step("integration");
         r.integration = integrate_depth(grid_, f.depth_m, f.K, f.T_W_C, config_.integration);
         r.timings.integration_ms = ms_since(t);
         if (!r.integration.ok()) return;
-        // The Embree scene, changed blocks only.
+        // The Embree scene, changed blocks only (all of it after a failed update). The grid
+        // has changed now, so an exception is held: the frame must still be accounted for.
         t = Clock::now();
-        scene_->update(grid_, r.integration.blocks_changed);
+        try {
+          before_step("scene");
+          if (scene_stale_)
+            scene_->build(grid_);
+          else
+            scene_->update(grid_, r.integration.blocks_changed);
+          scene_stale_ = false;
+        } catch (...) {
+          scene_stale_ = true;
+          scene_error = std::current_exception();
+        }
         r.timings.scene_ms = ms_since(t);
       });
   if (!r.integration.ok()) {
@@ -202,34 +216,50 @@ FrameResult Perception::integrate(const CameraFrame& f) {
     out.integration = std::move(r.integration);
     return out;
   }
-  // From here on the frame has been accepted: the map has changed.
+  // From here on the frame has been accepted: the map has changed. Nothing below throws
+  // out of this function; a failing step is reported in the frame's status.
   r.map_changed = true;
   const std::optional<float> now = clock_.tick(f.stamp_s);  // accepts: the stamp was checked
   r.ior_clock = now.value_or(0.0f);
   const bool model_ok = !model_error && model_status == SaliencyStatus::kOk;
+  auto fail = [&r](const std::string& step, const std::string& why,
+                   const char* what_stands = "occupancy was updated, saliency was not") {
+    if (!r.ok()) return;  // the first failure is the one reported
+    r.status = FrameStatus::kInternalError;
+    r.message = step + ": " + why + " (" + what_stands + ")";
+  };
 
   // 4. saliency projection, eq. (6)–(7). Its input was validated above (the model returns
   // a CV_8UC1 map of the frame's size), so a rejection here is a bug, reported as such.
+  // It needs the scene to match the grid.
   auto t = Clock::now();
-  if (!model_ok) {
-    const std::string why = model_error ? what(model_error) : to_string(model_status);
-    r.status = FrameStatus::kInternalError;
-    r.message = "saliency model: " + why + " (occupancy was updated, saliency was not)";
+  if (scene_error) {
+    fail("map scene update", what(scene_error) + "; the scene is rebuilt with the next frame");
+  } else if (!model_ok) {
+    fail("saliency model", model_error ? what(model_error) : to_string(model_status));
   } else {
-    r.projection = project_saliency(
-        grid_, *scene_, SaliencyObservation{saliency, f.K, f.T_W_C, config_.render_scale},
-        config_.saliency_mapping, r.ior_clock);
-    if (!r.projection.ok()) {
-      r.status = FrameStatus::kInternalError;
-      r.message = std::string("saliency projection: ") + r.projection.message +
-                  " (occupancy was updated, saliency was not)";
+    try {
+      before_step("projection");
+      r.projection = project_saliency(
+          grid_, *scene_, SaliencyObservation{saliency, f.K, f.T_W_C, config_.render_scale},
+          config_.saliency_mapping, r.ior_clock);
+      if (!r.projection.ok()) fail("saliency projection", r.projection.message);
+    } catch (...) {
+      fail("saliency projection", what(std::current_exception()));
     }
   }
   r.timings.projection_ms = ms_since(t);
 
   // 5. inhibition of return, eq. (8) as decided in DESIGN.md.
   t = Clock::now();
-  r.inhibition = apply_inhibition(grid_, config_.saliency_mapping, r.ior_clock);
+  try {
+    before_step("inhibition");
+    r.inhibition = apply_inhibition(grid_, config_.saliency_mapping, r.ior_clock);
+  } catch (...) {
+    r.inhibition = InhibitionResult{};
+    fail("inhibition of return", what(std::current_exception()),
+         "occupancy and saliency were updated, inhibition was not");
+  }
   r.timings.ior_ms = ms_since(t);
 
   // S_l of this frame; none when the model failed (the previous one is not this frame's).

@@ -24,9 +24,18 @@
 // time from its start to its end, so saliency_ms overlaps integration_ms + scene_ms (and a
 // thread waiting inside one may run work of the other). Results are bit-identical for any
 // thread count. Lifetime: owns the grid, the scene and the model.
+//
+// Failures after the depth was applied (an exception from the scene update, the projection
+// or inhibition, e.g. out of memory, or a failed saliency model) do not throw: the frame
+// reports kInternalError with map_changed set, and the message names the step. If the scene
+// update failed, the scene no longer matches the grid; the frame's projection is skipped and
+// the next frame that changes the map rebuilds the whole scene (scene_current() says whether
+// it matches). Only a failure before anything changed propagates as an exception.
 
+#include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "vsep/engine/frame.hpp"
 #include "vsep/kernels/depth_integration.hpp"
@@ -106,7 +115,12 @@ class Perception {
   [[nodiscard]] FrameResult integrate(const CameraFrame& frame);
 
   [[nodiscard]] const VoxelGrid& map() const { return grid_; }
+  /// The Embree scene of the map as of its last successful build or update (see the header
+  /// comment on failures).
   [[nodiscard]] const MapScene& scene() const { return *scene_; }
+  /// False after a failed scene update, until the next frame that changes the map (or
+  /// reset_map) has rebuilt the scene.
+  [[nodiscard]] bool scene_current() const { return !scene_stale_; }
   /// S_ℓ of the last accepted frame (CV_8UC1, the frame's size); empty before the first and
   /// after a frame whose occupancy was applied but whose saliency model failed.
   [[nodiscard]] const cv::Mat& last_saliency() const { return saliency_; }
@@ -123,12 +137,30 @@ class Perception {
   void reset_map(VoxelGrid grid, const IorClockState& clock);
 
  private:
+  friend struct PerceptionTestAccess;
+  /// Calls fault_hook_ (tests only) before a step; it may throw to simulate the step failing.
+  void before_step(std::string_view step) const {
+    if (fault_hook_) fault_hook_(step);
+  }
+
   PerceptionConfig config_;
   VoxelGrid grid_;
   std::unique_ptr<MapScene> scene_;
+  bool scene_stale_ = false;  // a scene update failed: rebuild the whole scene next time
   SaliencyModel model_;
   IorClock clock_;  // also the last accepted stamp
   cv::Mat saliency_;
+  std::function<void(std::string_view)> fault_hook_;
+};
+
+/// Fault injection for tests (tests/test_perception.cpp): the hook is called with a step's
+/// name ("model", "integration", "scene", "projection", "inhibition") just before that step
+/// runs, from the thread that runs it, and may throw to simulate the step failing. An empty
+/// hook removes it. Not for production use.
+struct PerceptionTestAccess {
+  static void set_fault_hook(Perception& p, std::function<void(std::string_view step)> hook) {
+    p.fault_hook_ = std::move(hook);
+  }
 };
 
 }  // namespace vsep
