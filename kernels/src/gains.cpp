@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cassert>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -301,6 +302,32 @@ bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, doub
   return clear;
 }
 
+/// The half of detail::DdaWalk's set-up that depends only on the start point o, for the many
+/// lines of sight from one viewpoint (the shadow scan walks a few hundred per viewpoint): the
+/// same expressions, evaluated once, so the walks below are DdaWalk's bit for bit.
+struct WalkStart {
+  Vec3d o;
+  double s[3];          // o in voxel units
+  int32_t key[3];       // its voxel
+  double up[3];         // key + 1 - s: DdaWalk's t_max numerator for a positive direction
+  double down[3];       // s - key: for a negative direction
+  bool in_box = false;  // the voxel lies in the dense box
+  int64_t idx = 0;      // its index there
+
+  WalkStart(const Vec3d& origin, double inv_r, const DenseClasses& classes) : o(origin) {
+    const Vec3d sv = origin * inv_r;  // as DdaWalk computes it
+    for (int a = 0; a < 3; ++a) {
+      s[a] = sv[a];
+      key[a] = floor_to_int(s[a]);
+      up[a] = key[a] + 1.0 - s[a];
+      down[a] = s[a] - key[a];
+    }
+    const VoxelKey k{key[0], key[1], key[2]};
+    in_box = classes.contains(k);
+    if (in_box) idx = static_cast<int64_t>(classes.index(k));
+  }
+};
+
 /// The same on the dense copy: the same walk (detail::DdaWalk's set-up, arithmetic and tie
 /// order, so the same voxels), with the per-axis state in scalars and an index into the box
 /// stepped instead of a key built and range-tested per voxel. With t_skip > 0 the voxels the
@@ -309,26 +336,36 @@ bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, doub
 /// parameters come from its own additions only, and the walk takes crossings in the order of
 /// their parameters, so the state reached is exactly the walk's after all crossings below
 /// t_skip, bit for bit, and the rest of the walk is unchanged.
-bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, double inv_r,
+bool line_of_sight_clear(const WalkStart& from, const Vec3d& c, const VoxelKey& k, double inv_r,
                          const DenseClasses& classes, double t_skip = 0.0,
                          uint32_t blocking = kBlocksExploration) {
-  const detail::DdaWalk w(o, c, inv_r);
-  const VoxelKey start{w.key[0], w.key[1], w.key[2]};
   // Both ends in the box, hence the whole walk (the box is convex); else the generic walk.
-  if (!classes.contains(start) || !classes.contains(k))
-    return line_of_sight_clear<const DenseClasses>(o, c, k, inv_r, classes, blocking);
+  if (!from.in_box || !classes.contains(k))
+    return line_of_sight_clear<const DenseClasses>(from.o, c, k, inv_r, classes, blocking);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // DdaWalk's per-axis set-up for the end c: face crossings left l (it stops an axis at its
+  // end key), parameter t of the next crossing, parameter dt per voxel, index step st.
+  auto axis = [&](int a, int64_t stride, int64_t& l, double& t, double& dt, int64_t& st) {
+    const double e = c[a] * inv_r;
+    l = std::abs(static_cast<int64_t>(floor_to_int(e)) - from.key[a]);
+    const double d = e - from.s[a];
+    if (d > 0.0) {
+      st = stride, dt = 1.0 / d, t = from.up[a] * dt;
+    } else if (d < 0.0) {
+      st = -stride, dt = -1.0 / d, t = from.down[a] * dt;
+    } else {
+      st = 0, dt = kInf, t = kInf;
+    }
+    if (l == 0) t = kInf;
+  };
+  int64_t lx, ly, lz, sx, sy, sz;
+  double tx, ty, tz, dx, dy, dz;
+  axis(0, 1, lx, tx, dx, sx);
+  axis(1, static_cast<int64_t>(classes.nx), ly, ty, dy, sy);
+  axis(2, static_cast<int64_t>(classes.nx) * classes.ny, lz, tz, dz, sz);
   const uint8_t* const cls = classes.cls.data();
   const auto target = static_cast<int64_t>(classes.index(k));
-  auto idx = static_cast<int64_t>(classes.index(start));
-  const int64_t sx = w.step[0], sy = w.step[1] * static_cast<int64_t>(classes.nx),
-                sz = w.step[2] * static_cast<int64_t>(classes.nx) * classes.ny;
-  // Face crossings left per axis (DdaWalk stops an axis at its end key).
-  int64_t lx = std::abs(static_cast<int64_t>(w.end_key[0]) - w.key[0]);
-  int64_t ly = std::abs(static_cast<int64_t>(w.end_key[1]) - w.key[1]);
-  int64_t lz = std::abs(static_cast<int64_t>(w.end_key[2]) - w.key[2]);
-  double tx = w.t_max[0], ty = w.t_max[1], tz = w.t_max[2];
-  const double dx = w.t_delta[0], dy = w.t_delta[1], dz = w.t_delta[2];
-  constexpr double kInf = std::numeric_limits<double>::infinity();
+  int64_t idx = from.idx;
   if (t_skip > 0.0) {  // as the loop below steps, per axis (an axis at its end key has t = inf)
     while (tx < t_skip)
       idx += sx, tx = --lx == 0 ? kInf : tx + dx;
@@ -349,6 +386,13 @@ bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, doub
       idx += sz, tz = --lz == 0 ? kInf : tz + dz;
     }
   }
+}
+
+/// One line of sight from o (the set-up of both halves per call).
+bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, double inv_r,
+                         const DenseClasses& classes, double t_skip = 0.0,
+                         uint32_t blocking = kBlocksExploration) {
+  return line_of_sight_clear(WalkStart(o, inv_r, classes), c, k, inv_r, classes, t_skip, blocking);
 }
 
 /// Set-up of one axis of an Amanatides-Woo walk from point p along direction component u
@@ -824,6 +868,10 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
                                     {&corner[0], &corner[1]}, {&corner[1], &corner[3]},
                                     {&corner[3], &corner[2]}, {&corner[2], &corner[0]}};
   const uint8_t* const dense_cls = dense_classes(classes);
+  // The viewpoint's half of every walk's set-up (dense classes only).
+  std::optional<WalkStart> walk_start;
+  if constexpr (std::is_same_v<std::remove_const_t<Classes>, DenseClasses>)
+    walk_start.emplace(o, inv_r, classes);
   for (int32_t z = lo.z; z <= hi.z; ++z) {
     const double wz = (z + 0.5) * r, cz = wz - o.z();
     if (cz * cz > range_sq) continue;
@@ -910,7 +958,7 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
         // voxels it enters nearer than the bound (none of them is occupied).
         bool clear;
         if constexpr (std::is_same_v<std::remove_const_t<Classes>, DenseClasses>)
-          clear = line_of_sight_clear(o, c, k, inv_r, classes,
+          clear = line_of_sight_clear(*walk_start, c, k, inv_r, classes,
                                       walk_all ? 0.0 : bound / std::sqrt(dist_sq));
         else
           clear = line_of_sight_clear(o, c, k, inv_r, classes);
