@@ -107,9 +107,10 @@ struct GainScratch {
     int64_t idx;  // in the visited cube
     VoxelKey key;
   };
-  std::vector<Visited> visited;  // exploration: eligible voxels first reached by a ray
-  std::vector<float> min_depth;  // shadow scan: per pixel, a lower bound of occluder distance
-  OccupiedIndex occupied;        // single shadow-scan calls: the occluders
+  std::vector<Visited> visited;   // exploration: eligible voxels first reached by a ray
+  std::vector<float> min_depth;   // shadow scan: per pixel, a lower bound of occluder distance
+  std::vector<VoxelKey> blocker;  // shadow scan: per pixel, the last walk's blocking voxel
+  OccupiedIndex occupied;         // single shadow-scan calls: the occluders
 
   static constexpr uint32_t kMaxEpoch = 255;
   void next_epoch() {
@@ -124,7 +125,10 @@ namespace {
 
 /// Radius of the near field the exploration kernel classifies directly instead of marching
 /// every ray through it (see GainEvaluator::Impl::exploration).
-constexpr double kNearFieldM = 1.0;          // 1.0 and 1.5 m measured within 1 % (callgrind)
+constexpr double kNearFieldM = 1.0;  // 1.0 and 1.5 m measured within 1 % (callgrind)
+// The shadow scan's certain occlusion: a line of sight through a voxel shrunk by this much
+// (relative to r) passes through its inside by far more than the walk's rounding.
+constexpr double kBlockerMargin = 1e-6;
 constexpr int kStampMargin = 2;              // voxels beyond ceil(d_max / r) in the visited cube
 constexpr double kMaxRangeInVoxels = 256.0;  // d_max / r; the cube is then 517^3 x 4 B
 
@@ -267,6 +271,12 @@ struct DenseClasses {
     return (static_cast<std::size_t>(k.z - lo.z) * ny + static_cast<std::size_t>(k.y - lo.y)) * nx +
            static_cast<std::size_t>(k.x - lo.x);
   }
+  /// The key of the voxel at index i (the inverse of index()).
+  [[nodiscard]] VoxelKey key_of(std::size_t i) const {
+    const std::size_t row = i / nx;
+    return {lo.x + static_cast<int32_t>(i - row * nx), lo.y + static_cast<int32_t>(row % ny),
+            lo.z + static_cast<int32_t>(row / ny)};
+  }
   [[nodiscard]] bool contains(const VoxelKey& k) const {
     return static_cast<uint32_t>(k.x - lo.x) < nx && static_cast<uint32_t>(k.y - lo.y) < ny &&
            static_cast<uint32_t>(k.z - lo.z) < nz;
@@ -290,13 +300,16 @@ using detail::floor_to_int;
 /// The line-of-sight definition itself, as the exhaustive references evaluate it: no voxel of a
 /// blocking class (occupied; for the saliency gain also unknown) other than k on
 /// vsep::traverse's walk from the viewpoint o to c, the centre of k.
+/// With `blocker`, a blocked walk stores the voxel that blocked it there.
 template <class Classes>
 bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, double inv_r,
-                         Classes& classes, uint32_t blocking = kBlocksExploration) {
+                         Classes& classes, uint32_t blocking = kBlocksExploration,
+                         VoxelKey* blocker = nullptr) {
   bool clear = true;
   traverse(o, c, inv_r, [&](const VoxelKey& v) {
     if (v == k) return false;
     clear = (blocking >> classes(v) & 1u) == 0;
+    if (!clear && blocker != nullptr) *blocker = v;
     return clear;
   });
   return clear;
@@ -338,10 +351,10 @@ struct WalkStart {
 /// t_skip, bit for bit, and the rest of the walk is unchanged.
 bool line_of_sight_clear(const WalkStart& from, const Vec3d& c, const VoxelKey& k, double inv_r,
                          const DenseClasses& classes, double t_skip = 0.0,
-                         uint32_t blocking = kBlocksExploration) {
+                         uint32_t blocking = kBlocksExploration, VoxelKey* blocker = nullptr) {
   // Both ends in the box, hence the whole walk (the box is convex); else the generic walk.
   if (!from.in_box || !classes.contains(k))
-    return line_of_sight_clear<const DenseClasses>(from.o, c, k, inv_r, classes, blocking);
+    return line_of_sight_clear<const DenseClasses>(from.o, c, k, inv_r, classes, blocking, blocker);
   constexpr double kInf = std::numeric_limits<double>::infinity();
   // DdaWalk's per-axis set-up for the end c: face crossings left l (it stops an axis at its
   // end key), parameter t of the next crossing, parameter dt per voxel, index step st.
@@ -376,7 +389,10 @@ bool line_of_sight_clear(const WalkStart& from, const Vec3d& c, const VoxelKey& 
   }
   for (;;) {
     if (idx == target) return true;
-    if ((blocking >> (cls[idx] & 3u) & 1u) != 0) return false;
+    if ((blocking >> (cls[idx] & 3u) & 1u) != 0) {
+      if (blocker != nullptr) *blocker = classes.key_of(static_cast<std::size_t>(idx));
+      return false;
+    }
     if (lx + ly + lz == 0) return true;
     if (tx <= ty ? tx <= tz : false) {  // ties x before y before z, as DdaWalk::advance
       idx += sx, tx = --lx == 0 ? kInf : tx + dx;
@@ -386,6 +402,21 @@ bool line_of_sight_clear(const WalkStart& from, const Vec3d& c, const VoxelKey& 
       idx += sz, tz = --lz == 0 ? kInf : tz + dz;
     }
   }
+}
+
+/// True when the segment a -> b meets the closed cube of centre m and half side h: the
+/// separating-axis test (the three box axes and their cross products with the segment), no
+/// divisions.
+inline bool segment_meets_cube(const Vec3d& a, const Vec3d& b, const Vec3d& m, double h) {
+  const double vx = 0.5 * (b.x() - a.x()), vy = 0.5 * (b.y() - a.y()),
+               vz = 0.5 * (b.z() - a.z());  // half the segment
+  const double px = 0.5 * (a.x() + b.x()) - m.x(), py = 0.5 * (a.y() + b.y()) - m.y(),
+               pz = 0.5 * (a.z() + b.z()) - m.z();  // its midpoint, relative to the cube
+  const double ax = std::abs(vx), ay = std::abs(vy), az = std::abs(vz);
+  if (std::abs(px) > h + ax || std::abs(py) > h + ay || std::abs(pz) > h + az) return false;
+  return std::abs(py * vz - pz * vy) <= h * (ay + az) &&
+         std::abs(pz * vx - px * vz) <= h * (ax + az) &&
+         std::abs(px * vy - py * vx) <= h * (ax + ay);
 }
 
 /// One line of sight from o (the set-up of both halves per call).
@@ -450,6 +481,7 @@ struct GainEvaluator::Impl {
           s.inv_dir.resize(rays.size());
           s.t_end_m.resize(rays.size());
           s.min_depth.resize(static_cast<std::size_t>(image_w) * static_cast<std::size_t>(image_h));
+          s.blocker.resize(s.min_depth.size());
           return s;
         }) {}
 
@@ -733,12 +765,22 @@ uint32_t GainEvaluator::Impl::weighted_classes() const {
 // relative, far more than float's rounding). Every other voxel takes the reference's own walk
 // from o (line_of_sight_clear: the same cells in the same order, exact edge crossings
 // included, which viewpoints on the voxel lattice make common). So the counts are the
-// definition's, bit for bit; the bound only saves walks and reads. GainEvaluatorTestAccess::
-// check_every_count turns the bound off, and the counts must not change
-// (tests/test_gains_maps.cpp). An occupied target always takes the walk (its own box is in the
-// image, nearer than c). (Starting the walks at the bound, where no occupied voxel can lie,
-// would halve their steps, but not bit for bit: the DDA's state there is not the one the
-// reference reaches by its additions, and at exact ties the cells differ.)
+// definition's, bit for bit; the bound only saves walks and reads.
+//
+// Certain occlusion. A walk that ends blocked stores its blocking voxel B for its pixel. A
+// later voxel k != B of that pixel whose segment o -> c meets B shrunk by kBlockerMargin
+// (segment_meets_cube, a separating-axis test) is blocked without a walk: the segment passes
+// through B's inside, by far more than the walk's rounding, so the walk enters B, and it
+// does so before k, which it enters last (c is in k, and k and B do not overlap); B is
+// occupied, so the walk would return blocked. Behind walls most walks end so, at the wall
+// voxel that blocked a neighbour.
+//
+// GainEvaluatorTestAccess::check_every_count turns the bound and the certain occlusion off,
+// and the counts must not change (tests/test_gains_maps.cpp). An occupied target always takes
+// the walk or the blocker test (its own box is in the image, nearer than c). (Starting the walks at
+// the bound, where no occupied voxel can lie, would halve their steps, but not bit for bit: the
+// DDA's state there is not the one the reference reaches by its additions, and at exact ties the
+// cells differ.)
 //
 // Cost: one visit per voxel of the frustum (per row, the interval of centres inside is solved
 // from the four side planes and the range sphere and its ends checked with Frustum::contains;
@@ -868,6 +910,13 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
                                     {&corner[0], &corner[1]}, {&corner[1], &corner[3]},
                                     {&corner[3], &corner[2]}, {&corner[2], &corner[0]}};
   const uint8_t* const dense_cls = dense_classes(classes);
+  // Per pixel, the voxel that blocked the last walk through it (none yet), and the half side
+  // of the cube inside it that a line of sight must meet to be certainly blocked by it.
+  constexpr int32_t kNoBlocker = std::numeric_limits<int32_t>::min();
+  VoxelKey* const blocker = s.blocker.data();
+  std::fill(blocker, blocker + static_cast<std::ptrdiff_t>(w) * h,
+            VoxelKey{kNoBlocker, kNoBlocker, kNoBlocker});
+  const double blocker_half = 0.5 * r * (1.0 - kBlockerMargin);
   // The viewpoint's half of every walk's set-up (dense classes only).
   std::optional<WalkStart> walk_start;
   if constexpr (std::is_same_v<std::remove_const_t<Classes>, DenseClasses>)
@@ -947,11 +996,21 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
         const double inv_z = 1.0 / q.z();
         const int px = std::clamp(static_cast<int>((q.x() * inv_z + tan_h) * su), 0, w - 1);
         const int py = std::clamp(static_cast<int>((q.y() * inv_z + tan_v) * sv), 0, h - 1);
-        const double bound = depth[static_cast<std::ptrdiff_t>(py) * w + px];
+        const std::ptrdiff_t pixel = static_cast<std::ptrdiff_t>(py) * w + px;
+        const double bound = depth[pixel];
         const double dist_sq = d.squaredNorm();
-        if (!walk_all && dist_sq <= bound * bound) {
-          ++n[cls];
-          return;
+        VoxelKey* record = nullptr;  // where the walk stores its blocking voxel
+        if (!walk_all) {
+          if (dist_sq <= bound * bound) {
+            ++n[cls];
+            return;
+          }
+          // Blocked for certain by the voxel that blocked the last walk through this pixel?
+          const VoxelKey& last = blocker[pixel];
+          if (last.x != kNoBlocker && !(last == k) &&
+              segment_meets_cube(o, c, grid.center_of(last), blocker_half))
+            return;
+          record = &blocker[pixel];
         }
         // The reference's own walk from o (the same cells in the same order, exact ties
         // included: viewpoints on the voxel lattice make them common), without reading the
@@ -959,9 +1018,10 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
         bool clear;
         if constexpr (std::is_same_v<std::remove_const_t<Classes>, DenseClasses>)
           clear = line_of_sight_clear(*walk_start, c, k, inv_r, classes,
-                                      walk_all ? 0.0 : bound / std::sqrt(dist_sq));
+                                      walk_all ? 0.0 : bound / std::sqrt(dist_sq),
+                                      kBlocksExploration, record);
         else
-          clear = line_of_sight_clear(o, c, k, inv_r, classes);
+          clear = line_of_sight_clear(o, c, k, inv_r, classes, kBlocksExploration, record);
         if (clear) ++n[cls];
       };
       // The row's part in the dense copy, if any; every voxel outside it is unknown.
