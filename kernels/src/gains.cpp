@@ -858,7 +858,7 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
       float* row = depth + static_cast<std::ptrdiff_t>(y0) * w;
       for (int y = y0; y <= y1; ++y, row += w)
         for (int x = x0; x <= x1; ++x)
-          if (d < row[x]) row[x] = d;
+          row[x] = std::min(row[x], d);
     }
   }
 
