@@ -216,8 +216,8 @@ FrameResult Perception::integrate(const CameraFrame& f) {
     out.integration = std::move(r.integration);
     return out;
   }
-  // From here on the frame has been accepted: the map has changed. Nothing below throws
-  // out of this function; a failing step is reported in the frame's status.
+  // From here on the frame has been accepted: the map has changed. A step failing below is
+  // reported in the frame's status, not thrown.
   r.map_changed = true;
   const std::optional<float> now = clock_.tick(f.stamp_s);  // accepts: the stamp was checked
   r.ior_clock = now.value_or(0.0f);

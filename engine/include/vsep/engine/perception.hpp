@@ -29,13 +29,14 @@
 // or inhibition, e.g. out of memory, or a failed saliency model) do not throw: the frame
 // reports kInternalError with map_changed set, and the message names the step. If the scene
 // update failed, the scene no longer matches the grid; the frame's projection is skipped and
-// the next frame that changes the map rebuilds the whole scene (scene_current() says whether
-// it matches). Only a failure before anything changed propagates as an exception.
+// the next accepted frame rebuilds the whole scene (scene_current() says whether it
+// matches). Only a failure before anything changed propagates as an exception.
 
 #include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "vsep/engine/frame.hpp"
 #include "vsep/kernels/depth_integration.hpp"
@@ -118,8 +119,8 @@ class Perception {
   /// The Embree scene of the map as of its last successful build or update (see the header
   /// comment on failures).
   [[nodiscard]] const MapScene& scene() const { return *scene_; }
-  /// False after a failed scene update, until the next frame that changes the map (or
-  /// reset_map) has rebuilt the scene.
+  /// False after a failed scene update, until the next accepted frame (or reset_map) has
+  /// rebuilt the scene.
   [[nodiscard]] bool scene_current() const { return !scene_stale_; }
   /// S_ℓ of the last accepted frame (CV_8UC1, the frame's size); empty before the first and
   /// after a frame whose occupancy was applied but whose saliency model failed.
