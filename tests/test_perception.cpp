@@ -262,6 +262,19 @@ TEST_F(PerceptionEx, AStepFailingAfterIntegrationIsReportedAndTheSceneRecovers) 
   EXPECT_EQ(io::encode_map(p.map()), io::encode_map(q.map()));
   EXPECT_GT(salient_after, 0u);
 
+  // reset_map whose scene build fails: the exception propagates, the map is kept, and the
+  // scene (which a real failure leaves part-built) is rebuilt with the next frame.
+  const std::vector<uint8_t> kept_map = io::encode_map(p.map());
+  PerceptionTestAccess::set_fault_hook(p, fail_at("scene"));
+  EXPECT_THROW(p.reset_map(VoxelGrid(p.config().map), p.clock_state()), std::runtime_error);
+  PerceptionTestAccess::set_fault_hook(p, {});
+  EXPECT_EQ(io::encode_map(p.map()), kept_map);
+  EXPECT_FALSE(p.scene_current());
+  blank.stamp_s = (*frames_)[13].stamp_s + 0.01;
+  ASSERT_TRUE(p.integrate(blank).ok());
+  EXPECT_TRUE(p.scene_current());
+  EXPECT_EQ(p.scene().stats().occupied_voxels, occupied_in_a_fresh_scene());
+
   // The saliency model and inhibition: reported the same way. A failure in integration
   // itself changes nothing (integration applies atomically) and propagates.
   Perception m(config_for(*sim_->world));

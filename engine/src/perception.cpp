@@ -127,7 +127,16 @@ void Perception::reset_map(VoxelGrid grid, const IorClockState& clock) {
   if (g.bounds.min != config_.map.bounds.min || g.bounds.max != config_.map.bounds.max)
     throw std::invalid_argument("Perception::reset_map: the map's bounds differ from map.bounds");
   IorClock resumed(config_.saliency_mapping.clock_unit, clock);  // validates the state
-  scene_->build(grid);                                           // may throw: nothing replaced yet
+  // A build that throws leaves the map, the clock and the saliency image as they were, but
+  // not the scene (MapScene::build starts by clearing it): the next accepted frame rebuilds
+  // it from the kept map.
+  try {
+    before_step("scene");
+    scene_->build(grid);
+  } catch (...) {
+    scene_stale_ = true;
+    throw;
+  }
   scene_stale_ = false;
   config_.map = g;
   grid_ = std::move(grid);

@@ -156,8 +156,8 @@ class Perception {
 
 /// Fault injection for tests (tests/test_perception.cpp): the hook is called with a step's
 /// name ("model", "integration", "scene", "projection", "inhibition") just before that step
-/// runs, from the thread that runs it, and may throw to simulate the step failing. An empty
-/// hook removes it. Not for production use.
+/// runs (also before reset_map's scene build, as "scene"), from the thread that runs it, and
+/// may throw to simulate the step failing. An empty hook removes it. Not for production use.
 struct PerceptionTestAccess {
   static void set_fault_hook(Perception& p, std::function<void(std::string_view step)> hook) {
     p.fault_hook_ = std::move(hook);
