@@ -315,27 +315,17 @@ bool line_of_sight_clear(const Vec3d& o, const Vec3d& c, const VoxelKey& k, doub
   return clear;
 }
 
-/// The half of detail::DdaWalk's set-up that depends only on the start point o, for the many
-/// lines of sight from one viewpoint (the shadow scan walks a few hundred per viewpoint): the
-/// same expressions, evaluated once, so the walks below are DdaWalk's bit for bit.
+/// The viewpoint's half of every line of sight's set-up (the shadow scan walks a few hundred
+/// per viewpoint): detail::DdaWalk's start half, and the start voxel's place in the dense box.
 struct WalkStart {
   Vec3d o;
-  double s[3];          // o in voxel units
-  int32_t key[3];       // its voxel
-  double up[3];         // key + 1 - s: DdaWalk's t_max numerator for a positive direction
-  double down[3];       // s - key: for a negative direction
-  bool in_box = false;  // the voxel lies in the dense box
+  detail::DdaStart dda;
+  bool in_box = false;  // the start voxel lies in the dense box
   int64_t idx = 0;      // its index there
 
-  WalkStart(const Vec3d& origin, double inv_r, const DenseClasses& classes) : o(origin) {
-    const Vec3d sv = origin * inv_r;  // as DdaWalk computes it
-    for (int a = 0; a < 3; ++a) {
-      s[a] = sv[a];
-      key[a] = floor_to_int(s[a]);
-      up[a] = key[a] + 1.0 - s[a];
-      down[a] = s[a] - key[a];
-    }
-    const VoxelKey k{key[0], key[1], key[2]};
+  WalkStart(const Vec3d& origin, double inv_r, const DenseClasses& classes)
+      : o(origin), dda(origin, inv_r) {
+    const VoxelKey k{dda.key[0], dda.key[1], dda.key[2]};
     in_box = classes.contains(k);
     if (in_box) idx = static_cast<int64_t>(classes.index(k));
   }
@@ -355,29 +345,18 @@ bool line_of_sight_clear(const WalkStart& from, const Vec3d& c, const VoxelKey& 
   // Both ends in the box, hence the whole walk (the box is convex); else the generic walk.
   if (!from.in_box || !classes.contains(k))
     return line_of_sight_clear<const DenseClasses>(from.o, c, k, inv_r, classes, blocking, blocker);
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  // DdaWalk's per-axis set-up for the end c: face crossings left l (it stops an axis at its
-  // end key), parameter t of the next crossing, parameter dt per voxel, index step st.
-  auto axis = [&](int a, int64_t stride, int64_t& l, double& t, double& dt, int64_t& st) {
-    const double e = c[a] * inv_r;
-    l = std::abs(static_cast<int64_t>(floor_to_int(e)) - from.key[a]);
-    const double d = e - from.s[a];
-    if (d > 0.0) {
-      st = stride, dt = 1.0 / d, t = from.up[a] * dt;
-    } else if (d < 0.0) {
-      st = -stride, dt = -1.0 / d, t = from.down[a] * dt;
-    } else {
-      st = 0, dt = kInf, t = kInf;
-    }
-    if (l == 0) t = kInf;
-  };
-  int64_t lx, ly, lz, sx, sy, sz;
-  double tx, ty, tz, dx, dy, dz;
-  axis(0, 1, lx, tx, dx, sx);
-  axis(1, static_cast<int64_t>(classes.nx), ly, ty, dy, sy);
-  axis(2, static_cast<int64_t>(classes.nx) * classes.ny, lz, tz, dz, sz);
+  const detail::DdaWalk w(from.dda, c, inv_r);
   const uint8_t* const cls = classes.cls.data();
   const auto target = static_cast<int64_t>(classes.index(k));
+  const int64_t sx = w.step[0], sy = w.step[1] * static_cast<int64_t>(classes.nx),
+                sz = w.step[2] * static_cast<int64_t>(classes.nx) * classes.ny;
+  // Face crossings left per axis (DdaWalk stops an axis at its end key).
+  int64_t lx = std::abs(static_cast<int64_t>(w.end_key[0]) - w.key[0]);
+  int64_t ly = std::abs(static_cast<int64_t>(w.end_key[1]) - w.key[1]);
+  int64_t lz = std::abs(static_cast<int64_t>(w.end_key[2]) - w.key[2]);
+  double tx = w.t_max[0], ty = w.t_max[1], tz = w.t_max[2];
+  const double dx = w.t_delta[0], dy = w.t_delta[1], dz = w.t_delta[2];
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   int64_t idx = from.idx;
   if (t_skip > 0.0) {  // as the loop below steps, per axis (an axis at its end key has t = inf)
     while (tx < t_skip)

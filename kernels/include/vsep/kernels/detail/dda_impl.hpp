@@ -11,6 +11,27 @@
 namespace vsep {
 namespace detail {
 
+/// The half of a walk's set-up that depends only on its start point, for many walks from
+/// one point (the gain kernels' lines of sight from a viewpoint): the start in voxel units,
+/// its voxel, and the numerators of the first crossing parameters.
+struct DdaStart {
+  double s[3];     // the start in voxel units
+  int32_t key[3];  // its voxel
+  double up[3];    // key + 1 - s: towards a positive direction
+  double down[3];  // s - key: towards a negative direction
+
+  [[gnu::always_inline]] DdaStart(const Vec3d& start, double inv_resolution) {
+    const Vec3d sv = start * inv_resolution;  // in voxel units
+    assert(sv.allFinite() && sv.cwiseAbs().maxCoeff() < 0x1p30);
+    for (int a = 0; a < 3; ++a) {
+      s[a] = sv[a];
+      key[a] = floor_to_int(s[a]);  // std::floor's integer for the asserted |s| < 2^30
+      up[a] = key[a] + 1.0 - s[a];
+      down[a] = s[a] - key[a];
+    }
+  }
+};
+
 /// State of one Amanatides-Woo walk in voxel units. Shared by traverse() and the depth
 /// integration kernel, so both visit exactly the same voxels.
 struct DdaWalk {
@@ -24,26 +45,28 @@ struct DdaWalk {
   // Always inlined: its callers set up one walk per voxel (the gain kernels' lines of sight),
   // where GCC 12 left it an out-of-line call (inlining saves 3.6 % of the exploration kernel's
   // instructions under callgrind, BM_ExplorationGain/vsep).
-  [[gnu::always_inline]] DdaWalk(const Vec3d& start, const Vec3d& end, double inv_resolution) {
-    const Vec3d s = start * inv_resolution;  // in voxel units
-    const Vec3d e = end * inv_resolution;
-    assert(s.allFinite() && e.allFinite() && s.cwiseAbs().maxCoeff() < 0x1p30 &&
-           e.cwiseAbs().maxCoeff() < 0x1p30);
+  [[gnu::always_inline]] DdaWalk(const Vec3d& start, const Vec3d& end, double inv_resolution)
+      : DdaWalk(DdaStart(start, inv_resolution), end, inv_resolution) {}
+
+  /// The same walk from a start set up once: the same arithmetic, so the same voxels.
+  [[gnu::always_inline]] DdaWalk(const DdaStart& from, const Vec3d& end, double inv_resolution) {
+    const Vec3d e = end * inv_resolution;  // in voxel units
+    assert(e.allFinite() && e.cwiseAbs().maxCoeff() < 0x1p30);
     constexpr double kInf = std::numeric_limits<double>::infinity();
     remaining = 0;
     for (int a = 0; a < 3; ++a) {
-      key[a] = floor_to_int(s[a]);  // std::floor's integer for the asserted |s| < 2^30
+      key[a] = from.key[a];
       end_key[a] = floor_to_int(e[a]);
       remaining += std::abs(static_cast<int64_t>(end_key[a]) - key[a]);
-      const double d = e[a] - s[a];
+      const double d = e[a] - from.s[a];
       if (d > 0.0) {
         step[a] = 1;
         t_delta[a] = 1.0 / d;
-        t_max[a] = (key[a] + 1.0 - s[a]) * t_delta[a];
+        t_max[a] = from.up[a] * t_delta[a];
       } else if (d < 0.0) {
         step[a] = -1;
         t_delta[a] = -1.0 / d;
-        t_max[a] = (s[a] - key[a]) * t_delta[a];
+        t_max[a] = from.down[a] * t_delta[a];
       } else {
         step[a] = 0;
         t_delta[a] = kInf;
