@@ -39,14 +39,15 @@ struct SalientIndex {
   std::vector<Bucket> buckets;
 };
 
-/// The occupied voxels of a grid, grouped by block, each group with a bounding ball: the
-/// occluders of the shadow scan (exploration_scan). The order is the grid's block order; the
-/// scan only takes minima over it, so its results do not depend on the order.
+/// The occupied voxels of a grid, grouped by 4^3 brick, each group with a bounding ball and
+/// box: the occluders of the shadow scan (exploration_scan). The order is the grid's block
+/// order; the scan only takes minima over it, so its results do not depend on the order.
 struct OccupiedIndex {
   struct Bucket {
     Vec3d centre;
     double radius;  // of the group's centres
     uint32_t begin, end;
+    Aabb box;  // of the group's voxels (their boxes, not their centres)
   };
   std::vector<Vec3d> centres;
   std::vector<Bucket> buckets;
@@ -76,7 +77,10 @@ struct OccupiedIndex {
               box.max = box.max.cwiseMax(c);
             }
         const auto end = static_cast<uint32_t>(centres.size());
-        if (end > begin) buckets.push_back({box.center(), 0.5 * box.size().norm(), begin, end});
+        const Vec3d half = Vec3d::Constant(0.5 * grid.resolution());
+        if (end > begin)
+          buckets.push_back({box.center(), 0.5 * box.size().norm(), begin, end,
+                             Aabb{box.min - half, box.max + half}});
       }
     });
   }
@@ -733,18 +737,19 @@ uint32_t GainEvaluator::Impl::weighted_classes() const {
 // by row, and decided by a bound or by its own line of sight.
 //
 // The bound. Before the scan, every occupied voxel B that can meet the frustum within d_max
-// is splatted into a small image of the camera's tangent plane: over the pixels its projected
-// bounding ball covers (a conservative rectangle, below; the whole image when the ball is not
-// in front of the camera), the image keeps the least distance d(B) from the camera to B's box.
-// If the line of sight to a voxel k (vsep::traverse from o to the centre c) is blocked by an
-// occupied B != k, the segment o -> c passes through B at some distance s < |c - o| from o, so
-// d(B) <= s, and the direction of c lies in B's projection, so in a pixel B covers. Hence
-// when |c - o| <= the image's value at c's pixel, no occupied voxel other than k lies on the
-// line of sight and k is visible without a walk (the stored value is rounded down by 1e-6
-// relative, far more than float's rounding). Every other voxel takes the reference's own walk
-// from o (line_of_sight_clear: the same cells in the same order, exact edge crossings
-// included, which viewpoints on the voxel lattice make common). So the counts are the
-// definition's, bit for bit; the bound only saves walks and reads.
+// is splatted into a small image of the camera's tangent plane, with the 4^3 brick it lies in
+// where the brick's box is in front of the camera, else alone: over the pixels the projection
+// covers (a conservative rectangle, below; the whole image when B's bounding ball is not in
+// front of the camera), the image keeps at most the least distance d(B) from the camera to
+// B's box. If the line of sight to a voxel k (vsep::traverse from o to the centre c) is
+// blocked by an occupied B != k, the segment o -> c passes through B at some distance
+// s < |c - o| from o, so d(B) <= s, and the direction of c lies in B's projection, so in a
+// pixel B covers. Hence when |c - o| <= the image's value at c's pixel, no occupied voxel
+// other than k lies on the line of sight and k is visible without a walk (the stored value is
+// rounded down by 1e-6 relative, far more than float's rounding). Every other voxel takes the
+// reference's own walk from o (line_of_sight_clear: the same cells in the same order, exact
+// edge crossings included, which viewpoints on the voxel lattice make common). So the counts
+// are the definition's, bit for bit; the bound only saves walks and reads.
 //
 // Certain occlusion. A walk that ends blocked stores its blocking voxel B for its pixel. A
 // later voxel k != B of that pixel whose segment o -> c meets B shrunk by kBlockerMargin
@@ -763,9 +768,10 @@ uint32_t GainEvaluator::Impl::weighted_classes() const {
 //
 // Cost: one visit per voxel of the frustum (per row, the interval of centres inside is solved
 // from the four side planes and the range sphere and its ends checked with Frustum::contains;
-// where the solution is not reliable, every centre is checked), a splat per occluder near the
-// frustum, and a walk per voxel behind the nearest occluder of its pixel. Voxels of a class
-// with weight 0 are skipped when only the gain is wanted (class_mask).
+// where the solution is not reliable, every centre is checked), a splat per brick of
+// occluders near the frustum (per occluder in the bricks that reach behind the camera), and a
+// walk per voxel behind the nearest occluder of its pixel. Voxels of a class with weight 0 are
+// skipped when only the gain is wanted (class_mask).
 
 template <class Classes>
 ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, Classes& classes,
@@ -785,23 +791,79 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
   std::fill(depth, depth + static_cast<std::ptrdiff_t>(w) * h,
             std::numeric_limits<float>::infinity());
 
-  // Splat the occluders: each voxel's bounding ball (radius R = √3 r / 2, centre q in camera
-  // coordinates, q_z > R) projects into the rectangle |u - q_x/q_z| <= du, |v - q_y/q_z| <= dv
-  // with du = R sqrt(q_x² + q_z²) / (q_z (q_z - R)) (for a point q + δ, |δ| <= R:
-  // u - q_x/q_z = (δ_x q_z - q_x δ_z) / (q_z (q_z + δ_z)), Cauchy-Schwarz above, q_z + δ_z >=
-  // q_z - R below), dv alike; a ball not in front of the camera covers the whole image. The
-  // rectangle is widened by kSplatPad pixels against rounding.
+  // Splat the occluders, a brick (OccupiedIndex::Bucket) at a time where it can be: a box
+  // entirely in front of the camera (every corner at z_C > 0) projects into the convex hull of
+  // its eight projected corners, so into their bounding rectangle, and the brick's box is
+  // splatted there with its own least distance, which is at most each of its voxels'. A brick
+  // that reaches behind the camera is splatted voxel by voxel: each voxel's bounding ball
+  // (radius R = √3 r / 2, centre q in camera coordinates, q_z > R) projects into the rectangle
+  // |u - q_x/q_z| <= du, |v - q_y/q_z| <= dv with du = R sqrt(q_x² + q_z²) / (q_z (q_z - R))
+  // (for a point q + δ, |δ| <= R: u - q_x/q_z = (δ_x q_z - q_x δ_z) / (q_z (q_z + δ_z)),
+  // Cauchy-Schwarz above, q_z + δ_z >= q_z - R below), dv alike; a ball not in front of the
+  // camera covers the whole image. Either way the image's value is at most the distance to
+  // every occupied box over the pixels it covers, which is all the bound below needs; the
+  // bricks are coarser there only where an unknown voxel lies in front of an occupied one in
+  // the same pixel (in a map built by depth sensing, rarely: the space in front of a surface
+  // seen is free). Whole bricks: 158.1 M instead of 219.2 M instructions in exploration_scan
+  // over BM_ExplorationGain/vsep (callgrind), with fewer walks, since a brick's corners bound
+  // its projection more tightly than its voxels' balls do. Rectangles are widened by
+  // kSplatPad pixels against rounding.
   const double half_r = 0.5 * r, half_diag = 0.5 * std::sqrt(3.0) * r;
   constexpr double kSplatPad = 1e-6;
+  // A corner nearer the camera plane than this (far above rounding) counts as behind it.
+  const double min_corner_z = 1e-6 * r;
   const double nh = 1.0 / std::sqrt(1.0 + tan_h * tan_h), nv = 1.0 / std::sqrt(1.0 + tan_v * tan_v);
   const double reach_sq = (range + half_diag) * (range + half_diag);
   const double reach_h = half_diag / nh, reach_v = half_diag / nv;  // the side planes' margins
   // Rows of Rt as scalars (this loop runs per occluder).
   const double r00 = Rt(0, 0), r01 = Rt(0, 1), r02 = Rt(0, 2), r10 = Rt(1, 0), r11 = Rt(1, 1),
                r12 = Rt(1, 2), r20 = Rt(2, 0), r21 = Rt(2, 1), r22 = Rt(2, 2);
+  // Keeps the least distance d over the pixels of [fx0, fx1] x [fy0, fy1] (pixel units of
+  // t = u + tan, floor(t s) clamped to the image; the caller has checked the overlap).
+  auto splat = [&](double fx0, double fx1, double fy0, double fy1, float d) {
+    const int x0 = fx0 <= 0.0 ? 0 : static_cast<int>(fx0);
+    const int x1 = static_cast<int>(std::min(fx1, w - 1.0));
+    const int y0 = fy0 <= 0.0 ? 0 : static_cast<int>(fy0);
+    const int y1 = static_cast<int>(std::min(fy1, h - 1.0));
+    float* row = depth + static_cast<std::ptrdiff_t>(y0) * w;
+    for (int y = y0; y <= y1; ++y, row += w)
+      for (int x = x0; x <= x1; ++x)
+        row[x] = std::min(row[x], d);
+  };
   const Vec3d* const centres = occupied.centres.data();
   for (const OccupiedIndex::Bucket& bucket : occupied.buckets) {
     if (!frustum.may_intersect_ball(bucket.centre, bucket.radius + half_diag)) continue;
+    const Vec3d lo_o = bucket.box.min - o, hi_o = bucket.box.max - o;          // relative to o
+    const double brick_sq = lo_o.cwiseMax(-hi_o).cwiseMax(0.0).squaredNorm();  // o to the box
+    if (brick_sq > range * range) continue;  // it can only block beyond d_max
+    // The corners' camera coordinates: the sum of one term per axis, either end of the box.
+    const double ex[2][3] = {{r00 * lo_o.x(), r10 * lo_o.x(), r20 * lo_o.x()},
+                             {r00 * hi_o.x(), r10 * hi_o.x(), r20 * hi_o.x()}};
+    const double ey[2][3] = {{r01 * lo_o.y(), r11 * lo_o.y(), r21 * lo_o.y()},
+                             {r01 * hi_o.y(), r11 * hi_o.y(), r21 * hi_o.y()}};
+    const double ez[2][3] = {{r02 * lo_o.z(), r12 * lo_o.z(), r22 * lo_o.z()},
+                             {r02 * hi_o.z(), r12 * hi_o.z(), r22 * hi_o.z()}};
+    double umin = std::numeric_limits<double>::infinity(), umax = -umin, vmin = umin, vmax = -umin;
+    bool in_front = true;
+    for (int corner = 0; corner < 8 && in_front; ++corner) {
+      const double* px = ex[corner & 1];
+      const double* py = ey[corner >> 1 & 1];
+      const double* pz = ez[corner >> 2];
+      const double qz = px[2] + py[2] + pz[2];
+      in_front = qz > min_corner_z;
+      const double inv_z = 1.0 / qz;
+      const double u = (px[0] + py[0] + pz[0]) * inv_z, v = (px[1] + py[1] + pz[1]) * inv_z;
+      umin = std::min(umin, u), umax = std::max(umax, u);
+      vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+    }
+    if (in_front) {
+      const double fx0 = (umin + tan_h) * su - kSplatPad, fx1 = (umax + tan_h) * su + kSplatPad;
+      const double fy0 = (vmin + tan_v) * sv - kSplatPad, fy1 = (vmax + tan_v) * sv + kSplatPad;
+      if (fx1 < 0.0 || fy1 < 0.0 || fx0 >= w || fy0 >= h) continue;  // off the image
+      // Rounded down by 1e-6 relative, far more than float's rounding.
+      splat(fx0, fx1, fy0, fy1, static_cast<float>(std::sqrt(brick_sq) * (1.0 - 1e-6)));
+      continue;
+    }
     for (uint32_t j = bucket.begin; j < bucket.end; ++j) {
       // Frustum::may_intersect_ball on the voxel's ball, in camera coordinates.
       const double wx = centres[j].x() - o.x(), wy = centres[j].y() - o.y(),
@@ -815,29 +877,20 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
       const double bx = std::max(std::abs(wx) - half_r, 0.0),
                    by = std::max(std::abs(wy) - half_r, 0.0),
                    bz = std::max(std::abs(wz) - half_r, 0.0);
-      const double d_box_sq = bx * bx + by * by + bz * bz;  // from o to the voxel's box
-      if (d_box_sq > range * range) continue;               // it can only block beyond d_max
-      int x0 = 0, x1 = w - 1, y0 = 0, y1 = h - 1;
+      const double d_box_sq = bx * bx + by * by + bz * bz;        // from o to the voxel's box
+      if (d_box_sq > range * range) continue;                     // it can only block beyond d_max
+      double fx0 = 0.0, fx1 = w - 1.0, fy0 = 0.0, fy1 = h - 1.0;  // the whole image
       if (qz > 1.01 * half_diag) {
         const double inv_z = 1.0 / qz;
         const double k = half_diag * inv_z / (qz - half_diag);
         const double uc = qx * inv_z + tan_h, vc = qy * inv_z + tan_v;
         const double du = k * std::sqrt(qx * qx + qz * qz), dv = k * std::sqrt(qy * qy + qz * qz);
-        const double fx0 = (uc - du) * su - kSplatPad, fx1 = (uc + du) * su + kSplatPad;
-        const double fy0 = (vc - dv) * sv - kSplatPad, fy1 = (vc + dv) * sv + kSplatPad;
+        fx0 = (uc - du) * su - kSplatPad, fx1 = (uc + du) * su + kSplatPad;
+        fy0 = (vc - dv) * sv - kSplatPad, fy1 = (vc + dv) * sv + kSplatPad;
         if (fx1 < 0.0 || fy1 < 0.0 || fx0 >= w || fy0 >= h) continue;  // off the image
-        // Pixel of t = u + tan: floor(t s), clamped to the image.
-        x0 = fx0 <= 0.0 ? 0 : static_cast<int>(fx0);
-        x1 = static_cast<int>(std::min(fx1, w - 1.0));
-        y0 = fy0 <= 0.0 ? 0 : static_cast<int>(fy0);
-        y1 = static_cast<int>(std::min(fy1, h - 1.0));
       }
       // Rounded down by 1e-6 relative, far more than float's rounding.
-      const auto d = static_cast<float>(std::sqrt(d_box_sq) * (1.0 - 1e-6));
-      float* row = depth + static_cast<std::ptrdiff_t>(y0) * w;
-      for (int y = y0; y <= y1; ++y, row += w)
-        for (int x = x0; x <= x1; ++x)
-          row[x] = std::min(row[x], d);
+      splat(fx0, fx1, fy0, fy1, static_cast<float>(std::sqrt(d_box_sq) * (1.0 - 1e-6)));
     }
   }
 
