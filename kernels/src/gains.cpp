@@ -390,7 +390,8 @@ bool line_of_sight_clear(const WalkStart& from, const Vec3d& c, const VoxelKey& 
 /// True when the segment a -> b meets the closed cube of centre m and half side h: the
 /// separating-axis test (the three box axes and their cross products with the segment), no
 /// divisions.
-inline bool segment_meets_cube(const Vec3d& a, const Vec3d& b, const Vec3d& m, double h) {
+[[gnu::always_inline]] inline bool segment_meets_cube(const Vec3d& a, const Vec3d& b,
+                                                      const Vec3d& m, double h) {
   const double vx = 0.5 * (b.x() - a.x()), vy = 0.5 * (b.y() - a.y()),
                vz = 0.5 * (b.z() - a.z());  // half the segment
   const double px = 0.5 * (a.x() + b.x()) - m.x(), py = 0.5 * (a.y() + b.y()) - m.y(),
@@ -1018,8 +1019,10 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
         while (x1 < hi.x && cx(x1 + 1) <= xb + row_eps && inside(x1 + 1, y, z))
           ++x1;
       }
-      // Decides the voxel (x, y, z) of class cls.
-      auto decide = [&](int32_t x, uint32_t cls) {
+      // Decides the voxel (x, y, z) of class cls. Always inlined, as is segment_meets_cube:
+      // GCC 12 left both out-of-line calls, whose entry and exit were 9 % of
+      // exploration_scan's instructions (callgrind, BM_ExplorationGain/vsep: 158.1 M -> 142.2 M).
+      auto decide = [&](int32_t x, uint32_t cls) __attribute__((always_inline)) {
         if (check_all && !inside(x, y, z)) return;
         const VoxelKey k{x, y, z};
         const Vec3d c = grid.center_of(k);  // as the reference computes it
