@@ -119,6 +119,46 @@ TEST(ExplorationGain, WeightsScaleTheCountsByTheVoxelVolume) {
   EXPECT_DOUBLE_EQ(defaults.exploration_gain(g, kXi), kR * kR * kR * n.unknown);
 }
 
+// The shadow scan splats a 4^3 brick of occupied voxels as one box where every corner of the
+// box lies more than half a voxel diagonal in front of the camera plane, and the voxels of any
+// other brick one by one (gains.cpp, exploration_scan). Bricks with gaps (two opposite corner
+// voxels of one brick; a wall with a hole), seen from viewpoints on, next to and away from a
+// brick face, with the nearest corner on either side of that limit, level and pitched down:
+// the single calls (hash map) and the batches (dense copy) count what the definition counts.
+TEST(ExplorationGain, SparseBricksSplattedWholeOrByVoxelKeepTheDefinitionsCounts) {
+  VoxelGrid g(room_config());
+  fill(g, {0, 0, 0}, {19, 39, 19}, VoxelState::kFree);      // free up to x = 4 m, unknown beyond
+  set_voxel(g, {20, 16, 8}, VoxelState::kOccupiedNormal);   // brick [20, 23] x [16, 19] x [8, 11]:
+  set_voxel(g, {23, 19, 11}, VoxelState::kOccupiedNormal);  // two opposite corners only
+  fill(g, {24, 20, 4}, {24, 27, 11}, VoxelState::kOccupiedNormal);  // a wall at x = 4.8 m ...
+  set_voxel(g, {24, 23, 7}, VoxelState::kFree);                     // ... with a hole
+  set_voxel(g, {12, 12, 6}, VoxelState::kOccupiedNormal);           // loose voxels in the room
+  set_voxel(g, {13, 25, 9}, VoxelState::kOccupiedNormal);
+  const double half_diag = 0.5 * std::sqrt(3.0) * kR;
+  std::vector<State4> xi;
+  for (const double t : {0.0, 1e-7, 0.5 * half_diag, half_diag - 1e-9, half_diag + 1e-9,
+                         2.0 * half_diag, 0.5, 1.0, 2.5})  // in front of the brick's face x = 4 m
+    for (const double y : {3.2, 3.5, 3.6, 4.0, 4.7})
+      for (const double z : {1.6, 2.0, 2.3})
+        for (const double yaw : {0.0, 0.3, -0.5, std::numbers::pi / 2})
+          xi.push_back({Vec3d(4.0 - t, y, z), yaw});
+  GainConfig pitched = level_camera();
+  pitched.camera.pitch_down_rad = deg_to_rad(17.5);
+  for (const GainConfig& config : {level_camera(), pitched}) {
+    const GainEvaluator eval(config);
+    std::vector<double> batch(xi.size());
+    eval.exploration_gains(PreparedGrid(g), xi, batch);
+    std::size_t seen = 0;
+    for (std::size_t i = 0; i < xi.size(); ++i) {
+      const ExplorationCounts ref = test::reference_exploration_counts(g, config, xi[i]);
+      ASSERT_EQ(eval.exploration_counts(g, xi[i]), ref) << i;
+      ASSERT_EQ(batch[i], exploration_volume(ref, config.weights, kR)) << i;
+      seen += ref.unknown > 0 && ref.occupied > 0 ? 1 : 0;
+    }
+    EXPECT_GT(seen, xi.size() / 2);  // most views see both occluders and unknown space
+  }
+}
+
 TEST(ExplorationGain, BranchRecursionDiscountsByTheCost) {
   EXPECT_DOUBLE_EQ(branch_exploration_gain(2.0, 3.0, 1.0), 2.0 + 3.0 * std::exp(-0.5));
   EXPECT_DOUBLE_EQ(branch_exploration_gain(2.0, 3.0, 0.0), 5.0);

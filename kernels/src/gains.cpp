@@ -45,7 +45,7 @@ struct SalientIndex {
 struct OccupiedIndex {
   struct Bucket {
     Vec3d centre;
-    double radius;  // of the group's centres
+    double radius;  // a ball around box
     uint32_t begin, end;
     Aabb box;  // of the group's voxels (their boxes, not their centres)
   };
@@ -58,6 +58,7 @@ struct OccupiedIndex {
     const float lo_occ = grid.log_odds_occupied();
     // One group per 4^3 brick of a block: tighter balls than whole blocks cull more voxels.
     constexpr int kBrick = kBlockSide / 2;
+    const Vec3d half = Vec3d::Constant(0.5 * grid.resolution());
     grid.for_each_block([&](const BlockKey& b, const VoxelBlock& block) {
       for (int brick = 0; brick < 8; ++brick) {
         const int bx = (brick & 1) * kBrick, by = (brick >> 1 & 1) * kBrick,
@@ -77,10 +78,12 @@ struct OccupiedIndex {
               box.max = box.max.cwiseMax(c);
             }
         const auto end = static_cast<uint32_t>(centres.size());
-        const Vec3d half = Vec3d::Constant(0.5 * grid.resolution());
-        if (end > begin)
-          buckets.push_back({box.center(), 0.5 * box.size().norm(), begin, end,
-                             Aabb{box.min - half, box.max + half}});
+        if (end > begin) {
+          const Aabb voxels{box.min - half, box.max + half};
+          // The ball encloses the box with room for rounding.
+          buckets.push_back(
+              {voxels.center(), 0.5 * voxels.size().norm() * (1.0 + 1e-6), begin, end, voxels});
+        }
       }
     });
   }
@@ -747,10 +750,10 @@ uint32_t GainEvaluator::Impl::weighted_classes() const {
 // s < |c - o| from o, so d(B) <= s, and the direction of c lies in B's projection, so in a
 // pixel B covers. Hence when |c - o| <= the image's value at c's pixel, no occupied voxel
 // other than k lies on the line of sight and k is visible without a walk (the stored value is
-// rounded down by 1e-6 relative, far more than float's rounding). Every other voxel takes the
-// reference's own walk from o (line_of_sight_clear: the same cells in the same order, exact
-// edge crossings included, which viewpoints on the voxel lattice make common). So the counts
-// are the definition's, bit for bit; the bound only saves walks and reads.
+// rounded down, below, by far more than float's and the coordinates' rounding). Every other
+// voxel takes the reference's own walk from o (line_of_sight_clear: the same cells in the same
+// order, exact edge crossings included, which viewpoints on the voxel lattice make common). So
+// the counts are the definition's, bit for bit; the bound only saves walks and reads.
 //
 // Certain occlusion. A walk that ends blocked stores its blocking voxel B for its pixel. A
 // later voxel k != B of that pixel whose segment o -> c meets B shrunk by kBlockerMargin
@@ -796,32 +799,37 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
   // entirely in front of the camera (every corner at z_C > 0) projects into the convex hull of
   // its eight projected corners, so into their bounding rectangle, and the brick's box is
   // splatted there with its own least distance, which is at most each of its voxels'. A brick
-  // that reaches behind the camera is splatted voxel by voxel: each voxel's bounding ball
-  // (radius R = √3 r / 2, centre q in camera coordinates, q_z > R) projects into the rectangle
-  // |u - q_x/q_z| <= du, |v - q_y/q_z| <= dv with du = R sqrt(q_x² + q_z²) / (q_z (q_z - R))
-  // (for a point q + δ, |δ| <= R: u - q_x/q_z = (δ_x q_z - q_x δ_z) / (q_z (q_z + δ_z)),
-  // Cauchy-Schwarz above, q_z + δ_z >= q_z - R below), dv alike; a ball not in front of the
-  // camera covers the whole image. Either way the image's value is at most the distance to
-  // every occupied box over the pixels it covers, which is all the bound below needs; the
-  // bricks are coarser there only where an unknown voxel lies in front of an occupied one in
-  // the same pixel (in a map built by depth sensing, rarely: the space in front of a surface
-  // seen is free). Whole bricks: 158.1 M instead of 219.2 M instructions in exploration_scan
-  // over BM_ExplorationGain/vsep (callgrind), with fewer walks, since a brick's corners bound
-  // its projection more tightly than its voxels' balls do. Rectangles are widened by
-  // kSplatPad pixels against rounding.
+  // with a corner less than half a voxel diagonal in front of the camera plane is splatted
+  // voxel by voxel (so are the corners' projections far from rounding): each voxel's bounding
+  // ball (radius R = √3 r / 2, centre q in camera coordinates, q_z > R) projects into the
+  // rectangle |u - q_x/q_z| <= du, |v - q_y/q_z| <= dv with du = R sqrt(q_x² + q_z²) /
+  // (q_z (q_z - R)) (for a point q + δ, |δ| <= R: u - q_x/q_z = (δ_x q_z - q_x δ_z) /
+  // (q_z (q_z + δ_z)), Cauchy-Schwarz above, q_z + δ_z >= q_z - R below), dv alike; a ball not
+  // in front of the camera covers the whole image. Either way the image's value is at most the
+  // distance to every occupied box over the pixels it covers, which is all the bound below
+  // needs. A brick's rectangle is not everywhere tighter than its voxels' own splats (it also
+  // covers the gaps of a sparse brick, at the brick's least distance), but on the benchmark
+  // maps it is much cheaper and the walks fell by about 10 % (bench/README.md, round 7).
+  // Rectangles are widened by kSplatPad pixels against rounding.
   const double half_r = 0.5 * r, half_diag = 0.5 * std::sqrt(3.0) * r;
   constexpr double kSplatPad = 1e-6;
-  // A corner nearer the camera plane than this (far above rounding) counts as behind it.
-  const double min_corner_z = 1e-6 * r;
   const double nh = 1.0 / std::sqrt(1.0 + tan_h * tan_h), nv = 1.0 / std::sqrt(1.0 + tan_v * tan_v);
   const double reach_sq = (range + half_diag) * (range + half_diag);
   const double reach_h = half_diag / nh, reach_v = half_diag / nv;  // the side planes' margins
   // Rows of Rt as scalars (this loop runs per occluder).
   const double r00 = Rt(0, 0), r01 = Rt(0, 1), r02 = Rt(0, 2), r10 = Rt(1, 0), r11 = Rt(1, 1),
                r12 = Rt(1, 2), r20 = Rt(2, 0), r21 = Rt(2, 1), r22 = Rt(2, 2);
-  // Keeps the least distance d over the pixels of [fx0, fx1] x [fy0, fy1] (pixel units of
-  // t = u + tan, floor(t s) clamped to the image; the caller has checked the overlap).
-  auto splat = [&](double fx0, double fx1, double fy0, double fy1, float d) {
+  // Keeps the distance dist, rounded down by 1e-6 relative (far more than float's rounding)
+  // and by an absolute margin far above the rounding of the coordinate differences it was
+  // computed from, as the least over the pixels of [fx0, fx1] x [fy0, fy1] (pixel units of
+  // t = u + tan: floor(t s), clamped to the image), unless the rectangle is off the image.
+  // The absolute margin matters when o lies on the box of an occupied voxel: the computed
+  // distance can then be 1e-16 m instead of 0, and the walks would skip the voxels they enter
+  // at t = 0 (tests/test_gains.cpp, SparseBricks...: o on a brick's corner).
+  const double splat_margin_m = 1e-9 * (1.0 + range + o.cwiseAbs().maxCoeff());
+  auto splat = [&](double fx0, double fx1, double fy0, double fy1, double dist) {
+    if (fx1 < 0.0 || fy1 < 0.0 || fx0 >= w || fy0 >= h) return;  // (NaN does not occur)
+    const auto d = static_cast<float>(std::max(dist * (1.0 - 1e-6) - splat_margin_m, 0.0));
     const int x0 = fx0 <= 0.0 ? 0 : static_cast<int>(fx0);
     const int x1 = static_cast<int>(std::min(fx1, w - 1.0));
     const int y0 = fy0 <= 0.0 ? 0 : static_cast<int>(fy0);
@@ -833,10 +841,11 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
   };
   const Vec3d* const centres = occupied.centres.data();
   for (const OccupiedIndex::Bucket& bucket : occupied.buckets) {
-    if (!frustum.may_intersect_ball(bucket.centre, bucket.radius + half_diag)) continue;
-    const Vec3d lo_o = bucket.box.min - o, hi_o = bucket.box.max - o;          // relative to o
-    const double brick_sq = lo_o.cwiseMax(-hi_o).cwiseMax(0.0).squaredNorm();  // o to the box
-    if (brick_sq > range * range) continue;  // it can only block beyond d_max
+    // A voxel on a line of sight within the frustum has its box in the frustum (convex).
+    if (!frustum.may_intersect_ball(bucket.centre, bucket.radius)) continue;
+    const Vec3d lo_o = bucket.box.min - o, hi_o = bucket.box.max - o;            // relative to o
+    const double d_brick_sq = lo_o.cwiseMax(-hi_o).cwiseMax(0.0).squaredNorm();  // o to the box
+    if (d_brick_sq > range * range) continue;  // it can only block beyond d_max
     // The corners' camera coordinates: the sum of one term per axis, either end of the box.
     const double ex[2][3] = {{r00 * lo_o.x(), r10 * lo_o.x(), r20 * lo_o.x()},
                              {r00 * hi_o.x(), r10 * hi_o.x(), r20 * hi_o.x()}};
@@ -844,25 +853,25 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
                              {r01 * hi_o.y(), r11 * hi_o.y(), r21 * hi_o.y()}};
     const double ez[2][3] = {{r02 * lo_o.z(), r12 * lo_o.z(), r22 * lo_o.z()},
                              {r02 * hi_o.z(), r12 * hi_o.z(), r22 * hi_o.z()}};
-    double umin = std::numeric_limits<double>::infinity(), umax = -umin, vmin = umin, vmax = -umin;
-    bool in_front = true;
-    for (int corner = 0; corner < 8 && in_front; ++corner) {
-      const double* px = ex[corner & 1];
-      const double* py = ey[corner >> 1 & 1];
-      const double* pz = ez[corner >> 2];
-      const double qz = px[2] + py[2] + pz[2];
-      in_front = qz > min_corner_z;
-      const double inv_z = 1.0 / qz;
-      const double u = (px[0] + py[0] + pz[0]) * inv_z, v = (px[1] + py[1] + pz[1]) * inv_z;
-      umin = std::min(umin, u), umax = std::max(umax, u);
-      vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+    double corner_z[8];
+    double qz_min = std::numeric_limits<double>::infinity();
+    for (int corner = 0; corner < 8; ++corner) {
+      corner_z[corner] = ex[corner & 1][2] + ey[corner >> 1 & 1][2] + ez[corner >> 2][2];
+      qz_min = std::min(qz_min, corner_z[corner]);
     }
-    if (in_front) {
-      const double fx0 = (umin + tan_h) * su - kSplatPad, fx1 = (umax + tan_h) * su + kSplatPad;
-      const double fy0 = (vmin + tan_v) * sv - kSplatPad, fy1 = (vmax + tan_v) * sv + kSplatPad;
-      if (fx1 < 0.0 || fy1 < 0.0 || fx0 >= w || fy0 >= h) continue;  // off the image
-      // Rounded down by 1e-6 relative, far more than float's rounding.
-      splat(fx0, fx1, fy0, fy1, static_cast<float>(std::sqrt(brick_sq) * (1.0 - 1e-6)));
+    if (qz_min > half_diag) {
+      double umin = std::numeric_limits<double>::infinity(), umax = -umin, vmin = umin,
+             vmax = -umin;
+      for (int corner = 0; corner < 8; ++corner) {
+        const double *px = ex[corner & 1], *py = ey[corner >> 1 & 1], *pz = ez[corner >> 2];
+        const double inv_z = 1.0 / corner_z[corner];
+        const double u = (px[0] + py[0] + pz[0]) * inv_z, v = (px[1] + py[1] + pz[1]) * inv_z;
+        umin = std::min(umin, u), umax = std::max(umax, u);
+        vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+      }
+      splat((umin + tan_h) * su - kSplatPad, (umax + tan_h) * su + kSplatPad,
+            (vmin + tan_v) * sv - kSplatPad, (vmax + tan_v) * sv + kSplatPad,
+            std::sqrt(d_brick_sq));
       continue;
     }
     for (uint32_t j = bucket.begin; j < bucket.end; ++j) {
@@ -888,10 +897,8 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
         const double du = k * std::sqrt(qx * qx + qz * qz), dv = k * std::sqrt(qy * qy + qz * qz);
         fx0 = (uc - du) * su - kSplatPad, fx1 = (uc + du) * su + kSplatPad;
         fy0 = (vc - dv) * sv - kSplatPad, fy1 = (vc + dv) * sv + kSplatPad;
-        if (fx1 < 0.0 || fy1 < 0.0 || fx0 >= w || fy0 >= h) continue;  // off the image
       }
-      // Rounded down by 1e-6 relative, far more than float's rounding.
-      splat(fx0, fx1, fy0, fy1, static_cast<float>(std::sqrt(d_box_sq) * (1.0 - 1e-6)));
+      splat(fx0, fx1, fy0, fy1, std::sqrt(d_box_sq));
     }
   }
 
@@ -1020,8 +1027,10 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
           ++x1;
       }
       // Decides the voxel (x, y, z) of class cls. Always inlined, as is segment_meets_cube:
-      // GCC 12 left both out-of-line calls, whose entry and exit were 9 % of
+      // GCC 12 left both out-of-line calls, whose entry and exit were 10 % of
       // exploration_scan's instructions (callgrind, BM_ExplorationGain/vsep: 158.1 M -> 142.2 M).
+      // (The GNU spelling: a [[gnu::always_inline]] after the parameters would appertain to
+      // the lambda's type, where GCC ignores it.)
       auto decide = [&](int32_t x, uint32_t cls) __attribute__((always_inline)) {
         if (check_all && !inside(x, y, z)) return;
         const VoxelKey k{x, y, z};
