@@ -124,14 +124,16 @@ TEST(ExplorationGain, WeightsScaleTheCountsByTheVoxelVolume) {
 // other brick one by one (gains.cpp, exploration_scan). Bricks with gaps (two opposite corner
 // voxels of one brick; a wall with a hole), seen from viewpoints on, next to and away from a
 // brick face, with the nearest corner on either side of that limit, level and pitched down:
-// the single calls (hash map) and the batches (dense copy) count what the definition counts.
+// the single calls (hash map) and the batches (dense copy) count what the definition counts,
+// and the saliency gains, whose walks start at the salient voxels, agree with theirs.
 TEST(ExplorationGain, SparseBricksSplattedWholeOrByVoxelKeepTheDefinitionsCounts) {
   VoxelGrid g(room_config());
-  fill(g, {0, 0, 0}, {19, 39, 19}, VoxelState::kFree);      // free up to x = 4 m, unknown beyond
-  set_voxel(g, {20, 16, 8}, VoxelState::kOccupiedNormal);   // brick [20, 23] x [16, 19] x [8, 11]:
-  set_voxel(g, {23, 19, 11}, VoxelState::kOccupiedNormal);  // two opposite corners only
+  fill(g, {0, 0, 0}, {23, 39, 19}, VoxelState::kFree);       // free up to x = 4.8 m, unknown beyond
+  set_voxel(g, {20, 16, 8}, VoxelState::kOccupiedNormal);    // brick [20, 23] x [16, 19] x [8, 11]:
+  set_voxel(g, {23, 19, 11}, VoxelState::kOccupiedSalient);  // two opposite corners only
   fill(g, {24, 20, 4}, {24, 27, 11}, VoxelState::kOccupiedNormal);  // a wall at x = 4.8 m ...
   set_voxel(g, {24, 23, 7}, VoxelState::kFree);                     // ... with a hole
+  fill(g, {24, 24, 8}, {24, 25, 9}, VoxelState::kOccupiedSalient);  // ... and a poster
   set_voxel(g, {12, 12, 6}, VoxelState::kOccupiedNormal);           // loose voxels in the room
   set_voxel(g, {13, 25, 9}, VoxelState::kOccupiedNormal);
   const double half_diag = 0.5 * std::sqrt(3.0) * kR;
@@ -146,16 +148,23 @@ TEST(ExplorationGain, SparseBricksSplattedWholeOrByVoxelKeepTheDefinitionsCounts
   pitched.camera.pitch_down_rad = deg_to_rad(17.5);
   for (const GainConfig& config : {level_camera(), pitched}) {
     const GainEvaluator eval(config);
-    std::vector<double> batch(xi.size());
+    std::vector<double> batch(xi.size()), batch_sal(xi.size());
     eval.exploration_gains(PreparedGrid(g), xi, batch);
-    std::size_t seen = 0;
+    eval.saliency_gains(PreparedGrid(g), xi, batch_sal);
+    std::size_t seen = 0, salient = 0;
     for (std::size_t i = 0; i < xi.size(); ++i) {
       const ExplorationCounts ref = test::reference_exploration_counts(g, config, xi[i]);
       ASSERT_EQ(eval.exploration_counts(g, xi[i]), ref) << i;
       ASSERT_EQ(batch[i], exploration_volume(ref, config.weights, kR)) << i;
       seen += ref.unknown > 0 && ref.occupied > 0 ? 1 : 0;
+      // The saliency gain: the same sum up to its order and libm's exp.
+      const double sal = test::reference_saliency_gain(g, config, xi[i]);
+      ASSERT_NEAR(eval.saliency_gain(g, xi[i]), sal, 1e-12 * std::max(1.0, sal)) << i;
+      ASSERT_NEAR(batch_sal[i], sal, 1e-12 * std::max(1.0, sal)) << i;
+      salient += sal > 0.0 ? 1 : 0;
     }
     EXPECT_GT(seen, xi.size() / 2);  // most views see both occluders and unknown space
+    EXPECT_GT(salient, xi.size() / 4);
   }
 }
 
