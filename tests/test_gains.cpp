@@ -165,6 +165,19 @@ TEST(ExplorationGain, SparseBricksSplattedWholeOrByVoxelKeepTheDefinitionsCounts
     }
     EXPECT_GT(seen, xi.size() / 2);  // most views see both occluders and unknown space
     EXPECT_GT(salient, xi.size() / 4);
+    // The ray-set kernel is not exact, but its shortcuts must not change what it counts
+    // (as in test_gains_maps, CountsAreUnchangedWhenEveryReachedVoxelIsWalked).
+    GainConfig rays_config = config;
+    rays_config.exploration_kernel = ExplorationKernel::kRays;
+    GainEvaluator rays(rays_config), rays_checked(rays_config);
+    GainEvaluatorTestAccess::check_every_count(rays_checked, true);
+    std::vector<double> a(xi.size()), b(xi.size());
+    rays.exploration_gains(PreparedGrid(g), xi, a);
+    rays_checked.exploration_gains(PreparedGrid(g), xi, b);
+    for (std::size_t i = 0; i < xi.size(); ++i) {
+      ASSERT_EQ(rays.exploration_counts(g, xi[i]), rays_checked.exploration_counts(g, xi[i])) << i;
+      ASSERT_EQ(a[i], b[i]) << i;
+    }
   }
 }
 
