@@ -843,9 +843,9 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
   for (const OccupiedIndex::Bucket& bucket : occupied.buckets) {
     // A voxel on a line of sight within the frustum has its box in the frustum (convex).
     if (!frustum.may_intersect_ball(bucket.centre, bucket.radius)) continue;
-    const Vec3d lo_o = bucket.box.min - o, hi_o = bucket.box.max - o;            // relative to o
-    const double d_brick_sq = lo_o.cwiseMax(-hi_o).cwiseMax(0.0).squaredNorm();  // o to the box
-    if (d_brick_sq > range * range) continue;  // it can only block beyond d_max
+    const double d_brick = distance_to_box(o, bucket.box);
+    if (d_brick > range) continue;  // it can only block beyond d_max
+    const Vec3d lo_o = bucket.box.min - o, hi_o = bucket.box.max - o;  // relative to o
     // The corners' camera coordinates: the sum of one term per axis, either end of the box.
     const double ex[2][3] = {{r00 * lo_o.x(), r10 * lo_o.x(), r20 * lo_o.x()},
                              {r00 * hi_o.x(), r10 * hi_o.x(), r20 * hi_o.x()}};
@@ -870,8 +870,7 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
         vmin = std::min(vmin, v), vmax = std::max(vmax, v);
       }
       splat((umin + tan_h) * su - kSplatPad, (umax + tan_h) * su + kSplatPad,
-            (vmin + tan_v) * sv - kSplatPad, (vmax + tan_v) * sv + kSplatPad,
-            std::sqrt(d_brick_sq));
+            (vmin + tan_v) * sv - kSplatPad, (vmax + tan_v) * sv + kSplatPad, d_brick);
       continue;
     }
     for (uint32_t j = bucket.begin; j < bucket.end; ++j) {
