@@ -346,32 +346,63 @@ struct WalkStart {
 /// parameters come from its own additions only, and the walk takes crossings in the order of
 /// their parameters, so the state reached is exactly the walk's after all crossings below
 /// t_skip, bit for bit, and the rest of the walk is unchanged.
+/// A walk that leaves the box ends there, clear, when unknown voxels do not block: every voxel
+/// outside the box is unknown, and the walk does not come back (its key moves one way per
+/// axis). Such walks were a third of the walks' cycles on the generic path (bench/README.md,
+/// round 8).
 bool line_of_sight_clear(const WalkStart& from, const Vec3d& c, const VoxelKey& k, double inv_r,
                          const DenseClasses& classes, double t_skip = 0.0,
                          uint32_t blocking = kBlocksExploration, VoxelKey* blocker = nullptr) {
-  // Both ends in the box, hence the whole walk (the box is convex); else the generic walk.
-  if (!from.in_box || !classes.contains(k))
+  // A walk from the box to a voxel in it stays in it (the box is convex); one from the box to
+  // a voxel outside leaves it once. Else the generic walk.
+  const bool target_in = classes.contains(k);
+  if (!from.in_box || (!target_in && (blocking >> kUnknown & 1u) != 0))
     return line_of_sight_clear<const DenseClasses>(from.o, c, k, inv_r, classes, blocking, blocker);
   const detail::DdaWalk w(from.dda, c, inv_r);
   const uint8_t* const cls = classes.cls.data();
-  const auto target = static_cast<int64_t>(classes.index(k));
+  const int64_t target = target_in ? static_cast<int64_t>(classes.index(k)) : -1;
   const int64_t sx = w.step[0], sy = w.step[1] * static_cast<int64_t>(classes.nx),
                 sz = w.step[2] * static_cast<int64_t>(classes.nx) * classes.ny;
-  // Face crossings left per axis (DdaWalk stops an axis at its end key).
-  int64_t lx = std::abs(static_cast<int64_t>(w.end_key[0]) - w.key[0]);
-  int64_t ly = std::abs(static_cast<int64_t>(w.end_key[1]) - w.key[1]);
-  int64_t lz = std::abs(static_cast<int64_t>(w.end_key[2]) - w.key[2]);
+  // Face crossings left per axis: to its end key (DdaWalk stops an axis there) or out of the
+  // box, whichever comes first; `out`: the last of them leaves the box (never for a target
+  // in the box, whose keys lie between the start's and the box's far side on every axis).
+  const int32_t box_lo[3] = {classes.lo.x, classes.lo.y, classes.lo.z};
+  const int64_t box_n[3] = {classes.nx, classes.ny, classes.nz};
+  int64_t left[3];
+  bool out[3];
+  for (int a = 0; a < 3; ++a) {
+    const int64_t to_end = std::abs(static_cast<int64_t>(w.end_key[a]) - w.key[a]);
+    const int64_t to_exit = w.step[a] > 0   ? box_lo[a] + box_n[a] - w.key[a]
+                            : w.step[a] < 0 ? int64_t{w.key[a]} - box_lo[a] + 1
+                                            : std::numeric_limits<int64_t>::max();
+    out[a] = to_exit <= to_end;
+    left[a] = std::min(to_end, to_exit);
+  }
+  int64_t lx = left[0], ly = left[1], lz = left[2];
+  const bool ox = out[0], oy = out[1], oz = out[2];
   double tx = w.t_max[0], ty = w.t_max[1], tz = w.t_max[2];
   const double dx = w.t_delta[0], dy = w.t_delta[1], dz = w.t_delta[2];
   constexpr double kInf = std::numeric_limits<double>::infinity();
   int64_t idx = from.idx;
+  // One crossing of an axis: steps the index; the axis's last crossing stops the axis (t =
+  // inf) and returns whether it left the box, which ends the walk, clear.
+  auto cross = [&](int64_t & l, bool leaves, double& t, double d, int64_t s)
+      __attribute__((always_inline)) {
+    idx += s;
+    if (--l != 0) {
+      t += d;
+      return false;
+    }
+    t = kInf;
+    return leaves;
+  };
   if (t_skip > 0.0) {  // as the loop below steps, per axis (an axis at its end key has t = inf)
     while (tx < t_skip)
-      idx += sx, tx = --lx == 0 ? kInf : tx + dx;
+      if (cross(lx, ox, tx, dx, sx)) return true;
     while (ty < t_skip)
-      idx += sy, ty = --ly == 0 ? kInf : ty + dy;
+      if (cross(ly, oy, ty, dy, sy)) return true;
     while (tz < t_skip)
-      idx += sz, tz = --lz == 0 ? kInf : tz + dz;
+      if (cross(lz, oz, tz, dz, sz)) return true;
   }
   for (;;) {
     if (idx == target) return true;
@@ -380,13 +411,14 @@ bool line_of_sight_clear(const WalkStart& from, const Vec3d& c, const VoxelKey& 
       return false;
     }
     if (lx + ly + lz == 0) return true;
-    if (tx <= ty ? tx <= tz : false) {  // ties x before y before z, as DdaWalk::advance
-      idx += sx, tx = --lx == 0 ? kInf : tx + dx;
-    } else if (ty <= tz) {
-      idx += sy, ty = --ly == 0 ? kInf : ty + dy;
-    } else {
-      idx += sz, tz = --lz == 0 ? kInf : tz + dz;
-    }
+    bool left_box;
+    if (tx <= ty ? tx <= tz : false)  // ties x before y before z, as DdaWalk::advance
+      left_box = cross(lx, ox, tx, dx, sx);
+    else if (ty <= tz)
+      left_box = cross(ly, oy, ty, dy, sy);
+    else
+      left_box = cross(lz, oz, tz, dz, sz);
+    if (left_box) return true;
   }
 }
 
