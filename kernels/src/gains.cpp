@@ -1012,6 +1012,11 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
     const int32_t y_last = std::min(hi.y, ceil_to_int(ymax * inv_r - 0.5));
     for (int32_t y = y_first; y <= y_last; ++y) {
       const double cy = (y + 0.5) * r - o.y();
+      // The camera coordinates of the row's centres are x a + q_row (relative to o): the
+      // pixel of a voxel from one product instead of Rt (c - o). The two differ by rounding
+      // only, a few ulp of |c - o|, and inside the frustum z_C >= |c - o| / sqrt(1 + tan_h² +
+      // tan_v²), so the tangents differ by ~1e-15, far inside the splats' kSplatPad.
+      const Vec3d q_row = cy * b + cz * e;
       const double rest = range_sq - cz * cz - cy * cy;
       if (rest < -row_eps_sq) continue;  // every centre of the row beyond d_max
       // The row's interval [xa, xb] of centres (relative to o) inside. A constraint nearly
@@ -1067,7 +1072,7 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
         const VoxelKey k{x, y, z};
         const Vec3d c = grid.center_of(k);  // as the reference computes it
         const Vec3d d = c - o;
-        const Vec3d q = Rt * d;  // z_C > 0 inside the frustum
+        const Vec3d q = d.x() * a + q_row;  // z_C > 0 inside the frustum
         const double inv_z = 1.0 / q.z();
         const int px = std::clamp(static_cast<int>((q.x() * inv_z + tan_h) * su), 0, w - 1);
         const int py = std::clamp(static_cast<int>((q.y() * inv_z + tan_v) * sv), 0, h - 1);
