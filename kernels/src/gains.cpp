@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <cassert>
@@ -231,6 +232,7 @@ struct DenseClasses {
   uint32_t nx = 0, ny = 0, nz = 0;
   bool dense = true;  // false: too large, use AccessorClasses
 
+  DenseClasses() = default;  // no box: every voxel unknown
   explicit DenseClasses(const VoxelGrid& grid) {
     if (grid.num_blocks() == 0) return;
     BlockKey bmin = grid.block_key(0), bmax = bmin;
@@ -1301,9 +1303,11 @@ void GainEvaluatorTestAccess::check_every_count(GainEvaluator& evaluator, bool o
 }
 
 struct PreparedGrid::Data {
-  explicit Data(const VoxelGrid& g) : grid(&g), classes(g) {
-    collect_salient(g, salient);
-    occupied.build(g);
+  // The three read the grid only, each into its own part: built side by side (the build is
+  // serial work before every batch on a raw grid, and once per plan).
+  explicit Data(const VoxelGrid& g) : grid(&g) {
+    tbb::parallel_invoke([&] { classes = DenseClasses(g); }, [&] { collect_salient(g, salient); },
+                         [&] { occupied.build(g); });
   }
   const VoxelGrid* grid;
   DenseClasses classes;
