@@ -1,8 +1,9 @@
 #include "vsep/engine/planner/collision.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
-#include "vsep/kernels/grid_accessor.hpp"
+#include "vsep/kernels/voxel_key.hpp"
 
 namespace vsep {
 
@@ -50,26 +51,50 @@ bool CollisionChecker::segment_free(const Vec3d& a, const Vec3d& b) const {
   const double eps = 1e-9 * r;
   const VoxelKey kmin = grid_->key_of(lo + Vec3d::Constant(eps));
   const VoxelKey kmax = grid_->key_of(hi - Vec3d::Constant(eps));
-  GridAccessor acc(*grid_);
+  // Known free (VoxelGrid::state_in's kFree): known and below the occupancy threshold.
+  const float lo_occ = grid_->log_odds_occupied();
+  // A non-free voxel blocks unless it is exempt or the swept box only touches it. The answer
+  // does not depend on the order in which voxels are tested.
+  auto blocks = [&](int32_t x, int32_t y, int32_t z) {
+    const Vec3d vmin(x * r, y * r, z * r);
+    const Vec3d vmax = vmin + Vec3d::Constant(r);
+    // Exempt: voxels that meet the robot's own box.
+    if ((vmin.array() < exempt_max_.array() - eps).all() &&
+        (vmax.array() > exempt_min_.array() + eps).all())
+      return false;
+    // Shrink by eps so that touching along a face is not a collision.
+    return segment_meets_box(a, d, vmin - half_ + Vec3d::Constant(eps),
+                             vmax + half_ - Vec3d::Constant(eps));
+  };
   // Check the end box first: most rejected edges end in unknown or occupied space.
   for (int pass = 0; pass < 2; ++pass) {
     const VoxelKey pmin = pass == 0 ? grid_->key_of(b - half_ + Vec3d::Constant(eps)) : kmin;
     const VoxelKey pmax = pass == 0 ? grid_->key_of(b + half_ - Vec3d::Constant(eps)) : kmax;
-    for (int32_t z = pmin.z; z <= pmax.z; ++z) {
-      for (int32_t y = pmin.y; y <= pmax.y; ++y) {
-        for (int32_t x = pmin.x; x <= pmax.x; ++x) {
-          const VoxelKey k{x, y, z};
-          if (acc.state(k) == VoxelState::kFree) continue;
-          const Vec3d vmin(x * r, y * r, z * r);
-          const Vec3d vmax = vmin + Vec3d::Constant(r);
-          // Exempt: voxels that meet the robot's own box.
-          if ((vmin.array() < exempt_max_.array() - eps).all() &&
-              (vmax.array() > exempt_min_.array() + eps).all())
-            continue;
-          // Shrink by eps so that touching along a face is not a collision.
-          if (segment_meets_box(a, d, vmin - half_ + Vec3d::Constant(eps),
-                                vmax + half_ - Vec3d::Constant(eps)))
-            return false;
+    // A block at a time: one hash probe per block the box meets, the states read inline (the
+    // planner's serial work; a GridAccessor::state per voxel cost 52 instructions, a probe
+    // per block row 14, BM_PlanIteration/vsep under callgrind).
+    const BlockKey bmin = block_of(pmin), bmax = block_of(pmax);
+    for (int32_t bz = bmin.z; bz <= bmax.z; ++bz) {
+      for (int32_t by = bmin.y; by <= bmax.y; ++by) {
+        for (int32_t bx = bmin.x; bx <= bmax.x; ++bx) {
+          const VoxelBlock* block = grid_->find_block(BlockKey{bx, by, bz});
+          const VoxelKey lo_k = voxel_of(BlockKey{bx, by, bz}, 0);
+          const int32_t x0 = std::max(pmin.x, lo_k.x),
+                        x1 = std::min(pmax.x, lo_k.x + kBlockSide - 1);
+          const int32_t y0 = std::max(pmin.y, lo_k.y),
+                        y1 = std::min(pmax.y, lo_k.y + kBlockSide - 1);
+          const int32_t z0 = std::max(pmin.z, lo_k.z),
+                        z1 = std::min(pmax.z, lo_k.z + kBlockSide - 1);
+          for (int32_t z = z0; z <= z1; ++z)
+            for (int32_t y = y0; y <= y1; ++y)
+              for (int32_t x = x0; x <= x1; ++x) {
+                if (block != nullptr) {
+                  const int i = local_index(VoxelKey{x, y, z});
+                  if (block->is_known(i) && block->log_odds[static_cast<std::size_t>(i)] < lo_occ)
+                    continue;
+                }
+                if (blocks(x, y, z)) return false;
+              }
         }
       }
     }
