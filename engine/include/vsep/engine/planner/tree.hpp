@@ -1,7 +1,11 @@
 #pragma once
 // A geometric random tree of robot configurations (RRT, LaValle 1998) as used by both
 // planning layers: nodes in a flat vector, parents by index, nearest neighbour by a linear
-// scan (trees here hold at most a few thousand nodes, where a scan beats a kd-tree rebuild).
+// scan (trees here hold at most a few thousand nodes, where a scan beats a kd-tree rebuild)
+// over a copy of the positions by coordinate, two nodes per SSE2 instruction.
+//
+// A node's position must not change after add() (nearest() reads its copy; debug builds
+// check).
 
 #include <cstdint>
 #include <span>
@@ -30,13 +34,15 @@ class Tree {
   [[nodiscard]] TreeNode& operator[](std::size_t i) { return nodes_[i]; }
   [[nodiscard]] std::span<const TreeNode> nodes() const { return nodes_; }
 
-  /// Index of the node nearest to p (Euclidean in position; ties: lowest index).
+  /// Index of the node nearest to p (squared Euclidean distance in position, summed x, y,
+  /// z in that order; ties: lowest index); -1 for an empty tree.
   [[nodiscard]] int32_t nearest(const Vec3d& p) const;
   /// Node indices from the root to `node`, both included.
   [[nodiscard]] std::vector<int32_t> path_to(int32_t node) const;
 
  private:
   std::vector<TreeNode> nodes_;
+  std::vector<double> x_, y_, z_;  // the nodes' positions, for nearest()
 };
 
 }  // namespace vsep
