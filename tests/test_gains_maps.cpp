@@ -265,6 +265,26 @@ TEST_P(GainMaps, OctomapNbvpBaselineAgreesWithTheReference) {
     EXPECT_EQ(released.counts(xi[i]), baseline.counts(xi[i])) << i;
 }
 
+// The planner iteration's baseline saliency gain (BM_PlanIteration/nbvp_octomap) on the OcTree
+// against the reference: the same voxels and term, OctoMap's own lines of sight.
+TEST_P(GainMaps, OctomapSaliencyBaselineAgreesWithTheReference) {
+  const VoxelGrid& grid = *grid_;
+  const auto tree = test::to_octree(grid);
+  const test::NbvpOctomapGain baseline(*tree, grid, config_);
+  const std::vector<State4> xi = test::sample_free_viewpoints(grid, kOctomapViewpoints, kSeed + 2);
+  ErrorStats saliency{"octomap saliency gain"};
+  std::size_t nonzero = 0;
+  for (const State4& s : xi) {
+    const double r = test::reference_saliency_gain(grid, config_, s);
+    saliency.add(baseline.saliency_gain(s), r, kMinSaliencyForRelative);
+    nonzero += r > 0.0 ? 1 : 0;
+  }
+  saliency.print(name());
+  EXPECT_LE(saliency.worst, kMaxOctomapRelativeError);
+  EXPECT_LE(saliency.worst_abs, kMaxAbsoluteSaliency);
+  EXPECT_GT(nonzero, 0u);
+}
+
 INSTANTIATE_TEST_SUITE_P(Maps, GainMaps, ::testing::ValuesIn(test::gain_test_map_paths()),
                          [](const auto& param_info) {
                            std::string n = param_info.param.stem().string();

@@ -6,6 +6,8 @@
 #include <optional>
 #include <stdexcept>
 
+#include "vsep/kernels/grid_accessor.hpp"
+
 namespace vsep::test {
 namespace {
 
@@ -13,6 +15,14 @@ constexpr int32_t kOctomapKeyOffset = 32768;  // tree_max_val of a depth-16 OcTr
 
 octomap::point3d to_point(const Vec3d& p) {
   return {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
+}
+
+octomap::OcTreeKey to_key(const VoxelKey& k) {
+  assert(std::abs(k.x) < kOctomapKeyOffset && std::abs(k.y) < kOctomapKeyOffset &&
+         std::abs(k.z) < kOctomapKeyOffset);
+  return {static_cast<uint16_t>(k.x + kOctomapKeyOffset),
+          static_cast<uint16_t>(k.y + kOctomapKeyOffset),
+          static_cast<uint16_t>(k.z + kOctomapKeyOffset)};
 }
 
 }  // namespace
@@ -28,13 +38,8 @@ std::unique_ptr<octomap::OcTree> to_octree(const VoxelGrid& grid) {
   grid.for_each_block([&](const BlockKey& b, const VoxelBlock& block) {
     for (int i = 0; i < kBlockVoxels; ++i) {
       if (!block.is_known(i)) continue;
-      const VoxelKey k = voxel_of(b, i);
-      assert(std::abs(k.x) < kOctomapKeyOffset && std::abs(k.y) < kOctomapKeyOffset &&
-             std::abs(k.z) < kOctomapKeyOffset);
-      const octomap::OcTreeKey key(static_cast<uint16_t>(k.x + kOctomapKeyOffset),
-                                   static_cast<uint16_t>(k.y + kOctomapKeyOffset),
-                                   static_cast<uint16_t>(k.z + kOctomapKeyOffset));
-      tree->setNodeValue(key, block.log_odds[static_cast<std::size_t>(i)], /*lazy_eval=*/true);
+      tree->setNodeValue(to_key(voxel_of(b, i)), block.log_odds[static_cast<std::size_t>(i)],
+                         /*lazy_eval=*/true);
     }
   });
   tree->updateInnerOccupancy();
@@ -48,6 +53,8 @@ NbvpOctomapGain::NbvpOctomapGain(const octomap::OcTree& tree, const VoxelGrid& g
       config_(config),
       bounds_min_(grid.bounds_min_key()),
       bounds_max_(grid.bounds_max_key()),
+      extent_min_(grid.extent_min_key()),
+      extent_max_(grid.extent_max_key()),
       costs_(costs) {
   validate(config_);
   if (std::abs(tree.getResolution() - grid.resolution()) > 1e-9)
@@ -61,11 +68,16 @@ NbvpOctomapGain::NbvpOctomapGain(const octomap::OcTree& tree, const VoxelGrid& g
   const Eigen::Matrix3d R_B_C = camera_mount(config_.camera.pitch_down_rad).linear();
   for (int k = 0; k < 4; ++k)
     normals_B_[k] = R_B_C * normals_C_[k];  // NBVP's camBoundNormals
+  GridAccessor acc(grid);
+  for (const VoxelKey& m : grid.salient_voxels())
+    if (acc.state(m) == VoxelState::kOccupiedSalient)
+      salient_.emplace(to_key(m), acc.block(block_of(m))->saliency[local_index(m)]);
 }
 
-ExplorationCounts NbvpOctomapGain::counts(const State4& xi) const {
-  ExplorationCounts n;
-  if (!xi.position.allFinite() || !std::isfinite(xi.yaw_rad)) return n;
+template <class Visit>
+void NbvpOctomapGain::for_each_in_view(const State4& xi, const VoxelKey& lo_key,
+                                       const VoxelKey& hi_key, Visit&& visit) const {
+  if (!xi.position.allFinite() || !std::isfinite(xi.yaw_rad)) return;
   const double r = tree_->getResolution();
   const double range = config_.camera.max_range_m;
   const Vec3d& o = xi.position;
@@ -76,13 +88,9 @@ ExplorationCounts NbvpOctomapGain::counts(const State4& xi) const {
 
   int32_t lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
-    lo[a] =
-        std::max(static_cast<int32_t>(std::ceil((o[a] - range) / r - 0.5)), (&bounds_min_.x)[a]);
-    hi[a] =
-        std::min(static_cast<int32_t>(std::floor((o[a] + range) / r - 0.5)), (&bounds_max_.x)[a]);
+    lo[a] = std::max(static_cast<int32_t>(std::ceil((o[a] - range) / r - 0.5)), (&lo_key.x)[a]);
+    hi[a] = std::min(static_cast<int32_t>(std::floor((o[a] + range) / r - 0.5)), (&hi_key.x)[a]);
   }
-  const octomap::point3d origin = to_point(o);
-  octomap::KeyRay ray;
   for (int32_t x = lo[0]; x <= hi[0]; ++x) {
     for (int32_t y = lo[1]; y <= hi[1]; ++y) {
       for (int32_t z = lo[2]; z <= hi[2]; ++z) {
@@ -98,36 +106,74 @@ ExplorationCounts NbvpOctomapGain::counts(const State4& xi) const {
             in_fov = dir.dot(normals_W[j]) >= 0.0;
           }
         }
-        if (!in_fov) continue;
-        const octomap::point3d target = to_point(vec);
-        const octomap::OcTreeNode* node = tree_->search(target);
-        // getVisibility(origin, vec, stop_at_unknown_cell = false)
-        bool visible = true;
-        std::optional<octomap::KeyRay> fresh;  // getVisibility() builds one per call
-        if (costs_ == NbvpCosts::kAsReleased) fresh.emplace();
-        octomap::KeyRay& keys = fresh ? *fresh : ray;
-        if (tree_->computeRayKeys(origin, target, keys)) {
-          const octomap::OcTreeKey target_key = tree_->coordToKey(target);
-          for (const octomap::OcTreeKey& key : keys) {
-            if (key == target_key) continue;
-            const octomap::OcTreeNode* on_ray = tree_->search(key);
-            if (on_ray != nullptr && tree_->isNodeOccupied(on_ray)) {
-              visible = false;
-              break;
-            }
-          }
-        }
-        if (!visible) continue;
-        if (node == nullptr)
-          ++n.unknown;
-        else if (tree_->isNodeOccupied(node))
-          ++n.occupied;
-        else
-          ++n.free;
+        if (in_fov) visit(vec, to_point(vec));
       }
     }
   }
+}
+
+ExplorationCounts NbvpOctomapGain::counts(const State4& xi) const {
+  ExplorationCounts n;
+  const octomap::point3d origin = to_point(xi.position);
+  octomap::KeyRay ray;
+  for_each_in_view(xi, bounds_min_, bounds_max_, [&](const Vec3d&, const octomap::point3d& target) {
+    const octomap::OcTreeNode* node = tree_->search(target);
+    // getVisibility(origin, vec, stop_at_unknown_cell = false)
+    bool visible = true;
+    std::optional<octomap::KeyRay> fresh;  // getVisibility() builds one per call
+    if (costs_ == NbvpCosts::kAsReleased) fresh.emplace();
+    octomap::KeyRay& keys = fresh ? *fresh : ray;
+    if (tree_->computeRayKeys(origin, target, keys)) {
+      const octomap::OcTreeKey target_key = tree_->coordToKey(target);
+      for (const octomap::OcTreeKey& key : keys) {
+        if (key == target_key) continue;
+        const octomap::OcTreeNode* on_ray = tree_->search(key);
+        if (on_ray != nullptr && tree_->isNodeOccupied(on_ray)) {
+          visible = false;
+          break;
+        }
+      }
+    }
+    if (!visible) return;
+    if (node == nullptr)
+      ++n.unknown;
+    else if (tree_->isNodeOccupied(node))
+      ++n.occupied;
+    else
+      ++n.free;
+  });
   return n;
+}
+
+double NbvpOctomapGain::saliency_gain(const State4& xi) const {
+  double gain = 0.0;
+  const octomap::point3d origin = to_point(xi.position);
+  octomap::KeyRay keys;
+  for_each_in_view(xi, extent_min_, extent_max_,
+                   [&](const Vec3d& vec, const octomap::point3d& target) {
+                     const octomap::OcTreeNode* node = tree_->search(target);
+                     if (node == nullptr || !tree_->isNodeOccupied(node)) return;
+                     const octomap::OcTreeKey target_key = tree_->coordToKey(target);
+                     const auto salient = salient_.find(target_key);
+                     if (salient == salient_.end()) return;
+                     // Unknown and occupied cells block (the released VSEP); the target never
+                     // blocks itself.
+                     bool visible = true;
+                     if (tree_->computeRayKeys(origin, target, keys)) {
+                       for (const octomap::OcTreeKey& key : keys) {
+                         if (key == target_key) continue;
+                         const octomap::OcTreeNode* on_ray = tree_->search(key);
+                         if (on_ray == nullptr || tree_->isNodeOccupied(on_ray)) {
+                           visible = false;
+                           break;
+                         }
+                       }
+                     }
+                     if (visible)
+                       gain += saliency_term(salient->second, (vec - xi.position).squaredNorm(),
+                                             config_.tau, config_.fx, config_.fy);
+                   });
+  return gain;
 }
 
 double NbvpOctomapGain::gain(const State4& xi) const {

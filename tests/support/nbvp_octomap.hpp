@@ -23,6 +23,17 @@
 // and a fresh KeyRay per line of sight. It is a supplementary measurement of what NBVP as
 // released spends, not the baseline of record (kLean).
 //
+// The saliency gain (eq. 11) the same way, for the planner iteration's baseline
+// (BM_PlanIteration/nbvp_octomap): NBVP has none, and the paper (§IV-C) gives the second layer's
+// gain the first's cost, O((d_max/r)^4 log V), a line of sight per voxel of the frustum. Here
+// the same loop over the cube searches every voxel centre in range and FoV in the octree, and
+// only an occupied voxel labelled salient (not inhibited) gets a line of sight, in the
+// baseline's favour: computeRayKeys, every key but the target's searched, unknown and occupied
+// cells blocking (the released VSEP, as the reference). The labels and S_m, which the released
+// code keeps in its octree nodes, come from a hash map of the salient voxels built at
+// construction. Same voxel set (the grid's extent, not only V^E) and term as
+// reference_saliency_gain.
+//
 // Lifetime: NbvpOctomapGain keeps a pointer to the tree, which must outlive it.
 // Thread safety: gain() is const and allocation-free after construction apart from its
 // KeyRay; concurrent calls are safe (OcTree search is read-only) but NBVP runs it on one
@@ -31,6 +42,7 @@
 #include <octomap/OcTree.h>
 
 #include <memory>
+#include <unordered_map>
 
 #include "vsep/kernels/gains.hpp"
 
@@ -43,20 +55,31 @@ enum class NbvpCosts { kLean, kAsReleased };
 
 class NbvpOctomapGain {
  public:
-  /// `grid` only provides V^E (as voxel keys) and must match the tree's resolution.
+  /// `grid` provides V^E (as voxel keys) and the salient voxels with their S_m (copied), and
+  /// must match the tree's resolution.
   NbvpOctomapGain(const octomap::OcTree& tree, const VoxelGrid& grid, const GainConfig& config,
                   NbvpCosts costs = NbvpCosts::kLean);
 
   [[nodiscard]] ExplorationCounts counts(const State4& xi) const;
   [[nodiscard]] double gain(const State4& xi) const;
+  /// Saliency gain of one vertex, eq. (11) (inner sum).
+  [[nodiscard]] double saliency_gain(const State4& xi) const;
 
  private:
+  /// visit(centre, octree point) for every voxel centre of the cube of half-side d_max around
+  /// the viewpoint, clipped to the keys [lo, hi], within range and inside the four FoV planes.
+  template <class Visit>
+  void for_each_in_view(const State4& xi, const VoxelKey& lo, const VoxelKey& hi,
+                        Visit&& visit) const;
+
   const octomap::OcTree* tree_;
   GainConfig config_;
-  VoxelKey bounds_min_, bounds_max_;
+  VoxelKey bounds_min_, bounds_max_;  // V^E, the exploration gain's voxels
+  VoxelKey extent_min_, extent_max_;  // the grid's extent, the saliency gain's (as the reference)
   NbvpCosts costs_;
   Vec3d normals_C_[4];  // inward normals of the four FoV planes, camera frame
   Vec3d normals_B_[4];  // the same in the body frame
+  std::unordered_map<octomap::OcTreeKey, float, octomap::OcTreeKey::KeyHash> salient_;  // S_m
 };
 
 }  // namespace vsep::test
