@@ -1,5 +1,7 @@
 #include "vsep/engine/planner/planner.hpp"
 
+#include <tbb/task_group.h>
+
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -205,6 +207,14 @@ struct Planner::Iteration {
   /// A saliency gain is that of the edge from the parent (edge_views()).
   void evaluate(Tree& tree, const std::vector<int32_t>& pending, GainKind kind,
                 const MotionLimits& motion, double sample_period_s) {
+    prepare(tree, pending, kind, motion, sample_period_s);
+    compute(kind);
+    store(tree, pending);
+  }
+  /// evaluate() in three steps, so that compute() can run beside the tree's growth: it reads
+  /// and writes only `views` and `values`.
+  void prepare(const Tree& tree, const std::vector<int32_t>& pending, GainKind kind,
+               const MotionLimits& motion, double sample_period_s) {
     views.clear();
     counts.clear();
     for (const int32_t i : pending) {
@@ -218,10 +228,14 @@ struct Planner::Iteration {
       }
     }
     values.assign(views.size(), 0.0);
+  }
+  void compute(GainKind kind) {
     if (kind == GainKind::kExploration)
       gains.exploration_gains(views, values);
     else
       gains.saliency_gains(views, values);
+  }
+  void store(Tree& tree, const std::vector<int32_t>& pending) {
     sum_groups(counts, values, sums);
     for (std::size_t j = 0; j < pending.size(); ++j)
       tree[static_cast<std::size_t>(pending[j])].gain = sums[j];
@@ -541,13 +555,43 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
   bool reached = false;
   int attempts = 0;
   const int max_attempts = 50 * c.n_hard_max;
-  std::vector<int32_t> pending;
-  for (;;) {
+  auto grow = [&](std::vector<int32_t>& into) {
     it.grow(
-        tree, pending, c.batch, c.n_hard_max, attempts, max_attempts,
+        tree, into, c.batch, c.n_hard_max, attempts, max_attempts,
         [&] { return V_S.sample(it.rng); }, l_S, m, bounded_yaw, within_budget);
-    if (pending.empty()) break;
-    it.evaluate(tree, pending, Iteration::GainKind::kSaliency, m, period);
+  };
+  // The tree grows from positions and random draws only (with one yaw candidate no gain is
+  // evaluated while it grows), so the next batch grows while this batch's gains are computed
+  // beside it (the gains are read only when the batches are scored, in order, as before):
+  // the same tree and scores as one batch after the other, for any number of threads.
+  const bool overlap = c.yaw_candidates <= 1;
+  std::vector<int32_t> pending, next;
+  grow(pending);
+  while (!pending.empty()) {
+    // Whether another batch follows: the stopping rule below needs positions only.
+    for (const int32_t i : pending)
+      if ((tree[static_cast<std::size_t>(i)].state.position - xi_RH.position).norm() <=
+          c.local_set_radius_m)
+        reached = true;
+    const int nodes = static_cast<int>(tree.size()) - 1;
+    const bool last_batch = (nodes >= c.n_max && reached) || nodes >= c.n_hard_max ||
+                            attempts >= max_attempts || it.out_of_time();
+    it.prepare(tree, pending, Iteration::GainKind::kSaliency, m, period);
+    if (overlap && !last_batch) {
+      tbb::task_group beside;
+      beside.run([&] { it.compute(Iteration::GainKind::kSaliency); });
+      try {
+        grow(next);
+      } catch (...) {
+        beside.wait();
+        throw;
+      }
+      beside.wait();
+    } else {
+      it.compute(Iteration::GainKind::kSaliency);
+      if (!last_batch) grow(next);
+    }
+    it.store(tree, pending);
     for (std::size_t j = 0; j < pending.size(); ++j) {
       TreeNode& n = tree[static_cast<std::size_t>(pending[j])];
       n.score =
@@ -567,10 +611,8 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
         best_branch = tree.path_to(pending[j]);
       }
     }
-    pending.clear();
-    const int nodes = static_cast<int>(tree.size()) - 1;
-    if ((nodes >= c.n_max && reached) || nodes >= c.n_hard_max || attempts >= max_attempts) break;
-    if (it.out_of_time()) break;
+    pending.swap(next);
+    next.clear();
   }
   out.saliency_gain = best_score;
   if (best_branch.empty()) return;  // the straight edge stays
