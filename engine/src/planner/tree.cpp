@@ -29,7 +29,8 @@ int32_t Tree::add(const TreeNode& node) {
 int32_t Tree::nearest(const Vec3d& p) const {
 #ifndef NDEBUG
   for (std::size_t i = 0; i < nodes_.size(); ++i)
-    assert(nodes_[i].state.position == Vec3d(x_[i], y_[i], z_[i]));  // not moved since add()
+    assert(nodes_[i].state.position == Vec3d(x_[i], y_[i], z_[i]) &&  // not moved since add()
+           nodes_[i].state.position.allFinite());
 #endif
   const std::size_t n = nodes_.size();
   const double px = p.x(), py = p.y(), pz = p.z();
@@ -41,37 +42,37 @@ int32_t Tree::nearest(const Vec3d& p) const {
   double best_d2 = kInf;
   std::size_t best = n, i = 0;
 #ifdef __SSE2__
-  // Two lanes, even and odd indices, each keeping its first minimum (strict <) and its index
-  // (as a double, exact below 2^53); then the lesser, the lower index on a tie: the scan's
-  // answer, with the same products and sums per node (no FMA in SSE2).
-  if (n >= 2) {
-    const __m128d qx = _mm_set1_pd(px), qy = _mm_set1_pd(py), qz = _mm_set1_pd(pz);
-    __m128d lane_d2 = _mm_set1_pd(kInf);
-    __m128d lane_i = _mm_setzero_pd(), idx = _mm_set_pd(1.0, 0.0);
-    const __m128d two = _mm_set1_pd(2.0);
-    for (; i + 1 < n; i += 2) {
-      const __m128d dx = _mm_sub_pd(_mm_loadu_pd(&x_[i]), qx);
-      const __m128d dy = _mm_sub_pd(_mm_loadu_pd(&y_[i]), qy);
-      const __m128d dz = _mm_sub_pd(_mm_loadu_pd(&z_[i]), qz);
-      const __m128d d =
-          _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
-      const __m128d less = _mm_cmplt_pd(d, lane_d2);
-      lane_d2 = _mm_or_pd(_mm_and_pd(less, d), _mm_andnot_pd(less, lane_d2));
-      lane_i = _mm_or_pd(_mm_and_pd(less, idx), _mm_andnot_pd(less, lane_i));
-      idx = _mm_add_pd(idx, two);
-    }
-    double ld[2], li[2];
-    _mm_storeu_pd(ld, lane_d2);
-    _mm_storeu_pd(li, lane_i);
-    for (int l = 0; l < 2; ++l) {
-      const auto li_l = static_cast<std::size_t>(li[l]);
-      const bool found = ld[l] < kInf;  // the lane kept a node (it starts at inf, takes <)
-      if (found && (ld[l] < best_d2 || (ld[l] == best_d2 && li_l < best)))
-        best_d2 = ld[l], best = li_l;
-    }
+  // Blocks of 8 nodes: the least distance of a block from 4 SSE2 steps of two nodes (the same
+  // products and sums per node as the scalar code, no FMA in SSE2); the first block whose
+  // least distance is below every earlier one's holds the answer, the first of its nodes at
+  // that distance (its distances recomputed the same way). So: the scan's answer.
+  constexpr std::size_t kBlock = 8;
+  const __m128d qx = _mm_set1_pd(px), qy = _mm_set1_pd(py), qz = _mm_set1_pd(pz);
+  auto pair_d2 = [&](std::size_t j) {
+    const __m128d dx = _mm_sub_pd(_mm_loadu_pd(&x_[j]), qx);
+    const __m128d dy = _mm_sub_pd(_mm_loadu_pd(&y_[j]), qy);
+    const __m128d dz = _mm_sub_pd(_mm_loadu_pd(&z_[j]), qz);
+    return _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+  };
+  std::size_t best_block = n;
+  for (; i + kBlock <= n; i += kBlock) {
+    const __m128d m = _mm_min_pd(_mm_min_pd(pair_d2(i), pair_d2(i + 2)),
+                                 _mm_min_pd(pair_d2(i + 4), pair_d2(i + 6)));
+    const double block_min = std::min(_mm_cvtsd_f64(m), _mm_cvtsd_f64(_mm_unpackhi_pd(m, m)));
+    if (block_min < best_d2) best_d2 = block_min, best_block = i;
+  }
+  if (best_block != n) {
+    double d[kBlock];
+    for (std::size_t j = 0; j < kBlock; j += 2)
+      _mm_storeu_pd(&d[j], pair_d2(best_block + j));
+    for (std::size_t j = 0; j < kBlock; ++j)
+      if (d[j] == best_d2) {
+        best = best_block + j;
+        break;
+      }
   }
 #endif
-  for (; i < n; ++i) {  // the rest (an odd last node), or every node without SSE2
+  for (; i < n; ++i) {  // the last nodes of a partial block, or every node without SSE2
     const double d = d2(i);
     if (d < best_d2) best_d2 = d, best = i;
   }

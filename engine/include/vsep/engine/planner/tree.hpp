@@ -4,8 +4,8 @@
 // scan (trees here hold at most a few thousand nodes, where a scan beats a kd-tree rebuild)
 // over a copy of the positions by coordinate, two nodes per SSE2 instruction.
 //
-// A node's position must not change after add() (nearest() reads its copy; debug builds
-// check).
+// Positions are finite and must not change after add() (nearest() reads its copy; debug
+// builds check).
 
 #include <cstdint>
 #include <span>
