@@ -127,6 +127,24 @@ struct GainScratch {
       epoch = 1;
     }
   }
+
+  // The saliency kernel's own cube of the same size, allocated on its first call: it keeps
+  // only a class per voxel, so its epoch has 30 bits and the cube is cleared once every 2^30
+  // calls instead of every 255 (the clears were 9 % of the saliency gains' instructions in
+  // BM_PlanIteration/vsep).
+  std::vector<uint32_t> saliency_stamps;  // epoch << 2 | class
+  uint32_t saliency_epoch = 0;
+  static constexpr uint32_t kMaxSaliencyEpoch = (1u << 30) - 1;
+  void next_saliency_epoch(std::size_t cube_voxels) {
+    if (saliency_stamps.size() != cube_voxels) {
+      saliency_stamps.assign(cube_voxels, 0u);
+      saliency_epoch = 0;
+    }
+    if (++saliency_epoch > kMaxSaliencyEpoch) {
+      std::fill(saliency_stamps.begin(), saliency_stamps.end(), 0u);
+      saliency_epoch = 1;
+    }
+  }
 };
 
 namespace {
@@ -1187,16 +1205,16 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
   const double range_sq = config.camera.max_range_m * config.camera.max_range_m;
   const double inv_r = grid.inv_resolution();
 
-  // Voxel classes along the lines of sight are cached in the stamp cube: walks towards
-  // neighbouring salient voxels cross the same voxels. Stamp: epoch (bits 31..24) | class.
-  s.next_epoch();
-  const uint32_t epoch_bits = s.epoch << 24;
+  // Voxel classes along the lines of sight are cached in the saliency stamp cube: walks
+  // towards neighbouring salient voxels cross the same voxels. Stamp: epoch << 2 | class.
+  s.next_saliency_epoch(static_cast<std::size_t>(side) * side * side);
+  const uint32_t epoch_bits = s.saliency_epoch << 2;
   const uint32_t free_stamp = epoch_bits | kFree;
   const VoxelKey k0 = grid.key_of(o);
   const int32_t bx = k0.x - half, by = k0.y - half, bz = k0.z - half;
   const int64_t stride[3] = {1, side, static_cast<int64_t>(side) * side};
   const int64_t idx0 = (static_cast<int64_t>(k0.z - bz) * side + (k0.y - by)) * side + (k0.x - bx);
-  uint32_t* const stamps = s.stamps.data();
+  uint32_t* const stamps = s.saliency_stamps.data();
   const Vec3d sv = o * inv_r;  // the DDA runs in voxel units, as vsep::traverse does
   // Parameters (0 .. 1 along the line of sight) this close count as a tie: far above the
   // rounding of either walk's parameters (~1e-15), so no exact crossing is missed. A false
@@ -1256,10 +1274,10 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
         } else {
           kx += sx, idx += ix, tx += dx;
         }
-        assert(idx >= 0 && static_cast<std::size_t>(idx) < s.stamps.size());
+        assert(idx >= 0 && static_cast<std::size_t>(idx) < s.saliency_stamps.size());
         uint32_t stamp = stamps[idx];
         if (stamp != free_stamp) {
-          if ((stamp & 0xFF000000u) != epoch_bits) {  // first visit in this call
+          if ((stamp & ~3u) != epoch_bits) {  // first visit in this call
             stamp = epoch_bits | classes(VoxelKey{kx, ky, kz});
             stamps[idx] = stamp;
           }

@@ -68,8 +68,9 @@
 // allocates (a saliency batch allocates its candidate list once per batch; a single
 // shadow-scan call on a VoxelGrid refills its per-thread list of occupied voxels). The scratch of a
 // thread is a cube of (2 d/r + 5)^3 4-byte stamps: 470 kB at Table I (r = 0.2 m,
-// d_max = 4.5 m), 3.4 MB at r = 0.1 m, plus the visited list (24 B per voxel) and the
-// shadow scan's image (at most 256 x 256 floats). The grid must
+// d_max = 4.5 m), 3.4 MB at r = 0.1 m, and a second such cube once the thread has computed a
+// saliency gain, plus the visited list (24 B per voxel) and the shadow scan's image (at most
+// 256 x 256 floats). The grid must
 // not be mutated during a call (VoxelGrid's reader/writer contract). Batched calls run a
 // tbb::parallel_for across viewpoints; run them inside a tbb::task_arena to bound the threads. A
 // viewpoint's evaluation never waits on TBB, so a thread's scratch is never used by two evaluations
