@@ -9,12 +9,16 @@
 // deadline. Every iteration uses a fresh Planner, so each repeats the same first iteration.
 //   vsep          VSEP mode, KernelGainSource (GainEvaluator) in a tbb::task_arena of 2 threads
 //   nbvp_octomap  the same VSEP iteration with the gains computed the per-voxel way on one
-//                 thread, as NBVP runs it: exploration gain by NbvpOctomapGain (NBVP's gain() on
-//                 an OcTree of the map, tests/support/nbvp_octomap.hpp, lean variant), saliency
-//                 gain by the exhaustive reference (NBVP has none; the released VSEP also
-//                 iterates voxels per viewpoint). Its gains differ from the kernels' in a few
-//                 voxels, so its trees differ slightly; the counters say how many nodes each
-//                 iteration evaluated.
+//                 thread, as NBVP runs it, on an OcTree of the map: exploration gain by
+//                 NbvpOctomapGain (NBVP's gain(), tests/support/nbvp_octomap.hpp, lean variant),
+//                 saliency gain by its saliency_gain() (NBVP has none; the same loop over the
+//                 frustum's voxels, a line of sight per salient voxel only). Its gains differ
+//                 from the kernels' in a few voxels, so its trees may differ slightly; the
+//                 counters say how many nodes each iteration evaluated.
+//   nbvp_octomap_gridsal  the same with the saliency gain by the exhaustive reference on our
+//                 hashed grid instead of the OcTree (the baseline of record until 2026-12-20,
+//                 kept for comparison: a hash probe per frustum voxel instead of an octree
+//                 search).
 //   vsep_nbvp_mode  NBVP mode (first layer only) with the kernels, 2 threads: for reference.
 // BM_PlanIterationRatio prints nbvp_octomap / vsep of the medians (wall time).
 
@@ -42,20 +46,24 @@ namespace {
 
 constexpr int kThreads = 2;
 
-/// NBVP-style gains: the OctoMap baseline for exploration, the exhaustive reference for
-/// saliency, both serial.
+/// NBVP-style gains, serial: both on the OcTree (NbvpOctomapGain), or the saliency gain by the
+/// exhaustive reference on the grid.
+enum class SaliencyBaseline { kOctree, kGridReference };
+
 class NbvpOctomapGainSource final : public GainSource {
  public:
   NbvpOctomapGainSource(const test::NbvpOctomapGain& nbvp, const VoxelGrid& grid,
-                        const GainConfig& config)
-      : nbvp_(&nbvp), grid_(&grid), config_(config) {}
+                        const GainConfig& config, SaliencyBaseline saliency)
+      : nbvp_(&nbvp), grid_(&grid), config_(config), saliency_(saliency) {}
   void exploration_gains(std::span<const State4> views, std::span<double> out) const override {
     for (std::size_t i = 0; i < views.size(); ++i)
       out[i] = nbvp_->gain(views[i]);
   }
   void saliency_gains(std::span<const State4> views, std::span<double> out) const override {
     for (std::size_t i = 0; i < views.size(); ++i)
-      out[i] = test::reference_saliency_gain(*grid_, config_, views[i]);
+      out[i] = saliency_ == SaliencyBaseline::kOctree
+                   ? nbvp_->saliency_gain(views[i])
+                   : test::reference_saliency_gain(*grid_, config_, views[i]);
   }
   [[nodiscard]] bool any_salient() const override { return !grid_->salient_voxels().empty(); }
 
@@ -63,6 +71,7 @@ class NbvpOctomapGainSource final : public GainSource {
   const test::NbvpOctomapGain* nbvp_;
   const VoxelGrid* grid_;
   GainConfig config_;
+  SaliencyBaseline saliency_;
 };
 
 struct PlanFixture {
@@ -142,8 +151,14 @@ void BM_PlanIteration_vsep_nbvp_mode(benchmark::State& state) {
 
 void BM_PlanIteration_nbvp_octomap(benchmark::State& state) {
   const PlanFixture& f = plan_fixture();
-  const NbvpOctomapGainSource gains(*f.nbvp, *f.grid, f.config);
+  const NbvpOctomapGainSource gains(*f.nbvp, *f.grid, f.config, SaliencyBaseline::kOctree);
   run_plan(state, "nbvp_octomap", PlannerMode::kVsep, gains, 1);
+}
+
+void BM_PlanIteration_nbvp_octomap_gridsal(benchmark::State& state) {
+  const PlanFixture& f = plan_fixture();
+  const NbvpOctomapGainSource gains(*f.nbvp, *f.grid, f.config, SaliencyBaseline::kGridReference);
+  run_plan(state, "nbvp_octomap_gridsal", PlannerMode::kVsep, gains, 1);
 }
 
 void BM_PlanIterationRatio(benchmark::State& state) {
@@ -167,6 +182,12 @@ void BM_PlanIterationRatio(benchmark::State& state) {
       "PlanIteration nbvp_octomap / vsep %7.1fx  target 100x (medians %.4g s / %.4g s); "
       "vsep %s 50 ms\n",
       slow / fast, slow, fast, fast < 0.050 ? "under" : "NOT under");
+  if (t.contains("nbvp_octomap_gridsal")) {
+    const double gridsal = median(t.at("nbvp_octomap_gridsal"));
+    state.counters["nbvp_octomap_gridsal_over_vsep"] = gridsal / fast;
+    std::printf("PlanIteration nbvp_octomap_gridsal / vsep %7.1fx (medians %.4g s / %.4g s)\n",
+                gridsal / fast, gridsal, fast);
+  }
 }
 
 BENCHMARK(BM_PlanIteration_vsep)
@@ -183,6 +204,11 @@ BENCHMARK(BM_PlanIteration_vsep_nbvp_mode)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlanIteration_nbvp_octomap)
     ->Name("BM_PlanIteration/nbvp_octomap")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_PlanIteration_nbvp_octomap_gridsal)
+    ->Name("BM_PlanIteration/nbvp_octomap_gridsal")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
