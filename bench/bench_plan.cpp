@@ -7,7 +7,8 @@
 // gen_env_maps), planned from the flight's end (env_flight_end) with the planner config of
 // the regression test (env_planner_config: Table I defaults, seed 7; mission time 80 s), no
 // deadline. Every iteration uses a fresh Planner, so each repeats the same first iteration.
-//   vsep          VSEP mode, KernelGainSource (GainEvaluator) in a tbb::task_arena of 2 threads
+//   vsep          VSEP mode, KernelGainSource (GainEvaluator) in a tbb::task_arena of 2 threads,
+//                 built per iteration (its PreparedGrid, as Engine::plan builds one per plan)
 //   nbvp_octomap  the same VSEP iteration with the gains computed the per-voxel way on one
 //                 thread, as NBVP runs it, on an OcTree of the map: exploration gain by
 //                 NbvpOctomapGain (NBVP's gain(), tests/support/nbvp_octomap.hpp, lean variant),
@@ -103,8 +104,12 @@ std::map<std::string, std::vector<double>>& plan_timings() {
   return t;
 }
 
+/// make_gains() builds the iteration's GainSource inside the timing, as Engine::plan does once
+/// per plan (for KernelGainSource that is the PreparedGrid, a dense copy of the map; the
+/// NBVP-style sources only keep pointers: their OcTree is the map).
+template <class MakeGains>
 void run_plan(benchmark::State& state, const std::string& key, PlannerMode mode,
-              const GainSource& gains, int threads, int yaw_candidates = 1) {
+              MakeGains&& make_gains, int threads, int yaw_candidates = 1) {
   const PlanFixture& f = plan_fixture();
   tbb::task_arena arena(threads);
   PlanResult last;
@@ -115,6 +120,7 @@ void run_plan(benchmark::State& state, const std::string& key, PlannerMode mode,
     config.saliency_driven.yaw_candidates = yaw_candidates;
     Planner planner(config);
     last = arena.execute([&] {
+      const auto gains = make_gains();
       return planner.plan(*f.grid, gains, f.start, test::kEnvMissionTimeS, no_deadline());
     });
     benchmark::DoNotOptimize(last.path.data());
@@ -131,34 +137,43 @@ void run_plan(benchmark::State& state, const std::string& key, PlannerMode mode,
 
 void BM_PlanIteration_vsep(benchmark::State& state) {
   const PlanFixture& f = plan_fixture();
-  const KernelGainSource gains(*f.eval, *f.grid);
-  run_plan(state, "vsep", PlannerMode::kVsep, gains, kThreads);
+  run_plan(
+      state, "vsep", PlannerMode::kVsep, [&] { return KernelGainSource(*f.eval, *f.grid); },
+      kThreads);
 }
 
 // The same iteration with each T^S vertex the best of 8 yaws by eq. (11)
 // (sim_best_yaw.yaml's yaw_candidates): the cost of the option.
 void BM_PlanIteration_vsep_yaw8(benchmark::State& state) {
   const PlanFixture& f = plan_fixture();
-  const KernelGainSource gains(*f.eval, *f.grid);
-  run_plan(state, "vsep_yaw8", PlannerMode::kVsep, gains, kThreads, 8);
+  run_plan(
+      state, "vsep_yaw8", PlannerMode::kVsep, [&] { return KernelGainSource(*f.eval, *f.grid); },
+      kThreads, 8);
 }
 
 void BM_PlanIteration_vsep_nbvp_mode(benchmark::State& state) {
   const PlanFixture& f = plan_fixture();
-  const KernelGainSource gains(*f.eval, *f.grid);
-  run_plan(state, "vsep_nbvp_mode", PlannerMode::kNbvp, gains, kThreads);
+  run_plan(
+      state, "vsep_nbvp_mode", PlannerMode::kNbvp,
+      [&] { return KernelGainSource(*f.eval, *f.grid); }, kThreads);
 }
 
 void BM_PlanIteration_nbvp_octomap(benchmark::State& state) {
   const PlanFixture& f = plan_fixture();
-  const NbvpOctomapGainSource gains(*f.nbvp, *f.grid, f.config, SaliencyBaseline::kOctree);
-  run_plan(state, "nbvp_octomap", PlannerMode::kVsep, gains, 1);
+  run_plan(
+      state, "nbvp_octomap", PlannerMode::kVsep,
+      [&] { return NbvpOctomapGainSource(*f.nbvp, *f.grid, f.config, SaliencyBaseline::kOctree); },
+      1);
 }
 
 void BM_PlanIteration_nbvp_octomap_gridsal(benchmark::State& state) {
   const PlanFixture& f = plan_fixture();
-  const NbvpOctomapGainSource gains(*f.nbvp, *f.grid, f.config, SaliencyBaseline::kGridReference);
-  run_plan(state, "nbvp_octomap_gridsal", PlannerMode::kVsep, gains, 1);
+  run_plan(
+      state, "nbvp_octomap_gridsal", PlannerMode::kVsep,
+      [&] {
+        return NbvpOctomapGainSource(*f.nbvp, *f.grid, f.config, SaliencyBaseline::kGridReference);
+      },
+      1);
 }
 
 void BM_PlanIterationRatio(benchmark::State& state) {
