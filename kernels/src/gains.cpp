@@ -1261,17 +1261,25 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
         // breaks such ties by its own parameters from o, which this walk from m does not
         // reproduce, so it hands the line of sight to the reference's own walk (viewpoints on
         // the voxel lattice make these common; random viewpoints never come this close).
-        const double t_lo = std::min({tx, ty, tz});
-        const double t_mid = std::max(std::min(tx, ty), std::min(std::max(tx, ty), tz));
-        if (t_mid - t_lo <= kTieEps) {
-          tie = true;
-          break;
-        }
+        // (The axis taken has the least parameter; the next crossing is the least of the
+        // other two.)
         if (tz < (ty < tx ? ty : tx)) {
+          if (std::min(tx, ty) - tz <= kTieEps) {
+            tie = true;
+            break;
+          }
           kz += sz, idx += iz, tz += dz;
         } else if (ty < tx) {
+          if (std::min(tx, tz) - ty <= kTieEps) {
+            tie = true;
+            break;
+          }
           ky += sy, idx += iy, ty += dy;
         } else {
+          if (std::min(ty, tz) - tx <= kTieEps) {
+            tie = true;
+            break;
+          }
           kx += sx, idx += ix, tx += dx;
         }
         assert(idx >= 0 && static_cast<std::size_t>(idx) < s.saliency_stamps.size());
