@@ -368,8 +368,8 @@ struct WalkStart {
 /// t_skip, bit for bit, and the rest of the walk is unchanged.
 /// A walk that leaves the box ends there, clear, when unknown voxels do not block: every voxel
 /// outside the box is unknown, and the walk does not come back (its key moves one way per
-/// axis). Such walks were a third of the walks' cycles on the generic path (bench/README.md,
-/// round 8).
+/// axis). On the generic walk such walks took about a third of the walks' cycles
+/// (bench/README.md, round 8).
 bool line_of_sight_clear(const WalkStart& from, const Vec3d& c, const VoxelKey& k, double inv_r,
                          const DenseClasses& classes, double t_skip = 0.0,
                          uint32_t blocking = kBlocksExploration, VoxelKey* blocker = nullptr) {
