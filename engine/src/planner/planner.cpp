@@ -563,19 +563,22 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
   // The tree grows from positions and random draws only (with one yaw candidate no gain is
   // evaluated while it grows), so the next batch grows while this batch's gains are computed
   // beside it (the gains are read only when the batches are scored, in order, as before):
-  // the same tree and scores as one batch after the other, for any number of threads.
+  // the same tree and scores as one batch after the other, for any number of threads. The
+  // deadline is checked where it was, after a batch is scored; a batch grown beside it is then
+  // taken back.
   const bool overlap = c.yaw_candidates <= 1;
   std::vector<int32_t> pending, next;
   grow(pending);
   while (!pending.empty()) {
-    // Whether another batch follows: the stopping rule below needs positions only.
+    // Whether another batch follows: the stopping rule needs positions only.
     for (const int32_t i : pending)
       if ((tree[static_cast<std::size_t>(i)].state.position - xi_RH.position).norm() <=
           c.local_set_radius_m)
         reached = true;
     const int nodes = static_cast<int>(tree.size()) - 1;
-    const bool last_batch = (nodes >= c.n_max && reached) || nodes >= c.n_hard_max ||
-                            attempts >= max_attempts || it.out_of_time();
+    const bool last_batch =
+        (nodes >= c.n_max && reached) || nodes >= c.n_hard_max || attempts >= max_attempts;
+    const std::size_t grown = tree.size();  // the nodes before the next batch
     it.prepare(tree, pending, Iteration::GainKind::kSaliency, m, period);
     if (overlap && !last_batch) {
       tbb::task_group beside;
@@ -589,7 +592,6 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
       beside.wait();
     } else {
       it.compute(Iteration::GainKind::kSaliency);
-      if (!last_batch) grow(next);
     }
     it.store(tree, pending);
     for (std::size_t j = 0; j < pending.size(); ++j) {
@@ -597,7 +599,6 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
       n.score =
           tree[static_cast<std::size_t>(n.parent)].score + n.gain;  // eq. (11): sum over vertices
       if ((n.state.position - xi_RH.position).norm() > c.local_set_radius_m) continue;
-      reached = true;
       // Admissible: the extra connection to exactly ξ_RH is free and the whole branch fits.
       const double total = n.length_m + (xi_RH.position - n.state.position).norm();
       if (total > d_S_max + 1e-9 || !it.checker.segment_free(n.state.position, xi_RH.position))
@@ -611,6 +612,11 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
         best_branch = tree.path_to(pending[j]);
       }
     }
+    if (last_batch || it.out_of_time()) {
+      tree.truncate(grown);  // no batch after the deadline: what the sequential loop grew
+      break;
+    }
+    if (!overlap) grow(next);
     pending.swap(next);
     next.clear();
   }

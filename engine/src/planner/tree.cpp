@@ -26,6 +26,12 @@ int32_t Tree::add(const TreeNode& node) {
   return static_cast<int32_t>(nodes_.size() - 1);
 }
 
+void Tree::truncate(std::size_t size) {
+  if (size >= nodes_.size()) return;
+  nodes_.resize(size);
+  x_.resize(size), y_.resize(size), z_.resize(size);
+}
+
 int32_t Tree::nearest(const Vec3d& p) const {
 #ifndef NDEBUG
   for (std::size_t i = 0; i < nodes_.size(); ++i)
@@ -43,7 +49,8 @@ int32_t Tree::nearest(const Vec3d& p) const {
   std::size_t best = n, i = 0;
 #ifdef __SSE2__
   // Blocks of 8 nodes: the least distance of a block from 4 SSE2 steps of two nodes (the same
-  // products and sums per node as the scalar code, no FMA in SSE2); the first block whose
+  // products and sums per node as the scalar code, with the project's flags: no -mfma, so no
+  // contraction into FMAs, which would differ between the two); the first block whose
   // least distance is below every earlier one's holds the answer, the first of its nodes at
   // that distance (its distances recomputed the same way). So: the scan's answer.
   constexpr std::size_t kBlock = 8;

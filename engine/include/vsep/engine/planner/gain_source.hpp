@@ -3,8 +3,11 @@
 // consistent map. The production source wraps the kernels' GainEvaluator over a map
 // snapshot; tests and extensions can provide their own.
 //
-// Implementations must be deterministic and independent of the thread count; the planner
-// calls them from one thread at a time (they may parallelise internally).
+// Implementations must be deterministic and independent of the thread count. The planner
+// calls them from one thread at a time (they may parallelise internally), but not always
+// from its own: the saliency layer calls saliency_gains() from a TBB task, on a worker thread,
+// while the planner's thread grows the tree, reading the grid (const) and drawing random
+// numbers.
 
 #include <span>
 

@@ -16,8 +16,9 @@
 // Anytime: the trees stop growing at the deadline and the best admissible result so far is
 // returned. plan() never throws; every outcome is a PlanStatus.
 // Determinism: for a given seed and sequence of inputs the output is identical, whatever the
-// thread count (the trees are grown serially from a per-iteration generator; only gain
-// evaluation is parallel, inside the GainSource).
+// thread count (the trees are grown serially from a per-iteration generator; gain
+// evaluation is parallel inside the GainSource, and T^S's gains of one batch are computed
+// in a TBB task beside the growth of its next batch, which needs no gain).
 // Threading: a Planner is used from one thread at a time; it holds no global state.
 
 #include <chrono>

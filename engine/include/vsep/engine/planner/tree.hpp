@@ -37,6 +37,9 @@ class Tree {
   /// Index of the node nearest to p (squared Euclidean distance in position, summed x, y,
   /// z in that order; ties: lowest index); -1 for an empty tree.
   [[nodiscard]] int32_t nearest(const Vec3d& p) const;
+  /// Removes the nodes from index `size` on (their children with them: a child follows
+  /// its parent).
+  void truncate(std::size_t size);
   /// Node indices from the root to `node`, both included.
   [[nodiscard]] std::vector<int32_t> path_to(int32_t node) const;
 
