@@ -156,7 +156,8 @@ constexpr double kNearFieldM = 1.0;  // 1.0 and 1.5 m measured within 1 % (callg
 // (relative to r) passes through its inside by far more than the walk's rounding.
 constexpr double kBlockerMargin = 1e-6;
 constexpr int kStampMargin = 2;              // voxels beyond ceil(d_max / r) in the visited cube
-constexpr double kMaxRangeInVoxels = 256.0;  // d_max / r; the cube is then 517^3 x 4 B
+constexpr double kMaxRangeInVoxels = 256.0;  // d_max / r; a cube is then 517^3 x 4 B (two
+                                             // per thread once it computes a saliency gain)
 
 [[noreturn]] void fail(const std::string& what) {
   throw std::invalid_argument("GainConfig." + what);

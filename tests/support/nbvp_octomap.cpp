@@ -71,7 +71,8 @@ NbvpOctomapGain::NbvpOctomapGain(const octomap::OcTree& tree, const VoxelGrid& g
   GridAccessor acc(grid);
   for (const VoxelKey& m : grid.salient_voxels())
     if (acc.state(m) == VoxelState::kOccupiedSalient)
-      salient_.emplace(to_key(m), acc.block(block_of(m))->saliency[local_index(m)]);
+      salient_.emplace(to_key(m),
+                       acc.block(block_of(m))->saliency[static_cast<std::size_t>(local_index(m))]);
 }
 
 template <class Visit>

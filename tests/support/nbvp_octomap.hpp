@@ -67,9 +67,10 @@ class NbvpOctomapGain {
 
  private:
   /// visit(centre, octree point) for every voxel centre of the cube of half-side d_max around
-  /// the viewpoint, clipped to the keys [lo, hi], within range and inside the four FoV planes.
+  /// the viewpoint, clipped to the keys [lo_key, hi_key], within range and inside the four FoV
+  /// planes.
   template <class Visit>
-  void for_each_in_view(const State4& xi, const VoxelKey& lo, const VoxelKey& hi,
+  void for_each_in_view(const State4& xi, const VoxelKey& lo_key, const VoxelKey& hi_key,
                         Visit&& visit) const;
 
   const octomap::OcTree* tree_;

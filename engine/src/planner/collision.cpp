@@ -71,8 +71,8 @@ bool CollisionChecker::segment_free(const Vec3d& a, const Vec3d& b) const {
     const VoxelKey pmin = pass == 0 ? grid_->key_of(b - half_ + Vec3d::Constant(eps)) : kmin;
     const VoxelKey pmax = pass == 0 ? grid_->key_of(b + half_ - Vec3d::Constant(eps)) : kmax;
     // A block at a time: one hash probe per block the box meets, the states read inline (the
-    // planner's serial work; a GridAccessor::state per voxel cost 52 instructions, a probe
-    // per block row 14, BM_PlanIteration/vsep under callgrind).
+    // planner's serial work; a GridAccessor::state per voxel cost 52 instructions,
+    // BM_PlanIteration/vsep under callgrind).
     const BlockKey bmin = block_of(pmin), bmax = block_of(pmax);
     for (int32_t bz = bmin.z; bz <= bmax.z; ++bz) {
       for (int32_t by = bmin.y; by <= bmax.y; ++by) {
