@@ -135,45 +135,40 @@ void run_plan(benchmark::State& state, const std::string& key, PlannerMode mode,
     state.SkipWithError(("plan failed: " + std::string(to_string(last.status))).c_str());
 }
 
-void BM_PlanIteration_vsep(benchmark::State& state) {
+// The GainSources of the benchmarks, built per iteration by run_plan().
+KernelGainSource kernel_gains() {
   const PlanFixture& f = plan_fixture();
-  run_plan(
-      state, "vsep", PlannerMode::kVsep, [&] { return KernelGainSource(*f.eval, *f.grid); },
-      kThreads);
+  return {*f.eval, *f.grid};
+}
+NbvpOctomapGainSource nbvp_gains(SaliencyBaseline saliency) {
+  const PlanFixture& f = plan_fixture();
+  return {*f.nbvp, *f.grid, f.config, saliency};
+}
+
+void BM_PlanIteration_vsep(benchmark::State& state) {
+  run_plan(state, "vsep", PlannerMode::kVsep, kernel_gains, kThreads);
 }
 
 // The same iteration with each T^S vertex the best of 8 yaws by eq. (11)
 // (sim_best_yaw.yaml's yaw_candidates): the cost of the option.
 void BM_PlanIteration_vsep_yaw8(benchmark::State& state) {
-  const PlanFixture& f = plan_fixture();
-  run_plan(
-      state, "vsep_yaw8", PlannerMode::kVsep, [&] { return KernelGainSource(*f.eval, *f.grid); },
-      kThreads, 8);
+  run_plan(state, "vsep_yaw8", PlannerMode::kVsep, kernel_gains, kThreads, 8);
 }
 
 void BM_PlanIteration_vsep_nbvp_mode(benchmark::State& state) {
-  const PlanFixture& f = plan_fixture();
-  run_plan(
-      state, "vsep_nbvp_mode", PlannerMode::kNbvp,
-      [&] { return KernelGainSource(*f.eval, *f.grid); }, kThreads);
+  run_plan(state, "vsep_nbvp_mode", PlannerMode::kNbvp, kernel_gains, kThreads);
 }
 
 void BM_PlanIteration_nbvp_octomap(benchmark::State& state) {
-  const PlanFixture& f = plan_fixture();
   run_plan(
       state, "nbvp_octomap", PlannerMode::kVsep,
-      [&] { return NbvpOctomapGainSource(*f.nbvp, *f.grid, f.config, SaliencyBaseline::kOctree); },
-      1);
+      [] { return nbvp_gains(SaliencyBaseline::kOctree); }, 1);
 }
 
 void BM_PlanIteration_nbvp_octomap_gridsal(benchmark::State& state) {
-  const PlanFixture& f = plan_fixture();
   run_plan(
       state, "nbvp_octomap_gridsal", PlannerMode::kVsep,
-      [&] {
-        return NbvpOctomapGainSource(*f.nbvp, *f.grid, f.config, SaliencyBaseline::kGridReference);
-      },
-      1);
+      [] { return nbvp_gains(SaliencyBaseline::kGridReference); }, 1);
 }
 
 void BM_PlanIterationRatio(benchmark::State& state) {

@@ -121,10 +121,13 @@ struct GainScratch {
   OccupiedIndex occupied;         // single shadow-scan calls: the occluders
 
   static constexpr uint32_t kMaxEpoch = 255;
-  void next_epoch() {
-    if (++epoch > kMaxEpoch) {
-      std::fill(stamps.begin(), stamps.end(), 0u);
-      epoch = 1;
+  void next_epoch() { advance(stamps, epoch, kMaxEpoch); }
+  /// The next epoch of a stamp cube (1..max_epoch): on wrap-around the cube is cleared, so
+  /// that no stamp of an earlier call matches.
+  static void advance(std::vector<uint32_t>& cube, uint32_t& current, uint32_t max_epoch) {
+    if (++current > max_epoch) {
+      std::fill(cube.begin(), cube.end(), 0u);
+      current = 1;
     }
   }
 
@@ -140,10 +143,7 @@ struct GainScratch {
       saliency_stamps.assign(cube_voxels, 0u);
       saliency_epoch = 0;
     }
-    if (++saliency_epoch > kMaxSaliencyEpoch) {
-      std::fill(saliency_stamps.begin(), saliency_stamps.end(), 0u);
-      saliency_epoch = 1;
-    }
+    advance(saliency_stamps, saliency_epoch, kMaxSaliencyEpoch);
   }
 };
 

@@ -25,6 +25,22 @@ octomap::OcTreeKey to_key(const VoxelKey& k) {
           static_cast<uint16_t>(k.z + kOctomapKeyOffset)};
 }
 
+/// The line of sight origin -> target (whose key is target_key) on the tree: computeRayKeys,
+/// every key but the target's searched; occupied cells block, and unknown ones too when
+/// `unknown_blocks`. A ray computeRayKeys cannot trace counts as clear (as NBVP's
+/// getVisibility).
+bool octree_line_clear(const octomap::OcTree& tree, const octomap::point3d& origin,
+                       const octomap::point3d& target, const octomap::OcTreeKey& target_key,
+                       octomap::KeyRay& keys, bool unknown_blocks) {
+  if (!tree.computeRayKeys(origin, target, keys)) return true;
+  for (const octomap::OcTreeKey& key : keys) {
+    if (key == target_key) continue;
+    const octomap::OcTreeNode* on_ray = tree.search(key);
+    if (on_ray == nullptr ? unknown_blocks : tree.isNodeOccupied(on_ray)) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::unique_ptr<octomap::OcTree> to_octree(const VoxelGrid& grid) {
@@ -119,23 +135,12 @@ ExplorationCounts NbvpOctomapGain::counts(const State4& xi) const {
   octomap::KeyRay ray;
   for_each_in_view(xi, bounds_min_, bounds_max_, [&](const Vec3d&, const octomap::point3d& target) {
     const octomap::OcTreeNode* node = tree_->search(target);
-    // getVisibility(origin, vec, stop_at_unknown_cell = false)
-    bool visible = true;
     std::optional<octomap::KeyRay> fresh;  // getVisibility() builds one per call
     if (costs_ == NbvpCosts::kAsReleased) fresh.emplace();
-    octomap::KeyRay& keys = fresh ? *fresh : ray;
-    if (tree_->computeRayKeys(origin, target, keys)) {
-      const octomap::OcTreeKey target_key = tree_->coordToKey(target);
-      for (const octomap::OcTreeKey& key : keys) {
-        if (key == target_key) continue;
-        const octomap::OcTreeNode* on_ray = tree_->search(key);
-        if (on_ray != nullptr && tree_->isNodeOccupied(on_ray)) {
-          visible = false;
-          break;
-        }
-      }
-    }
-    if (!visible) return;
+    // getVisibility(origin, vec, stop_at_unknown_cell = false)
+    if (!octree_line_clear(*tree_, origin, target, tree_->coordToKey(target), fresh ? *fresh : ray,
+                           false))
+      return;
     if (node == nullptr)
       ++n.unknown;
     else if (tree_->isNodeOccupied(node))
@@ -157,20 +162,8 @@ double NbvpOctomapGain::saliency_gain(const State4& xi) const {
                      const octomap::OcTreeKey target_key = tree_->coordToKey(target);
                      const auto salient = salient_.find(target_key);
                      if (salient == salient_.end()) return;
-                     // Unknown and occupied cells block (the released VSEP); the target never
-                     // blocks itself.
-                     bool visible = true;
-                     if (tree_->computeRayKeys(origin, target, keys)) {
-                       for (const octomap::OcTreeKey& key : keys) {
-                         if (key == target_key) continue;
-                         const octomap::OcTreeNode* on_ray = tree_->search(key);
-                         if (on_ray == nullptr || tree_->isNodeOccupied(on_ray)) {
-                           visible = false;
-                           break;
-                         }
-                       }
-                     }
-                     if (visible)
+                     // Unknown and occupied cells block (the released VSEP).
+                     if (octree_line_clear(*tree_, origin, target, target_key, keys, true))
                        gain += saliency_term(salient->second, (vec - xi.position).squaredNorm(),
                                              config_.tau, config_.fx, config_.fy);
                    });

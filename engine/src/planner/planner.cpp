@@ -567,14 +567,15 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
   // deadline is checked where it was, after a batch is scored; a batch grown beside it is then
   // taken back.
   const bool overlap = c.yaw_candidates <= 1;
+  auto in_local_set = [&](const TreeNode& n) {  // S_ξRH
+    return (n.state.position - xi_RH.position).norm() <= c.local_set_radius_m;
+  };
   std::vector<int32_t> pending, next;
   grow(pending);
   while (!pending.empty()) {
     // Whether another batch follows: the stopping rule needs positions only.
     for (const int32_t i : pending)
-      if ((tree[static_cast<std::size_t>(i)].state.position - xi_RH.position).norm() <=
-          c.local_set_radius_m)
-        reached = true;
+      reached = reached || in_local_set(tree[static_cast<std::size_t>(i)]);
     const int nodes = static_cast<int>(tree.size()) - 1;
     const bool last_batch =
         (nodes >= c.n_max && reached) || nodes >= c.n_hard_max || attempts >= max_attempts;
@@ -598,7 +599,7 @@ void Planner::plan_saliency_layer(Iteration& it, PlanResult& out) {
       TreeNode& n = tree[static_cast<std::size_t>(pending[j])];
       n.score =
           tree[static_cast<std::size_t>(n.parent)].score + n.gain;  // eq. (11): sum over vertices
-      if ((n.state.position - xi_RH.position).norm() > c.local_set_radius_m) continue;
+      if (!in_local_set(n)) continue;
       // Admissible: the extra connection to exactly ξ_RH is free and the whole branch fits.
       const double total = n.length_m + (xi_RH.position - n.state.position).norm();
       if (total > d_S_max + 1e-9 || !it.checker.segment_free(n.state.position, xi_RH.position))
