@@ -26,7 +26,6 @@
 #include <benchmark/benchmark.h>
 #include <tbb/task_arena.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -35,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "run_times.hpp"
 #include "support/gain_maps.hpp"
 #include "support/gain_reference.hpp"
 #include "support/nbvp_octomap.hpp"
@@ -119,9 +119,9 @@ tbb::task_arena& one_thread() {
   return a;
 }
 
-/// Wall time per iteration of each run, by benchmark name, for BM_GainRatios.
-std::map<std::string, std::vector<double>>& timings() {
-  static std::map<std::string, std::vector<double>> t;
+/// Wall time per iteration of each reported run, by benchmark name, for BM_GainRatios.
+bench::RunTimes& timings() {
+  static bench::RunTimes t;
   return t;
 }
 
@@ -131,7 +131,7 @@ void timed(benchmark::State& state, const std::string& key, std::size_t items, B
   for (auto _ : state)
     body();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  timings()[key].push_back(s / static_cast<double>(state.iterations()));
+  timings().record(key, state.iterations(), s);
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * items));
   state.counters["us_per_viewpoint"] = 1e6 * s / static_cast<double>(state.iterations() * items);
 }
@@ -203,24 +203,19 @@ void BM_SaliencyGain_reference(benchmark::State& state) {
   benchmark::DoNotOptimize(sum);
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
 void BM_GainRatios(benchmark::State& state) {
   for (auto _ : state)
-    benchmark::DoNotOptimize(timings().size());
+    benchmark::ClobberMemory();
   auto ratio = [&](const char* label, const std::string& slow, const std::string& fast,
                    double target) {
     const auto& t = timings();
     if (!t.contains(slow) || !t.contains(fast)) return;
-    const double r = median(t.at(slow)) / median(t.at(fast));
+    const double r = t.median(slow) / t.median(fast);
     state.counters[label] = r;
     const std::string goal =
         target > 0 ? "target " + std::to_string(static_cast<int>(target)) + "x" : "";
     std::printf("%-36s %7.1fx  %-12s (medians %.4g s / %.4g s per %zu viewpoints)\n", label, r,
-                goal.c_str(), median(t.at(slow)), median(t.at(fast)), kViewpoints);
+                goal.c_str(), t.median(slow), t.median(fast), kViewpoints);
   };
   ratio("explo_octomap_nbvp_over_vsep", "explo_octomap", "explo_vsep", 100);
   ratio("explo_reference_over_vsep", "explo_reference", "explo_vsep", 0);
@@ -286,7 +281,7 @@ BENCHMARK(BM_SaliencyGain_reference)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(2);
-BENCHMARK(BM_GainRatios)->Iterations(1);
+BENCHMARK(BM_GainRatios)->Iterations(1)->Repetitions(1);
 BENCHMARK_CAPTURE(BM_ExplorationGainScaling, vsep_1thread, 0)
     ->Arg(200)
     ->Arg(100)

@@ -26,14 +26,12 @@
 #include <benchmark/benchmark.h>
 #include <tbb/task_arena.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <map>
 #include <memory>
 #include <string>
-#include <vector>
 
+#include "run_times.hpp"
 #include "support/env_maps.hpp"
 #include "support/gain_maps.hpp"
 #include "support/gain_reference.hpp"
@@ -99,8 +97,9 @@ const PlanFixture& plan_fixture() {
   return f;
 }
 
-std::map<std::string, std::vector<double>>& plan_timings() {
-  static std::map<std::string, std::vector<double>> t;
+/// Wall time per iteration of each reported run, by benchmark name, for BM_PlanIterationRatio.
+bench::RunTimes& plan_timings() {
+  static bench::RunTimes t;
   return t;
 }
 
@@ -126,7 +125,7 @@ void run_plan(benchmark::State& state, const std::string& key, PlannerMode mode,
     benchmark::DoNotOptimize(last.path.data());
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  plan_timings()[key].push_back(s / static_cast<double>(state.iterations()));
+  plan_timings().record(key, state.iterations(), s);
   state.counters["nodes_TE"] = static_cast<double>(last.exploration_tree.size());
   state.counters["nodes_TS"] = static_cast<double>(last.saliency_tree.size());
   state.counters["exploration_ms"] = last.timings.exploration_ms;
@@ -173,16 +172,12 @@ void BM_PlanIteration_nbvp_octomap_gridsal(benchmark::State& state) {
 
 void BM_PlanIterationRatio(benchmark::State& state) {
   for (auto _ : state)
-    benchmark::DoNotOptimize(plan_timings().size());
+    benchmark::ClobberMemory();
   const auto& t = plan_timings();
   if (!t.contains("vsep") || !t.contains("nbvp_octomap")) return;
-  auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
-  const double fast = median(t.at("vsep")), slow = median(t.at("nbvp_octomap"));
+  const double fast = t.median("vsep"), slow = t.median("nbvp_octomap");
   if (t.contains("vsep_yaw8")) {
-    const double yaw8 = median(t.at("vsep_yaw8"));
+    const double yaw8 = t.median("vsep_yaw8");
     state.counters["vsep_yaw8_over_vsep"] = yaw8 / fast;
     std::printf("PlanIteration vsep_yaw8 / vsep %5.2fx (medians %.4g s / %.4g s)\n", yaw8 / fast,
                 yaw8, fast);
@@ -193,7 +188,7 @@ void BM_PlanIterationRatio(benchmark::State& state) {
       "vsep %s 50 ms\n",
       slow / fast, slow, fast, fast < 0.050 ? "under" : "NOT under");
   if (t.contains("nbvp_octomap_gridsal")) {
-    const double gridsal = median(t.at("nbvp_octomap_gridsal"));
+    const double gridsal = t.median("nbvp_octomap_gridsal");
     state.counters["nbvp_octomap_gridsal_over_vsep"] = gridsal / fast;
     std::printf("PlanIteration nbvp_octomap_gridsal / vsep %7.1fx (medians %.4g s / %.4g s)\n",
                 gridsal / fast, gridsal, fast);
@@ -222,7 +217,7 @@ BENCHMARK(BM_PlanIteration_nbvp_octomap_gridsal)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
-BENCHMARK(BM_PlanIterationRatio)->Name("BM_PlanIteration/ratio")->Iterations(1);
+BENCHMARK(BM_PlanIterationRatio)->Name("BM_PlanIteration/ratio")->Iterations(1)->Repetitions(1);
 
 }  // namespace
 }  // namespace vsep
