@@ -131,10 +131,11 @@ struct GainScratch {
     }
   }
 
-  // The saliency kernel's own cube of the same size, allocated on its first call: it keeps
-  // only a class per voxel, so its epoch has 30 bits and the cube is cleared once every 2^30
-  // calls instead of every 255 (the clears were 9 % of the saliency gains' instructions in
-  // BM_PlanIteration/vsep).
+  // The saliency kernel's own cube of the same size, for grids too large for the dense copy
+  // (allocated on its first call there; walks on the dense copy read its bytes instead): it
+  // keeps only a class per voxel, so its epoch has 30 bits and the cube is cleared once every
+  // 2^30 calls instead of every 255 (the clears were 9 % of the saliency gains' instructions
+  // in BM_PlanIteration/vsep).
   std::vector<uint32_t> saliency_stamps;  // epoch << 2 | class
   uint32_t saliency_epoch = 0;
   static constexpr uint32_t kMaxSaliencyEpoch = (1u << 30) - 1;
@@ -1206,16 +1207,45 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
   const double range_sq = config.camera.max_range_m * config.camera.max_range_m;
   const double inv_r = grid.inv_resolution();
 
-  // Voxel classes along the lines of sight are cached in the saliency stamp cube: walks
+  // Where the walks read the voxels' classes. On the dense copy, its bytes, by an index
+  // stepped along: a walk starts at m, in an allocated block, and stops at its first voxel
+  // that is not free, so it never leaves the copy (every free voxel is in an allocated block,
+  // and the copy has a voxel of margin around them; a viewpoint outside it is never reached:
+  // idx0 = -1). Otherwise the saliency stamp cube caches the hash map's classes: walks
   // towards neighbouring salient voxels cross the same voxels. Stamp: epoch << 2 | class.
-  s.next_saliency_epoch(static_cast<std::size_t>(side) * side * side);
-  const uint32_t epoch_bits = s.saliency_epoch << 2;
-  const uint32_t free_stamp = epoch_bits | kFree;
+  constexpr bool kDense = std::is_same_v<std::remove_const_t<Classes>, DenseClasses>;
   const VoxelKey k0 = grid.key_of(o);
   const int32_t bx = k0.x - half, by = k0.y - half, bz = k0.z - half;
-  const int64_t stride[3] = {1, side, static_cast<int64_t>(side) * side};
-  const int64_t idx0 = (static_cast<int64_t>(k0.z - bz) * side + (k0.y - by)) * side + (k0.x - bx);
-  uint32_t* const stamps = s.saliency_stamps.data();
+  int64_t stride[3] = {1, side, static_cast<int64_t>(side) * side};
+  int64_t idx0 = (static_cast<int64_t>(k0.z - bz) * side + (k0.y - by)) * side + (k0.x - bx);
+  uint32_t epoch_bits = 0, free_stamp = 0;
+  uint32_t* stamps = nullptr;
+  const uint8_t* const dense_cls = dense_classes(classes);
+  if constexpr (kDense) {
+    stride[1] = classes.nx, stride[2] = static_cast<int64_t>(classes.nx) * classes.ny;
+    idx0 = classes.contains(k0) ? static_cast<int64_t>(classes.index(k0)) : -1;
+  } else {
+    s.next_saliency_epoch(static_cast<std::size_t>(side) * side * side);
+    epoch_bits = s.saliency_epoch << 2;
+    free_stamp = epoch_bits | kFree;
+    stamps = s.saliency_stamps.data();
+  }
+  // Whether the voxel (kx, ky, kz) at index idx of the walk is free.
+  auto is_free = [&](int64_t idx, int32_t kx, int32_t ky, int32_t kz)
+      __attribute__((always_inline)) {
+    if constexpr (kDense) {
+      assert(idx >= 0 && static_cast<std::size_t>(idx) < classes.cls.size());
+      return (dense_cls[idx] & 3u) == kFree;
+    } else {
+      assert(idx >= 0 && static_cast<std::size_t>(idx) < s.saliency_stamps.size());
+      uint32_t stamp = stamps[idx];
+      if (stamp != free_stamp && (stamp & ~3u) != epoch_bits) {  // first visit in this call
+        stamp = epoch_bits | classes(VoxelKey{kx, ky, kz});
+        stamps[idx] = stamp;
+      }
+      return stamp == free_stamp;
+    }
+  };
   const Vec3d sv = o * inv_r;  // the DDA runs in voxel units, as vsep::traverse does
   // Parameters (0 .. 1 along the line of sight) this close count as a tie: far above the
   // rounding of either walk's parameters (~1e-15), so no exact crossing is missed. A false
@@ -1230,8 +1260,12 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
       const double z_sq = (p.centre - o).squaredNorm();
       if (z_sq > range_sq || !frustum.contains(p.centre)) continue;
       // One line of sight o -> centre of m through free voxels only; m itself does not block.
-      const int64_t idx_m =
-          (static_cast<int64_t>(p.key.z - bz) * side + (p.key.y - by)) * side + (p.key.x - bx);
+      int64_t idx_m;
+      if constexpr (kDense)
+        idx_m = static_cast<int64_t>(classes.index(p.key));
+      else
+        idx_m =
+            (static_cast<int64_t>(p.key.z - bz) * side + (p.key.y - by)) * side + (p.key.x - bx);
       // Walked from m towards the viewpoint: blockers sit mostly next to the target (a
       // surface seen at a slant, unknown space behind it), so blocked walks end early (a third
       // fewer steps on box_room_half). The voxels are those of vsep::traverse from the
@@ -1283,17 +1317,9 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
           }
           kx += sx, idx += ix, tx += dx;
         }
-        assert(idx >= 0 && static_cast<std::size_t>(idx) < s.saliency_stamps.size());
-        uint32_t stamp = stamps[idx];
-        if (stamp != free_stamp) {
-          if ((stamp & ~3u) != epoch_bits) {  // first visit in this call
-            stamp = epoch_bits | classes(VoxelKey{kx, ky, kz});
-            stamps[idx] = stamp;
-          }
-          if (stamp != free_stamp) {  // unknown or occupied: blocked
-            visible = false;
-            break;
-          }
+        if (!is_free(idx, kx, ky, kz)) {  // unknown or occupied: blocked
+          visible = false;
+          break;
         }
       }
       if (tie) {
