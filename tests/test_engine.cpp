@@ -87,8 +87,8 @@ TEST_F(EngineEx, SameSeedSameFramesSamePath) {
 
 TEST_F(EngineEx, ReturnsWithinFiveMillisecondsOfTheDeadline) {
   EngineConfig c = engine_config(*sim_->world, 3);
-  c.planner.exploration.n_min = 5000;  // would take seconds without the deadline
-  c.planner.exploration.n_max = 5000;
+  c.planner.exploration.n_min = 50000;  // far more than fit in the largest budget
+  c.planner.exploration.n_max = 50000;
   Engine engine(c);
   for (const CameraFrame& f : *frames_)
     ASSERT_TRUE(engine.integrate(f).ok());

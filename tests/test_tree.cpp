@@ -1,4 +1,5 @@
-// Tree::nearest (SSE2 blocks of 8 nodes) against the plain scan it replaces, and truncate().
+// Tree::nearest (blocks of 8 nodes, SSE2 or AVX2) against the plain scan it replaces, and
+// truncate().
 
 #include <gtest/gtest.h>
 
@@ -43,7 +44,14 @@ Tree random_tree(std::size_t n, bool lattice, std::mt19937_64& rng) {
   return tree;
 }
 
-TEST(Tree, NearestIsTheFirstNodeAtTheLeastDistance) {
+class TreeScan : public ::testing::TestWithParam<bool> {  // the AVX2 scan, or SSE2
+ protected:
+  void SetUp() override { before_ = Tree::use_avx2(GetParam()); }
+  void TearDown() override { Tree::use_avx2(before_); }
+  bool before_ = false;
+};
+
+TEST_P(TreeScan, NearestIsTheFirstNodeAtTheLeastDistance) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-4.0, 4.0);
   std::uniform_int_distribution<int> k(-4, 4);
@@ -71,7 +79,7 @@ TEST(Tree, NearestIsTheFirstNodeAtTheLeastDistance) {
   EXPECT_EQ(empty.nearest(Vec3d::Zero()), -1);
 }
 
-TEST(Tree, TruncateDropsTheLastNodesForNearestToo) {
+TEST_P(TreeScan, TruncateDropsTheLastNodesForNearestToo) {
   std::mt19937_64 rng(12);
   Tree tree = random_tree(20, false, rng);
   TreeNode far;
@@ -86,6 +94,11 @@ TEST(Tree, TruncateDropsTheLastNodesForNearestToo) {
   tree.truncate(25);  // no-op
   EXPECT_EQ(tree.size(), 20u);
 }
+
+INSTANTIATE_TEST_SUITE_P(Scans, TreeScan, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& p) {
+                           return p.param ? "avx2" : "sse2";
+                         });
 
 }  // namespace
 }  // namespace vsep

@@ -1,11 +1,16 @@
 #include "vsep/engine/planner/tree.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <limits>
 
 #ifdef __SSE2__
 #include <emmintrin.h>
+#endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define VSEP_TREE_AVX2 1
 #endif
 
 namespace vsep {
@@ -30,6 +35,52 @@ void Tree::truncate(std::size_t size) {
   if (size >= nodes_.size()) return;
   nodes_.resize(size);
   x_.resize(size), y_.resize(size), z_.resize(size);
+}
+
+#ifdef VSEP_TREE_AVX2
+namespace {
+
+// The SSE2 scan below with four nodes per AVX instruction, on CPUs that have AVX2 (chosen at
+// run time; the build targets baseline x86-64). The same products and sums per node, and no
+// FMA (the target is AVX2 only), so the same distances and the same answer. Blocks of 8 nodes
+// as below: the first block whose least distance is below every earlier one's holds it.
+__attribute__((target("avx2"))) std::size_t nearest_block_avx2(const double* x, const double* y,
+                                                               const double* z, std::size_t n,
+                                                               const Vec3d& p, double& best_d2) {
+  const __m256d qx = _mm256_set1_pd(p.x()), qy = _mm256_set1_pd(p.y()), qz = _mm256_set1_pd(p.z());
+  std::size_t best_block = n;
+  for (std::size_t i = 0; i + 8 <= n; i += 8) {
+    __m256d d2[2];  // (a lambda would not inherit the function's target)
+    for (int h = 0; h < 2; ++h) {
+      const std::size_t j = i + 4 * static_cast<std::size_t>(h);
+      const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(x + j), qx);
+      const __m256d dy = _mm256_sub_pd(_mm256_loadu_pd(y + j), qy);
+      const __m256d dz = _mm256_sub_pd(_mm256_loadu_pd(z + j), qz);
+      d2[h] = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                            _mm256_mul_pd(dz, dz));
+    }
+    const __m256d m4 = _mm256_min_pd(d2[0], d2[1]);
+    const __m128d m2 = _mm_min_pd(_mm256_castpd256_pd128(m4), _mm256_extractf128_pd(m4, 1));
+    const double block_min = std::min(_mm_cvtsd_f64(m2), _mm_cvtsd_f64(_mm_unpackhi_pd(m2, m2)));
+    if (block_min < best_d2) best_d2 = block_min, best_block = i;
+  }
+  return best_block;
+}
+
+std::atomic<bool> g_use_avx2{__builtin_cpu_supports("avx2") != 0};
+
+}  // namespace
+#endif
+
+bool Tree::use_avx2(bool on) {
+#ifdef VSEP_TREE_AVX2
+  const bool before = g_use_avx2.load(std::memory_order_relaxed);
+  g_use_avx2.store(on && __builtin_cpu_supports("avx2") != 0, std::memory_order_relaxed);
+  return before;
+#else
+  (void)on;
+  return false;
+#endif
 }
 
 int32_t Tree::nearest(const Vec3d& p) const {
@@ -62,6 +113,12 @@ int32_t Tree::nearest(const Vec3d& p) const {
     return _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
   };
   std::size_t best_block = n;
+#ifdef VSEP_TREE_AVX2
+  if (g_use_avx2.load(std::memory_order_relaxed)) {
+    best_block = nearest_block_avx2(x_.data(), y_.data(), z_.data(), n, p, best_d2);
+    i = n - n % kBlock;
+  }
+#endif
   for (; i + kBlock <= n; i += kBlock) {
     const __m128d m = _mm_min_pd(_mm_min_pd(pair_d2(i), pair_d2(i + 2)),
                                  _mm_min_pd(pair_d2(i + 4), pair_d2(i + 6)));

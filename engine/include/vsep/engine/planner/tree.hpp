@@ -2,7 +2,8 @@
 // A geometric random tree of robot configurations (RRT, LaValle 1998) as used by both
 // planning layers: nodes in a flat vector, parents by index, nearest neighbour by a linear
 // scan (trees here hold at most a few thousand nodes, where a scan beats a kd-tree rebuild)
-// over a copy of the positions by coordinate, two nodes per SSE2 instruction.
+// over a copy of the positions by coordinate, two nodes per SSE2 instruction (four per AVX2
+// instruction where the CPU has it).
 //
 // Positions are finite and must not change after add() (nearest() reads its copy; debug
 // builds check).
@@ -42,6 +43,11 @@ class Tree {
   void truncate(std::size_t size);
   /// Node indices from the root to `node`, both included.
   [[nodiscard]] std::vector<int32_t> path_to(int32_t node) const;
+
+  /// nearest() scans four nodes per instruction where the CPU has AVX2 (the default there),
+  /// else two (SSE2); both give the same answer. For tests: selects the AVX2 scan (where the
+  /// CPU has it) or not, for every tree; returns the previous choice.
+  static bool use_avx2(bool on);
 
  private:
   std::vector<TreeNode> nodes_;
