@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
+
 #include "vsep/engine/planner/collision.hpp"
 
 namespace vsep {
@@ -93,6 +96,85 @@ TEST_F(CollisionTest, TheRobotsOwnBoxIsExempt) {
   EXPECT_TRUE(here.segment_free(Vec3d(1.1, 1.1, 1.1), Vec3d(2.5, 1.1, 1.1)));
   const CollisionChecker elsewhere(grid_, box_, Vec3d(3, 3, 1));
   EXPECT_FALSE(elsewhere.segment_free(Vec3d(0.5, 1.1, 1.1), Vec3d(2.5, 1.1, 1.1)));
+}
+
+// The definition, voxel by voxel through VoxelGrid::state: a voxel that is not known free
+// blocks unless it meets the robot's own box or the swept box only touches it.
+bool reference_segment_free(const VoxelGrid& g, const Vec3d& half, const Vec3d& robot,
+                            const Vec3d& a, const Vec3d& b) {
+  const double r = g.resolution(), eps = 1e-9 * r;
+  const Vec3d lo = a.cwiseMin(b) - half, hi = a.cwiseMax(b) + half;
+  const VoxelKey k0 = g.key_of(lo + Vec3d::Constant(eps)), k1 = g.key_of(hi - Vec3d::Constant(eps));
+  for (int32_t z = k0.z; z <= k1.z; ++z)
+    for (int32_t y = k0.y; y <= k1.y; ++y)
+      for (int32_t x = k0.x; x <= k1.x; ++x) {
+        if (g.state(VoxelKey{x, y, z}) == VoxelState::kFree) continue;
+        const Vec3d vmin = Vec3d(x, y, z) * r, vmax = vmin + Vec3d::Constant(r);
+        if ((vmin.array() < (robot + half).array() - eps).all() &&
+            (vmax.array() > (robot - half).array() + eps).all())
+          continue;  // exempt
+        // Does a + t (b - a), t in [0, 1], meet the box grown by half and shrunk by eps?
+        const Vec3d blo = vmin - half + Vec3d::Constant(eps),
+                    bhi = vmax + half - Vec3d::Constant(eps);
+        double t_in = 0.0, t_out = 1.0;
+        for (int i = 0; i < 3 && t_in <= t_out; ++i) {
+          const double d = b[i] - a[i];
+          if (d == 0.0) {
+            if (a[i] < blo[i] || a[i] > bhi[i]) t_in = 2.0;
+          } else {
+            const double u = (blo[i] - a[i]) / d, v = (bhi[i] - a[i]) / d;
+            t_in = std::max(t_in, std::min(u, v));
+            t_out = std::min(t_out, std::max(u, v));
+          }
+        }
+        if (t_in <= t_out) return false;
+      }
+  return true;
+}
+
+// Random rooms (known free, some occupied and some unknown voxels) and random edges, axis-
+// aligned ones and ones ending on voxel boundaries among them: segment_free, which reads a
+// block's row of 8 voxels at a time, answers as the definition does.
+TEST(Collision, SegmentFreeAgreesWithTheVoxelByVoxelDefinition) {
+  GridConfig gc;
+  gc.resolution_m = 0.2;
+  gc.bounds = {Vec3d(0, 0, 0), Vec3d(6, 4, 2)};
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int free_edges = 0, blocked_edges = 0;
+  for (const double occupied_share : {0.002, 0.01, 0.04}) {
+    VoxelGrid g(gc);
+    for (int32_t z = 0; z < 10; ++z)
+      for (int32_t y = 0; y < 20; ++y)
+        for (int32_t x = 0; x < 30; ++x) {
+          const double u = unit(rng);
+          if (u < 0.03) continue;  // unknown
+          const VoxelKey k{x, y, z};
+          g.set_log_odds(g.get_or_allocate(block_of(k)), local_index(k),
+                         u < 0.03 + occupied_share ? 2.0f : -2.0f);
+        }
+    CollisionConfig box;
+    box.box_size_m = Vec3d(0.5, 0.5, 0.25);
+    const Vec3d half = 0.5 * box.box_size_m;
+    for (int i = 0; i < 3000; ++i) {
+      auto point = [&] {
+        Vec3d p(6.0 * unit(rng), 4.0 * unit(rng), 2.0 * unit(rng));
+        if (i % 4 == 0) p = (p / 0.1).array().round() * 0.1;  // on voxel faces and centres
+        return p;
+      };
+      const Vec3d a = point();
+      Vec3d b = a + 2.0 * (point() - a) * unit(rng) / 6.0;
+      if (i % 5 == 1) b[i % 3] = a[i % 3];  // axis-aligned in one or two axes
+      if (i % 7 == 2) b = Vec3d(a.x(), a.y(), b.z());
+      const CollisionChecker checker(g, box, a);
+      const bool expected = reference_segment_free(g, half, a, a, b);
+      ASSERT_EQ(checker.segment_free(a, b), expected)
+          << "share " << occupied_share << " edge " << i;
+      (expected ? free_edges : blocked_edges) += 1;
+    }
+  }
+  EXPECT_GT(free_edges, 500);
+  EXPECT_GT(blocked_edges, 500);
 }
 
 }  // namespace

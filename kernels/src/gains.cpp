@@ -61,6 +61,7 @@ struct OccupiedIndex {
     constexpr int kBrick = kBlockSide / 2;
     const Vec3d half = Vec3d::Constant(0.5 * grid.resolution());
     grid.for_each_block([&](const BlockKey& b, const VoxelBlock& block) {
+      if (block.occupied_count == 0) return;  // (VoxelGrid keeps the count)
       for (int brick = 0; brick < 8; ++brick) {
         const int bx = (brick & 1) * kBrick, by = (brick >> 1 & 1) * kBrick,
                   bz = (brick >> 2) * kBrick;

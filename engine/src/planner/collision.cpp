@@ -1,7 +1,13 @@
 #include "vsep/engine/planner/collision.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <stdexcept>
+
+#ifdef __SSE2__
+#include <xmmintrin.h>
+#endif
 
 #include "vsep/kernels/voxel_key.hpp"
 
@@ -37,6 +43,28 @@ bool segment_meets_box(const Vec3d& a, const Vec3d& d, const Vec3d& lo, const Ve
     if (t0 > t1) return false;
   }
   return true;
+}
+
+/// Bit x (0..7) set when the voxel x of the block's row starting at local index `row` is
+/// known free: known, and its log-odds below the occupancy threshold (VoxelGrid::state_in's
+/// kFree; NaN is not below).
+uint32_t free_in_row(const VoxelBlock& block, int row, float lo_occ) {
+  static_assert(kBlockSide == 8, "a row is 8 voxels, 8 bits of a known word");
+  const auto known =
+      static_cast<uint32_t>(block.known[static_cast<std::size_t>(row >> 6)] >> (row & 63)) & 0xFFu;
+  if (known == 0) return 0;
+  const float* l = block.log_odds.data() + row;
+#ifdef __SSE2__
+  const __m128 t = _mm_set1_ps(lo_occ);
+  const auto below =
+      static_cast<uint32_t>(_mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(l), t)) |
+                            _mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(l + 4), t)) << 4);
+#else
+  uint32_t below = 0;
+  for (int x = 0; x < kBlockSide; ++x)
+    below |= (l[x] < lo_occ ? 1u : 0u) << x;
+#endif
+  return known & below;
 }
 
 }  // namespace
@@ -85,16 +113,19 @@ bool CollisionChecker::segment_free(const Vec3d& a, const Vec3d& b) const {
                         y1 = std::min(pmax.y, lo_k.y + kBlockSide - 1);
           const int32_t z0 = std::max(pmin.z, lo_k.z),
                         z1 = std::min(pmax.z, lo_k.z + kBlockSide - 1);
+          // A row of the block at a time: bit x of `free` is set when the voxel x of the row
+          // is known free; only the others are tested.
+          const uint32_t wanted = (2u << (x1 - lo_k.x)) - (1u << (x0 - lo_k.x));
           for (int32_t z = z0; z <= z1; ++z)
-            for (int32_t y = y0; y <= y1; ++y)
-              for (int32_t x = x0; x <= x1; ++x) {
-                if (block != nullptr) {
-                  const int i = local_index(VoxelKey{x, y, z});
-                  if (block->is_known(i) && block->log_odds[static_cast<std::size_t>(i)] < lo_occ)
-                    continue;
-                }
-                if (blocks(x, y, z)) return false;
+            for (int32_t y = y0; y <= y1; ++y) {
+              uint32_t free = 0;
+              if (block != nullptr) {
+                const int row = local_index(VoxelKey{lo_k.x, y, z});  // a multiple of 8
+                free = free_in_row(*block, row, lo_occ);
               }
+              for (uint32_t rest = wanted & ~free; rest != 0; rest &= rest - 1)
+                if (blocks(lo_k.x + std::countr_zero(rest), y, z)) return false;
+            }
         }
       }
     }
