@@ -1258,8 +1258,9 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
     if (!frustum.may_intersect_ball(bucket.centre, bucket.radius)) continue;
     for (uint32_t q = bucket.begin; q < bucket.end; ++q) {
       const SalientPoint& p = salient.points[q];
-      const double z_sq = (p.centre - o).squaredNorm();
-      if (z_sq > range_sq || !frustum.contains(p.centre)) continue;
+      const Vec3d to_m = p.centre - o;
+      const double z_sq = to_m.squaredNorm();
+      if (z_sq > range_sq || !frustum.contains_offset(to_m, z_sq)) continue;
       // One line of sight o -> centre of m through free voxels only; m itself does not block.
       int64_t idx_m;
       if constexpr (kDense)

@@ -56,9 +56,13 @@ class Frustum {
   [[nodiscard]] double max_range_m() const { return max_range_; }
 
   /// Point in the frustum (boundary included, the camera centre itself excluded).
-  [[nodiscard]] bool contains(const Vec3d& p_W) const {
+  [[nodiscard, gnu::always_inline]] bool contains(const Vec3d& p_W) const {
     const Vec3d d = p_W - origin_;
-    if (d.squaredNorm() > max_range_sq_) return false;
+    return contains_offset(d, d.squaredNorm());
+  }
+  /// The same for the point origin() + d, with d_sq = d.squaredNorm() computed by the caller.
+  [[nodiscard, gnu::always_inline]] bool contains_offset(const Vec3d& d, double d_sq) const {
+    if (d_sq > max_range_sq_) return false;
     const double z = R_W_C_.col(2).dot(d);
     if (!(z > 0.0)) return false;
     const double x = R_W_C_.col(0).dot(d);
