@@ -17,7 +17,9 @@ namespace vsep::bench {
 /// later repetitions reuse its count (Google Benchmark 1.7, BenchmarkRunner). Those
 /// calibration runs are short and cold, so a median that counted them would be biased
 /// against the fast implementation. The reported runs are the ones with the largest
-/// iteration count, and only they are kept.
+/// iteration count, and only they are kept. This does not hold with
+/// --benchmark_min_warmup_time > 0 (default 0), whose warm-up runs also call the benchmark
+/// function and may run as many iterations or more; the ratio benchmarks assume no warm-up.
 class RunTimes {
  public:
   /// One run of `key`: `seconds` of wall time over `iterations` iterations.
@@ -42,12 +44,6 @@ class RunTimes {
     std::sort(v.begin(), v.end());
     const std::size_t n = v.size();
     return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-  }
-
-  /// How many reported runs of `key` the median is over.
-  std::size_t count(const std::string& key) const {
-    const auto it = runs_.find(key);
-    return it == runs_.end() ? 0 : it->second.per_iteration.size();
   }
 
  private:

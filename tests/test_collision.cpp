@@ -133,8 +133,11 @@ bool reference_segment_free(const VoxelGrid& g, const Vec3d& half, const Vec3d& 
 }
 
 // Random rooms (known free, some occupied and some unknown voxels) and random edges, axis-
-// aligned ones and ones ending on voxel boundaries among them: segment_free, which reads a
-// block's row of 8 voxels at a time, answers as the definition does.
+// aligned ones and ones ending on voxel faces and centres among them, for a box whose faces
+// fall between voxel faces and one (0.4 x 0.4 x 0.2 m) whose faces land on them from those
+// ends: segment_free, which reads a block's row of 8 voxels at a time, answers as the
+// definition does. (The reference's geometry is the definition's, as collision.hpp states
+// it; what it checks independently is which voxels are read and how they are classified.)
 TEST(Collision, SegmentFreeAgreesWithTheVoxelByVoxelDefinition) {
   GridConfig gc;
   gc.resolution_m = 0.2;
@@ -153,24 +156,26 @@ TEST(Collision, SegmentFreeAgreesWithTheVoxelByVoxelDefinition) {
           g.set_log_odds(g.get_or_allocate(block_of(k)), local_index(k),
                          u < 0.03 + occupied_share ? 2.0f : -2.0f);
         }
-    CollisionConfig box;
-    box.box_size_m = Vec3d(0.5, 0.5, 0.25);
-    const Vec3d half = 0.5 * box.box_size_m;
-    for (int i = 0; i < 3000; ++i) {
-      auto point = [&] {
-        Vec3d p(6.0 * unit(rng), 4.0 * unit(rng), 2.0 * unit(rng));
-        if (i % 4 == 0) p = (p / 0.1).array().round() * 0.1;  // on voxel faces and centres
-        return p;
-      };
-      const Vec3d a = point();
-      Vec3d b = a + 2.0 * (point() - a) * unit(rng) / 6.0;
-      if (i % 5 == 1) b[i % 3] = a[i % 3];  // axis-aligned in one or two axes
-      if (i % 7 == 2) b = Vec3d(a.x(), a.y(), b.z());
-      const CollisionChecker checker(g, box, a);
-      const bool expected = reference_segment_free(g, half, a, a, b);
-      ASSERT_EQ(checker.segment_free(a, b), expected)
-          << "share " << occupied_share << " edge " << i;
-      (expected ? free_edges : blocked_edges) += 1;
+    for (const Vec3d& size : {Vec3d(0.5, 0.5, 0.25), Vec3d(0.4, 0.4, 0.2)}) {
+      CollisionConfig box;
+      box.box_size_m = size;
+      const Vec3d half = 0.5 * box.box_size_m;
+      for (int i = 0; i < 1500; ++i) {
+        auto point = [&] {
+          Vec3d p(6.0 * unit(rng), 4.0 * unit(rng), 2.0 * unit(rng));
+          if (i % 4 == 0) p = (p / 0.1).array().round() * 0.1;  // on voxel faces and centres
+          return p;
+        };
+        const Vec3d a = point();
+        Vec3d b = a + 2.0 * (point() - a) * unit(rng) / 6.0;
+        if (i % 5 == 1) b[i % 3] = a[i % 3];  // axis-aligned in one or two axes
+        if (i % 7 == 2) b = Vec3d(a.x(), a.y(), b.z());
+        const CollisionChecker checker(g, box, a);
+        const bool expected = reference_segment_free(g, half, a, a, b);
+        ASSERT_EQ(checker.segment_free(a, b), expected)
+            << "share " << occupied_share << " box " << size.transpose() << " edge " << i;
+        (expected ? free_edges : blocked_edges) += 1;
+      }
     }
   }
   EXPECT_GT(free_edges, 500);

@@ -390,20 +390,18 @@ TEST(GainEvaluator, BatchesAreBitIdenticalForOneAndTwoThreadsAndMatchSingleCalls
   EXPECT_EQ(std::memcmp(sp.data(), s1.data(), sp.size() * sizeof(double)), 0);
 }
 
-// A map whose allocated blocks span a box too large for PreparedGrid's dense copy (two
-// clusters 800 m apart): the batch calls fall back to the hash map with the same results.
 // The batches' saliency walks read the dense copy directly and never leave it: a walk from
-// a salient voxel stops at its first voxel that is not free, and every free voxel lies in an
-// allocated block, inside the copy's margin. Viewpoints in free space, in unknown voxels of
-// an allocated block, in the copy's margin and beyond it (no block there): the batch, the
-// single call (hash map) and the definition agree, and only the free viewpoints see.
-TEST(SaliencyGain, WalksOnTheDenseCopyStopAtItsEdgeForViewpointsOutsideIt) {
+// a salient voxel stops at its first voxel that is not free, every free voxel lies in an
+// allocated block, and the copy has a voxel of margin around them. A poster with free space
+// behind it up to the box's face (x = 6.4 m), the margin (x = 6.4 .. 6.6 m, unknown) and no
+// block beyond: viewpoints in free space see it; from the margin and beyond, the walks cross
+// the free voxels and stop at the margin. The batch, the single call (hash map) and the
+// definition agree. (Debug and sanitizer builds also assert every read is inside the copy.)
+TEST(SaliencyGain, DenseCopyWalksAgreeForViewpointsInsideAndOutsideTheCopy) {
   VoxelGrid g(room_config());
   fill(g, {0, 0, 0}, {23, 39, 19}, VoxelState::kFree);               // blocks 0-2 along x
   fill(g, {24, 16, 6}, {24, 23, 13}, VoxelState::kOccupiedSalient);  // a poster at x = 4.9 m
-  fill(g, {25, 16, 6}, {29, 23, 13}, VoxelState::kFree);  // free behind it up to x = 6 m;
-  // the rest of block 3 (x up to 6.4 m) is unknown, the copy's margin is x = 6.4 .. 6.6 m,
-  // and no block is allocated beyond.
+  fill(g, {25, 8, 0}, {31, 31, 15}, VoxelState::kFree);  // free behind it, to block 3's face
   const GainConfig config = level_camera();
   const GainEvaluator eval(config);
   std::vector<State4> xi;
@@ -412,18 +410,22 @@ TEST(SaliencyGain, WalksOnTheDenseCopyStopAtItsEdgeForViewpointsOutsideIt) {
       xi.push_back({Vec3d(x, y, 2.0), std::numbers::pi});  // looking back at the poster
   std::vector<double> batch(xi.size());
   eval.saliency_gains(PreparedGrid(g), xi, batch);
-  std::size_t seen = 0;
+  std::size_t seen = 0, beyond = 0;
   for (std::size_t i = 0; i < xi.size(); ++i) {
     const double sal = test::reference_saliency_gain(g, config, xi[i]);
     ASSERT_NEAR(batch[i], sal, 1e-12 * std::max(1.0, sal)) << i;
     ASSERT_NEAR(eval.saliency_gain(g, xi[i]), sal, 1e-12 * std::max(1.0, sal)) << i;
-    const bool free_view = xi[i].position.x() < 6.0;
+    const bool free_view = xi[i].position.x() < 6.4;  // else in the margin or beyond the copy
     EXPECT_EQ(sal > 0.0, free_view) << i;
     seen += sal > 0.0 ? 1 : 0;
+    beyond += xi[i].position.x() > 6.6 ? 1 : 0;
   }
-  EXPECT_GE(seen, 16u);
+  EXPECT_GE(seen, 20u);
+  EXPECT_GE(beyond, 20u);
 }
 
+// A map whose allocated blocks span a box too large for PreparedGrid's dense copy (two
+// clusters 800 m apart): the batch calls fall back to the hash map with the same results.
 TEST(GainEvaluator, HugeMapsFallBackToTheHashMapWithTheSameResults) {
   GridConfig c;
   c.resolution_m = kR;

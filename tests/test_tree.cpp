@@ -44,7 +44,8 @@ Tree random_tree(std::size_t n, bool lattice, std::mt19937_64& rng) {
   return tree;
 }
 
-class TreeScan : public ::testing::TestWithParam<bool> {  // the AVX2 scan, or SSE2
+// The AVX2 scan (on a CPU without AVX2, the SSE2 scan again), or SSE2.
+class TreeScan : public ::testing::TestWithParam<bool> {
  protected:
   void SetUp() override { before_ = Tree::use_avx2(GetParam()); }
   void TearDown() override { Tree::use_avx2(before_); }

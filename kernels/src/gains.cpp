@@ -132,8 +132,9 @@ struct GainScratch {
     }
   }
 
-  // The saliency kernel's own cube of the same size, for grids too large for the dense copy
-  // (allocated on its first call there; walks on the dense copy read its bytes instead): it
+  // The saliency kernel's own cube of the same size, for walks on the hash map (single calls,
+  // and grids too large for the dense copy; allocated on the first such call; walks on the
+  // dense copy read its bytes instead): it
   // keeps only a class per voxel, so its epoch has 30 bits and the cube is cleared once every
   // 2^30 calls instead of every 255 (the clears were 9 % of the saliency gains' instructions
   // in BM_PlanIteration/vsep).
@@ -159,7 +160,8 @@ constexpr double kNearFieldM = 1.0;  // 1.0 and 1.5 m measured within 1 % (callg
 constexpr double kBlockerMargin = 1e-6;
 constexpr int kStampMargin = 2;              // voxels beyond ceil(d_max / r) in the visited cube
 constexpr double kMaxRangeInVoxels = 256.0;  // d_max / r; a cube is then 517^3 x 4 B (two
-                                             // per thread once it computes a saliency gain)
+                                             // per thread once it computes a saliency gain
+                                             // on the hash map)
 
 [[noreturn]] void fail(const std::string& what) {
   throw std::invalid_argument("GainConfig." + what);
@@ -1212,7 +1214,7 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
   // stepped along: a walk starts at m, in an allocated block, and stops at its first voxel
   // that is not free, so it never leaves the copy (every free voxel is in an allocated block,
   // and the copy has a voxel of margin around them; a viewpoint outside it is never reached:
-  // idx0 = -1). Otherwise the saliency stamp cube caches the hash map's classes: walks
+  // idx0 = -1). On the hash map, the saliency stamp cube caches its classes: walks
   // towards neighbouring salient voxels cross the same voxels. Stamp: epoch << 2 | class.
   constexpr bool kDense = std::is_same_v<std::remove_const_t<Classes>, DenseClasses>;
   const VoxelKey k0 = grid.key_of(o);

@@ -113,17 +113,17 @@ bool CollisionChecker::segment_free(const Vec3d& a, const Vec3d& b) const {
                         y1 = std::min(pmax.y, lo_k.y + kBlockSide - 1);
           const int32_t z0 = std::max(pmin.z, lo_k.z),
                         z1 = std::min(pmax.z, lo_k.z + kBlockSide - 1);
-          // A row of the block at a time: bit x of `free` is set when the voxel x of the row
-          // is known free; only the others are tested.
+          // A row of the block at a time: bit x of `known_free` is set when the voxel x of the
+          // row is known free; only the others are tested.
           const uint32_t wanted = (2u << (x1 - lo_k.x)) - (1u << (x0 - lo_k.x));
           for (int32_t z = z0; z <= z1; ++z)
             for (int32_t y = y0; y <= y1; ++y) {
-              uint32_t free = 0;
+              uint32_t known_free = 0;
               if (block != nullptr) {
                 const int row = local_index(VoxelKey{lo_k.x, y, z});  // a multiple of 8
-                free = free_in_row(*block, row, lo_occ);
+                known_free = free_in_row(*block, row, lo_occ);
               }
-              for (uint32_t rest = wanted & ~free; rest != 0; rest &= rest - 1)
+              for (uint32_t rest = wanted & ~known_free; rest != 0; rest &= rest - 1)
                 if (blocks(lo_k.x + std::countr_zero(rest), y, z)) return false;
             }
         }

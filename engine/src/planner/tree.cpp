@@ -42,11 +42,13 @@ namespace {
 
 // The SSE2 scan below with four nodes per AVX instruction, on CPUs that have AVX2 (chosen at
 // run time; the build targets baseline x86-64). The same products and sums per node, and no
-// FMA (the target is AVX2 only), so the same distances and the same answer. Blocks of 8 nodes
-// as below: the first block whose least distance is below every earlier one's holds it.
+// FMA with the project's flags (the target adds AVX2 only), so the same distances and the
+// same answer. Blocks of 8 nodes as below: the first block whose least distance is below
+// every earlier one's holds it; its 8 distances are kept in block_d2.
 __attribute__((target("avx2"))) std::size_t nearest_block_avx2(const double* x, const double* y,
                                                                const double* z, std::size_t n,
-                                                               const Vec3d& p, double& best_d2) {
+                                                               const Vec3d& p, double& best_d2,
+                                                               double* block_d2) {
   const __m256d qx = _mm256_set1_pd(p.x()), qy = _mm256_set1_pd(p.y()), qz = _mm256_set1_pd(p.z());
   std::size_t best_block = n;
   for (std::size_t i = 0; i + 8 <= n; i += 8) {
@@ -62,12 +64,22 @@ __attribute__((target("avx2"))) std::size_t nearest_block_avx2(const double* x, 
     const __m256d m4 = _mm256_min_pd(d2[0], d2[1]);
     const __m128d m2 = _mm_min_pd(_mm256_castpd256_pd128(m4), _mm256_extractf128_pd(m4, 1));
     const double block_min = std::min(_mm_cvtsd_f64(m2), _mm_cvtsd_f64(_mm_unpackhi_pd(m2, m2)));
-    if (block_min < best_d2) best_d2 = block_min, best_block = i;
+    if (block_min < best_d2) {
+      best_d2 = block_min, best_block = i;
+      _mm256_storeu_pd(block_d2, d2[0]);
+      _mm256_storeu_pd(block_d2 + 4, d2[1]);
+    }
   }
   return best_block;
 }
 
-std::atomic<bool> g_use_avx2{__builtin_cpu_supports("avx2") != 0};
+// (__builtin_cpu_init: this runs in a static initializer, possibly before libgcc's own.)
+bool cpu_has_avx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") != 0;
+}
+
+std::atomic<bool> g_use_avx2{cpu_has_avx2()};
 
 }  // namespace
 #endif
@@ -75,7 +87,7 @@ std::atomic<bool> g_use_avx2{__builtin_cpu_supports("avx2") != 0};
 bool Tree::use_avx2(bool on) {
 #ifdef VSEP_TREE_AVX2
   const bool before = g_use_avx2.load(std::memory_order_relaxed);
-  g_use_avx2.store(on && __builtin_cpu_supports("avx2") != 0, std::memory_order_relaxed);
+  g_use_avx2.store(on && cpu_has_avx2(), std::memory_order_relaxed);
   return before;
 #else
   (void)on;
@@ -103,7 +115,7 @@ int32_t Tree::nearest(const Vec3d& p) const {
   // products and sums per node as the scalar code, with the project's flags: no -mfma, so no
   // contraction into FMAs, which would differ between the two); the first block whose
   // least distance is below every earlier one's holds the answer, the first of its nodes at
-  // that distance (its distances recomputed the same way). So: the scan's answer.
+  // that distance. So: the scan's answer.
   constexpr std::size_t kBlock = 8;
   const __m128d qx = _mm_set1_pd(px), qy = _mm_set1_pd(py), qz = _mm_set1_pd(pz);
   auto pair_d2 = [&](std::size_t j) {
@@ -112,25 +124,31 @@ int32_t Tree::nearest(const Vec3d& p) const {
     const __m128d dz = _mm_sub_pd(_mm_loadu_pd(&z_[j]), qz);
     return _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
   };
+  // The best block's 8 distances as they were computed, so that the one equal to the block's
+  // least is found whatever the compiler contracts (an -mfma build may fuse two computations
+  // of the same distance differently).
+  double block_d2[kBlock];
   std::size_t best_block = n;
 #ifdef VSEP_TREE_AVX2
   if (g_use_avx2.load(std::memory_order_relaxed)) {
-    best_block = nearest_block_avx2(x_.data(), y_.data(), z_.data(), n, p, best_d2);
+    best_block = nearest_block_avx2(x_.data(), y_.data(), z_.data(), n, p, best_d2, block_d2);
     i = n - n % kBlock;
   }
 #endif
   for (; i + kBlock <= n; i += kBlock) {
-    const __m128d m = _mm_min_pd(_mm_min_pd(pair_d2(i), pair_d2(i + 2)),
-                                 _mm_min_pd(pair_d2(i + 4), pair_d2(i + 6)));
+    const __m128d d01 = pair_d2(i), d23 = pair_d2(i + 2), d45 = pair_d2(i + 4),
+                  d67 = pair_d2(i + 6);
+    const __m128d m = _mm_min_pd(_mm_min_pd(d01, d23), _mm_min_pd(d45, d67));
     const double block_min = std::min(_mm_cvtsd_f64(m), _mm_cvtsd_f64(_mm_unpackhi_pd(m, m)));
-    if (block_min < best_d2) best_d2 = block_min, best_block = i;
+    if (block_min < best_d2) {
+      best_d2 = block_min, best_block = i;
+      _mm_storeu_pd(&block_d2[0], d01), _mm_storeu_pd(&block_d2[2], d23);
+      _mm_storeu_pd(&block_d2[4], d45), _mm_storeu_pd(&block_d2[6], d67);
+    }
   }
   if (best_block != n) {
-    double d[kBlock];
-    for (std::size_t j = 0; j < kBlock; j += 2)
-      _mm_storeu_pd(&d[j], pair_d2(best_block + j));
     for (std::size_t j = 0; j < kBlock; ++j)
-      if (d[j] == best_d2) {
+      if (block_d2[j] == best_d2) {
         best = best_block + j;
         break;
       }

@@ -47,7 +47,8 @@
 // the vertex to the centre of m. The kernel starts from VoxelGrid::salient_voxels() (once
 // per call, or once per batch: grouped by block, each group with a bounding ball culled
 // against range and frustum), keeps the voxels in range and frustum, and walks one line of
-// sight per candidate, from m back to the vertex (blocked walks end early; classes cached per
+// sight per candidate, from m back to the vertex (blocked walks end early; on the batches'
+// dense copy the walk reads its class bytes, on the hash map the classes are cached per
 // call); it never scans the frustum volume. The walk visits vsep::traverse's voxels; at an
 // exact edge or corner crossing, where the order of the steps decides the voxel and a walk
 // from m cannot reproduce traverse's choice, it hands over to traverse's own walk from the
@@ -69,7 +70,8 @@
 // shadow-scan call on a VoxelGrid refills its per-thread list of occupied voxels). The scratch of a
 // thread is a cube of (2 d/r + 5)^3 4-byte stamps: 470 kB at Table I (r = 0.2 m,
 // d_max = 4.5 m), 3.4 MB at r = 0.1 m, and a second such cube once the thread has computed a
-// saliency gain, plus the visited list (24 B per voxel) and the shadow scan's image (at most
+// saliency gain on the hash map (single calls, or a grid too large for the batches' dense
+// copy), plus the visited list (24 B per voxel) and the shadow scan's image (at most
 // 256 x 256 floats). The grid must
 // not be mutated during a call (VoxelGrid's reader/writer contract). Batched calls run a
 // tbb::parallel_for across viewpoints; run them inside a tbb::task_arena to bound the threads. A
