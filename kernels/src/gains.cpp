@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "vsep/kernels/dda.hpp"
@@ -134,10 +135,9 @@ struct GainScratch {
 
   // The saliency kernel's own cube of the same size, for walks on the hash map (single calls,
   // and grids too large for the dense copy; allocated on the first such call; walks on the
-  // dense copy read its bytes instead): it
-  // keeps only a class per voxel, so its epoch has 30 bits and the cube is cleared once every
-  // 2^30 calls instead of every 255 (the clears were 9 % of the saliency gains' instructions
-  // in BM_PlanIteration/vsep).
+  // dense copy read its bytes instead): it keeps only a class per voxel, so its epoch has 30
+  // bits and the cube is cleared once every 2^30 calls instead of every 255 (the clears were
+  // 9 % of the saliency gains' instructions in BM_PlanIteration/vsep).
   std::vector<uint32_t> saliency_stamps;  // epoch << 2 | class
   uint32_t saliency_epoch = 0;
   static constexpr uint32_t kMaxSaliencyEpoch = (1u << 30) - 1;
@@ -1218,16 +1218,29 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
   // towards neighbouring salient voxels cross the same voxels. Stamp: epoch << 2 | class.
   constexpr bool kDense = std::is_same_v<std::remove_const_t<Classes>, DenseClasses>;
   const VoxelKey k0 = grid.key_of(o);
-  const int32_t bx = k0.x - half, by = k0.y - half, bz = k0.z - half;
-  int64_t stride[3] = {1, side, static_cast<int64_t>(side) * side};
-  int64_t idx0 = (static_cast<int64_t>(k0.z - bz) * side + (k0.y - by)) * side + (k0.x - bx);
+  // A voxel's index in what the walks read: the dense copy, or the stamp cube around k0.
+  // (The strides are constants, not an array the index lambda captures: that cost 4 % of the
+  // kernel's instructions in reloads.)
+  const auto [row, slice] = [&]() -> std::pair<int64_t, int64_t> {
+    if constexpr (kDense)
+      return {classes.nx, int64_t{classes.nx} * classes.ny};
+    else
+      return {side, int64_t{side} * side};
+  }();
+  const int64_t stride[3] = {1, row, slice};
+  auto index_of = [&classes, k0, row, slice, h = half](const VoxelKey& k) -> int64_t {
+    if constexpr (kDense)
+      return static_cast<int64_t>(classes.index(k));
+    else
+      return (k.z - k0.z + h) * slice + (k.y - k0.y + h) * row + (k.x - k0.x + h);
+  };
+  bool k0_in = true;  // the viewpoint's voxel is where the walks read
+  if constexpr (kDense) k0_in = classes.contains(k0);
+  const int64_t idx0 = k0_in ? index_of(k0) : -1;
   uint32_t epoch_bits = 0, free_stamp = 0;
   uint32_t* stamps = nullptr;
   const uint8_t* const dense_cls = dense_classes(classes);
-  if constexpr (kDense) {
-    stride[1] = classes.nx, stride[2] = static_cast<int64_t>(classes.nx) * classes.ny;
-    idx0 = classes.contains(k0) ? static_cast<int64_t>(classes.index(k0)) : -1;
-  } else {
+  if constexpr (!kDense) {
     s.next_saliency_epoch(static_cast<std::size_t>(side) * side * side);
     epoch_bits = s.saliency_epoch << 2;
     free_stamp = epoch_bits | kFree;
@@ -1264,12 +1277,7 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
       const double z_sq = to_m.squaredNorm();
       if (z_sq > range_sq || !frustum.contains_offset(to_m, z_sq)) continue;
       // One line of sight o -> centre of m through free voxels only; m itself does not block.
-      int64_t idx_m;
-      if constexpr (kDense)
-        idx_m = static_cast<int64_t>(classes.index(p.key));
-      else
-        idx_m =
-            (static_cast<int64_t>(p.key.z - bz) * side + (p.key.y - by)) * side + (p.key.x - bx);
+      const int64_t idx_m = index_of(p.key);
       // Walked from m towards the viewpoint: blockers sit mostly next to the target (a
       // surface seen at a slant, unknown space behind it), so blocked walks end early (a third
       // fewer steps on box_room_half). The voxels are those of vsep::traverse from the
