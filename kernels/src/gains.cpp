@@ -5,6 +5,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cassert>
 #include <limits>
@@ -250,7 +254,10 @@ struct DenseClasses {
   /// Per voxel: class (bits 0-1) | kNearOccupied. The box has one voxel of margin around
   /// the allocated blocks, so that the unknown voxels next to an occupied voxel on a block
   /// of the boundary carry the flag too; every voxel outside the box is unknown, no flag.
+  /// After the box, kReadPad bytes (unknown, read by no lookup) keep a load of kReadPad bytes
+  /// at any voxel of the box inside the buffer (row_classes).
   std::vector<uint8_t> cls;
+  static constexpr std::size_t kReadPad = 16;
   VoxelKey lo{0, 0, 0};
   uint32_t nx = 0, ny = 0, nz = 0;
   bool dense = true;  // false: too large, use AccessorClasses
@@ -273,7 +280,7 @@ struct DenseClasses {
       nx = ny = nz = 0;
       return;
     }
-    cls.assign(bytes, static_cast<uint8_t>(kUnknown));
+    cls.assign(bytes + kReadPad, static_cast<uint8_t>(kUnknown));
     const float lo_occ = grid.log_odds_occupied();
     std::vector<std::size_t> occupied;
     grid.for_each_block([&](const BlockKey& b, const VoxelBlock& block) {
@@ -461,6 +468,26 @@ bool line_of_sight_clear(const WalkStart& from, const Vec3d& c, const VoxelKey& 
   return std::abs(py * vz - pz * vy) <= h * (ay + az) &&
          std::abs(pz * vx - px * vz) <= h * (ax + az) &&
          std::abs(px * vy - py * vx) <= h * (ax + ay);
+}
+
+/// Bit i set when the class (bits 0-1) of p[i], i < 16, has its bit in class_mask: the row
+/// scan's sixteen voxels at a time. Reads 16 bytes (DenseClasses::kReadPad).
+[[gnu::always_inline]] inline uint32_t row_classes(const uint8_t* p, uint32_t class_mask) {
+  static_assert(DenseClasses::kReadPad >= 16);
+#ifdef __SSE2__
+  const __m128i c =
+      _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)), _mm_set1_epi8(3));
+  __m128i hit = _mm_setzero_si128();
+  for (uint32_t k = 0; k < 3; ++k)  // the loop-invariant branches of the three classes
+    if ((class_mask >> k & 1u) != 0)
+      hit = _mm_or_si128(hit, _mm_cmpeq_epi8(c, _mm_set1_epi8(static_cast<char>(k))));
+  return static_cast<uint32_t>(_mm_movemask_epi8(hit));
+#else
+  uint32_t bits = 0;
+  for (uint32_t i = 0; i < 16; ++i)
+    bits |= (class_mask >> (p[i] & 3u) & 1u) << i;
+  return bits;
+#endif
 }
 
 /// One line of sight from o (the set-up of both halves per call).
@@ -1153,9 +1180,16 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
       if (unknown_counts)
         for (int32_t x = x0; x < std::min(xs, x1 + 1); ++x)
           decide(x, kUnknown);
-      for (int32_t x = xs; x <= xe; ++x) {
-        const uint32_t cls = row[x - row_x] & 3u;
-        if ((class_mask >> cls & 1u) != 0) decide(x, cls);
+      // Sixteen voxels at a time, the ones of a weighted class in increasing x (the order
+      // matters: a walk records its blocker for the later voxels of its pixel).
+      for (int32_t x = xs; x <= xe; x += 16) {
+        const uint8_t* const p = row + (x - row_x);
+        uint32_t bits = row_classes(p, class_mask);
+        if (xe - x < 15) bits &= (2u << (xe - x)) - 1u;
+        for (; bits != 0; bits &= bits - 1u) {
+          const int i = __builtin_ctz(bits);
+          decide(x + i, p[i] & 3u);
+        }
       }
       if (unknown_counts)
         for (int32_t x = std::max(xe + 1, x0); x <= x1; ++x)
