@@ -21,6 +21,11 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
 include(VsepWarnings)
 
+# No errno from the math functions: std::sqrt compiles to the instruction alone, without the
+# branch to the library call that sets errno for a negative argument. No result changes, and
+# nothing here reads errno after a math function. PRIVATE to our targets: users' flags stay theirs.
+add_compile_options(-fno-math-errno)
+
 if(VSEP_SANITIZE AND VSEP_TSAN)
   message(FATAL_ERROR "VSEP_SANITIZE and VSEP_TSAN cannot be combined")
 endif()
