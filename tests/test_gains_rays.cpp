@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <random>
+#include <vector>
 
 #include "support/gain_reference.hpp"
 #include "vsep/kernels/frustum.hpp"
@@ -69,6 +71,83 @@ TEST(Frustum, BoundingBoxContainsTheFrustum) {
     }
   }
 }
+
+// A ball that holds a point of the frustum may meet it (the test is conservative): balls
+// around points inside, their centres up to a radius away.
+TEST(Frustum, BallTestIsTrueForEveryBallHoldingAPointInside) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-5.0, 5.0), yaw(-std::numbers::pi, std::numbers::pi),
+      unit(-1.0, 1.0), radius(0.0, 1.0);
+  int tested = 0;
+  for (const CameraModel& cam : {CameraModel::table_i(), CameraModel::sim_preset()}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const State4 xi{Vec3d(u(rng), u(rng), u(rng)), yaw(rng)};
+      const Frustum f(cam, xi);
+      std::uniform_real_distribution<double> w(-cam.max_range_m, cam.max_range_m);
+      for (int i = 0; i < 5000; ++i) {
+        const Vec3d p = xi.position + Vec3d(w(rng), w(rng), w(rng));
+        if (!f.contains(p)) continue;
+        const double r = radius(rng);
+        const Vec3d off = Vec3d(unit(rng), unit(rng), unit(rng)).normalized() * r * 0.999;
+        ASSERT_TRUE(f.may_intersect_ball(p + off, r)) << p.transpose() << " r " << r;
+        ++tested;
+      }
+    }
+  }
+  EXPECT_GT(tested, 10000);
+}
+
+// The batch test: four balls at a time with AVX2 (on a CPU without it, two with SSE2 again),
+// or two with SSE2; the scalar test for the rest.
+class BallBatch : public ::testing::TestWithParam<bool> {
+ protected:
+  void SetUp() override { before_ = Frustum::use_avx2(GetParam()); }
+  void TearDown() override { Frustum::use_avx2(before_); }
+  bool before_ = false;
+};
+
+// The same answers as the single test, on balls spread around the frustum's boundary (the
+// side planes, the range sphere) and for every count around the lane widths.
+TEST_P(BallBatch, KeepsExactlyTheBallsTheSingleTestKeeps) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-5.0, 5.0), yaw(-std::numbers::pi, std::numbers::pi),
+      radius(0.0, 0.6);
+  std::size_t kept_total = 0, total = 0;
+  for (const CameraModel& cam : {CameraModel::table_i(), CameraModel::sim_preset()}) {
+    for (int trial = 0; trial < 40; ++trial) {
+      const State4 xi{Vec3d(u(rng), u(rng), u(rng)), yaw(rng)};
+      const Frustum f(cam, xi);
+      // Centres in camera coordinates, up to 1.5 times the field of view and beyond the range.
+      std::uniform_real_distribution<double> depth(-0.5, cam.max_range_m + 1.0), s(-1.5, 1.5);
+      const double th = std::tan(0.5 * cam.fov_horizontal_rad),
+                   tv = std::tan(0.5 * cam.fov_vertical_rad);
+      for (const std::size_t n : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 13, 200}) {
+        std::vector<double> x(n), y(n), z(n), r(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const double zc = depth(rng);
+          const Vec3d c = xi.position + f.R_W_C() * Vec3d(s(rng) * th * zc, s(rng) * tv * zc, zc);
+          x[i] = c.x(), y[i] = c.y(), z[i] = c.z(), r[i] = radius(rng);
+        }
+        if (n == 13) x[5] = std::numeric_limits<double>::quiet_NaN();  // never kept
+        std::vector<uint32_t> want, got(n);
+        for (std::size_t i = 0; i < n; ++i)
+          if (f.may_intersect_ball(Vec3d(x[i], y[i], z[i]), r[i]))
+            want.push_back(static_cast<uint32_t>(i));
+        got.resize(f.may_intersect_balls(x.data(), y.data(), z.data(), r.data(), n, got.data()));
+        ASSERT_EQ(got, want) << "n " << n << " trial " << trial;
+        kept_total += want.size(), total += n;
+      }
+    }
+  }
+  // Both answers are common.
+  EXPECT_GT(kept_total, total / 10);
+  EXPECT_LT(kept_total, total * 9 / 10);
+}
+
+INSTANTIATE_TEST_SUITE_P(Lanes, BallBatch, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& p) {
+                           return p.param ? "avx2" : "sse2";
+                         });
 
 TEST(CameraModel, ValidationNamesTheField) {
   CameraModel c;

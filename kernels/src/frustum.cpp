@@ -1,5 +1,13 @@
 #include "vsep/kernels/frustum.hpp"
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 
@@ -46,6 +54,145 @@ Frustum::Frustum(const CameraModel& camera, const Eigen::Matrix3d& R_B_C, const 
       inv_norm_v_(1.0 / std::sqrt(1.0 + tan_half_v_ * tan_half_v_)),
       max_range_(camera.max_range_m),
       max_range_sq_(camera.max_range_m * camera.max_range_m) {}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define VSEP_FRUSTUM_AVX2 1
+namespace {
+
+/// The camera's constants for the lanes of may_intersect_balls.
+struct BallTest {
+  double o[3], r[3][3], th, tv, nh, nv, range;  // r[i][j] = R_W_C(i, j)
+};
+
+// The SSE2 loop of may_intersect_balls with four balls per AVX instruction, on CPUs that have
+// AVX2 (chosen at run time; the build targets baseline x86-64): the same operations in the
+// same order, and no FMA (the target adds AVX2 only). Returns the balls it has done, a
+// multiple of 4; adds the kept ones' indices to out at kept.
+__attribute__((target("avx2"))) std::size_t balls_avx2(const BallTest& t, const double* x,
+                                                       const double* y, const double* z,
+                                                       const double* radius, std::size_t n,
+                                                       uint32_t* out, std::size_t& kept) {
+  const __m256d ox = _mm256_set1_pd(t.o[0]), oy = _mm256_set1_pd(t.o[1]),
+                oz = _mm256_set1_pd(t.o[2]);
+  const __m256d range = _mm256_set1_pd(t.range), zero = _mm256_setzero_pd();
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(x + i), ox);
+    const __m256d dy = _mm256_sub_pd(_mm256_loadu_pd(y + i), oy);
+    const __m256d dz = _mm256_sub_pd(_mm256_loadu_pd(z + i), oz);
+    const __m256d rad = _mm256_loadu_pd(radius + i);
+    const __m256d neg_rad = _mm256_sub_pd(zero, rad);
+    const __m256d reach = _mm256_add_pd(range, rad);
+    const __m256d d_sq = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                       _mm256_mul_pd(dz, dz));
+    __m256d c[3];  // camera coordinates (a lambda would not inherit the function's target)
+    for (int j = 0; j < 3; ++j)
+      c[j] = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(t.r[0][j]), dx),
+                                         _mm256_mul_pd(_mm256_set1_pd(t.r[1][j]), dy)),
+                           _mm256_mul_pd(_mm256_set1_pd(t.r[2][j]), dz));
+    const __m256d hz = _mm256_mul_pd(_mm256_set1_pd(t.th), c[2]);
+    const __m256d vz = _mm256_mul_pd(_mm256_set1_pd(t.tv), c[2]);
+    const __m256d nh = _mm256_set1_pd(t.nh), nv = _mm256_set1_pd(t.nv);
+    __m256d keep = _mm256_cmp_pd(d_sq, _mm256_mul_pd(reach, reach), _CMP_NGT_UQ);
+    keep = _mm256_and_pd(
+        keep, _mm256_cmp_pd(_mm256_mul_pd(_mm256_sub_pd(hz, c[0]), nh), neg_rad, _CMP_GE_OQ));
+    keep = _mm256_and_pd(
+        keep, _mm256_cmp_pd(_mm256_mul_pd(_mm256_add_pd(hz, c[0]), nh), neg_rad, _CMP_GE_OQ));
+    keep = _mm256_and_pd(
+        keep, _mm256_cmp_pd(_mm256_mul_pd(_mm256_sub_pd(vz, c[1]), nv), neg_rad, _CMP_GE_OQ));
+    keep = _mm256_and_pd(
+        keep, _mm256_cmp_pd(_mm256_mul_pd(_mm256_add_pd(vz, c[1]), nv), neg_rad, _CMP_GE_OQ));
+    const int bits = _mm256_movemask_pd(keep);
+    for (int l = 0; l < 4; ++l) {  // written always, counted when kept
+      out[kept] = static_cast<uint32_t>(i + static_cast<std::size_t>(l));
+      kept += static_cast<std::size_t>(bits >> l & 1);
+    }
+  }
+  return i;
+}
+
+// (__builtin_cpu_init: this runs in a static initializer, possibly before libgcc's own.)
+bool cpu_has_avx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") != 0;
+}
+
+std::atomic<bool> g_use_avx2{cpu_has_avx2()};
+
+}  // namespace
+#endif
+
+bool Frustum::use_avx2(bool on) {
+#ifdef VSEP_FRUSTUM_AVX2
+  const bool before = g_use_avx2.load(std::memory_order_relaxed);
+  g_use_avx2.store(on && cpu_has_avx2(), std::memory_order_relaxed);
+  return before;
+#else
+  (void)on;
+  return false;
+#endif
+}
+
+std::size_t Frustum::may_intersect_balls(const double* x, const double* y, const double* z,
+                                         const double* radius, std::size_t n, uint32_t* out) const {
+  std::size_t kept = 0, i = 0;
+#ifdef VSEP_FRUSTUM_AVX2
+  if (g_use_avx2.load(std::memory_order_relaxed)) {
+    const BallTest t{{origin_.x(), origin_.y(), origin_.z()},
+                     {{R_W_C_(0, 0), R_W_C_(0, 1), R_W_C_(0, 2)},
+                      {R_W_C_(1, 0), R_W_C_(1, 1), R_W_C_(1, 2)},
+                      {R_W_C_(2, 0), R_W_C_(2, 1), R_W_C_(2, 2)}},
+                     tan_half_h_,
+                     tan_half_v_,
+                     inv_norm_h_,
+                     inv_norm_v_,
+                     max_range_};
+    i = balls_avx2(t, x, y, z, radius, n, out, kept);
+  }
+#endif
+#ifdef __SSE2__
+  // may_intersect_ball's expressions on two lanes, all five tests evaluated and their masks
+  // combined. (With -mfma the compiler may contract the two differently; that moves only
+  // nearly tangent balls, and every caller's cull is conservative.)
+  const Eigen::Matrix3d& R = R_W_C_;
+  const __m128d ox = _mm_set1_pd(origin_.x()), oy = _mm_set1_pd(origin_.y()),
+                oz = _mm_set1_pd(origin_.z());
+  const __m128d range = _mm_set1_pd(max_range_), zero = _mm_setzero_pd();
+  for (; i + 2 <= n; i += 2) {
+    const __m128d dx = _mm_sub_pd(_mm_loadu_pd(x + i), ox);
+    const __m128d dy = _mm_sub_pd(_mm_loadu_pd(y + i), oy);
+    const __m128d dz = _mm_sub_pd(_mm_loadu_pd(z + i), oz);
+    const __m128d rad = _mm_loadu_pd(radius + i);
+    const __m128d neg_rad = _mm_sub_pd(zero, rad);  // -radius, exact
+    const __m128d reach = _mm_add_pd(range, rad);
+    const __m128d d_sq =
+        _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+    __m128d c[3];  // camera coordinates
+    for (int j = 0; j < 3; ++j)
+      c[j] = _mm_add_pd(
+          _mm_add_pd(_mm_mul_pd(_mm_set1_pd(R(0, j)), dx), _mm_mul_pd(_mm_set1_pd(R(1, j)), dy)),
+          _mm_mul_pd(_mm_set1_pd(R(2, j)), dz));
+    const __m128d hz = _mm_mul_pd(_mm_set1_pd(tan_half_h_), c[2]);
+    const __m128d vz = _mm_mul_pd(_mm_set1_pd(tan_half_v_), c[2]);
+    const __m128d nh = _mm_set1_pd(inv_norm_h_), nv = _mm_set1_pd(inv_norm_v_);
+    // !(d_sq > reach²): a NaN passes this one, as in may_intersect_ball, and fails the next.
+    __m128d keep = _mm_cmpngt_pd(d_sq, _mm_mul_pd(reach, reach));
+    keep = _mm_and_pd(keep, _mm_cmpge_pd(_mm_mul_pd(_mm_sub_pd(hz, c[0]), nh), neg_rad));
+    keep = _mm_and_pd(keep, _mm_cmpge_pd(_mm_mul_pd(_mm_add_pd(hz, c[0]), nh), neg_rad));
+    keep = _mm_and_pd(keep, _mm_cmpge_pd(_mm_mul_pd(_mm_sub_pd(vz, c[1]), nv), neg_rad));
+    keep = _mm_and_pd(keep, _mm_cmpge_pd(_mm_mul_pd(_mm_add_pd(vz, c[1]), nv), neg_rad));
+    const int bits = _mm_movemask_pd(keep);
+    out[kept] = static_cast<uint32_t>(i);  // written always, counted when kept
+    kept += static_cast<std::size_t>(bits & 1);
+    out[kept] = static_cast<uint32_t>(i + 1);
+    kept += static_cast<std::size_t>(bits >> 1);
+  }
+#endif
+  for (; i < n; ++i)
+    if (may_intersect_ball(Vec3d(x[i], y[i], z[i]), radius[i]))
+      out[kept++] = static_cast<uint32_t>(i);
+  return kept;
+}
 
 Aabb Frustum::bounding_box() const {
   Aabb box{origin_, origin_};

@@ -33,6 +33,22 @@ struct SalientPoint {
   VoxelKey key;
 };
 
+/// The bounding balls of an index's buckets as arrays (Frustum::may_intersect_balls).
+struct BucketBalls {
+  std::vector<double> x, y, z, radius;
+  void clear() { x.clear(), y.clear(), z.clear(), radius.clear(); }
+  void push_back(const Vec3d& centre, double r) {
+    x.push_back(centre.x()), y.push_back(centre.y()), z.push_back(centre.z());
+    radius.push_back(r);
+  }
+  /// The indices of the balls that may meet the frustum, into kept (resized to fit).
+  std::size_t cull(const Frustum& frustum, std::vector<uint32_t>& kept) const {
+    if (kept.size() < radius.size()) kept.resize(radius.size());
+    return frustum.may_intersect_balls(x.data(), y.data(), z.data(), radius.data(), radius.size(),
+                                       kept.data());
+  }
+};
+
 /// The salient points grouped by 8^3 block, each group with a bounding ball, so that a
 /// viewpoint skips groups out of range or frustum with one test.
 struct SalientIndex {
@@ -43,6 +59,7 @@ struct SalientIndex {
   };
   std::vector<SalientPoint> points;  // sorted by block, then by key
   std::vector<Bucket> buckets;
+  BucketBalls balls;  // buckets[i]'s ball
 };
 
 /// The occupied voxels of a grid, grouped by 4^3 brick, each group with a bounding ball and
@@ -57,10 +74,12 @@ struct OccupiedIndex {
   };
   std::vector<Vec3d> centres;
   std::vector<Bucket> buckets;
+  BucketBalls balls;  // buckets[i]'s ball
 
   void build(const VoxelGrid& grid) {
     centres.clear();
     buckets.clear();
+    balls.clear();
     const float lo_occ = grid.log_odds_occupied();
     // One group per 4^3 brick of a block: tighter balls than whole blocks cull more voxels.
     constexpr int kBrick = kBlockSide / 2;
@@ -90,6 +109,7 @@ struct OccupiedIndex {
           // The ball encloses the box with room for rounding.
           buckets.push_back(
               {voxels.center(), 0.5 * voxels.size().norm() * (1.0 + 1e-6), begin, end, voxels});
+          balls.push_back(buckets.back().centre, buckets.back().radius);
         }
       }
     });
@@ -123,6 +143,7 @@ struct GainScratch {
   };
   std::vector<Visited> visited;   // exploration: eligible voxels first reached by a ray
   std::vector<float> min_depth;   // shadow scan: per pixel, a lower bound of occluder distance
+  std::vector<uint32_t> kept;     // the buckets a frustum may meet (BucketBalls::cull)
   std::vector<VoxelKey> blocker;  // shadow scan: per pixel, the last walk's blocking voxel
   OccupiedIndex occupied;         // single shadow-scan calls: the occluders
 
@@ -924,9 +945,11 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
         row[x] = std::min(row[x], d);
   };
   const Vec3d* const centres = occupied.centres.data();
-  for (const OccupiedIndex::Bucket& bucket : occupied.buckets) {
-    // A voxel on a line of sight within the frustum has its box in the frustum (convex).
-    if (!frustum.may_intersect_ball(bucket.centre, bucket.radius)) continue;
+  // A voxel on a line of sight within the frustum has its box in the frustum (convex): only
+  // the bricks whose ball may meet it.
+  const std::size_t n_bricks = occupied.balls.cull(frustum, s.kept);
+  for (std::size_t kb = 0; kb < n_bricks; ++kb) {
+    const OccupiedIndex::Bucket& bucket = occupied.buckets[s.kept[kb]];
     const double d_brick = distance_to_box(o, bucket.box);
     if (d_brick > range) continue;  // it can only block beyond d_max
     const Vec3d lo_o = bucket.box.min - o, hi_o = bucket.box.max - o;  // relative to o
@@ -1206,6 +1229,7 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
 void collect_salient(const VoxelGrid& grid, SalientIndex& out) {
   out.points.clear();
   out.buckets.clear();
+  out.balls.clear();
   GridAccessor acc(grid);
   for (const VoxelKey& m : grid.salient_voxels()) {
     const VoxelBlock* block = acc.block(block_of(m));
@@ -1231,6 +1255,7 @@ void collect_salient(const VoxelGrid& grid, SalientIndex& out) {
     }
     out.buckets.push_back({box.center(), 0.5 * box.size().norm(), static_cast<uint32_t>(j),
                            static_cast<uint32_t>(e)});
+    out.balls.push_back(out.buckets.back().centre, out.buckets.back().radius);
     j = e;
   }
 }
@@ -1303,8 +1328,9 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
   constexpr double kTieEps = 1e-9;
 
   double gain = 0.0;
-  for (const SalientIndex::Bucket& bucket : salient.buckets) {
-    if (!frustum.may_intersect_ball(bucket.centre, bucket.radius)) continue;
+  const std::size_t n_buckets = salient.balls.cull(frustum, s.kept);
+  for (std::size_t kb = 0; kb < n_buckets; ++kb) {
+    const SalientIndex::Bucket& bucket = salient.buckets[s.kept[kb]];
     for (uint32_t q = bucket.begin; q < bucket.end; ++q) {
       const SalientPoint& p = salient.points[q];
       const Vec3d to_m = p.centre - o;

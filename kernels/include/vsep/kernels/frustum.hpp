@@ -12,6 +12,8 @@
 //
 // Frustum is a small value type: cheap to build per viewpoint, immutable, thread-safe.
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 
 #include "vsep/kernels/geometry.hpp"
@@ -70,18 +72,36 @@ class Frustum {
     return std::abs(x) <= tan_half_h_ * z && std::abs(y) <= tan_half_v_ * z;
   }
 
-  /// Conservative: false only when the ball (centre, radius) misses the frustum.
+  /// Conservative: false only when the ball (centre, radius) misses the frustum. (The sums
+  /// are written out in the order may_intersect_balls evaluates them.)
   [[nodiscard]] bool may_intersect_ball(const Vec3d& centre, double radius) const {
-    const Vec3d d = centre - origin_;
+    const double dx = centre.x() - origin_.x(), dy = centre.y() - origin_.y(),
+                 dz = centre.z() - origin_.z();
     const double reach = max_range_ + radius;
-    if (d.squaredNorm() > reach * reach) return false;
-    const double x = R_W_C_.col(0).dot(d), y = R_W_C_.col(1).dot(d), z = R_W_C_.col(2).dot(d);
+    if (dx * dx + dy * dy + dz * dz > reach * reach) return false;
+    const Eigen::Matrix3d& R = R_W_C_;  // camera coordinates: the columns' dot products
+    const double x = R(0, 0) * dx + R(1, 0) * dy + R(2, 0) * dz;
+    const double y = R(0, 1) * dx + R(1, 1) * dy + R(2, 1) * dz;
+    const double z = R(0, 2) * dx + R(1, 2) * dy + R(2, 2) * dz;
     // Side planes through the camera centre, inward unit normals (∓1, 0, tan) / |.|.
     return (tan_half_h_ * z - x) * inv_norm_h_ >= -radius &&
            (tan_half_h_ * z + x) * inv_norm_h_ >= -radius &&
            (tan_half_v_ * z - y) * inv_norm_v_ >= -radius &&
            (tan_half_v_ * z + y) * inv_norm_v_ >= -radius;
   }
+
+  /// may_intersect_ball for the n balls of centres (x[i], y[i], z[i]) and radii radius[i]:
+  /// writes the indices of those it is true for to `out` (room for n), in increasing order,
+  /// and returns their count. The same arithmetic, so the same answers (without -mfma): four
+  /// balls at a time with AVX2 where the CPU has it (chosen at run time), else two with SSE2
+  /// where the build has it. The gain kernels' culls of their bricks, without a call and a
+  /// hard-to-predict branch per brick.
+  std::size_t may_intersect_balls(const double* x, const double* y, const double* z,
+                                  const double* radius, std::size_t n, uint32_t* out) const;
+  /// Test hook: may_intersect_balls takes four balls at a time with AVX2 when `on` and the CPU
+  /// has it (the default), else two with SSE2. Returns the previous setting. Not thread-safe
+  /// against concurrent culls.
+  static bool use_avx2(bool on);
 
   /// A box that contains the frustum: the hull of the camera centre and the pyramid's
   /// cross-section at depth d_max (the spherical cap lies inside that pyramid), clamped to
