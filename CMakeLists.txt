@@ -21,10 +21,17 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
 include(VsepWarnings)
 
-# No errno from the math functions: std::sqrt compiles to the instruction alone, without the
-# branch to the library call that sets errno for a negative argument. No result changes, and
-# nothing here reads errno after a math function. PRIVATE to our targets: users' flags stay theirs.
-add_compile_options(-fno-math-errno)
+# For every target built here (libraries, tools, tests, benchmarks; not passed on to the
+# consumers of the installed libraries):
+# - no errno from the math functions: std::sqrt compiles to the instruction alone, without the
+#   branch to the library call that sets errno for a negative argument (no value changes, and
+#   nothing here reads errno after a math function);
+# - no contraction of a * b + c into an FMA (GCC's default in C++ is -ffp-contract=fast): on a
+#   build for a CPU with FMA (-march=native, x86-64-v3) the results then stay those of the
+#   baseline build bit for bit, and the AVX2 paths chosen at run time (Tree::nearest,
+#   Frustum::may_intersect_balls) give the same answers as the SSE2 and scalar ones. The
+#   baseline x86-64 build has no FMA, so this changes nothing there.
+add_compile_options(-fno-math-errno -ffp-contract=off)
 
 if(VSEP_SANITIZE AND VSEP_TSAN)
   message(FATAL_ERROR "VSEP_SANITIZE and VSEP_TSAN cannot be combined")

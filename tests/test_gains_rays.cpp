@@ -97,11 +97,14 @@ TEST(Frustum, BallTestIsTrueForEveryBallHoldingAPointInside) {
   EXPECT_GT(tested, 10000);
 }
 
-// The batch test: four balls at a time with AVX2 (on a CPU without it, two with SSE2 again),
-// or two with SSE2; the scalar test for the rest.
+// The batch test: four balls at a time with AVX2 (skipped on a CPU without it), or two with
+// SSE2; the scalar test for the rest.
 class BallBatch : public ::testing::TestWithParam<bool> {
  protected:
-  void SetUp() override { before_ = Frustum::use_avx2(GetParam()); }
+  void SetUp() override {
+    before_ = Frustum::use_avx2(GetParam());
+    if (GetParam() && !Frustum::use_avx2(true)) GTEST_SKIP() << "this CPU has no AVX2";
+  }
   void TearDown() override { Frustum::use_avx2(before_); }
   bool before_ = false;
 };

@@ -66,7 +66,7 @@ struct BallTest {
 
 // The SSE2 loop of may_intersect_balls with four balls per AVX instruction, on CPUs that have
 // AVX2 (chosen at run time; the build targets baseline x86-64): the same operations in the
-// same order, and no FMA (the target adds AVX2 only). Returns the balls it has done, a
+// same order, and no FMA (-ffp-contract=off, CMakeLists.txt). Returns the balls it has done, a
 // multiple of 4; adds the kept ones' indices to out at kept.
 __attribute__((target("avx2"))) std::size_t balls_avx2(const BallTest& t, const double* x,
                                                        const double* y, const double* z,
@@ -152,8 +152,7 @@ std::size_t Frustum::may_intersect_balls(const double* x, const double* y, const
 #endif
 #ifdef __SSE2__
   // may_intersect_ball's expressions on two lanes, all five tests evaluated and their masks
-  // combined. (With -mfma the compiler may contract the two differently; that moves only
-  // nearly tangent balls, and every caller's cull is conservative.)
+  // combined.
   const Eigen::Matrix3d& R = R_W_C_;
   const __m128d ox = _mm_set1_pd(origin_.x()), oy = _mm_set1_pd(origin_.y()),
                 oz = _mm_set1_pd(origin_.z());

@@ -504,9 +504,9 @@ bool line_of_sight_clear(const WalkStart& from, const Vec3d& c, const VoxelKey& 
       hit = _mm_or_si128(hit, _mm_cmpeq_epi8(c, _mm_set1_epi8(static_cast<char>(k))));
   return static_cast<uint32_t>(_mm_movemask_epi8(hit));
 #else
-  uint32_t bits = 0;
+  uint32_t bits = 0;  // (class 3 does not occur; its mask bit is ignored, as above)
   for (uint32_t i = 0; i < 16; ++i)
-    bits |= (class_mask >> (p[i] & 3u) & 1u) << i;
+    bits |= ((class_mask & 7u) >> (p[i] & 3u) & 1u) << i;
   return bits;
 #endif
 }
@@ -1309,7 +1309,8 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
   auto is_free = [&](int64_t idx, int32_t kx, int32_t ky, int32_t kz)
       __attribute__((always_inline)) {
     if constexpr (kDense) {
-      assert(idx >= 0 && static_cast<std::size_t>(idx) < classes.cls.size());
+      assert(idx >= 0 &&
+             static_cast<std::size_t>(idx) < classes.cls.size() - DenseClasses::kReadPad);
       return (dense_cls[idx] & 3u) == kFree;
     } else {
       assert(idx >= 0 && static_cast<std::size_t>(idx) < s.saliency_stamps.size());

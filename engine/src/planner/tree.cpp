@@ -42,7 +42,7 @@ namespace {
 
 // The SSE2 scan below with four nodes per AVX instruction, on CPUs that have AVX2 (chosen at
 // run time; the build targets baseline x86-64). The same products and sums per node, and no
-// FMA with the project's flags (the target adds AVX2 only), so the same distances and the
+// FMA with the project's flags (-ffp-contract=off), so the same distances and the
 // same answer. Blocks of 8 nodes as below: the first block whose least distance is below
 // every earlier one's holds it; its 8 distances are kept in block_d2.
 __attribute__((target("avx2"))) std::size_t nearest_block_avx2(const double* x, const double* y,
@@ -112,8 +112,8 @@ int32_t Tree::nearest(const Vec3d& p) const {
   std::size_t best = n, i = 0;
 #ifdef __SSE2__
   // Blocks of 8 nodes: the least distance of a block from 4 SSE2 steps of two nodes (the same
-  // products and sums per node as the scalar code, with the project's flags: no -mfma, so no
-  // contraction into FMAs, which would differ between the two); the first block whose
+  // products and sums per node as the scalar code, and with the project's -ffp-contract=off
+  // no contraction into FMAs, which could differ between the two); the first block whose
   // least distance is below every earlier one's holds the answer, the first of its nodes at
   // that distance. So: the scan's answer.
   constexpr std::size_t kBlock = 8;
@@ -125,8 +125,8 @@ int32_t Tree::nearest(const Vec3d& p) const {
     return _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
   };
   // The best block's 8 distances as they were computed, so that the one equal to the block's
-  // least is found whatever the compiler contracts (an -mfma build may fuse two computations
-  // of the same distance differently).
+  // least is found whatever the compiler contracts (a build with FMA contraction on may fuse
+  // two computations of the same distance differently).
   double block_d2[kBlock];
   std::size_t best_block = n;
 #ifdef VSEP_TREE_AVX2

@@ -92,15 +92,17 @@ class Frustum {
 
   /// may_intersect_ball for the n balls of centres (x[i], y[i], z[i]) and radii radius[i]:
   /// writes the indices of those it is true for to `out` (room for n), in increasing order,
-  /// and returns their count. The same arithmetic, so the same answers (without -mfma): four
+  /// and returns their count. The same arithmetic, so the same answers (built, as the project
+  /// builds, with -ffp-contract=off; an inline may_intersect_ball compiled by a caller that
+  /// contracts into FMAs may round differently in the last bit): four
   /// balls at a time with AVX2 where the CPU has it (chosen at run time), else two with SSE2
   /// where the build has it. The gain kernels' culls of their bricks, without a call and a
   /// hard-to-predict branch per brick.
   std::size_t may_intersect_balls(const double* x, const double* y, const double* z,
                                   const double* radius, std::size_t n, uint32_t* out) const;
   /// Test hook: may_intersect_balls takes four balls at a time with AVX2 when `on` and the CPU
-  /// has it (the default), else two with SSE2. Returns the previous setting. Not thread-safe
-  /// against concurrent culls.
+  /// has it (the default), else two with SSE2. Returns the previous setting. Safe while culls
+  /// run (an atomic flag; both paths give the same answers).
   static bool use_avx2(bool on);
 
   /// A box that contains the frustum: the hull of the camera centre and the pyramid's
