@@ -1253,8 +1253,9 @@ void collect_salient(const VoxelGrid& grid, SalientIndex& out) {
       box.min = box.min.cwiseMin(out.points[q].centre);
       box.max = box.max.cwiseMax(out.points[q].centre);
     }
-    out.buckets.push_back({box.center(), 0.5 * box.size().norm(), static_cast<uint32_t>(j),
-                           static_cast<uint32_t>(e)});
+    // The ball holds the centres with room for rounding (its corner points lie on it).
+    out.buckets.push_back({box.center(), 0.5 * box.size().norm() * (1.0 + 1e-6),
+                           static_cast<uint32_t>(j), static_cast<uint32_t>(e)});
     out.balls.push_back(out.buckets.back().centre, out.buckets.back().radius);
     j = e;
   }
