@@ -3,11 +3,10 @@
 #ifdef __SSE2__
 #include <emmintrin.h>
 #endif
-#if defined(__x86_64__) && defined(__GNUC__)
+#include "vsep/kernels/detail/avx2_switch.hpp"
+#ifdef VSEP_HAVE_AVX2_PATHS
 #include <immintrin.h>
 #endif
-
-#include <atomic>
 #include <cmath>
 #include <stdexcept>
 
@@ -55,9 +54,11 @@ Frustum::Frustum(const CameraModel& camera, const Eigen::Matrix3d& R_B_C, const 
       max_range_(camera.max_range_m),
       max_range_sq_(camera.max_range_m * camera.max_range_m) {}
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#define VSEP_FRUSTUM_AVX2 1
 namespace {
+
+detail::Avx2Switch g_avx2;
+
+#ifdef VSEP_HAVE_AVX2_PATHS
 
 /// The camera's constants for the lanes of may_intersect_balls.
 struct BallTest {
@@ -111,33 +112,19 @@ __attribute__((target("avx2"))) std::size_t balls_avx2(const BallTest& t, const 
   return i;
 }
 
-// (__builtin_cpu_init: this runs in a static initializer, possibly before libgcc's own.)
-bool cpu_has_avx2() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") != 0;
-}
-
-std::atomic<bool> g_use_avx2{cpu_has_avx2()};
+#endif
 
 }  // namespace
-#endif
 
 bool Frustum::use_avx2(bool on) {
-#ifdef VSEP_FRUSTUM_AVX2
-  const bool before = g_use_avx2.load(std::memory_order_relaxed);
-  g_use_avx2.store(on && cpu_has_avx2(), std::memory_order_relaxed);
-  return before;
-#else
-  (void)on;
-  return false;
-#endif
+  return g_avx2.set(on);
 }
 
 std::size_t Frustum::may_intersect_balls(const double* x, const double* y, const double* z,
                                          const double* radius, std::size_t n, uint32_t* out) const {
   std::size_t kept = 0, i = 0;
-#ifdef VSEP_FRUSTUM_AVX2
-  if (g_use_avx2.load(std::memory_order_relaxed)) {
+#ifdef VSEP_HAVE_AVX2_PATHS
+  if (g_avx2.on()) {
     const BallTest t{{origin_.x(), origin_.y(), origin_.z()},
                      {{R_W_C_(0, 0), R_W_C_(0, 1), R_W_C_(0, 2)},
                       {R_W_C_(1, 0), R_W_C_(1, 1), R_W_C_(1, 2)},

@@ -1,16 +1,15 @@
 #include "vsep/engine/planner/tree.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cassert>
 #include <limits>
 
 #ifdef __SSE2__
 #include <emmintrin.h>
 #endif
-#if defined(__x86_64__) && defined(__GNUC__)
+#include "vsep/kernels/detail/avx2_switch.hpp"
+#ifdef VSEP_HAVE_AVX2_PATHS
 #include <immintrin.h>
-#define VSEP_TREE_AVX2 1
 #endif
 
 namespace vsep {
@@ -37,7 +36,7 @@ void Tree::truncate(std::size_t size) {
   x_.resize(size), y_.resize(size), z_.resize(size);
 }
 
-#ifdef VSEP_TREE_AVX2
+#ifdef VSEP_HAVE_AVX2_PATHS
 namespace {
 
 // The SSE2 scan below with four nodes per AVX instruction, on CPUs that have AVX2 (chosen at
@@ -73,26 +72,15 @@ __attribute__((target("avx2"))) std::size_t nearest_block_avx2(const double* x, 
   return best_block;
 }
 
-// (__builtin_cpu_init: this runs in a static initializer, possibly before libgcc's own.)
-bool cpu_has_avx2() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") != 0;
-}
-
-std::atomic<bool> g_use_avx2{cpu_has_avx2()};
-
 }  // namespace
 #endif
 
+namespace {
+detail::Avx2Switch g_avx2;
+}  // namespace
+
 bool Tree::use_avx2(bool on) {
-#ifdef VSEP_TREE_AVX2
-  const bool before = g_use_avx2.load(std::memory_order_relaxed);
-  g_use_avx2.store(on && cpu_has_avx2(), std::memory_order_relaxed);
-  return before;
-#else
-  (void)on;
-  return false;
-#endif
+  return g_avx2.set(on);
 }
 
 int32_t Tree::nearest(const Vec3d& p) const {
@@ -129,8 +117,8 @@ int32_t Tree::nearest(const Vec3d& p) const {
   // two computations of the same distance differently).
   double block_d2[kBlock];
   std::size_t best_block = n;
-#ifdef VSEP_TREE_AVX2
-  if (g_use_avx2.load(std::memory_order_relaxed)) {
+#ifdef VSEP_HAVE_AVX2_PATHS
+  if (g_avx2.on()) {
     best_block = nearest_block_avx2(x_.data(), y_.data(), z_.data(), n, p, best_d2, block_d2);
     i = n - n % kBlock;
   }
