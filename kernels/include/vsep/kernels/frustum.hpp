@@ -92,12 +92,11 @@ class Frustum {
 
   /// may_intersect_ball for the n balls of centres (x[i], y[i], z[i]) and radii radius[i]:
   /// writes the indices of those it is true for to `out` (room for n), in increasing order,
-  /// and returns their count. The same arithmetic, so the same answers (built, as the project
-  /// builds, with -ffp-contract=off; an inline may_intersect_ball compiled by a caller that
-  /// contracts into FMAs may round differently in the last bit): four
-  /// balls at a time with AVX2 where the CPU has it (chosen at run time), else two with SSE2
-  /// where the build has it. The gain kernels' culls of their bricks, without a call and a
-  /// hard-to-predict branch per brick.
+  /// and returns their count. Four balls at a time with AVX2 where the CPU has it (chosen at
+  /// run time), else two with SSE2 where the build has it: the gain kernels' culls of their
+  /// bricks, without a call and a hard-to-predict branch per brick. The same arithmetic, so
+  /// the same answers, with the project's -ffp-contract=off (an inline may_intersect_ball
+  /// compiled by a caller that contracts into FMAs may round differently in the last bit).
   std::size_t may_intersect_balls(const double* x, const double* y, const double* z,
                                   const double* radius, std::size_t n, uint32_t* out) const;
   /// Test hook: may_intersect_balls takes four balls at a time with AVX2 when `on` and the CPU
