@@ -10,6 +10,7 @@
 #endif
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <limits>
 #include <optional>
@@ -1210,7 +1211,7 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
         uint32_t bits = row_classes(p, class_mask);
         if (xe - x < 15) bits &= (2u << (xe - x)) - 1u;
         for (; bits != 0; bits &= bits - 1u) {
-          const int i = __builtin_ctz(bits);
+          const int i = std::countr_zero(bits);
           decide(x + i, p[i] & 3u);
         }
       }
