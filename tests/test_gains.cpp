@@ -6,6 +6,8 @@
 
 #include <cstring>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include "support/gain_maps.hpp"
 #include "support/gain_reference.hpp"
@@ -117,6 +119,51 @@ TEST(ExplorationGain, WeightsScaleTheCountsByTheVoxelVolume) {
                    kR * kR * kR * (n.unknown + 2.0 * n.occupied + 3.0 * n.free));
   const GainEvaluator defaults(level_camera());
   EXPECT_DOUBLE_EQ(defaults.exploration_gain(g, kXi), kR * kR * kR * n.unknown);
+}
+
+// The batch scan reads a row's dense part sixteen class bytes at a time and decides the set
+// bits of the weighted classes (gains.cpp, row_classes). Known space only in x < 4.8 m (three
+// blocks, so the dense copy ends at x = 5.0 m with its margin), a tenth of it left unknown and
+// a few percent occupied: from viewpoints at x = 0.5 .. 7.5 m, in the copy and beyond it, at
+// eight yaws, the rows' dense parts start and end at every offset of the sixteen-voxel chunks.
+// With every class weighted and with the default weights (unknown only), the batch counts
+// what the definition counts.
+TEST(ExplorationGain, DenseRowsTakenSixteenVoxelsAtATimeCountWhatTheDefinitionCounts) {
+  VoxelGrid g(room_config());
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int32_t z = 0; z < 20; ++z)
+    for (int32_t y = 0; y < 40; ++y)
+      for (int32_t x = 0; x < 24; ++x) {
+        const double p = u(rng);
+        if (p < 0.1) continue;  // unknown
+        set_voxel(g, {x, y, z}, p < 0.14 ? VoxelState::kOccupiedNormal : VoxelState::kFree);
+      }
+  GainConfig all = test::table_i_gain_config(kR);
+  all.weights = {1.0, 1024.0, 1048576.0};  // the volume encodes each class's count
+  const GainConfig unknown_only = test::table_i_gain_config(kR);
+  const GainEvaluator eval_all(all), eval_unknown(unknown_only);
+  std::vector<State4> xi;
+  std::uniform_real_distribution<double> y(0.5, 7.5), z(0.5, 3.5);
+  for (int i = 0; i < 15; ++i)
+    for (int yaw = 0; yaw < 8; ++yaw)
+      xi.push_back({Vec3d(0.5 + 0.5 * i + 0.1 * u(rng), y(rng), z(rng)),
+                    -std::numbers::pi + yaw * 0.25 * std::numbers::pi + 0.1 * u(rng)});
+  const PreparedGrid prepared(g);
+  std::vector<double> batch_all(xi.size()), batch_unknown(xi.size());
+  eval_all.exploration_gains(prepared, xi, batch_all);
+  eval_unknown.exploration_gains(prepared, xi, batch_unknown);
+  uint64_t counted[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < xi.size(); ++i) {
+    const ExplorationCounts ref = test::reference_exploration_counts(g, all, xi[i]);
+    ASSERT_EQ(batch_all[i], exploration_volume(ref, all.weights, kR)) << i;
+    ASSERT_EQ(batch_unknown[i], exploration_volume(ref, unknown_only.weights, kR)) << i;
+    counted[0] += ref.unknown, counted[1] += ref.free, counted[2] += ref.occupied;
+  }
+  // Every class is seen, in number.
+  EXPECT_GT(counted[0], 10000u);
+  EXPECT_GT(counted[1], 10000u);
+  EXPECT_GT(counted[2], 1000u);
 }
 
 // The shadow scan splats a 4^3 brick of occupied voxels as one box where every corner of the
