@@ -34,13 +34,16 @@ struct SalientPoint {
   VoxelKey key;
 };
 
-/// The bounding balls of an index's buckets as arrays (Frustum::may_intersect_balls).
+/// The bounding balls of an index's buckets, as the arrays Frustum::may_intersect_balls takes:
+/// ball i encloses bucket i's box.
 struct BucketBalls {
   std::vector<double> x, y, z, radius;
   void clear() { x.clear(), y.clear(), z.clear(), radius.clear(); }
-  void push_back(const Vec3d& centre, double r) {
+  /// The ball around `box`, with room for rounding (the box's corners would lie on it).
+  void push_back(const Aabb& box) {
+    const Vec3d centre = box.center();
     x.push_back(centre.x()), y.push_back(centre.y()), z.push_back(centre.z());
-    radius.push_back(r);
+    radius.push_back(0.5 * box.size().norm() * (1.0 + 1e-6));
   }
   /// The indices of the balls that may meet the frustum, into kept (resized to fit).
   std::size_t cull(const Frustum& frustum, std::vector<uint32_t>& kept) const {
@@ -54,13 +57,11 @@ struct BucketBalls {
 /// viewpoint skips groups out of range or frustum with one test.
 struct SalientIndex {
   struct Bucket {
-    Vec3d centre;
-    double radius;
-    uint32_t begin, end;
+    uint32_t begin, end;  // its points
   };
   std::vector<SalientPoint> points;  // sorted by block, then by key
   std::vector<Bucket> buckets;
-  BucketBalls balls;  // buckets[i]'s ball
+  BucketBalls balls;  // buckets[i]'s ball, around its points' centres
 };
 
 /// The occupied voxels of a grid, grouped by 4^3 brick, each group with a bounding ball and
@@ -68,14 +69,12 @@ struct SalientIndex {
 /// order; the scan only takes minima over it, so its results do not depend on the order.
 struct OccupiedIndex {
   struct Bucket {
-    Vec3d centre;
-    double radius;  // a ball around box
-    uint32_t begin, end;
-    Aabb box;  // of the group's voxels (their boxes, not their centres)
+    uint32_t begin, end;  // its voxels' centres
+    Aabb box;             // of the group's voxels (their boxes, not their centres)
   };
   std::vector<Vec3d> centres;
   std::vector<Bucket> buckets;
-  BucketBalls balls;  // buckets[i]'s ball
+  BucketBalls balls;  // buckets[i]'s ball, around its box
 
   void build(const VoxelGrid& grid) {
     centres.clear();
@@ -107,10 +106,8 @@ struct OccupiedIndex {
         const auto end = static_cast<uint32_t>(centres.size());
         if (end > begin) {
           const Aabb voxels{box.min - half, box.max + half};
-          // The ball encloses the box with room for rounding.
-          buckets.push_back(
-              {voxels.center(), 0.5 * voxels.size().norm() * (1.0 + 1e-6), begin, end, voxels});
-          balls.push_back(buckets.back().centre, buckets.back().radius);
+          buckets.push_back({begin, end, voxels});
+          balls.push_back(voxels);
         }
       }
     });
@@ -1254,10 +1251,8 @@ void collect_salient(const VoxelGrid& grid, SalientIndex& out) {
       box.min = box.min.cwiseMin(out.points[q].centre);
       box.max = box.max.cwiseMax(out.points[q].centre);
     }
-    // The ball holds the centres with room for rounding (its corner points lie on it).
-    out.buckets.push_back({box.center(), 0.5 * box.size().norm() * (1.0 + 1e-6),
-                           static_cast<uint32_t>(j), static_cast<uint32_t>(e)});
-    out.balls.push_back(out.buckets.back().centre, out.buckets.back().radius);
+    out.buckets.push_back({static_cast<uint32_t>(j), static_cast<uint32_t>(e)});
+    out.balls.push_back(box);
     j = e;
   }
 }
