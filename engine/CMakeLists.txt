@@ -12,6 +12,7 @@ target_sources(vsep_engine PRIVATE
   src/planner/tree.cpp
   src/planner/planner.cpp
   src/perception.cpp
+  src/config.cpp
   src/engine.cpp
   src/mission.cpp
   src/metrics.cpp

@@ -7,6 +7,8 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "support/sim_frames.hpp"
@@ -18,9 +20,8 @@ namespace {
 
 EngineConfig engine_config(const sim::World& world, uint64_t seed) {
   EngineConfig c;
-  c.perception.map.bounds = world.bounds();
+  c.map.bounds = world.bounds();
   c.planner.seed = seed;
-  c.gains.camera = CameraModel::table_i();
   return c;
 }
 
@@ -152,11 +153,96 @@ TEST_F(EngineEx, IntegrateAndPlanFromTwoThreads) {
   EXPECT_GE(plans.load(), 2);
 }
 
-TEST(Engine, RejectsInconsistentConfig) {
+/// The message of the std::invalid_argument that Engine's constructor throws ("" if none).
+std::string rejection(const EngineConfig& c) {
+  try {
+    const Engine engine(c);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(EngineConfig, EachModuleGetsTheOneValueOfEachQuantity) {
   EngineConfig c;
-  c.perception.map.bounds = {Vec3d(0, 0, 0), Vec3d(4, 4, 2)};
-  c.gains.resolution_m = 0.1;  // the map is at 0.2
-  EXPECT_THROW(Engine{c}, std::invalid_argument);
+  c.map.bounds = {Vec3d(0, 0, 0), Vec3d(4, 4, 2)};
+  c.map.resolution_m = 0.25;
+  c.camera.sensor_range_m = 6.5;
+  c.camera.planner_range_m = 5.5;
+  c.camera.pitch_down_rad = 0.3;
+  c.camera.fov_vertical_rad = 0.9;
+  c.camera.fov_horizontal_rad = 1.4;
+  c.camera.intrinsics.fx = 600.0;
+  c.camera.intrinsics.fy = 610.0;
+  c.camera.frame_scale = 0.5;
+  c.saliency.threshold = 140.0f;
+  c.gains.tau = 3e4;
+  const ModuleConfigs m = derive(c);
+  EXPECT_EQ(m.perception.map.resolution_m, 0.25);
+  EXPECT_EQ(m.gains.resolution_m, 0.25);
+  EXPECT_EQ(m.perception.integration.max_range_m, 6.5);
+  EXPECT_EQ(m.perception.saliency_mapping.max_range_m, 6.5);
+  EXPECT_EQ(m.gains.camera.max_range_m, 5.5);
+  EXPECT_EQ(m.gains.camera.pitch_down_rad, 0.3);
+  EXPECT_EQ(m.gains.camera.fov_vertical_rad, 0.9);
+  EXPECT_EQ(m.gains.camera.fov_horizontal_rad, 1.4);
+  EXPECT_EQ(m.gains.fx, 600.0);
+  EXPECT_EQ(m.gains.fy, 610.0);
+  EXPECT_EQ(m.perception.render_scale, 0.5);
+  EXPECT_EQ(m.perception.saliency_mapping.s_thres, 140.0f);
+  EXPECT_EQ(m.gains.tau, 3e4);
+}
+
+TEST(EngineConfig, DefaultsAreTheModulesDefaults) {
+  EngineConfig c;
+  c.map.bounds = {Vec3d(0, 0, 0), Vec3d(4, 4, 2)};
+  const ModuleConfigs m = derive(c);
+  const GainConfig g;
+  EXPECT_EQ(m.gains.camera.max_range_m, g.camera.max_range_m);
+  EXPECT_EQ(m.gains.camera.pitch_down_rad, g.camera.pitch_down_rad);
+  EXPECT_EQ(m.gains.resolution_m, g.resolution_m);
+  EXPECT_EQ(m.gains.fx, g.fx);
+  EXPECT_EQ(m.gains.fy, g.fy);
+  EXPECT_EQ(m.gains.tau, g.tau);
+  const PerceptionConfig p;
+  EXPECT_EQ(m.perception.integration.max_range_m, p.integration.max_range_m);
+  EXPECT_EQ(m.perception.saliency_mapping.max_range_m, p.saliency_mapping.max_range_m);
+  EXPECT_EQ(m.perception.saliency_mapping.full_res_pixel_stride,
+            p.saliency_mapping.full_res_pixel_stride);
+  EXPECT_EQ(m.perception.render_scale, p.render_scale);
+}
+
+TEST(EngineConfig, BadValuesAreRejectedNamingTheField) {
+  EngineConfig ok;
+  ok.map.bounds = {Vec3d(0, 0, 0), Vec3d(4, 4, 2)};
+  EXPECT_EQ(rejection(ok), "");
+  struct Case {
+    void (*set)(EngineConfig&);
+    const char* field;
+  };
+  const Case cases[] = {
+      {[](EngineConfig& c) { c.camera.planner_range_m = -1.0; }, "EngineConfig.camera"},
+      {[](EngineConfig& c) { c.camera.fov_vertical_rad = 0.0; }, "EngineConfig.camera"},
+      {[](EngineConfig& c) { c.camera.sensor_range_m = 0.0; },
+       "EngineConfig.camera.sensor_range_m"},
+      {[](EngineConfig& c) { c.camera.intrinsics.fx = 0.0; }, "EngineConfig.camera.intrinsics"},
+      {[](EngineConfig& c) { c.camera.frame_scale = 0.0; }, "EngineConfig.camera.frame_scale"},
+      {[](EngineConfig& c) { c.map.resolution_m = 3.0; }, "EngineConfig.map.resolution_m"},
+      {[](EngineConfig& c) { c.map.resolution_m = 0.01; }, "EngineConfig.camera.planner_range_m"},
+      {[](EngineConfig& c) { c.map.bounds = {}; }, "EngineConfig.map"},
+      {[](EngineConfig& c) { c.depth.min_range_m = 9.0; }, "EngineConfig.depth.min_range_m"},
+      {[](EngineConfig& c) { c.depth.pixel_stride = 0; }, "EngineConfig.depth"},
+      {[](EngineConfig& c) { c.saliency.gamma = 2.0f; }, "EngineConfig.saliency"},
+      {[](EngineConfig& c) { c.gains.tau = -1.0; }, "EngineConfig.gains"},
+      {[](EngineConfig& c) { c.planner.exploration.n_max = 0; }, "EngineConfig.planner"},
+      {[](EngineConfig& c) { c.threads = -1; }, "EngineConfig.threads"},
+  };
+  for (const Case& k : cases) {
+    EngineConfig c = ok;
+    k.set(c);
+    const std::string e = rejection(c);
+    EXPECT_EQ(e.rfind(k.field, 0), 0u) << "expected '" << k.field << "...', got '" << e << "'";
+  }
 }
 
 }  // namespace

@@ -31,8 +31,8 @@ void integrate_while_planning() {
   ASSERT_GT(frames.size(), 20u);
 
   EngineConfig c;
-  c.perception.map.bounds = sim.world->bounds();
-  c.perception.render_scale = 0.1;
+  c.map.bounds = sim.world->bounds();
+  c.camera.frame_scale = 0.1;
   c.planner.exploration.n_max = 40;
   c.planner.saliency.n_max = 60;
   c.planner.saliency.n_hard_max = 60;

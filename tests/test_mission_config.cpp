@@ -1,5 +1,6 @@
-// Mission config files: the presets load, values tie across modules, the YAML round-trips,
-// and bad files fail naming file, line and key.
+// Mission config files: the presets load (sim.yaml and the deltas over it), each shared
+// quantity reaches every module from its one field, later files override earlier ones, the
+// YAML round-trips, and bad files fail naming file, line and key.
 
 #include <gtest/gtest.h>
 
@@ -17,7 +18,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path write(const std::string& name, const std::string& text) {
-  const fs::path p = test::temp_dir("mission_config") / name;
+  static const fs::path dir = test::temp_dir("mission_config");  // once: files live together
+  const fs::path p = dir / name;
   std::ofstream(p) << text;
   return p;
 }
@@ -36,46 +38,78 @@ TEST(MissionConfigFile, Table1IsTheDefaults) {
   EXPECT_EQ(io::to_yaml(c), io::to_yaml(MissionConfig{}));
 }
 
-TEST(MissionConfigFile, SimPresetTiesTheSharedQuantities) {
-  const MissionConfig c = io::load_mission_config(test::data_path("configs/sim.yaml"));
-  EXPECT_DOUBLE_EQ(c.engine.perception.map.resolution_m, 0.4);
-  EXPECT_DOUBLE_EQ(c.engine.gains.resolution_m, 0.4);
-  EXPECT_DOUBLE_EQ(c.engine.gains.camera.pitch_down_rad, c.camera.pitch_down_rad);
-  EXPECT_NEAR(c.camera.pitch_down_rad, 15.0 * std::numbers::pi / 180.0, 1e-15);
-  EXPECT_DOUBLE_EQ(c.engine.gains.fx, c.camera.intrinsics.fx);
-  EXPECT_DOUBLE_EQ(c.engine.perception.integration.max_range_m, 6.0);
-  EXPECT_DOUBLE_EQ(c.engine.perception.saliency_mapping.max_range_m, 6.0);
+/// sim.yaml, then each of `deltas` (data/configs/), as `--config` takes them.
+MissionConfig sim_with(const std::vector<std::string>& deltas = {}) {
+  std::vector<std::string> files{test::data_path("configs/sim.yaml").string()};
+  for (const std::string& d : deltas)
+    files.push_back(test::data_path("configs/" + d).string());
+  return io::load_mission_configs(files, {});
+}
+
+TEST(MissionConfigFile, SimPresetReachesEveryModuleFromOneField) {
+  const MissionConfig c = sim_with();
+  EXPECT_DOUBLE_EQ(c.engine.map.resolution_m, 0.4);
+  EXPECT_NEAR(c.engine.camera.pitch_down_rad, 15.0 * std::numbers::pi / 180.0, 1e-15);
+  EXPECT_DOUBLE_EQ(c.engine.camera.sensor_range_m, 6.0);
   EXPECT_DOUBLE_EQ(c.engine.planner.endurance_s, 400.0);
   EXPECT_DOUBLE_EQ(c.engine.planner.exploration.edge_length_m, 2.5);
   EXPECT_DOUBLE_EQ(c.engine.gains.tau, 5e4);
   // Everything else stays Table I.
   EXPECT_DOUBLE_EQ(c.engine.planner.motion.v_t_m_s, 0.125);
   EXPECT_EQ(c.engine.planner.saliency.n_max, 500);
+  // The modules and the simulated camera get those values.
+  EngineConfig e = c.engine;
+  e.map.bounds = {Vec3d(0, 0, 0), Vec3d(10, 6, 3)};  // a scene supplies them
+  const ModuleConfigs m = derive(e);
+  EXPECT_DOUBLE_EQ(m.gains.resolution_m, 0.4);
+  EXPECT_DOUBLE_EQ(m.gains.camera.pitch_down_rad, c.engine.camera.pitch_down_rad);
+  EXPECT_DOUBLE_EQ(camera_config(c).pitch_down_rad, c.engine.camera.pitch_down_rad);
+  EXPECT_DOUBLE_EQ(m.gains.fx, camera_config(c).intrinsics.fx);
+  EXPECT_DOUBLE_EQ(m.perception.integration.max_range_m, 6.0);
+  EXPECT_DOUBLE_EQ(m.perception.saliency_mapping.max_range_m, 6.0);
+  EXPECT_DOUBLE_EQ(m.perception.render_scale, camera_config(c).render_scale);
+}
+
+TEST(MissionConfigFile, LaterFilesOverrideEarlierOnes) {
+  const std::string a =
+      write("a.yaml", "map:\n  resolution_m: 0.3\ngains:\n  tau: 2.0e+4\n").string();
+  const std::string b = write("b.yaml", "map:\n  resolution_m: 0.5\n").string();
+  const MissionConfig ab = io::load_mission_configs({a, b}, {});
+  EXPECT_DOUBLE_EQ(ab.engine.map.resolution_m, 0.5);
+  EXPECT_DOUBLE_EQ(ab.engine.gains.tau, 2e4);  // a's, b does not set it
+  EXPECT_DOUBLE_EQ(io::load_mission_configs({b, a}, {}).engine.map.resolution_m, 0.3);
+  EXPECT_DOUBLE_EQ(
+      io::load_mission_configs({a, b}, {"map.resolution_m=0.25"}).engine.map.resolution_m,
+      0.25);  // --set comes last
+  EXPECT_EQ(io::to_yaml(io::load_mission_configs({}, {})), io::to_yaml(MissionConfig{}));
+  std::string e;
+  try {
+    (void)io::load_mission_configs({a, "/nonexistent/c.yaml"}, {});
+  } catch (const io::ConfigFileError& x) {
+    e = x.what();
+  }
+  EXPECT_NE(e.find("/nonexistent/c.yaml: cannot open"), std::string::npos) << e;
 }
 
 TEST(MissionConfigFile, SceneLabelPresetIsSimWithGroundTruthSaliency) {
-  MissionConfig c = io::load_mission_config(test::data_path("configs/sim_scene_labels.yaml"));
-  EXPECT_EQ(c.camera.saliency_source, sim::SaliencySource::kSceneLabels);
-  EXPECT_EQ(io::load_mission_config(test::data_path("configs/sim.yaml")).camera.saliency_source,
-            sim::SaliencySource::kModel);
-  c.camera.saliency_source = sim::SaliencySource::kModel;  // the only difference
-  EXPECT_EQ(io::to_yaml(c),
-            io::to_yaml(io::load_mission_config(test::data_path("configs/sim.yaml"))));
-  const std::string y =
-      io::to_yaml(io::load_mission_config(test::data_path("configs/sim_scene_labels.yaml")));
+  MissionConfig c = sim_with({"sim_scene_labels.yaml"});
+  EXPECT_EQ(c.saliency_source, sim::SaliencySource::kSceneLabels);
+  EXPECT_EQ(sim_with().saliency_source, sim::SaliencySource::kModel);
+  c.saliency_source = sim::SaliencySource::kModel;  // the only difference
+  EXPECT_EQ(io::to_yaml(c), io::to_yaml(sim_with()));
+  const std::string y = io::to_yaml(sim_with({"sim_scene_labels.yaml"}));
   EXPECT_NE(y.find("source: scene_labels"), std::string::npos);
   EXPECT_EQ(io::to_yaml(io::load_mission_config(write("labels.yaml", y))), y);
 }
 
 TEST(MissionConfigFile, PathGainPresetsDifferFromTheirBaseOnlyInTheGainSampling) {
-  const MissionConfig sim = io::load_mission_config(test::data_path("configs/sim.yaml"));
-  const MissionConfig labels =
-      io::load_mission_config(test::data_path("configs/sim_scene_labels.yaml"));
+  const MissionConfig sim = sim_with();
+  const MissionConfig labels = sim_with({"sim_scene_labels.yaml"});
   EXPECT_EQ(sim.engine.planner.saliency.gain_sample_period_s, 0.0);  // the paper: at vertices
   const std::pair<const char*, const MissionConfig*> cases[] = {
-      {"configs/sim_path_gain.yaml", &sim}, {"configs/sim_scene_labels_path_gain.yaml", &labels}};
+      {"sim_path_gain.yaml", &sim}, {"sim_scene_labels_path_gain.yaml", &labels}};
   for (const auto& [file, base] : cases) {
-    MissionConfig c = io::load_mission_config(test::data_path(file));
+    MissionConfig c = sim_with({file});
     EXPECT_DOUBLE_EQ(c.engine.planner.saliency.gain_sample_period_s, 2.0) << file;
     c.engine.planner.saliency.gain_sample_period_s = 0.0;
     EXPECT_EQ(io::to_yaml(c), io::to_yaml(*base)) << file;
@@ -83,15 +117,14 @@ TEST(MissionConfigFile, PathGainPresetsDifferFromTheirBaseOnlyInTheGainSampling)
 }
 
 TEST(MissionConfigFile, BestYawPresetsDifferFromTheirBaseOnlyInTheYawCandidates) {
-  const MissionConfig sim = io::load_mission_config(test::data_path("configs/sim.yaml"));
-  const MissionConfig labels =
-      io::load_mission_config(test::data_path("configs/sim_scene_labels.yaml"));
+  const MissionConfig sim = sim_with();
+  const MissionConfig labels = sim_with({"sim_scene_labels.yaml"});
   const std::vector<std::string> sets = {"planner.saliency.yaw_candidates=8",
                                          "planner.saliency_driven.yaw_candidates=8"};
   const std::pair<const char*, const MissionConfig*> cases[] = {
-      {"configs/sim_best_yaw.yaml", &sim}, {"configs/sim_scene_labels_best_yaw.yaml", &labels}};
+      {"sim_best_yaw.yaml", &sim}, {"sim_scene_labels_best_yaw.yaml", &labels}};
   for (const auto& [file, base] : cases) {
-    const MissionConfig c = io::load_mission_config(test::data_path(file));
+    const MissionConfig c = sim_with({file});
     EXPECT_EQ(c.engine.planner.saliency.yaw_candidates, 8) << file;
     EXPECT_EQ(c.engine.planner.saliency_driven.yaw_candidates, 8) << file;
     // The preset is its base with the two --set overrides the README's runs used.
@@ -100,19 +133,19 @@ TEST(MissionConfigFile, BestYawPresetsDifferFromTheirBaseOnlyInTheYawCandidates)
 }
 
 TEST(MissionConfigFile, IorSecondsPresetDiffersFromSimOnlyInTheClockUnit) {
-  const MissionConfig sim = io::load_mission_config(test::data_path("configs/sim.yaml"));
-  EXPECT_EQ(sim.engine.perception.saliency_mapping.clock_unit, IorClockUnit::kSaliencyFrames);
-  MissionConfig c = io::load_mission_config(test::data_path("configs/sim_ior_seconds.yaml"));
-  EXPECT_EQ(c.engine.perception.saliency_mapping.clock_unit, IorClockUnit::kSeconds);
+  const MissionConfig sim = sim_with();
+  EXPECT_EQ(sim.engine.saliency.ior_clock, IorClockUnit::kSaliencyFrames);
+  MissionConfig c = sim_with({"sim_ior_seconds.yaml"});
+  EXPECT_EQ(c.engine.saliency.ior_clock, IorClockUnit::kSeconds);
   const std::string y = io::to_yaml(c);
   EXPECT_NE(y.find("ior_clock: seconds"), std::string::npos);
   EXPECT_EQ(io::to_yaml(io::load_mission_config(write("seconds.yaml", y))), y);
-  c.engine.perception.saliency_mapping.clock_unit = IorClockUnit::kSaliencyFrames;
+  c.engine.saliency.ior_clock = IorClockUnit::kSaliencyFrames;
   EXPECT_EQ(io::to_yaml(c), io::to_yaml(sim));
 }
 
 TEST(MissionConfigFile, ToYamlReadsBackToTheSameValues) {
-  const MissionConfig c = io::load_mission_config(test::data_path("configs/sim.yaml"));
+  const MissionConfig c = sim_with();
   const std::string y = io::to_yaml(c);
   EXPECT_EQ(io::to_yaml(io::load_mission_config(write("round.yaml", y))), y);
 }
@@ -160,11 +193,11 @@ TEST(MissionConfigFile, BadFilesNameFileLineAndKey) {
 }
 
 TEST(MissionConfigOverrides, SetValuesAsAFileWould) {
-  const MissionConfig sim = io::load_mission_config(test::data_path("configs/sim.yaml"));
+  const MissionConfig sim = sim_with();
   EXPECT_EQ(io::to_yaml(io::apply_overrides(sim, {})), io::to_yaml(sim));
   // The same as the preset that spells it out.
   EXPECT_EQ(io::to_yaml(io::apply_overrides(sim, {"saliency.ior_clock=seconds"})),
-            io::to_yaml(io::load_mission_config(test::data_path("configs/sim_ior_seconds.yaml"))));
+            io::to_yaml(sim_with({"sim_ior_seconds.yaml"})));
   const MissionConfig c = io::apply_overrides(
       sim, {"planner.saliency.n_max=300", "camera.fov_deg=[50, 80]", "map.resolution_m=0.2",
             "planner.saliency.budget.mode=fixed_ratio", "planner.saliency.yaw_candidates=8",
@@ -176,9 +209,9 @@ TEST(MissionConfigOverrides, SetValuesAsAFileWould) {
   EXPECT_EQ(c.engine.planner.saliency.yaw_candidates, 8);
   EXPECT_EQ(c.engine.planner.saliency_driven.yaw_candidates, 12);
   EXPECT_EQ(sim.engine.planner.saliency.yaw_candidates, 1);  // the default: one random yaw
-  EXPECT_NEAR(c.engine.gains.camera.fov_vertical_rad, 50.0 * std::numbers::pi / 180.0, 1e-12);
-  EXPECT_NEAR(c.engine.gains.camera.fov_horizontal_rad, 80.0 * std::numbers::pi / 180.0, 1e-12);
-  EXPECT_DOUBLE_EQ(c.engine.gains.resolution_m, 0.2);  // tied as a file ties it
+  EXPECT_NEAR(c.engine.camera.fov_vertical_rad, 50.0 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_NEAR(c.engine.camera.fov_horizontal_rad, 80.0 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_DOUBLE_EQ(c.engine.map.resolution_m, 0.2);
   EXPECT_EQ(c.engine.planner.saliency.budget.mode, TimeBudgetConfig::Mode::kFixedRatio);
   EXPECT_DOUBLE_EQ(c.engine.planner.endurance_s, 400.0);  // the rest stays
 }

@@ -92,7 +92,7 @@ TEST_F(MissionE2E, OutputsParseAndHoldTheDesignNames) {
   // config.yaml reads back to the same configuration (its YAML is a fixed point).
   const MissionConfig c = io::load_mission_config(*two_ / "config.yaml");
   EXPECT_EQ(io::to_yaml(c), slurp(*two_ / "config.yaml"));
-  EXPECT_DOUBLE_EQ(c.engine.perception.map.resolution_m, 0.4);
+  EXPECT_DOUBLE_EQ(c.engine.map.resolution_m, 0.4);
   EXPECT_DOUBLE_EQ(c.engine.planner.endurance_s, kDurationS);
 
   const VoxelGrid map = io::load_map(*two_ / "map.vsepmap");
@@ -130,11 +130,12 @@ TEST_F(MissionE2E, NvRecountsFromTheStoredTrajectory) {
   std::vector<State4> states;
   for (const auto& r : rows)
     states.push_back(r.state);
-  const double r = c.engine.perception.map.resolution_m;
+  const double r = c.engine.map.resolution_m;
   const std::vector<VoxelKey> gt = ground_truth_salient_voxels(world, r);
   ASSERT_FALSE(gt.empty());
   EXPECT_EQ(gt.size(), m["gt_salient_voxels"].get<std::size_t>());
-  const std::vector<uint32_t> nv = count_views(world, gt, r, states, c.engine.gains.camera);
+  const std::vector<uint32_t> nv =
+      count_views(world, gt, r, states, planner_camera(c.engine.camera));
   double sum = 0.0;
   for (uint32_t v : nv)
     sum += v;
@@ -152,8 +153,9 @@ TEST_F(MissionE2E, NvRecountsFromTheStoredTrajectory) {
   while (frames_e < rows.size() && rows[frames_e].stamp_s <= t_e)
     ++frames_e;
   EXPECT_EQ(frames_e, m["exploration_phase_frames"].get<std::size_t>());
-  const std::vector<uint32_t> nv_e = count_views(
-      world, gt, r, std::span<const State4>(states).first(frames_e), c.engine.gains.camera);
+  const std::vector<uint32_t> nv_e =
+      count_views(world, gt, r, std::span<const State4>(states).first(frames_e),
+                  planner_camera(c.engine.camera));
   double sum_e = 0.0;
   for (uint32_t v : nv_e)
     sum_e += v;
@@ -177,14 +179,14 @@ TEST_F(MissionE2E, PerPhaseViewsSplitAtTheEndOfExploration) {
   // salient voxels and O that sees none: B O in the exploration phase, B B O after it.
   const sim::World world(io::load_scene(test::data_path("scenes/e_x.yaml")));
   const MissionConfig c = io::load_mission_config(*two_ / "config.yaml");
-  const double r = c.engine.perception.map.resolution_m;
+  const double r = c.engine.map.resolution_m;
   const std::vector<VoxelKey> gt = ground_truth_salient_voxels(world, r);
   const auto rows = io::read_trajectory_csv(*two_ / "trajectory.csv");
   std::size_t best = 0, none = rows.size();
   uint32_t best_views = 0;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const std::vector<uint32_t> nv = count_views(
-        world, gt, r, std::span<const State4>(&rows[i].state, 1), c.engine.gains.camera);
+        world, gt, r, std::span<const State4>(&rows[i].state, 1), planner_camera(c.engine.camera));
     uint32_t v = 0;
     for (const uint32_t x : nv)
       v += x;
@@ -205,7 +207,7 @@ TEST_F(MissionE2E, PerPhaseViewsSplitAtTheEndOfExploration) {
   mission.exploration_phase_s = 0.25;  // the second frame's stamp
   mission.mission_time_s = 1.0;
   mission.saliency_driven_phase_s = 0.75;
-  MissionMetrics m = compute_metrics(world, mission, c.engine.gains.camera, {});
+  MissionMetrics m = compute_metrics(world, mission, planner_camera(c.engine.camera), {});
   const double n = static_cast<double>(gt.size());
   EXPECT_EQ(m.camera_frames, 5u);
   EXPECT_EQ(m.exploration_phase_frames, 2u);
@@ -215,7 +217,7 @@ TEST_F(MissionE2E, PerPhaseViewsSplitAtTheEndOfExploration) {
   EXPECT_DOUBLE_EQ(m.nv_per_frame_pct, 100.0 * 3.0 * best_views / n / 5.0);
 
   mission.exploration_phase_s = mission.mission_time_s;  // never left exploration
-  m = compute_metrics(world, mission, c.engine.gains.camera, {});
+  m = compute_metrics(world, mission, planner_camera(c.engine.camera), {});
   EXPECT_EQ(m.exploration_phase_frames, 5u);
   EXPECT_DOUBLE_EQ(m.nv_per_frame_pct_exploration_phase, m.nv_per_frame_pct);
   EXPECT_FALSE(m.nv_per_frame_pct_saliency_driven_phase.has_value());
@@ -243,7 +245,7 @@ TEST(MissionCompare, SummaryHoldsEveryRunAndLeavesOutPhasesARunDidNotHave) {
     EXPECT_DOUBLE_EQ(e["planning_ms.p95"]["mean"].get<double>(),
                      m["planning_ms"]["p95"].get<double>());
     const MissionConfig c = io::load_mission_config(run / "config.yaml");
-    EXPECT_DOUBLE_EQ(c.engine.perception.map.resolution_m, 0.4);  // sim.yaml
+    EXPECT_DOUBLE_EQ(c.engine.map.resolution_m, 0.4);  // sim.yaml
     const json& sd = e["nv_per_frame_pct_saliency_driven_phase"];
     if (m["nv_per_frame_pct_saliency_driven_phase"].is_null()) {
       EXPECT_TRUE(sd["mean"].is_null()) << sd;

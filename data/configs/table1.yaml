@@ -1,6 +1,7 @@
 # The paper's experiment parameters (Dang, Papachristos, Alexis, ICRA 2018, Table I).
-# These equal the library's defaults; this file spells them out so that variants can be made
-# by copying it. Format: io/include/vsep/io/mission_config.hpp.
+# These equal the library's defaults; this file spells them out. A variant lists only what it
+# changes and follows this file: --config table1.yaml --config mine.yaml (later files override
+# earlier ones). Format: io/include/vsep/io/mission_config.hpp.
 mission:
   endurance_s: 300          # mission time
   frame_rate_hz: 4          # camera / saliency rate of the released system

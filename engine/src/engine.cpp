@@ -8,25 +8,13 @@
 
 namespace vsep {
 
-void validate(const EngineConfig& c) {
-  validate(c.perception);
-  validate(c.gains);
-  validate(c.planner);
-  if (c.threads < 0) throw std::invalid_argument("EngineConfig: threads must be >= 0");
-  if (std::abs(c.gains.resolution_m - c.perception.map.resolution_m) > 1e-12)
-    throw std::invalid_argument(
-        "EngineConfig: gains.resolution_m must equal perception.map.resolution_m");
-  if (c.mission_start_s && !std::isfinite(*c.mission_start_s))
-    throw std::invalid_argument("EngineConfig: mission_start_s must be finite");
-}
-
 struct Engine::Impl {
-  explicit Impl(const EngineConfig& c)
+  Impl(const EngineConfig& c, const ModuleConfigs& m)
       : integrate_arena(c.threads == 0 ? tbb::task_arena::automatic : c.threads),
         plan_arena(c.threads == 0 ? tbb::task_arena::automatic : c.threads),
-        perception(c.perception),
-        evaluator(c.gains),
-        planner(c.planner),
+        perception(m.perception),
+        evaluator(m.gains),
+        planner(m.planner),
         mission_start(c.mission_start_s) {}
 
   // One arena per entry point, so that integrate() and plan() called from two threads do
@@ -45,8 +33,7 @@ struct Engine::Impl {
 };
 
 Engine::Engine(const EngineConfig& config) : config_(config) {
-  validate(config_);
-  impl_ = std::make_unique<Impl>(config_);
+  impl_ = std::make_unique<Impl>(config_, derive(config_));
 }
 
 Engine::~Engine() = default;

@@ -95,9 +95,11 @@ std::vector<VoxelKey> reachable_voxels(const sim::World& world, const VoxelGrid&
 
 std::vector<VoxelKey> observable_voxels(const sim::World& world, const MissionConfig& mission,
                                         const ObservableConfig& oc) {
-  GridConfig gc = mission.engine.perception.map;
-  gc.bounds = world.bounds();
-  sim::CameraConfig cam = mission.camera;
+  EngineConfig engine = mission.engine;
+  engine.map.bounds = world.bounds();
+  const ModuleConfigs modules = derive(engine);
+  const GridConfig& gc = modules.perception.map;
+  sim::CameraConfig cam = camera_config(mission);
   cam.render_scale = oc.render_scale;
   const sim::SimCamera camera(world, cam);
   // Collision-free lattice positions connected to the start (6-neighbour steps whose
@@ -141,7 +143,7 @@ std::vector<VoxelKey> observable_voxels(const sim::World& world, const MissionCo
   // Scans in parallel into one scratch grid per thread; a voxel is observable when any scan
   // knows it, and a union does not depend on the order, so the result is thread-count
   // independent.
-  const IntegrationConfig ic = mission.engine.perception.integration;
+  const IntegrationConfig& ic = modules.perception.integration;
   tbb::enumerable_thread_specific<VoxelGrid> scratch([&] { return VoxelGrid(gc); });
   tbb::parallel_for(std::size_t{0}, free_positions.size(), [&](std::size_t i) {
     VoxelGrid& grid = scratch.local();

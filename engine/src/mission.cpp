@@ -6,27 +6,44 @@
 
 namespace vsep {
 
+sim::CameraConfig camera_config(const MissionConfig& c) {
+  sim::CameraConfig cam;
+  cam.intrinsics = c.engine.camera.intrinsics;
+  cam.render_scale = c.engine.camera.frame_scale;
+  cam.pitch_down_rad = c.engine.camera.pitch_down_rad;
+  cam.render = c.render;
+  cam.saliency_source = c.saliency_source;
+  return cam;
+}
+
 void validate(const MissionConfig& c) {
-  c.camera.validate();
-  if (!(c.frame_rate_hz > 0.0) || !std::isfinite(c.frame_rate_hz)) throw std::invalid_argument("MissionConfig: frame_rate_hz must be > 0");
-  if (!(c.stall_hover_s > 0.0)) throw std::invalid_argument("MissionConfig: stall_hover_s must be > 0");
+  camera_config(c).validate();
+  if (!(c.frame_rate_hz > 0.0) || !std::isfinite(c.frame_rate_hz))
+    throw std::invalid_argument("MissionConfig: frame_rate_hz must be > 0");
+  if (!(c.stall_hover_s > 0.0))
+    throw std::invalid_argument("MissionConfig: stall_hover_s must be > 0");
   if (c.max_stalls < 1) throw std::invalid_argument("MissionConfig: max_stalls must be >= 1");
-  if (c.keep_saliency_every < 0) throw std::invalid_argument("MissionConfig: keep_saliency_every must be >= 0");
+  if (c.keep_saliency_every < 0)
+    throw std::invalid_argument("MissionConfig: keep_saliency_every must be >= 0");
 }
 
 const char* to_string(MissionEnd e) {
   switch (e) {
-    case MissionEnd::kEnduranceSpent: return "endurance spent";
-    case MissionEnd::kExplorationDone: return "exploration done";
-    case MissionEnd::kSaliencyDone: return "saliency-driven phase complete";
-    case MissionEnd::kStalled: return "stalled (no path)";
+    case MissionEnd::kEnduranceSpent:
+      return "endurance spent";
+    case MissionEnd::kExplorationDone:
+      return "exploration done";
+    case MissionEnd::kSaliencyDone:
+      return "saliency-driven phase complete";
+    case MissionEnd::kStalled:
+      return "stalled (no path)";
   }
   return "?";
 }
 
-Mission::Mission(const sim::World& world, const MissionConfig& config) : world_(world), config_(config) {
-  config_.engine.perception.map.bounds = world.bounds();
-  config_.engine.perception.render_scale = config_.camera.render_scale;
+Mission::Mission(const sim::World& world, const MissionConfig& config)
+    : world_(world), config_(config) {
+  config_.engine.map.bounds = world.bounds();
   config_.engine.mission_start_s = 0.0;
   validate(config_);
   validate(config_.engine);
@@ -36,7 +53,8 @@ namespace {
 
 /// The waypoints of `path` (path[0] is the current state) that fit into `budget_s` of
 /// flight; the last one is cut short on its segment when the budget ends inside it.
-std::vector<State4> truncate(const std::vector<State4>& path, double budget_s, const MotionLimits& m) {
+std::vector<State4> truncate(const std::vector<State4>& path, double budget_s,
+                             const MotionLimits& m) {
   std::vector<State4> out;
   for (std::size_t i = 1; i < path.size() && budget_s > 0.0; ++i) {
     const double t = travel_time_s(path[i - 1], path[i], m);
@@ -57,7 +75,7 @@ MissionResult Mission::run(const MissionProgress& progress) {
   const auto wall0 = std::chrono::steady_clock::now();
   const double endurance = config_.engine.planner.endurance_s;
   Engine engine(config_.engine);
-  sim::SimCamera camera(world_, config_.camera);
+  sim::SimCamera camera(world_, camera_config(config_));
   sim::RobotConfig robot_config;
   robot_config.limits = config_.engine.planner.motion;
   robot_config.frame_rate_hz = config_.frame_rate_hz;
@@ -78,17 +96,20 @@ MissionResult Mission::run(const MissionProgress& progress) {
     rec.status = r.status;
     rec.timings = r.timings;
     out.frames.push_back(rec);
-    if (config_.keep_saliency_every > 0 && (out.frames.size() - 1) % static_cast<std::size_t>(config_.keep_saliency_every) == 0) {
+    if (config_.keep_saliency_every > 0 &&
+        (out.frames.size() - 1) % static_cast<std::size_t>(config_.keep_saliency_every) == 0) {
       out.saliency_images.push_back(engine.last_saliency());
       out.saliency_frame_index.push_back(out.frames.size() - 1);
     }
   };
   auto fly = [&](const std::vector<State4>& waypoints) {
-    const std::vector<State4> cut = truncate([&] {
-      std::vector<State4> p{robot.state()};
-      p.insert(p.end(), waypoints.begin(), waypoints.end());
-      return p;
-    }(), endurance - robot.time_s(), robot_config.limits);
+    const std::vector<State4> cut = truncate(
+        [&] {
+          std::vector<State4> p{robot.state()};
+          p.insert(p.end(), waypoints.begin(), waypoints.end());
+          return p;
+        }(),
+        endurance - robot.time_s(), robot_config.limits);
     for (const State4& w : cut) {
       out.path_length_m += (w.position - last.position).norm();
       last = w;
@@ -99,7 +120,8 @@ MissionResult Mission::run(const MissionProgress& progress) {
   if (config_.initial_turn) {
     std::vector<State4> turn;
     for (int q = 1; q <= 4; ++q)
-      turn.push_back({world_.start().position, wrap_angle(world_.start().yaw_rad + q * 0.5 * std::numbers::pi)});
+      turn.push_back({world_.start().position,
+                      wrap_angle(world_.start().yaw_rad + q * 0.5 * std::numbers::pi)});
     fly(turn);
   } else {
     (void)robot.hover(1e-9, sink);  // the frame at t = 0
@@ -155,7 +177,8 @@ MissionResult Mission::run(const MissionProgress& progress) {
     fly(std::vector<State4>(r.path.begin() + 1, r.path.end()));
   }
   out.mission_time_s = robot.time_s();
-  if (!exploration_over && out.end != MissionEnd::kExplorationDone) out.exploration_phase_s = out.mission_time_s;
+  if (!exploration_over && out.end != MissionEnd::kExplorationDone)
+    out.exploration_phase_s = out.mission_time_s;
   out.saliency_driven_phase_s = out.mission_time_s - out.exploration_phase_s;
   out.map = engine.map_snapshot();
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -1,4 +1,4 @@
-// vsep compare --scenes FILE... --planners vsep nbvp --seeds 5 --out DIR [--config FILE]
+// vsep compare --scenes FILE... --planners vsep nbvp --seeds 5 --out DIR [--config FILE ...]
 //              [--set key.path=value ...]
 //
 // Every (scene, planner, seed) mission, several at a time (one core each), then
@@ -45,8 +45,8 @@ struct CompareOptions {
   int seeds = 5;
   uint64_t first_seed = 1;
   std::string out = "vsep_compare";
-  std::string config;
-  std::vector<std::string> sets;  // --set key.path=value over the config
+  std::vector<std::string> configs;  // --config, in order: later files override earlier ones
+  std::vector<std::string> sets;     // --set key.path=value over the config
   std::string protocol = "paired";
   double vsep_time_ratio = 4.0 / 3.0;
   int jobs = 0;  // 0: one per core
@@ -124,8 +124,7 @@ int run_compare(const CompareOptions& o) {
   const auto wall0 = std::chrono::steady_clock::now();
   const int jobs =
       o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const MissionConfig base = io::apply_overrides(
-      o.config.empty() ? MissionConfig{} : io::load_mission_config(o.config), o.sets);
+  const MissionConfig base = io::load_mission_configs(o.configs, o.sets);
   std::vector<sim::SceneSpec> specs;
   std::vector<std::unique_ptr<sim::World>> worlds;
   for (const std::string& s : o.scenes) {
@@ -214,7 +213,7 @@ int run_compare(const CompareOptions& o) {
   json summary;
   summary["protocol"] = paired ? "paired" : "fixed";
   summary["vsep_time_ratio"] = paired ? o.vsep_time_ratio : 0.0;
-  summary["config"] = o.config.empty() ? "defaults (Table I)" : o.config;
+  summary["config"] = o.configs.empty() ? std::string("defaults (Table I)") : join(o.configs);
   summary["set"] = o.sets;
   summary["seeds"] = o.seeds;
   summary["first_seed"] = o.first_seed;
@@ -370,7 +369,9 @@ void add_compare(CLI::App& app, Runner& run) {
   cmd->add_option("--first-seed", o->first_seed, "seeds are first-seed, first-seed + 1, ...")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "output directory")->capture_default_str();
-  cmd->add_option("--config", o->config, "mission config (data/configs/*.yaml)")
+  cmd->add_option("--config", o->configs,
+                  "mission config (data/configs/*.yaml); repeatable, later files override "
+                  "earlier ones")
       ->check(CLI::ExistingFile);
   cmd->add_option("--set", o->sets,
                   "override a config value, key.path=value as in a config file "

@@ -1,4 +1,4 @@
-// vsep run --scene FILE --planner vsep|nbvp --seed N --out DIR [--config FILE]
+// vsep run --scene FILE --planner vsep|nbvp --seed N --out DIR [--config FILE ...]
 //          [--set key.path=value ...] [--duration S]
 //
 // Flies one simulated mission and writes DIR/metrics.json, trajectory.csv, iterations.csv,
@@ -26,9 +26,9 @@ struct RunOptions {
   std::string planner = "vsep";
   uint64_t seed = 1;
   std::string out = "vsep_run";
-  std::string config;
-  std::vector<std::string> sets;  // --set key.path=value over the config
-  double duration_s = 0.0;        // 0: the config's endurance
+  std::vector<std::string> configs;  // --config, in order: later files override earlier ones
+  std::vector<std::string> sets;     // --set key.path=value over the config
+  double duration_s = 0.0;           // 0: the config's endurance
   int threads = 0;
   int saliency_frames = 4;
   bool quiet = false;
@@ -46,8 +46,7 @@ int run_mission(const RunOptions& o) {
   run.saliency_frames = o.saliency_frames;
   run.progress = !o.quiet;
   MissionConfig& c = run.config;
-  c = io::apply_overrides(o.config.empty() ? MissionConfig{} : io::load_mission_config(o.config),
-                          o.sets);
+  c = io::load_mission_configs(o.configs, o.sets);
   c.engine.planner.mode = o.planner == "nbvp" ? PlannerMode::kNbvp : PlannerMode::kVsep;
   c.engine.planner.seed = o.seed;
   c.engine.threads = o.threads;
@@ -57,7 +56,7 @@ int run_mission(const RunOptions& o) {
       stderr, "vsep run: scene %s (%s), planner %s, seed %llu, endurance %.0f s, r %.2f m%s%s\n",
       spec.name.c_str(), o.scene.c_str(), o.planner.c_str(),
       static_cast<unsigned long long>(o.seed), c.engine.planner.endurance_s,
-      c.engine.perception.map.resolution_m, o.config.empty() ? "" : ", config ", o.config.c_str());
+      c.engine.map.resolution_m, o.configs.empty() ? "" : ", config ", join(o.configs).c_str());
   for (const std::string& set : o.sets)
     std::fprintf(stderr, "  --set %s\n", set.c_str());
   std::fprintf(stderr, "  the observable volume of the scene (for the explored share)...\n");
@@ -88,7 +87,9 @@ void add_run(CLI::App& app, Runner& run) {
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "random seed")->capture_default_str();
   cmd->add_option("--out", o->out, "output directory")->capture_default_str();
-  cmd->add_option("--config", o->config, "mission config (data/configs/table1.yaml, sim.yaml)")
+  cmd->add_option("--config", o->configs,
+                  "mission config (data/configs/table1.yaml, sim.yaml); repeatable, later files "
+                  "override earlier ones (e.g. --config sim.yaml --config sim_best_yaw.yaml)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--set", o->sets,
                   "override a config value, key.path=value as in a config file "

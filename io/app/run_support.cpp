@@ -29,6 +29,13 @@ void write_png(const fs::path& p, const cv::Mat& img) {
 
 }  // namespace
 
+std::string join(const std::vector<std::string>& parts) {
+  std::string out;
+  for (const std::string& p : parts)
+    out += (out.empty() ? "" : ", ") + p;
+  return out;
+}
+
 void print_metrics(const MissionMetrics& m, std::size_t observable_voxels) {
   std::printf("mission time %.1f s, %zu camera frames, %zu planning iterations, path %.1f m\n",
               m.mission_time_s, m.camera_frames, m.iterations, m.path_length_m);
@@ -186,7 +193,7 @@ RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observab
   });
   if (spec.progress) std::fprintf(stderr, "\n");
   RunOutcome out;
-  out.metrics = compute_metrics(*spec.world, r, c.engine.gains.camera, observable);
+  out.metrics = compute_metrics(*spec.world, r, planner_camera(c.engine.camera), observable);
   const io::RunIdentity id{spec.scene_name, spec.scene_file, spec.planner, c.engine.planner.seed};
   out.json = io::metrics_to_json(id, r, out.metrics);
   out.written = io::write_mission_report(spec.out, id, c, r, out.metrics);

@@ -15,6 +15,9 @@ namespace vsep::cli {
 
 void print_metrics(const MissionMetrics& m, std::size_t observable_voxels);
 
+/// The strings separated by ", " (e.g. the --config files, for messages and summaries).
+[[nodiscard]] std::string join(const std::vector<std::string>& parts);
+
 /// Writes into `dir`: map_top.png (the final map from above, voxel colours of the paper's
 /// Fig. 6 — salient orange, inhibited green, normal blue, shaded by height; known free space
 /// light grey, unknown dark — with the flown path, start and planning iterations), map.png

@@ -55,7 +55,7 @@ class Reader : public detail::YamlReader<ConfigFileError> {
     expect_map(n, p,
                {"width", "height", "fx", "fy", "cx", "cy", "render_scale", "pitch_down_deg",
                 "fov_deg", "sensor_range_m", "planner_range_m"});
-    PinholeIntrinsics& K = c.camera.intrinsics;
+    PinholeIntrinsics& K = c.engine.camera.intrinsics;
     opt(n, p, "width", [&](const auto& v, const auto& q) { K.width = integer(v, q, 1, 16384); });
     opt(n, p, "height", [&](const auto& v, const auto& q) { K.height = integer(v, q, 1, 16384); });
     opt(n, p, "fx", [&](const auto& v, const auto& q) { K.fx = positive(v, q); });
@@ -65,34 +65,31 @@ class Reader : public detail::YamlReader<ConfigFileError> {
     opt(n, p, "render_scale", [&](const auto& v, const auto& q) {
       const double s = positive(v, q);
       if (s > 1.0) fail(v, q, "must be in (0, 1] (got " + v.Scalar() + ")");
-      c.camera.render_scale = s;
+      c.engine.camera.frame_scale = s;
     });
     opt(n, p, "pitch_down_deg", [&](const auto& v, const auto& q) {
       const double d = number(v, q);
       if (d < -90.0 || d > 90.0) fail(v, q, "must be in [-90, 90] (got " + v.Scalar() + ")");
-      c.camera.pitch_down_rad = d * kDeg;
+      c.engine.camera.pitch_down_rad = d * kDeg;
     });
     opt(n, p, "fov_deg", [&](const auto& v, const auto& q) {
       const auto f = numbers(v, q, 2);
       for (double a : f)
         if (!(a > 0.0 && a <= 170.0)) fail(v, q, "angles must be in (0, 170]");
-      c.engine.gains.camera.fov_vertical_rad = f[0] * kDeg;
-      c.engine.gains.camera.fov_horizontal_rad = f[1] * kDeg;
+      c.engine.camera.fov_vertical_rad = f[0] * kDeg;
+      c.engine.camera.fov_horizontal_rad = f[1] * kDeg;
     });
-    opt(n, p, "sensor_range_m", [&](const auto& v, const auto& q) {
-      const double d = positive(v, q);
-      c.engine.perception.integration.max_range_m = d;
-      c.engine.perception.saliency_mapping.max_range_m = d;
-    });
+    opt(n, p, "sensor_range_m",
+        [&](const auto& v, const auto& q) { c.engine.camera.sensor_range_m = positive(v, q); });
     opt(n, p, "planner_range_m",
-        [&](const auto& v, const auto& q) { c.engine.gains.camera.max_range_m = positive(v, q); });
+        [&](const auto& v, const auto& q) { c.engine.camera.planner_range_m = positive(v, q); });
   }
 
   void map(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
     expect_map(n, p,
                {"resolution_m", "margin_m", "prob_hit", "prob_miss", "clamp_min", "clamp_max",
                 "occupied_threshold"});
-    GridConfig& g = c.engine.perception.map;
+    GridConfig& g = c.engine.map;
     opt(n, p, "resolution_m",
         [&](const auto& v, const auto& q) { g.resolution_m = positive(v, q); });
     opt(n, p, "margin_m", [&](const auto& v, const auto& q) { g.margin_m = non_negative(v, q); });
@@ -114,7 +111,7 @@ class Reader : public detail::YamlReader<ConfigFileError> {
     expect_map(n, p,
                {"gamma", "threshold", "ior_threshold", "beta", "ior_clock", "pixel_stride",
                 "processing_scale", "keep_top_fraction", "source"});
-    SaliencyMappingConfig& m = c.engine.perception.saliency_mapping;
+    SaliencySpec& m = c.engine.saliency;
     opt(n, p, "gamma",
         [&](const auto& v, const auto& q) { m.gamma = static_cast<float>(fraction(v, q)); });
     auto value255 = [&](float& out) {
@@ -124,34 +121,33 @@ class Reader : public detail::YamlReader<ConfigFileError> {
         out = static_cast<float>(x);
       };
     };
-    opt(n, p, "threshold", value255(m.s_thres));
-    opt(n, p, "ior_threshold", value255(m.s_ior));
+    opt(n, p, "threshold", value255(m.threshold));
+    opt(n, p, "ior_threshold", value255(m.ior_threshold));
     opt(n, p, "beta", [&](const auto& v, const auto& q) { m.beta = non_negative(v, q); });
     opt(n, p, "ior_clock", [&](const auto& v, const auto& q) {
       const std::string s = string(v, q);
       if (s == "saliency_frames")
-        m.clock_unit = IorClockUnit::kSaliencyFrames;
+        m.ior_clock = IorClockUnit::kSaliencyFrames;
       else if (s == "seconds")
-        m.clock_unit = IorClockUnit::kSeconds;
+        m.ior_clock = IorClockUnit::kSeconds;
       else
         fail(v, q, "expected saliency_frames or seconds (got '" + s + "')");
     });
     opt(n, p, "pixel_stride",
-        [&](const auto& v, const auto& q) { m.full_res_pixel_stride = integer(v, q, 1, 1024); });
+        [&](const auto& v, const auto& q) { m.pixel_stride = integer(v, q, 1, 1024); });
     opt(n, p, "processing_scale", [&](const auto& v, const auto& q) {
       const double s = positive(v, q);
       if (s > 1.0) fail(v, q, "must be in (0, 1] (got " + v.Scalar() + ")");
-      c.engine.perception.saliency.processing_scale = s;
+      m.model.processing_scale = s;
     });
-    opt(n, p, "keep_top_fraction", [&](const auto& v, const auto& q) {
-      c.engine.perception.saliency.keep_top_fraction = fraction(v, q);
-    });
+    opt(n, p, "keep_top_fraction",
+        [&](const auto& v, const auto& q) { m.model.keep_top_fraction = fraction(v, q); });
     opt(n, p, "source", [&](const auto& v, const auto& q) {
       const std::string s = string(v, q);
       if (s == "model")
-        c.camera.saliency_source = sim::SaliencySource::kModel;
+        c.saliency_source = sim::SaliencySource::kModel;
       else if (s == "scene_labels")
-        c.camera.saliency_source = sim::SaliencySource::kSceneLabels;
+        c.saliency_source = sim::SaliencySource::kSceneLabels;
       else
         fail(v, q, "expected model or scene_labels (got '" + s + "')");
     });
@@ -253,23 +249,12 @@ class Reader : public detail::YamlReader<ConfigFileError> {
   }
 };
 
-/// The values that exist once in the file but several times in the structs.
-void tie(MissionConfig& c) {
-  c.engine.gains.camera.pitch_down_rad = c.camera.pitch_down_rad;
-  c.engine.gains.fx = c.camera.intrinsics.fx;
-  c.engine.gains.fy = c.camera.intrinsics.fy;
-  c.engine.gains.resolution_m = c.engine.perception.map.resolution_m;
-}
-
 /// `root` (a whole config document) over `base`; errors name `source`.
 MissionConfig read(const YAML::Node& root, const std::filesystem::path& source,
                    const MissionConfig& base, bool with_marks) {
   const Reader r(source, with_marks);
   MissionConfig c = base;
-  if (root.IsNull()) {
-    tie(c);
-    return c;
-  }
+  if (root.IsNull()) return c;
   r.expect_map(root, "", {"mission", "camera", "map", "saliency", "gains", "planner"});
   r.opt(root, "", "mission", [&](const auto& n, const auto& p) { r.mission(n, p, c); });
   r.opt(root, "", "camera", [&](const auto& n, const auto& p) { r.camera(n, p, c); });
@@ -277,13 +262,9 @@ MissionConfig read(const YAML::Node& root, const std::filesystem::path& source,
   r.opt(root, "", "saliency", [&](const auto& n, const auto& p) { r.saliency(n, p, c); });
   r.opt(root, "", "gains", [&](const auto& n, const auto& p) { r.gains(n, p, c); });
   r.opt(root, "", "planner", [&](const auto& n, const auto& p) { r.planner(n, p, c); });
-  tie(c);
-  try {  // the scene supplies the bounds, so the map part is checked when a mission starts
+  try {  // the scene supplies the bounds, so they are checked when a mission starts
     validate(c);
-    validate(c.engine.planner);
-    validate(c.engine.gains);
-    validate(c.engine.perception.saliency);
-    validate(c.engine.perception.saliency_mapping);
+    validate_parameters(c.engine);
   } catch (const std::invalid_argument& e) {
     throw ConfigFileError(source.string() + ": inconsistent configuration: " + e.what());
   }
@@ -303,6 +284,15 @@ MissionConfig load_mission_config(const std::filesystem::path& file, const Missi
                           std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
   }
   return read(root, file, base, true);
+}
+
+MissionConfig load_mission_configs(const std::vector<std::string>& files,
+                                   const std::vector<std::string>& sets,
+                                   const MissionConfig& base) {
+  MissionConfig c = base;
+  for (const std::string& f : files)
+    c = load_mission_config(f, c);
+  return apply_overrides(c, sets);
 }
 
 MissionConfig apply_overrides(const MissionConfig& base, const std::vector<std::string>& sets) {
@@ -351,10 +341,10 @@ std::string to_yaml(const MissionConfig& c) {
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e.SetFloatPrecision(9);
-  const auto& K = c.camera.intrinsics;
+  const auto& K = c.engine.camera.intrinsics;
   const auto& pc = c.engine.planner;
-  const auto& sm = c.engine.perception.saliency_mapping;
-  const auto& occ = c.engine.perception.map.occupancy;
+  const auto& sm = c.engine.saliency;
+  const auto& occ = c.engine.map.occupancy;
   e << YAML::BeginMap;
   e << YAML::Key << "mission" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "endurance_s" << YAML::Value << pc.endurance_s;
@@ -370,17 +360,17 @@ std::string to_yaml(const MissionConfig& c) {
   e << YAML::Key << "fy" << YAML::Value << K.fy;
   e << YAML::Key << "cx" << YAML::Value << K.cx;
   e << YAML::Key << "cy" << YAML::Value << K.cy;
-  e << YAML::Key << "render_scale" << YAML::Value << c.camera.render_scale;
-  e << YAML::Key << "pitch_down_deg" << YAML::Value << c.camera.pitch_down_rad / kDeg;
+  e << YAML::Key << "render_scale" << YAML::Value << c.engine.camera.frame_scale;
+  e << YAML::Key << "pitch_down_deg" << YAML::Value << c.engine.camera.pitch_down_rad / kDeg;
   e << YAML::Key << "fov_deg" << YAML::Value << YAML::Flow << YAML::BeginSeq
-    << c.engine.gains.camera.fov_vertical_rad / kDeg
-    << c.engine.gains.camera.fov_horizontal_rad / kDeg << YAML::EndSeq;
-  e << YAML::Key << "sensor_range_m" << YAML::Value << c.engine.perception.integration.max_range_m;
-  e << YAML::Key << "planner_range_m" << YAML::Value << c.engine.gains.camera.max_range_m;
+    << c.engine.camera.fov_vertical_rad / kDeg << c.engine.camera.fov_horizontal_rad / kDeg
+    << YAML::EndSeq;
+  e << YAML::Key << "sensor_range_m" << YAML::Value << c.engine.camera.sensor_range_m;
+  e << YAML::Key << "planner_range_m" << YAML::Value << c.engine.camera.planner_range_m;
   e << YAML::EndMap;
   e << YAML::Key << "map" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "resolution_m" << YAML::Value << c.engine.perception.map.resolution_m;
-  e << YAML::Key << "margin_m" << YAML::Value << c.engine.perception.map.margin_m;
+  e << YAML::Key << "resolution_m" << YAML::Value << c.engine.map.resolution_m;
+  e << YAML::Key << "margin_m" << YAML::Value << c.engine.map.margin_m;
   e << YAML::Key << "prob_hit" << YAML::Value << occ.prob_hit;
   e << YAML::Key << "prob_miss" << YAML::Value << occ.prob_miss;
   e << YAML::Key << "clamp_min" << YAML::Value << occ.clamp_min;
@@ -389,17 +379,15 @@ std::string to_yaml(const MissionConfig& c) {
   e << YAML::EndMap;
   e << YAML::Key << "saliency" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "gamma" << YAML::Value << sm.gamma;
-  e << YAML::Key << "threshold" << YAML::Value << sm.s_thres;
-  e << YAML::Key << "ior_threshold" << YAML::Value << sm.s_ior;
+  e << YAML::Key << "threshold" << YAML::Value << sm.threshold;
+  e << YAML::Key << "ior_threshold" << YAML::Value << sm.ior_threshold;
   e << YAML::Key << "beta" << YAML::Value << sm.beta;
   e << YAML::Key << "ior_clock" << YAML::Value
-    << (sm.clock_unit == IorClockUnit::kSeconds ? "seconds" : "saliency_frames");
-  e << YAML::Key << "pixel_stride" << YAML::Value << sm.full_res_pixel_stride;
-  e << YAML::Key << "processing_scale" << YAML::Value
-    << c.engine.perception.saliency.processing_scale;
-  e << YAML::Key << "keep_top_fraction" << YAML::Value
-    << c.engine.perception.saliency.keep_top_fraction;
-  e << YAML::Key << "source" << YAML::Value << sim::to_string(c.camera.saliency_source);
+    << (sm.ior_clock == IorClockUnit::kSeconds ? "seconds" : "saliency_frames");
+  e << YAML::Key << "pixel_stride" << YAML::Value << sm.pixel_stride;
+  e << YAML::Key << "processing_scale" << YAML::Value << sm.model.processing_scale;
+  e << YAML::Key << "keep_top_fraction" << YAML::Value << sm.model.keep_top_fraction;
+  e << YAML::Key << "source" << YAML::Value << sim::to_string(c.saliency_source);
   e << YAML::EndMap;
   e << YAML::Key << "gains" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "tau" << YAML::Value << c.engine.gains.tau;

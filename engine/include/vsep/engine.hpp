@@ -9,7 +9,7 @@
 // iteration (planner/planner.hpp) on a consistent view of the map and returns within a few
 // milliseconds of the deadline with the best admissible result found so far. Neither
 // throws: every outcome is a status (FrameStatus, PlanStatus). Only the constructor throws
-// (std::invalid_argument for a bad config).
+// (std::invalid_argument naming the EngineConfig field; config.hpp).
 //
 // Thread safety: one thread may call integrate() while another calls plan(). The map is
 // guarded by a mutex that integrate() holds while it changes the map; plan() holds it only
@@ -28,26 +28,12 @@
 #include <mutex>
 #include <optional>
 
+#include "vsep/engine/config.hpp"
 #include "vsep/engine/frame.hpp"
 #include "vsep/engine/perception.hpp"
 #include "vsep/engine/planner/planner.hpp"
-#include "vsep/kernels/gains.hpp"
 
 namespace vsep {
-
-struct EngineConfig {
-  PerceptionConfig perception;
-  GainConfig gains;
-  PlannerConfig planner;
-  int threads = 0;  // 0: one per hardware thread
-  /// Mission start on the stamps' clock; unset: the stamp of the first frame integrated (or
-  /// of the first plan request, whichever comes first).
-  std::optional<double> mission_start_s;
-};
-
-/// Throws std::invalid_argument naming the field (also checks that the parts agree, e.g.
-/// the gain kernels' resolution equals the map's).
-void validate(const EngineConfig& c);
 
 struct PlanRequest {
   State4 state;          // the robot now

@@ -30,8 +30,11 @@
 namespace vsep {
 
 struct MissionConfig {
-  EngineConfig engine;  // perception.map.bounds is taken from the scene
-  sim::CameraConfig camera;
+  /// The engine; its map.bounds are taken from the scene, its camera is also the simulated
+  /// camera (intrinsics, pitch, frame scale = the render scale).
+  EngineConfig engine;
+  RenderConfig render;  // the simulator's renderer: its own depth range, light, noise
+  sim::SaliencySource saliency_source = sim::SaliencySource::kModel;
   double frame_rate_hz = 4.0;  // camera frames (RGB-D and saliency), as the released system
   bool initial_turn = true;
   double stall_hover_s = 1.0;  // hover this long after an iteration without a path
@@ -40,8 +43,13 @@ struct MissionConfig {
   int keep_saliency_every = 0;
 };
 
-/// Throws std::invalid_argument naming the field.
+/// Throws std::invalid_argument naming the field (the mission's own fields and the
+/// simulated camera; the engine's are validate(EngineConfig)'s).
 void validate(const MissionConfig& c);
+
+/// The simulated camera of a mission: engine.camera's intrinsics, pitch and frame scale,
+/// with the mission's renderer and saliency source.
+[[nodiscard]] sim::CameraConfig camera_config(const MissionConfig& c);
 
 enum class MissionEnd : uint8_t { kEnduranceSpent = 0, kExplorationDone, kSaliencyDone, kStalled };
 [[nodiscard]] const char* to_string(MissionEnd e);
@@ -76,7 +84,7 @@ struct MissionResult {
   MissionEnd end = MissionEnd::kEnduranceSpent;
   double mission_time_s = 0.0;
   double path_length_m = 0.0;
-  double exploration_phase_s = 0.0;    // simulated time until exploration was done
+  double exploration_phase_s = 0.0;  // simulated time until exploration was done
   double saliency_driven_phase_s = 0.0;
   std::vector<FrameRecord> frames;
   std::vector<IterationRecord> iterations;

@@ -25,11 +25,13 @@
 //                       budget {mode: adaptive|fixed_ratio, nu, zeta_max, fixed_ratio}},
 //             saliency_driven {start_explored_fraction, n_max, edge_length_m, yaw_candidates}
 //
-// One quantity has one key: the camera's pitch, FoV and focal lengths feed the simulator,
-// the gain kernels and eq. (11) alike; the map resolution feeds the grid and the gains; the
-// sensor range feeds depth integration and saliency projection. Unknown or duplicate keys,
-// wrong types and out-of-range values fail with ConfigFileError naming file:line:column and
-// the key path; the result is then validated as a whole (validate(MissionConfig)).
+// One quantity has one key and one field of EngineConfig (vsep/engine/config.hpp), which
+// derive() hands to every module that needs it: the camera's pitch, FoV and focal lengths
+// feed the simulator, the gain kernels and eq. (11) alike; the map resolution feeds the grid
+// and the gains; the sensor range feeds depth integration and saliency projection. Unknown or
+// duplicate keys, wrong types and out-of-range values fail with ConfigFileError naming
+// file:line:column and the key path; the result is then validated as a whole
+// (validate(MissionConfig)).
 
 #include <filesystem>
 #include <stdexcept>
@@ -48,6 +50,13 @@ class ConfigFileError : public std::runtime_error {
 /// Reads `file` over `base`. Throws ConfigFileError.
 [[nodiscard]] MissionConfig load_mission_config(const std::filesystem::path& file,
                                                 const MissionConfig& base = {});
+
+/// `files` in order over `base`, each read over the result of those before it (later files
+/// override earlier ones: a preset and the deltas over it, as `--config` takes them), then
+/// `sets` over that (apply_overrides). Throws ConfigFileError naming the file or the --set.
+[[nodiscard]] MissionConfig load_mission_configs(const std::vector<std::string>& files,
+                                                 const std::vector<std::string>& sets,
+                                                 const MissionConfig& base = {});
 
 /// `base` with `key.path=value` overrides (the command line's --set), e.g.
 /// "planner.saliency.n_max=300", "camera.fov_deg=[60, 90]", "saliency.ior_clock=seconds":
