@@ -57,8 +57,10 @@ find_package(tinyobjloader REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(octomap REQUIRED)
 
+# The layers, each after the ones it uses (dependencies point one way: io -> sim -> engine -> kernels).
 add_subdirectory(kernels)
 add_subdirectory(engine)
+add_subdirectory(engine/sim)
 add_subdirectory(io)
 
 if(VSEP_BUILD_TESTS OR VSEP_BUILD_BENCH)

@@ -16,8 +16,8 @@
 #include <numbers>
 #include <string>
 
-#include "vsep/engine/sim/camera.hpp"
 #include "vsep/io/scene_file.hpp"
+#include "vsep/sim/camera.hpp"
 
 namespace vsep {
 namespace {

@@ -13,12 +13,6 @@ target_sources(vsep_engine PRIVATE
   src/planner/planner.cpp
   src/perception.cpp
   src/engine.cpp
-  src/mission.cpp
-  src/metrics.cpp
-  src/sim/texture.cpp
-  src/sim/world.cpp
-  src/sim/camera.cpp
-  src/sim/robot.cpp
 )
 target_include_directories(vsep_engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -13,7 +13,7 @@ target_include_directories(vsep_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(vsep_io
-  PUBLIC vsep::engine vsep::opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json
+  PUBLIC vsep::sim vsep::opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE tinyobjloader::tinyobjloader)
 vsep_set_warnings(vsep_io)
 

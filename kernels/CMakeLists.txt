@@ -12,8 +12,6 @@ target_sources(vsep_kernels PRIVATE
   src/map_scene_user.cpp
   src/saliency_projection.cpp
   src/inhibition.cpp
-  src/world_scene.cpp
-  src/render.cpp
   src/frustum.cpp
   src/ray_set.cpp
   src/gains.cpp

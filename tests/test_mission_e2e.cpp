@@ -14,11 +14,11 @@
 #include <string>
 
 #include "support/test_paths.hpp"
-#include "vsep/engine/metrics.hpp"
 #include "vsep/io/map_file.hpp"
 #include "vsep/io/mission_config.hpp"
 #include "vsep/io/mission_report.hpp"
 #include "vsep/io/scene_file.hpp"
+#include "vsep/sim/metrics.hpp"
 
 namespace vsep {
 namespace {

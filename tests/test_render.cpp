@@ -8,8 +8,8 @@
 #include <numbers>
 #include <opencv2/core.hpp>
 
-#include "vsep/engine/sim/camera.hpp"
-#include "vsep/kernels/render.hpp"
+#include "vsep/sim/camera.hpp"
+#include "vsep/sim/render.hpp"
 
 namespace vsep {
 namespace {

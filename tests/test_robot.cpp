@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "vsep/engine/motion.hpp"
-#include "vsep/engine/sim/robot.hpp"
+#include "vsep/sim/robot.hpp"
 
 namespace vsep {
 namespace {

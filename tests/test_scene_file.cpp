@@ -7,8 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "support/test_paths.hpp"
-#include "vsep/engine/sim/world.hpp"
 #include "vsep/io/scene_file.hpp"
+#include "vsep/sim/world.hpp"
 
 namespace vsep {
 namespace {

@@ -9,8 +9,8 @@
 #include <opencv2/core.hpp>
 
 #include "support/test_paths.hpp"
-#include "vsep/engine/sim/camera.hpp"
 #include "vsep/io/scene_file.hpp"
+#include "vsep/sim/camera.hpp"
 
 namespace vsep {
 namespace {

@@ -7,9 +7,9 @@
 #include <opencv2/core.hpp>
 #include <random>
 
-#include "vsep/engine/sim/camera.hpp"
-#include "vsep/engine/sim/texture.hpp"
-#include "vsep/engine/sim/world.hpp"
+#include "vsep/sim/camera.hpp"
+#include "vsep/sim/texture.hpp"
+#include "vsep/sim/world.hpp"
 
 namespace vsep::sim {
 namespace {

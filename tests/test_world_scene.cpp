@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "vsep/kernels/world_scene.hpp"
+#include "vsep/sim/world_scene.hpp"
 
 namespace vsep {
 namespace {

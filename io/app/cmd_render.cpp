@@ -11,10 +11,10 @@
 #include <string>
 
 #include "commands.hpp"
-#include "vsep/engine/sim/camera.hpp"
-#include "vsep/engine/sim/world.hpp"
 #include "vsep/io/scene_file.hpp"
 #include "vsep/kernels/saliency.hpp"
+#include "vsep/sim/camera.hpp"
+#include "vsep/sim/world.hpp"
 
 namespace vsep::cli {
 namespace {

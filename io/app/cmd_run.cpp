@@ -11,10 +11,10 @@
 
 #include "commands.hpp"
 #include "run_support.hpp"
-#include "vsep/engine/metrics.hpp"
-#include "vsep/engine/mission.hpp"
 #include "vsep/io/mission_config.hpp"
 #include "vsep/io/scene_file.hpp"
+#include "vsep/sim/metrics.hpp"
+#include "vsep/sim/mission.hpp"
 
 namespace vsep::cli {
 namespace {

@@ -13,9 +13,9 @@
 #include <string>
 
 #include "commands.hpp"
-#include "vsep/engine/sim/world.hpp"
 #include "vsep/io/scene_file.hpp"
-#include "vsep/kernels/render.hpp"
+#include "vsep/sim/render.hpp"
+#include "vsep/sim/world.hpp"
 
 namespace vsep::cli {
 namespace {

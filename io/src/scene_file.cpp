@@ -14,8 +14,8 @@
 #include <sstream>
 #include <vector>
 
-#include "vsep/engine/sim/texture.hpp"
-#include "vsep/engine/sim/world.hpp"
+#include "vsep/sim/texture.hpp"
+#include "vsep/sim/world.hpp"
 #include "yaml_reader.hpp"
 
 namespace vsep::io {

@@ -1,4 +1,4 @@
-#include "embree_device.hpp"
+#include "vsep/kernels/detail/embree_device.hpp"
 
 #include <embree3/rtcore.h>
 

@@ -9,8 +9,8 @@
 #include <limits>
 #include <stdexcept>
 
-#include "embree_device.hpp"
 #include "map_scene_backend.hpp"
+#include "vsep/kernels/detail/embree_device.hpp"
 
 namespace vsep {
 

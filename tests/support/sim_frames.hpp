@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "vsep/engine/frame.hpp"
-#include "vsep/engine/sim/camera.hpp"
-#include "vsep/engine/sim/robot.hpp"
-#include "vsep/engine/sim/world.hpp"
+#include "vsep/sim/camera.hpp"
+#include "vsep/sim/robot.hpp"
+#include "vsep/sim/world.hpp"
 
 namespace vsep::test {
 

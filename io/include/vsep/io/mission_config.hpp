@@ -36,7 +36,7 @@
 #include <string>
 #include <vector>
 
-#include "vsep/engine/mission.hpp"
+#include "vsep/sim/mission.hpp"
 
 namespace vsep::io {
 

@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "vsep/engine/metrics.hpp"
-#include "vsep/engine/mission.hpp"
+#include "vsep/sim/metrics.hpp"
+#include "vsep/sim/mission.hpp"
 
 namespace vsep::io {
 

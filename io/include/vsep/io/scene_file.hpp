@@ -19,7 +19,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "vsep/engine/sim/scene_spec.hpp"
+#include "vsep/sim/scene_spec.hpp"
 
 namespace vsep::io {
 

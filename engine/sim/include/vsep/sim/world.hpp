@@ -15,8 +15,8 @@
 #include <utility>
 #include <vector>
 
-#include "vsep/engine/sim/scene_spec.hpp"
-#include "vsep/kernels/world_scene.hpp"
+#include "vsep/sim/scene_spec.hpp"
+#include "vsep/sim/world_scene.hpp"
 
 namespace vsep::sim {
 

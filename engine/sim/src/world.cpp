@@ -1,4 +1,4 @@
-#include "vsep/engine/sim/world.hpp"
+#include "vsep/sim/world.hpp"
 
 #include <algorithm>
 #include <cmath>

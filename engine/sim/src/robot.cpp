@@ -1,4 +1,4 @@
-#include "vsep/engine/sim/robot.hpp"
+#include "vsep/sim/robot.hpp"
 
 #include <tbb/task_group.h>
 

@@ -1,4 +1,4 @@
-#include "vsep/kernels/render.hpp"
+#include "vsep/sim/render.hpp"
 
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "vsep/kernels/world_scene.hpp"
+#include "vsep/sim/world_scene.hpp"
 
 namespace vsep::sim {
 

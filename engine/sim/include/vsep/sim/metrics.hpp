@@ -22,8 +22,8 @@
 #include <span>
 #include <vector>
 
-#include "vsep/engine/mission.hpp"
 #include "vsep/kernels/frustum.hpp"
+#include "vsep/sim/mission.hpp"
 
 namespace vsep {
 

@@ -29,7 +29,7 @@
 #include <cstdint>
 #include <opencv2/core/mat.hpp>
 
-#include "vsep/kernels/world_scene.hpp"
+#include "vsep/sim/world_scene.hpp"
 
 namespace vsep {
 

@@ -23,7 +23,7 @@
 
 #include "vsep/engine/frame.hpp"
 #include "vsep/engine/motion.hpp"
-#include "vsep/engine/sim/camera.hpp"
+#include "vsep/sim/camera.hpp"
 
 namespace vsep::sim {
 

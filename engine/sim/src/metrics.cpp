@@ -1,4 +1,4 @@
-#include "vsep/engine/metrics.hpp"
+#include "vsep/sim/metrics.hpp"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>

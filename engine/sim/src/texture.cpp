@@ -1,4 +1,4 @@
-#include "vsep/engine/sim/texture.hpp"
+#include "vsep/sim/texture.hpp"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "vsep/engine/mission.hpp"
+#include "vsep/sim/mission.hpp"
 
 #include <chrono>
 #include <numbers>

@@ -1,6 +1,6 @@
 #pragma once
 // The simulated RGB-D camera on the robot: a pinhole camera pitched down by eta^m on a
-// yaw-only body, rendered with Embree (kernels/render.hpp).
+// yaw-only body, rendered with Embree (render.hpp).
 //
 // Defaults are the paper's Table I: f_x 704.58, f_y 705.71 for a 1280 x 720 image (FoV about
 // 85 x 55 degrees), pitch 17.5 degrees down, rendered at a scale of 0.25 (320 x 180; the
@@ -17,8 +17,8 @@
 #include <numbers>
 
 #include "vsep/engine/frame.hpp"
-#include "vsep/engine/sim/world.hpp"
-#include "vsep/kernels/render.hpp"
+#include "vsep/sim/render.hpp"
+#include "vsep/sim/world.hpp"
 
 namespace vsep::sim {
 

@@ -1,4 +1,4 @@
-#include "vsep/engine/sim/camera.hpp"
+#include "vsep/sim/camera.hpp"
 
 #include <cmath>
 #include <stdexcept>

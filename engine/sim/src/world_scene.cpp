@@ -1,4 +1,4 @@
-#include "vsep/kernels/world_scene.hpp"
+#include "vsep/sim/world_scene.hpp"
 
 #include <embree3/rtcore.h>
 
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "embree_device.hpp"
+#include "vsep/kernels/detail/embree_device.hpp"
 
 namespace vsep {
 namespace {

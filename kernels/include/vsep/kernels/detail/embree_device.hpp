@@ -1,8 +1,9 @@
 #pragma once
-// Internal (not installed): RAII owner of an Embree 3 device (RTCDevice), shared by the two
-// Embree scenes of the kernels: the map scene (map_scene.cpp, one device per MapScene, with
-// its configuration string) and the simulated world (world_scene.cpp, one process-wide
-// default device shared by all WorldScenes).
+// Detail (installed with the kernels' headers, not part of the API): RAII owner of an Embree 3
+// device (RTCDevice), shared by the two Embree scenes: the map scene (kernels, map_scene.cpp,
+// one device per MapScene, with its configuration string) and the simulated world (vsep::sim,
+// world_scene.cpp, one process-wide default device shared by all WorldScenes). Defined in
+// vsep::kernels, which owns the Embree dependency; the simulator reaches it only through here.
 //
 // A device holds Embree's thread-pool settings and memory. Scenes keep a reference to the
 // device they were created on (Embree reference counting), so releasing the handle here
