@@ -55,15 +55,17 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(octomap REQUIRED)
 
-# The layers, each after the ones it uses (dependencies point one way: io -> sim -> engine -> kernels).
+# The layers, each after the ones it uses: dependencies point one way,
+# io -> sim -> engine -> kernels.
 add_subdirectory(kernels)
 add_subdirectory(engine)
 add_subdirectory(engine/sim)
 add_subdirectory(io)
 
 if(VSEP_BUILD_TESTS OR VSEP_BUILD_BENCH)
+  # OctoMap is only the tests' and benchmarks' reference and baseline (tests/support).
+  find_package(octomap REQUIRED)
   add_subdirectory(tests/support)
 endif()
 
