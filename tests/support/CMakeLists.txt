@@ -19,5 +19,5 @@ target_sources(vsep_test_support PRIVATE
 )
 target_include_directories(vsep_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(vsep_test_support PUBLIC VSEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(vsep_test_support PUBLIC vsep::io octomap octomath)
+target_link_libraries(vsep_test_support PUBLIC vsep::io vsep::sim octomap octomath)
 vsep_set_warnings(vsep_test_support)
