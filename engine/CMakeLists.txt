@@ -14,12 +14,6 @@ target_sources(vsep_engine PRIVATE
   src/perception.cpp
   src/config.cpp
   src/engine.cpp
-  src/mission.cpp
-  src/metrics.cpp
-  src/sim/texture.cpp
-  src/sim/world.cpp
-  src/sim/camera.cpp
-  src/sim/robot.cpp
 )
 target_include_directories(vsep_engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

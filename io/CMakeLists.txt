@@ -13,7 +13,7 @@ target_include_directories(vsep_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(vsep_io
-  PUBLIC vsep::engine vsep::opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json
+  PUBLIC vsep::sim vsep::opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE tinyobjloader::tinyobjloader)
 vsep_set_warnings(vsep_io)
 
@@ -27,7 +27,7 @@ target_sources(vsep PRIVATE app/cmd_saliency.cpp)
 target_sources(vsep PRIVATE app/cmd_run.cpp app/run_support.cpp app/cmd_compare.cpp app/plots.cpp)
 target_sources(vsep PRIVATE app/cmd_integrate.cpp)
 target_sources(vsep PRIVATE app/cmd_map.cpp)
-target_link_libraries(vsep PRIVATE vsep::io CLI11::CLI11)
+target_link_libraries(vsep PRIVATE vsep::io vsep::sim CLI11::CLI11)
 set_target_properties(vsep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 vsep_set_warnings(vsep)
 install(TARGETS vsep RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
