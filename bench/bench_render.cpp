@@ -56,7 +56,7 @@ void render_single_rays(const WorldScene& scene, const PinholeIntrinsics& K, con
 
 void BM_RenderFrame(benchmark::State& state, bool coherent, double scale, int threads) {
   const sim::World& world = arena();
-  const PinholeIntrinsics K = sim::table_one_intrinsics().scaled(scale);
+  const PinholeIntrinsics K = table_one_intrinsics().scaled(scale);
   const RenderConfig config;
   const Pose T_W_C = frozen_pose();
   cv::Mat bgr(K.height, K.width, CV_8UC3), depth(K.height, K.width, CV_32FC1);
@@ -83,7 +83,7 @@ void BM_RenderFrame(benchmark::State& state, bool coherent, double scale, int th
   for (const auto& [impl, coherent] : {std::pair{"vsep", true}, std::pair{"embree1", false}})
     for (const double scale : {0.25, 1.0})
       for (const int threads : {1, 2}) {
-        const PinholeIntrinsics K = sim::table_one_intrinsics().scaled(scale);
+        const PinholeIntrinsics K = table_one_intrinsics().scaled(scale);
         const std::string name = std::string("BM_RenderFrame/") + impl + "/" +
                                  std::to_string(K.width) + "x" + std::to_string(K.height) +
                                  "/threads:" + std::to_string(threads);

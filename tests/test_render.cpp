@@ -44,7 +44,7 @@ WorldMesh quad_mesh(const Vec3d& c, const Vec3d& r, const Vec3d& w, uint32_t id)
 }
 
 PinholeIntrinsics small_camera() {
-  return sim::table_one_intrinsics().scaled(0.25);
+  return table_one_intrinsics().scaled(0.25);
 }  // 320 x 180
 
 /// Camera at the origin of the world looking along +x, level (yaw 0, no pitch).
@@ -234,7 +234,7 @@ TEST(Render, OutputIsBitIdenticalForOneAndTwoThreads) {
                               static_cast<uint32_t>(i)));
   RenderConfig config;
   config.noise = sim::stereo_noise(1);
-  const PinholeIntrinsics K = sim::table_one_intrinsics().scaled(0.5);
+  const PinholeIntrinsics K = table_one_intrinsics().scaled(0.5);
   const Pose T_W_C = looking_along_x(Vec3d(0, 0, 1), 0.2, 0.3);
   RenderedView views[2];
   for (int threads : {1, 2}) {

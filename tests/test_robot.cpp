@@ -92,7 +92,7 @@ TEST(CameraMount, OpticalAxisFollowsYawAndPitchesDown) {
 }
 
 TEST(CameraIntrinsics, TableOneFieldOfViewSurvivesTheRenderScale) {
-  const PinholeIntrinsics full = sim::table_one_intrinsics();
+  const PinholeIntrinsics full = table_one_intrinsics();
   EXPECT_NEAR(full.fov_h_rad() / kDeg, 84.5, 0.1);  // "FoV about 85 x 55 degrees"
   EXPECT_NEAR(full.fov_v_rad() / kDeg, 54.0, 0.1);
   const PinholeIntrinsics quarter = full.scaled(0.25);

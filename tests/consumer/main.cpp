@@ -9,8 +9,7 @@
 
 int main() {
   vsep::EngineConfig config;
-  config.perception.map.bounds = {vsep::Vec3d(0, 0, 0), vsep::Vec3d(4, 4, 2)};
-  config.gains.camera = vsep::CameraModel::table_i();
+  config.map.bounds = {vsep::Vec3d(0, 0, 0), vsep::Vec3d(4, 4, 2)};
   config.planner.seed = 1;
   vsep::Engine engine(config);
 

@@ -15,17 +15,6 @@ const char* to_string(SaliencySource s) {
   return "unknown";
 }
 
-PinholeIntrinsics table_one_intrinsics() {
-  PinholeIntrinsics K;
-  K.fx = 704.58;
-  K.fy = 705.71;
-  K.width = 1280;
-  K.height = 720;
-  K.cx = (K.width - 1) / 2.0;  // pixel centres at integers: the image centre is at 639.5
-  K.cy = (K.height - 1) / 2.0;
-  return K;
-}
-
 DepthNoiseConfig stereo_noise(uint64_t seed) {
   DepthNoiseConfig n;
   n.sigma_0_m = 0.005;

@@ -16,14 +16,12 @@
 #include <cstdint>
 #include <numbers>
 
+#include "vsep/engine/config.hpp"  // table_one_intrinsics()
 #include "vsep/engine/frame.hpp"
 #include "vsep/sim/render.hpp"
 #include "vsep/sim/world.hpp"
 
 namespace vsep::sim {
-
-/// Table I intrinsics at full resolution, principal point at the image centre.
-[[nodiscard]] PinholeIntrinsics table_one_intrinsics();
 
 /// A stereo-like noise model: sigma 5 mm + 2 mm per m^2 (about 5.5 cm at 5 m), 1 % dropouts.
 [[nodiscard]] DepthNoiseConfig stereo_noise(uint64_t seed);
