@@ -57,6 +57,9 @@ struct CompareOptions {
 const char* const kSummaryKeys[] = {"nv_mean",
                                     "nv_per_frame_pct",
                                     "nv_mean_map_salient",
+                                    "label_precision",
+                                    "label_recall",
+                                    "label_recall_seen",
                                     "camera_frames",
                                     "mission_time_s",
                                     "explored_fraction",
@@ -261,31 +264,36 @@ int run_compare(const CompareOptions& o) {
                     std::find(o.planners.begin(), o.planners.end(), "nbvp") != o.planners.end();
   std::string md =
       "| scene | planner | nv_mean | nv_per_frame_pct | mission_time_s | explored (observable) | "
-      "planning ms (mean / p95) |\n|---|---|---|---|---|---|---|\n";
+      "labels precision / recall | planning ms (mean / p95) |\n|---|---|---|---|---|---|---|---|\n";
   for (std::size_t s = 0; s < specs.size(); ++s)
     for (const std::string& p : o.planners) {
       const auto& st = stats[{s, p}];
       char buf[512];
       std::snprintf(
           buf, sizeof buf,
-          "| %s | %s | %.1f ± %.1f | %.2f ± %.2f | %.0f ± %.0f | %.1f %% ± %.1f | %.1f / %.1f |\n",
+          "| %s | %s | %.1f ± %.1f | %.2f ± %.2f | %.0f ± %.0f | %.1f %% ± %.1f | %.2f / %.2f | "
+          "%.1f / %.1f |\n",
           specs[s].name.c_str(), p.c_str(), st.at("nv_mean").mean, st.at("nv_mean").stdev,
           st.at("nv_per_frame_pct").mean, st.at("nv_per_frame_pct").stdev,
           st.at("mission_time_s").mean, st.at("mission_time_s").stdev,
           100.0 * st.at("explored_observable").mean, 100.0 * st.at("explored_observable").stdev,
-          st.at("planning_ms.mean").mean, st.at("planning_ms.p95").mean);
+          st.at("label_precision").mean, st.at("label_recall").mean, st.at("planning_ms.mean").mean,
+          st.at("planning_ms.p95").mean);
       md += buf;
     }
   if (both) {
     summary["vsep_over_nbvp"] = json::array();
     md +=
-        "\n| scene | nv_mean VSEP / NBVP | mission time VSEP / NBVP | both explored >= 95 % of the "
-        "observable volume |\n|---|---|---|---|\n";
+        "\n| scene | nv_mean VSEP / NBVP | nv_per_frame_pct VSEP / NBVP | mission time VSEP / NBVP "
+        "| both explored >= 95 % of the observable volume |\n|---|---|---|---|---|\n";
     for (std::size_t s = 0; s < specs.size(); ++s) {
       const auto& v = stats[{s, "vsep"}];
       const auto& n = stats[{s, "nbvp"}];
       const double nv =
           n.at("nv_mean").mean > 0 ? v.at("nv_mean").mean / n.at("nv_mean").mean : 0.0;
+      const double pf = n.at("nv_per_frame_pct").mean > 0
+                            ? v.at("nv_per_frame_pct").mean / n.at("nv_per_frame_pct").mean
+                            : 0.0;
       const double t = v.at("mission_time_s").mean / std::max(1e-9, n.at("mission_time_s").mean);
       bool explored = true;
       for (const Job& j : all)
@@ -294,11 +302,12 @@ int run_compare(const CompareOptions& o) {
           explored = false;
       summary["vsep_over_nbvp"].push_back({{"scene", specs[s].name},
                                            {"nv_mean_ratio", nv},
+                                           {"nv_per_frame_pct_ratio", pf},
                                            {"mission_time_ratio", t},
                                            {"all_explored_95", explored}});
       char buf[256];
-      std::snprintf(buf, sizeof buf, "| %s | %.2f | %.2f | %s |\n", specs[s].name.c_str(), nv, t,
-                    explored ? "yes" : "no");
+      std::snprintf(buf, sizeof buf, "| %s | %.2f | %.2f | %.2f | %s |\n", specs[s].name.c_str(),
+                    nv, pf, t, explored ? "yes" : "no");
       md += buf;
     }
   }

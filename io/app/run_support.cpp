@@ -50,6 +50,10 @@ void print_metrics(const MissionMetrics& m, std::size_t observable_voxels) {
       m.nv_mean, m.gt_salient_voxels, m.gt_salient_voxels_seen, m.nv_per_frame_pct);
   std::printf("     over the %zu voxels the map labelled salient: nv_mean %.2f\n",
               m.map_salient_voxels, m.nv_mean_map_salient);
+  std::printf(
+      "labels: %zu voxels ever labelled salient, precision %.2f (within one voxel of a salient "
+      "surface), recall %.2f of the ground-truth salient voxels (%.2f of those seen)\n",
+      m.labels.labelled, m.labels.precision, m.labels.recall, m.labels.recall_seen);
   std::printf("     nv_per_frame_pct by phase: exploration %.2f %% (%zu frames)",
               m.nv_per_frame_pct_exploration_phase, m.exploration_phase_frames);
   if (m.nv_per_frame_pct_saliency_driven_phase)

@@ -82,6 +82,10 @@ json metrics_to_json(const RunIdentity& id, const MissionResult& r, const Missio
   j["gt_salient_voxels"] = m.gt_salient_voxels;
   j["gt_salient_voxels_seen"] = m.gt_salient_voxels_seen;
   j["map_salient_voxels"] = m.map_salient_voxels;
+  j["map_labelled_voxels"] = m.labels.labelled;  // ever labelled salient (metrics.hpp)
+  j["label_precision"] = m.labels.precision;
+  j["label_recall"] = m.labels.recall;
+  j["label_recall_seen"] = m.labels.recall_seen;
   j["camera_frames"] = m.camera_frames;
   j["mission_time_s"] = m.mission_time_s;
   j["explored_fraction"] = m.explored_fraction;

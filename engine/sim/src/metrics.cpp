@@ -164,6 +164,50 @@ std::vector<VoxelKey> observable_voxels(const sim::World& world, const MissionCo
   return out;
 }
 
+LabelQuality label_quality(const VoxelGrid& map, std::span<const VoxelKey> gt_keys,
+                           std::span<const uint32_t> nv) {
+  std::vector<VoxelKey> ever;  // ever labelled salient (now salient, inhibited, or normal again)
+  map.for_each_block([&](const BlockKey& bk, const VoxelBlock& b) {
+    for (int i = 0; i < kBlockVoxels; ++i) {
+      const SaliencyState s = b.saliency_state[static_cast<std::size_t>(i)];
+      if (s == SaliencyState::kSalient || s == SaliencyState::kInhibited ||
+          (s == SaliencyState::kNormal &&
+           !std::isnan(b.salient_since[static_cast<std::size_t>(i)])))
+        ever.push_back(voxel_of(bk, i));
+    }
+  });
+  std::sort(ever.begin(), ever.end());
+  LabelQuality q;
+  q.labelled = ever.size();
+  const auto in = [](std::span<const VoxelKey> sorted, const VoxelKey& k) {
+    return std::binary_search(sorted.begin(), sorted.end(), k);
+  };
+  for (const VoxelKey& k : ever) {
+    bool near = false;
+    for (int dz = -1; dz <= 1 && !near; ++dz)
+      for (int dy = -1; dy <= 1 && !near; ++dy)
+        for (int dx = -1; dx <= 1 && !near; ++dx)
+          near = in(gt_keys, {k.x + dx, k.y + dy, k.z + dz});
+    q.labelled_on_salient += near ? 1 : 0;
+  }
+  std::size_t seen = 0;
+  for (std::size_t i = 0; i < gt_keys.size(); ++i) {
+    const bool hit = in(ever, gt_keys[i]);
+    q.gt_labelled += hit ? 1 : 0;
+    if (i < nv.size() && nv[i] > 0) {
+      ++seen;
+      q.gt_seen_labelled += hit ? 1 : 0;
+    }
+  }
+  const auto ratio = [](std::size_t a, std::size_t b) {
+    return b == 0 ? 0.0 : static_cast<double>(a) / static_cast<double>(b);
+  };
+  q.precision = ratio(q.labelled_on_salient, ever.size());
+  q.recall = ratio(q.gt_labelled, gt_keys.size());
+  q.recall_seen = ratio(q.gt_seen_labelled, seen);
+  return q;
+}
+
 MissionMetrics compute_metrics(const sim::World& world, const MissionResult& mission,
                                const CameraModel& camera, std::span<const VoxelKey> observable) {
   MissionMetrics m;
@@ -219,6 +263,8 @@ MissionMetrics compute_metrics(const sim::World& world, const MissionResult& mis
   m.nv_per_frame_pct_map_salient =
       m.camera_frames == 0 ? 0.0
                            : 100.0 * m.nv_mean_map_salient / static_cast<double>(m.camera_frames);
+
+  m.labels = label_quality(map, m.gt_keys, m.nv);
 
   m.mission_time_s = mission.mission_time_s;
   m.explored_fraction = map.explored_fraction();

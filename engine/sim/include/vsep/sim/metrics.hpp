@@ -55,6 +55,27 @@ struct ObservableConfig {
                                                       const MissionConfig& mission,
                                                       const ObservableConfig& config = {});
 
+/// How well the map's saliency labels match the scene's ground truth. "Ever labelled": a
+/// voxel of the final map that is labelled salient or inhibited, or was salient and is normal
+/// again (its salient_since is set); what stopped being occupied keeps its label here.
+///   precision   = labelled voxels within one voxel (26-neighbourhood) of a ground-truth
+///                 salient voxel / labelled voxels
+///   recall      = ground-truth salient voxels that are labelled (the same key) / all of them
+///   recall_seen = the same over the ground-truth voxels some camera frame saw (N_V > 0): the
+///                 back faces of an object against a wall are in the first denominator only
+struct LabelQuality {
+  std::size_t labelled = 0;
+  std::size_t labelled_on_salient = 0;
+  std::size_t gt_labelled = 0;
+  std::size_t gt_seen_labelled = 0;
+  double precision = 0.0;
+  double recall = 0.0;
+  double recall_seen = 0.0;
+};
+/// `gt_keys` ascending (ground_truth_salient_voxels), `nv` their N_V (or empty).
+[[nodiscard]] LabelQuality label_quality(const VoxelGrid& map, std::span<const VoxelKey> gt_keys,
+                                         std::span<const uint32_t> nv);
+
 struct PlanningStats {
   double mean_ms = 0.0, p95_ms = 0.0, max_ms = 0.0;
 };
@@ -73,6 +94,7 @@ struct MissionMetrics {
   std::size_t gt_salient_voxels = 0;
   std::size_t gt_salient_voxels_seen = 0;  // N_V > 0
   std::size_t map_salient_voxels = 0;      // labelled salient or inhibited at the end
+  LabelQuality labels;
   std::size_t camera_frames = 0;
   double mission_time_s = 0.0;
   double explored_fraction = 0.0;    // ε over V^E
