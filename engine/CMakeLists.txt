@@ -11,6 +11,7 @@ target_sources(vsep_engine PRIVATE
   src/planner/time_budget.cpp
   src/planner/tree.cpp
   src/planner/planner.cpp
+  src/planner/gaze.cpp
   src/perception.cpp
   src/config.cpp
   src/engine.cpp
