@@ -8,14 +8,14 @@
 #include <exception>
 #include <stdexcept>
 
+#include "stopwatch.hpp"
+
 namespace vsep {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+using detail::ms_since;
 
 FrameResult rejected(FrameStatus s, std::string message) {
   FrameResult r;
