@@ -36,7 +36,7 @@
 #include "support/gain_maps.hpp"
 #include "support/gain_reference.hpp"
 #include "support/nbvp_octomap.hpp"
-#include "vsep/engine/gain_source.hpp"
+#include "vsep/engine/kernel_gain_source.hpp"
 #include "vsep/engine/planner/planner.hpp"
 #include "vsep/io/map_file.hpp"
 

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "vsep/engine/gain_source.hpp"
+#include "vsep/engine/kernel_gain_source.hpp"
 #include "vsep/engine/planner/planner.hpp"
 
 namespace vsep {

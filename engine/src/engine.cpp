@@ -4,7 +4,7 @@
 
 #include <stdexcept>
 
-#include "vsep/engine/gain_source.hpp"
+#include "vsep/engine/kernel_gain_source.hpp"
 
 namespace vsep {
 

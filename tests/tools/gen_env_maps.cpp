@@ -22,7 +22,7 @@
 #include "support/env_maps.hpp"
 #include "support/gain_maps.hpp"
 #include "support/test_paths.hpp"
-#include "vsep/engine/gain_source.hpp"
+#include "vsep/engine/kernel_gain_source.hpp"
 #include "vsep/engine/planner/planner.hpp"
 #include "vsep/io/map_file.hpp"
 #include "vsep/kernels/gains.hpp"
