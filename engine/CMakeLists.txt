@@ -10,6 +10,8 @@ target_sources(vsep_engine PRIVATE
   src/planner/sampling.cpp
   src/planner/time_budget.cpp
   src/planner/tree.cpp
+  src/planner/batch_pipeline.cpp
+  src/planner/iteration.cpp
   src/planner/planner.cpp
   src/perception.cpp
   src/engine.cpp

@@ -32,6 +32,10 @@
 
 namespace vsep {
 
+namespace detail {
+struct PlanIteration;  // engine/src/planner/iteration.hpp
+}
+
 using SteadyClock = std::chrono::steady_clock;
 using Deadline = SteadyClock::time_point;
 [[nodiscard]] inline Deadline no_deadline() {
@@ -103,10 +107,14 @@ class Planner {
   void reset();
 
  private:
-  struct Iteration;
+  using Iteration = detail::PlanIteration;
+  void plan_exploration_phase(Iteration& it, PlanResult& out);
   void plan_exploration(Iteration& it, PlanResult& out);
+  [[nodiscard]] double saliency_length_budget(const Iteration& it, const State4& xi_0,
+                                              const State4& xi_RH, PlanResult& out) const;
   void plan_saliency_layer(Iteration& it, PlanResult& out);
   void plan_saliency_driven(Iteration& it, PlanResult& out);
+  void explore_instead(Iteration& it, int seen_beyond_t_r, PlanResult& out);
 
   PlannerConfig config_;
   TimeBudget budget_;
