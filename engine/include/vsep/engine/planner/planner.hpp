@@ -12,6 +12,8 @@
 //      saliency gain (eq. 11), the straight edge included, is the path.
 //   4. after exploration (VSEP): the saliency-driven phase, a single tree T^SD in V^E scored
 //      by saliency gain; its best branch's first edge, until no salient voxel remains.
+// Branch scores: branch_gain.hpp. Frames and units: states in the world frame W (m, rad),
+// times in seconds of mission time. How the code maps onto Algorithm 1: docs/planner.md.
 //
 // Anytime: the trees stop growing at the deadline and the best admissible result so far is
 // returned. plan() never throws; every outcome is a PlanStatus.
@@ -20,6 +22,8 @@
 // evaluation is parallel inside the GainSource, and T^S's gains of one batch are computed
 // in a TBB task beside the growth of its next batch, which needs no gain).
 // Threading: a Planner is used from one thread at a time; it holds no global state.
+// Lifetime: plan() keeps no reference to its arguments after it returns; a PlanResult owns
+// its path and trees.
 
 #include <chrono>
 #include <string>

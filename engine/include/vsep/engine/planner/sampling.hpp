@@ -1,6 +1,8 @@
 #pragma once
 // Random sampling for the planner's trees: a seeded generator with platform-independent
 // conversions, uniform samples in boxes and balls, and the prolate spheroid V^S.
+// Units: metres, world frame. Threading: an Rng is not synchronised (one per planning
+// iteration, drawn from the planner's thread only); ProlateSpheroid is immutable.
 
 #include <cstdint>
 #include <random>

@@ -13,6 +13,9 @@
 // stalled) gives t_req = ∞ and ζ = 0; ε = 1 gives t_req = 0 and ζ = ζ_max; t_r < t_req
 // gives ζ = 0. The fixed-ratio mode (the released configurations used a factor of 2)
 // returns t_S^max = ratio · t_E.
+//
+// Units: seconds of mission time, ε in [0, 1]. Threading: TimeBudget is not synchronised
+// (owned by one Planner); budget_zeta() is pure.
 
 #include <deque>
 

@@ -6,7 +6,9 @@
 // instruction where the CPU has it).
 //
 // Positions are finite and must not change after add() (nearest() reads its copy; debug
-// builds check).
+// builds check). Positions in the world frame (m), yaws in rad, times in s.
+// Threading: not synchronised; const members may be called from several threads while no
+// thread modifies the tree. Indices stay valid until reset() (truncate() drops its own).
 
 #include <cstdint>
 #include <span>
