@@ -23,10 +23,8 @@ namespace vsep::detail {
 /// Returns the new node's index, or nothing when the motion collides, or starts at the root
 /// and is shorter than one voxel: the robot's own voxels are exempt from the collision check
 /// (collision.hpp), and a first step that short would leave the robot inside them, so the
-/// executed segment would not move it. Deeper in the tree short motions are allowed (NBVP's
-/// RRT has no minimum step): rejecting them there made a tree that fills a small V^S at
-/// voxel spacing spend its whole attempt budget on rejections (BM_PlanIteration: 22.5 ms
-/// against 4 ms, bench/README.md).
+/// executed segment would not move it. Deeper in the tree short motions are allowed, as in
+/// NBVP's RRT (docs/planner.md says why).
 template <class YawFn, class AcceptFn>
 std::optional<int32_t> extend(Tree& tree, const Vec3d& target, double max_len,
                               const CollisionChecker& checker, const MotionLimits& motion,
