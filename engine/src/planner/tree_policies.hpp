@@ -42,7 +42,7 @@ struct ExplorationTree {
   void score(Tree& tree, int32_t i) {
     TreeNode& n = tree[static_cast<std::size_t>(i)];
     n.score = exploration_branch_gain(tree[static_cast<std::size_t>(n.parent)].score, n.gain,
-                                      c.lambda, n.length_m);
+                                      n.length_m, c.lambda);
     if (n.time_s > it.t_r) return;  // only branches that fit the endurance
     best_view_gain = std::max(best_view_gain, n.gain);
     if (n.score > best_score) {
