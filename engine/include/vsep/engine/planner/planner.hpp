@@ -12,6 +12,8 @@
 //      saliency gain (eq. 11), the straight edge included, is the path.
 //   4. after exploration (VSEP): the saliency-driven phase, a single tree T^SD in V^E scored
 //      by saliency gain; its best branch's first edge, until no salient voxel remains.
+// Branch scores: branch_gain.hpp. Frames and units: states in the world frame W (m, rad),
+// times in seconds of mission time. How the code maps onto Algorithm 1: docs/planner.md.
 //
 // Anytime: the trees stop growing at the deadline and the best admissible result so far is
 // returned. plan() never throws; every outcome is a PlanStatus.
@@ -20,6 +22,8 @@
 // evaluation is parallel inside the GainSource, and T^S's gains of one batch are computed
 // in a TBB task beside the growth of its next batch, which needs no gain).
 // Threading: a Planner is used from one thread at a time; it holds no global state.
+// Lifetime: plan() keeps no reference to its arguments after it returns; a PlanResult owns
+// its path and trees.
 
 #include <chrono>
 #include <string>
@@ -31,6 +35,10 @@
 #include "vsep/kernels/voxel_grid.hpp"
 
 namespace vsep {
+
+namespace detail {
+struct PlanIteration;  // engine/src/planner/iteration.hpp
+}
 
 using SteadyClock = std::chrono::steady_clock;
 using Deadline = SteadyClock::time_point;
@@ -103,10 +111,14 @@ class Planner {
   void reset();
 
  private:
-  struct Iteration;
+  using Iteration = detail::PlanIteration;
+  void plan_exploration_phase(Iteration& it, PlanResult& out);
   void plan_exploration(Iteration& it, PlanResult& out);
+  [[nodiscard]] double saliency_length_budget(const Iteration& it, const State4& xi_0,
+                                              const State4& xi_RH, PlanResult& out) const;
   void plan_saliency_layer(Iteration& it, PlanResult& out);
   void plan_saliency_driven(Iteration& it, PlanResult& out);
+  void explore_instead(Iteration& it, int seen_beyond_t_r, PlanResult& out);
 
   PlannerConfig config_;
   TimeBudget budget_;
