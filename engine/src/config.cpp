@@ -65,6 +65,8 @@ ModuleConfigs assemble(const EngineConfig& c) {
   p.saliency_mapping.beta = c.saliency.beta;
   p.saliency_mapping.clock_unit = c.saliency.ior_clock;
   p.saliency_mapping.full_res_pixel_stride = c.saliency.pixel_stride;
+  p.saliency_mapping.min_pixel_value = c.saliency.min_pixel_value;
+  p.saliency_mapping.sticky_salient = c.saliency.sticky_labels;
   p.saliency_mapping.max_range_m = c.camera.sensor_range_m;
   p.scene = c.scene;
   p.render_scale = c.camera.frame_scale;

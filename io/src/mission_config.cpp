@@ -108,9 +108,10 @@ class Reader : public detail::YamlReader<ConfigFileError> {
   }
 
   void saliency(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
-    expect_map(n, p,
-               {"gamma", "threshold", "ior_threshold", "beta", "ior_clock", "pixel_stride",
-                "processing_scale", "keep_top_fraction", "source"});
+    expect_map(
+        n, p,
+        {"gamma", "threshold", "ior_threshold", "beta", "ior_clock", "pixel_stride",
+         "min_pixel_value", "sticky_labels", "processing_scale", "keep_top_fraction", "source"});
     SaliencySpec& m = c.engine.saliency;
     opt(n, p, "gamma",
         [&](const auto& v, const auto& q) { m.gamma = static_cast<float>(fraction(v, q)); });
@@ -122,6 +123,9 @@ class Reader : public detail::YamlReader<ConfigFileError> {
       };
     };
     opt(n, p, "threshold", value255(m.threshold));
+    opt(n, p, "min_pixel_value", value255(m.min_pixel_value));
+    opt(n, p, "sticky_labels",
+        [&](const auto& v, const auto& q) { m.sticky_labels = boolean(v, q); });
     opt(n, p, "ior_threshold", value255(m.ior_threshold));
     opt(n, p, "beta", [&](const auto& v, const auto& q) { m.beta = non_negative(v, q); });
     opt(n, p, "ior_clock", [&](const auto& v, const auto& q) {
@@ -174,7 +178,7 @@ class Reader : public detail::YamlReader<ConfigFileError> {
   void planner(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
     expect_map(n, p,
                {"velocity_m_s", "yaw_rate_deg_s", "collision_box_m", "exploration", "saliency",
-                "saliency_driven"});
+                "saliency_driven", "gaze"});
     PlannerConfig& pc = c.engine.planner;
     opt(n, p, "velocity_m_s",
         [&](const auto& v, const auto& q) { pc.motion.v_t_m_s = positive(v, q); });
@@ -233,6 +237,14 @@ class Reader : public detail::YamlReader<ConfigFileError> {
         opt(b, r, "fixed_ratio",
             [&](const auto& v, const auto& w) { t.fixed_ratio = positive(v, w); });
       });
+    });
+    opt(n, p, "gaze", [&](const auto& s, const auto& q) {
+      expect_map(s, q, {"enabled", "period_s", "steps_per_period"});
+      GazeConfig& x = pc.gaze;
+      opt(s, q, "enabled", [&](const auto& v, const auto& r) { x.enabled = boolean(v, r); });
+      opt(s, q, "period_s", [&](const auto& v, const auto& r) { x.period_s = positive(v, r); });
+      opt(s, q, "steps_per_period",
+          [&](const auto& v, const auto& r) { x.steps_per_period = integer(v, r, 1, 16); });
     });
     opt(n, p, "saliency_driven", [&](const auto& s, const auto& q) {
       expect_map(s, q, {"start_explored_fraction", "n_max", "edge_length_m", "yaw_candidates"});
@@ -385,6 +397,8 @@ std::string to_yaml(const MissionConfig& c) {
   e << YAML::Key << "ior_clock" << YAML::Value
     << (sm.ior_clock == IorClockUnit::kSeconds ? "seconds" : "saliency_frames");
   e << YAML::Key << "pixel_stride" << YAML::Value << sm.pixel_stride;
+  e << YAML::Key << "min_pixel_value" << YAML::Value << sm.min_pixel_value;
+  e << YAML::Key << "sticky_labels" << YAML::Value << sm.sticky_labels;
   e << YAML::Key << "processing_scale" << YAML::Value << sm.model.processing_scale;
   e << YAML::Key << "keep_top_fraction" << YAML::Value << sm.model.keep_top_fraction;
   e << YAML::Key << "source" << YAML::Value << sim::to_string(c.saliency_source);
@@ -430,6 +444,11 @@ std::string to_yaml(const MissionConfig& c) {
   e << YAML::Key << "n_max" << YAML::Value << pc.saliency_driven.n_max;
   e << YAML::Key << "edge_length_m" << YAML::Value << pc.saliency_driven.edge_length_m;
   e << YAML::Key << "yaw_candidates" << YAML::Value << pc.saliency_driven.yaw_candidates;
+  e << YAML::EndMap;
+  e << YAML::Key << "gaze" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "enabled" << YAML::Value << pc.gaze.enabled;
+  e << YAML::Key << "period_s" << YAML::Value << pc.gaze.period_s;
+  e << YAML::Key << "steps_per_period" << YAML::Value << pc.gaze.steps_per_period;
   e << YAML::EndMap;
   e << YAML::EndMap;
   e << YAML::EndMap;

@@ -74,6 +74,8 @@ std::string check_config(const SaliencyMappingConfig& c) {
     return "full_res_pixel_stride must be >= 1, got " + std::to_string(c.full_res_pixel_stride);
   if (!(std::isfinite(c.max_range_m) && c.max_range_m > 0.0))
     return "max_range_m must be finite and > 0, got " + std::to_string(c.max_range_m);
+  if (!in_255(c.min_pixel_value))
+    return "min_pixel_value must lie in [0, 255], got " + std::to_string(c.min_pixel_value);
   return {};
 }
 
@@ -154,6 +156,7 @@ ProjectionResult project_saliency(VoxelGrid& grid, const MapScene& scene,
                         const int v = static_cast<int>(rr * ustride);
                         const uint8_t* row = img.ptr<uint8_t>(v);
                         for (int u = 0; u < img.cols; u += stride) {
+                          if (row[u] < config.min_pixel_value) continue;
                           const Vec3d d = R * K.unproject(u, v);
                           rays.push_back({origin, d.normalized().cast<float>(), t_max});
                           values.push_back(row[u]);
@@ -209,6 +212,11 @@ ProjectionResult project_saliency(VoxelGrid& grid, const MapScene& scene,
     const float s_proj =
         static_cast<float>(static_cast<double>(s.value.sum) / s.value.count);  // eq. (6)
     const SaliencyState before = b.saliency_state[ui];
+    if (config.sticky_salient && before == SaliencyState::kSalient) {
+      if (b.observations[ui] < kMaxObservations) ++b.observations[ui];
+      ++result.voxels_observed;
+      continue;
+    }
     const bool first = before == SaliencyState::kNone;
     const float s_m =
         first ? s_proj : b.saliency[ui] + config.gamma * (s_proj - b.saliency[ui]);  // eq. (7)

@@ -24,9 +24,9 @@ int bin_turn(int from, int to, int B) {
 
 void validate(const GazeConfig& c) {
   if (!(c.period_s > 0.0) || !std::isfinite(c.period_s))
-    throw std::invalid_argument("GazeConfig: period_s must be finite and > 0");
+    throw std::invalid_argument("PlannerConfig: gaze.period_s must be finite and > 0");
   if (c.steps_per_period < 1 || c.steps_per_period > 16)
-    throw std::invalid_argument("GazeConfig: steps_per_period must be in [1, 16]");
+    throw std::invalid_argument("PlannerConfig: gaze.steps_per_period must be in [1, 16]");
 }
 
 GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const GazeConfig& c,

@@ -10,6 +10,7 @@
 #include "iteration.hpp"
 #include "tree_policies.hpp"
 #include "tree_search.hpp"
+#include "vsep/engine/planner/gaze.hpp"
 
 namespace vsep {
 
@@ -124,6 +125,7 @@ void validate(const PlannerConfig& c) {
   if (d.n_max < 1 || d.batch < 1 || !(d.edge_length_m > 0.0))
     bad("saliency_driven: n_max, batch, edge_length_m must be positive");
   if (d.yaw_candidates < 1) bad("saliency_driven.yaw_candidates must be >= 1");
+  validate(c.gaze);
   if (!(c.endurance_s > 0.0) || !std::isfinite(c.endurance_s)) bad("endurance_s must be > 0");
   validate(c.collision);
   c.motion.validate();
@@ -184,6 +186,7 @@ PlanResult Planner::plan(const VoxelGrid& grid, const GainSource& gains, const S
       plan_saliency_driven(it, out);
       out.timings.saliency_ms = ms_since(ts);
     }
+    if (config_.mode == PlannerMode::kVsep && out.has_path()) look_along_path(it, out);
     out.phase = phase_;
     if (it.deadline_hit && out.has_path()) out.status = PlanStatus::kDeadlineBestSoFar;
   } catch (const std::exception& e) {
@@ -277,6 +280,17 @@ void Planner::plan_saliency_layer(PlanIteration& it, PlanResult& out) {
   out.admissible_branches = saliency.admissible_branches;
   if (saliency.best_branch.empty()) return;                      // the straight edge stays
   out.path = branch_to_goal(tree, saliency.best_branch, xi_RH);  // l. 36: σ^S
+}
+
+// --- beyond the paper: headings between the vertices ------------------------------------
+
+void Planner::look_along_path(PlanIteration& it, PlanResult& out) const {
+  if (!config_.gaze.enabled) return;
+  const auto t0 = SteadyClock::now();
+  GazeResult g = plan_gaze(out.path, config_.motion, config_.gaze, it.gains);
+  out.gaze_gain = g.gain;
+  if (g.changed) out.path = std::move(g.path);
+  out.timings.gaze_ms = ms_since(t0);
 }
 
 // --- after exploration: the saliency-driven phase ------------------------------------------

@@ -57,6 +57,8 @@ struct SaliencySpec {
   double beta = SaliencyMappingConfig{}.beta;                        // β, per IOR clock unit
   IorClockUnit ior_clock = SaliencyMappingConfig{}.clock_unit;       // β's unit (DESIGN.md)
   int pixel_stride = SaliencyMappingConfig{}.full_res_pixel_stride;  // full-resolution pixels
+  float min_pixel_value = SaliencyMappingConfig{}.min_pixel_value;   // projected pixels (0: all)
+  bool sticky_labels = SaliencyMappingConfig{}.sticky_salient;       // salient until inhibited
 };
 
 /// The gain kernels' own parameters (camera and resolution come from camera and map).

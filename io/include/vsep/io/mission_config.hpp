@@ -12,7 +12,8 @@
 //   map:      resolution_m, margin_m, prob_hit, prob_miss, clamp_min, clamp_max,
 //             occupied_threshold
 //   saliency: gamma, threshold, ior_threshold, beta, ior_clock (saliency_frames | seconds:
-//             the unit of beta, DESIGN.md), pixel_stride, processing_scale,
+//             the unit of beta, DESIGN.md), pixel_stride, min_pixel_value, sticky_labels,
+//             processing_scale,
 //             keep_top_fraction, source (model | scene_labels: the simulator supplies the
 //             scene's ground truth as the saliency image, an ablation; sim::SaliencySource)
 //   gains:    tau, weights [unmapped, occupied, free], exploration_kernel (scan | rays: the
@@ -23,7 +24,8 @@
 //             saliency {n_max, n_hard_max, local_set_radius_m, min_edge_length_m,
 //                       gain_sample_period_s, yaw_candidates,
 //                       budget {mode: adaptive|fixed_ratio, nu, zeta_max, fixed_ratio}},
-//             saliency_driven {start_explored_fraction, n_max, edge_length_m, yaw_candidates}
+//             saliency_driven {start_explored_fraction, n_max, edge_length_m, yaw_candidates},
+//             gaze {enabled, period_s, steps_per_period}
 //
 // One quantity has one key and one field of EngineConfig (vsep/engine/config.hpp), which
 // derive() hands to every module that needs it: the camera's pitch, FoV and focal lengths

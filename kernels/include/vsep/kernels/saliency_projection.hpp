@@ -9,6 +9,8 @@
 //   first observation (no saliency yet):  S_m <- S_proj
 //   later observations:                   S_m <- S_m + gamma (S_proj - S_m)     eq. (7)
 //   label: inhibited stays inhibited (final); otherwise salient iff S_m >= S^thres.
+//   Options (config): only pixels >= min_pixel_value enter the sums; with sticky_salient a
+//   salient voxel is not updated at all (its observations still count).
 //   salient_since: the IOR clock value of the frame in which the voxel first became
 //   salient; NaN while it never has been (see inhibition.hpp).
 //   observations: +1 per frame that hit it (saturating at 65535).
@@ -48,6 +50,13 @@ struct SaliencyMappingConfig {
   IorClockUnit clock_unit = IorClockUnit::kSaliencyFrames;
   int full_res_pixel_stride = 5;  // in full-resolution pixels; see the stride rule above
   double max_range_m = 5.0;       // d_max^sensor: rays are cut here
+  /// Pixels below this value are not projected. 0: every pixel enters eq. (6), as the paper
+  /// writes it; the released mapping projects only pixels >= S^thres.
+  float min_pixel_value = 0.0f;
+  /// A salient voxel keeps its value and label until inhibition retires it (the released
+  /// mapping updates only voxels that are still normal). Off: eq. (7) updates every voxel
+  /// that is not inhibited, so a salient voxel can become normal again.
+  bool sticky_salient = false;
 };
 
 /// Throws std::invalid_argument naming the bad field.

@@ -29,17 +29,9 @@
 
 #include "vsep/engine/motion.hpp"
 #include "vsep/engine/planner/gain_source.hpp"
+#include "vsep/engine/planner/planner_config.hpp"  // GazeConfig
 
 namespace vsep {
-
-struct GazeConfig {
-  bool enabled = true;
-  double period_s = 1.0;     // time between heading decisions along the path
-  int steps_per_period = 2;  // yaw bins the heading may move per stage (sets δ, above)
-};
-
-/// Throws std::invalid_argument naming the field.
-void validate(const GazeConfig& c);
 
 struct GazeResult {
   std::vector<State4> path;  // the input path when `changed` is false

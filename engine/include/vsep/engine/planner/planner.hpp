@@ -64,6 +64,7 @@ enum class PlanPhase : uint8_t { kExploration = 0, kSaliencyDriven };
 struct PlanTimings {
   double exploration_ms = 0.0;
   double saliency_ms = 0.0;
+  double gaze_ms = 0.0;  // the heading schedule along the path (GazeConfig)
   double total_ms = 0.0;
 };
 
@@ -75,8 +76,9 @@ struct PlanResult {
   double exploration_gain = 0.0;        // best branch gain of T^E (m³)
   double saliency_gain = 0.0;           // eq. (11) of the chosen path
   double straight_saliency_gain = 0.0;  // eq. (11) of σ_RH^E
-  double t_E_s = 0.0;                   // travel time of the straight edge ξ_0 → ξ_RH
-  double t_S_max_s = 0.0;               // eq. (10)
+  double gaze_gain = 0.0;  // Σ eq. (11) of the heading schedule's stages (0: no schedule)
+  double t_E_s = 0.0;      // travel time of the straight edge ξ_0 → ξ_RH
+  double t_S_max_s = 0.0;  // eq. (10)
   double zeta = 0.0;
   int admissible_branches = 0;  // of T^S, the straight edge included
   PlanTimings timings;
@@ -119,6 +121,7 @@ class Planner {
   void plan_saliency_layer(Iteration& it, PlanResult& out);
   void plan_saliency_driven(Iteration& it, PlanResult& out);
   void explore_instead(Iteration& it, int seen_beyond_t_r, PlanResult& out);
+  void look_along_path(Iteration& it, PlanResult& out) const;
 
   PlannerConfig config_;
   TimeBudget budget_;

@@ -57,6 +57,17 @@ struct SaliencyDrivenConfig {
   int yaw_candidates = 1;
 };
 
+/// Headings along the chosen path (gaze.hpp): VSEP's paths, in both phases; never NBVP's.
+/// Off: the yaw is interpolated between the path's vertices (the paper).
+struct GazeConfig {
+  bool enabled = false;
+  double period_s = 1.0;     // time between heading decisions along the path
+  int steps_per_period = 2;  // yaw bins the heading may move per stage (sets their width)
+};
+
+/// Throws std::invalid_argument naming the field.
+void validate(const GazeConfig& c);
+
 struct PlannerConfig {
   PlannerMode mode = PlannerMode::kVsep;
   uint64_t seed = 1;
@@ -64,6 +75,7 @@ struct PlannerConfig {
   ExplorationLayerConfig exploration;
   SaliencyLayerConfig saliency;
   SaliencyDrivenConfig saliency_driven;
+  GazeConfig gaze;
   CollisionConfig collision;
   MotionLimits motion;
 };
