@@ -16,7 +16,11 @@ target_sources(vsep_kernels PRIVATE
   src/render.cpp
   src/frustum.cpp
   src/ray_set.cpp
-  src/gains.cpp
+  src/gains/dispatch.cpp
+  src/gains/prepared_grid.cpp
+  src/gains/shadow_scan.cpp
+  src/gains/ray_march.cpp
+  src/gains/saliency_walk.cpp
   src/saliency.cpp
   src/saliency_reference.cpp
   src/saliency_stages.cpp
