@@ -5,7 +5,9 @@ set_target_properties(vsep_kernels PROPERTIES EXPORT_NAME kernels OUTPUT_NAME vs
 target_sources(vsep_kernels PRIVATE
   src/geometry.cpp
   src/voxel_grid.cpp
-  src/depth_integration.cpp
+  src/integration/dispatch.cpp
+  src/integration/dense_scan.cpp
+  src/integration/slab_walk.cpp
   src/map_scene.cpp
   src/embree_device.cpp
   src/map_scene_quads.cpp
