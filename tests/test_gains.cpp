@@ -122,11 +122,11 @@ TEST(ExplorationGain, WeightsScaleTheCountsByTheVoxelVolume) {
 }
 
 // The batch scan reads a row's dense part sixteen class bytes at a time and decides the set
-// bits of the weighted classes (gains.cpp, row_classes). Known space only in x < 4.8 m (three
-// blocks, so the dense copy ends at x = 5.0 m with its margin), a tenth of it left unknown and
-// a few percent occupied: from viewpoints at x = 0.5 .. 7.5 m, in the copy and beyond it, at
-// eight yaws, the rows' dense parts start and end at every offset of the sixteen-voxel chunks.
-// With every class weighted and with the default weights (unknown only), the batch counts
+// bits of the weighted classes (src/gains/line_of_sight.hpp, row_classes). Known space only in x
+// < 4.8 m (three blocks, so the dense copy ends at x = 5.0 m with its margin), a tenth of it left
+// unknown and a few percent occupied: from viewpoints at x = 0.5 .. 7.5 m, in the copy and beyond
+// it, at eight yaws, the rows' dense parts start and end at every offset of the sixteen-voxel
+// chunks. With every class weighted and with the default weights (unknown only), the batch counts
 // what the definition counts.
 TEST(ExplorationGain, DenseRowsTakenSixteenVoxelsAtATimeCountWhatTheDefinitionCounts) {
   VoxelGrid g(room_config());
@@ -168,7 +168,7 @@ TEST(ExplorationGain, DenseRowsTakenSixteenVoxelsAtATimeCountWhatTheDefinitionCo
 
 // The shadow scan splats a 4^3 brick of occupied voxels as one box where every corner of the
 // box lies more than half a voxel diagonal in front of the camera plane, and the voxels of any
-// other brick one by one (gains.cpp, exploration_scan). Bricks with gaps (two opposite corner
+// other brick one by one (src/gains/shadow_scan.cpp). Bricks with gaps (two opposite corner
 // voxels of one brick; a wall with a hole), seen from viewpoints on, next to and away from a
 // brick face, with the nearest corner on either side of that limit, level and pitched down:
 // the single calls (hash map) and the batches (dense copy) count what the definition counts,

@@ -32,10 +32,10 @@ constexpr uint64_t kSeed = 6;
 /// error, and the relative error of the summed gains.
 constexpr double kMaxRelativeError = 0.02;
 /// The same bound per viewpoint. The ray kernel decides near occupied voxels by the centre
-/// line itself and elsewhere by a proof (gains.cpp), so it never counts a voxel the reference
-/// does not; it can miss a voxel whose clear line of sight no unblocked ray follows. For
-/// scale, the test also prints how much the reference itself changes when the viewpoint
-/// moves by kShiftM (several percent at viewpoints near silhouettes).
+/// line itself and elsewhere by a proof (kernels/src/gains/ray_march.cpp), so it never counts a
+/// voxel the reference does not; it can miss a voxel whose clear line of sight no unblocked ray
+/// follows. For scale, the test also prints how much the reference itself changes when the
+/// viewpoint moves by kShiftM (several percent at viewpoints near silhouettes).
 constexpr double kMaxWorstRelativeError = 0.02;
 constexpr double kShiftM = 0.01;
 /// Relative errors are taken where the reference sees at least this many voxels (or this
@@ -169,7 +169,7 @@ TEST_P(GainMaps, FastKernelsAgreeWithTheExhaustiveReference) {
   }
 }
 
-// The kernels' arguments (gains.cpp). Rays: what they count is exactly the voxels some ray
+// The kernels' arguments (kernels/src/gains/). Rays: what they count is exactly the voxels some ray
 // reaches whose own line of sight is clear; skipping the walk for rays that passed no occupied
 // voxel's neighbourhood, and the clear near field, only save work. Shadow scan: the depth bound
 // only certifies clear lines of sight and lets the walks skip the voxels nearer than it. So with

@@ -1,5 +1,33 @@
 #include "vsep/kernels/ray_set.hpp"
 
+// The ray set's covering bound and its construction (moved here from ray_set.hpp, issue 21).
+//
+// Why it covers (the bound). A voxel of side r contains the ball of radius r/2 around its
+// centre c. If some ray direction u makes an angle θ with the direction of c, the ray passes
+// at distance |c| sin θ from c, at the ray parameter t = |c| cos θ <= |c|. So if every
+// direction in the field of view has a ray within angle
+//     R = asin(ρ / d_max),   ρ = 0.49 r   (r/2 with a 2 % margin against rounding),
+// then every voxel with |c| <= d_max is entered by a ray of length d_max: the ray's
+// distance to c is at most |c| sin R <= ρ < r/2. R is the required covering radius of the
+// direction set on the unit sphere; it is about r / (2 d_max), 0.0218 rad at Table I.
+//
+// How it is built (and why the covering radius is R). Directions are parametrised by
+// azimuth α about the camera y axis and elevation β from the camera x-z plane:
+//     u(α, β) = (cos β sin α, sin β, cos β cos α)   (optical frame: x right, y down, z fwd).
+// The frustum is |α| <= a_h/2 and |tan β| <= tan(a_v/2) cos α, so |β| <= a_v/2. Rays lie on
+// rows of constant elevation β_j spaced Δβ, each row with its own azimuth spacing Δα_j. For
+// a direction P = (α, β) take the row j with |β - β_j| <= Δβ/2 and on it the node Q with
+// |α - α_k| <= Δα_j/2. The haversine formula on this latitude-longitude chart is exact:
+//     sin²(∠PQ/2) = sin²((β - β_j)/2) + cos β cos β_j sin²((α - α_k)/2)
+//                <= sin²(Δβ/4) + c_j sin²(Δα_j/4),   c_j = cos β_j max_{β in band j} cos β.
+// Δβ is chosen so that sin²(Δβ/4) <= sin²(R/2)/2, and Δα_j so that the sum is <= sin²(R/2):
+// hence ∠PQ <= R for every P in the frustum. Each row spans only the azimuths its band of
+// elevations can reach, so the corners of the field of view cost no extra rays. The rows
+// behave like a square lattice of spacing √2 R on the sphere: about Ω / (2 R²) rays for a
+// field of view of solid angle Ω (Table I: Ω = 1.27 sr, R = 0.0218 rad, Ω / 2R² = 1338; the
+// construction makes 1432 rays in 33 rows).
+//
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>

@@ -21,7 +21,8 @@ constexpr uint32_t kUnknown = 0, kFree = 1, kOccupied = 2;  // voxel classes in 
 /// its own; the voxels it alone reaches are decided by their own line of sight (exploration()).
 constexpr uint32_t kNearOccupied = 4;
 /// Classes that block a line of sight (bit c for class c): occupied for the exploration gain
-/// (NBVP), unknown and occupied for the saliency gain (the released VSEP).
+/// (NBVP), unknown and occupied for the saliency gain (vsep's choice: the released VSEP
+/// implementation treats unknown voxels as transparent).
 constexpr uint32_t kBlocksExploration = 1u << kOccupied;
 constexpr uint32_t kBlocksSaliency = 1u << kOccupied | 1u << kUnknown;
 

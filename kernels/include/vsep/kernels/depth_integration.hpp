@@ -1,13 +1,14 @@
 #pragma once
 // Depth integration: ray-cast occupancy updates of the grid from a depth image or a point
-// cloud, with OctoMap's insertPointCloud semantics.
+// cloud, with OctoMap's insertPointCloud semantics. Poses and points in the world frame,
+// depths and ranges in metres.
 //
-// For each measured endpoint, a 3D DDA from the sensor origin marks the voxels along the
-// ray free and the endpoint voxel occupied. Rays longer than max_range_m are cut at the
-// range: free up to that point (the voxel containing the cut point excluded, as OctoMap
-// does) and nothing occupied. Every voxel is updated at most once per scan, occupied
-// winning over free. Rays are also clipped to the grid's extent (bounds + margin): outside
-// it nothing is stored.
+// For each measured endpoint, the voxels on the ray from the sensor origin are marked free and
+// the endpoint voxel occupied: the voxels of the Amanatides-Woo walk of traverse() (dda.hpp;
+// ties at faces x before y before z). Rays longer than max_range_m are cut at the range: free
+// up to that point (the voxel containing the cut point excluded, as OctoMap does) and nothing
+// occupied. Every voxel is updated at most once per scan, occupied winning over free. Rays are
+// also clipped to the grid's extent (bounds + margin): outside it nothing is stored.
 //
 // Invalid input is rejected before anything is touched, so a rejected scan leaves the map
 // unchanged: non-finite pose, invalid intrinsics, wrong image type or size, non-finite or
@@ -17,18 +18,9 @@
 // integrated: a depth of 0 or NaN means "no return". Finite endpoints far outside the
 // extent are fine: the ray is cut at max_range_m and clipped to the extent.
 //
-// Kernel: each ray's voxels are those of the Amanatides-Woo walk of traverse() (dda.hpp).
-// The result of a scan is a set (the union of the walks, end voxels occupied), and depth
-// images compute that set directly: when the camera lies inside the map extent, every voxel
-// of the range sphere's bounding box is decided on its own. A voxel's projection and a max
-// pyramid of the rays' reach bound the pixels whose rays can meet it; a ray-box test with a
-// margin far above rounding settles almost every (ray, voxel) pair, and the few that are not
-// robust (rays along faces, ends on faces, the camera on a face) are settled by that ray's
-// exact walk. The map equals the per-ray DDA reference of tests/support/reference_integration
-// exactly (tests/test_integration_exhaustive.cpp). Point clouds, cameras outside the extent
-// and very large range boxes use per-ray slab walks (per unit slab of the dominant axis, rays
-// of a 16 x 16 pixel tile sharing their walk near the camera), equal to the same reference
-// on the demo scans; ties at faces follow traverse() (x before y before z).
+// The map equals the per-ray DDA reference (tests/support/reference_integration) exactly; how
+// the kernels get there (a per-voxel decision for depth images, per-ray slab walks otherwise):
+// docs/kernels/depth_integration.md.
 //
 // Threading: pixels, voxels and rays are processed in parallel with TBB; the marks are a set
 // applied in sorted block-key order, so the map is bit-identical for any thread count. Run

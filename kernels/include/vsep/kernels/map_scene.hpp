@@ -1,43 +1,31 @@
 #pragma once
 // The Embree scene of the map: the occupied voxels of a VoxelGrid as ray-tracing geometry,
-// so that a ray stops at the first occupied voxel and reports which voxel it hit.
+// so that a ray stops at the first occupied voxel and reports which voxel it hit (world frame,
+// metres). Serves saliency projection (saliency_projection.hpp) and io's map export; the gain
+// kernels do not use it (they walk the grid: gains.hpp, "Occlusion source").
 //
-// Used for saliency projection (rays through the saliency image pixels), for the frustum
-// rays of the exploration gain (rays cut at the first occupied voxel) and for occlusion
-// tests of salient voxels (saliency gain).
+// Representations (MapSceneConfig::representation; chosen by measurement, bench/README.md
+// "Map scene"; details in docs/kernels/map_scene.md): kVoxelBoxes (the default, one box per
+// occupied voxel, fastest rays), kBlockMasks and kBrickMasks (a bit mask marched per block or
+// 4^3 brick, cheapest updates), kBlockQuads (the exposed faces). All give the same results up to
+// ties (a ray touching several voxels at the same distance; tests/test_map_scene.cpp).
+// Only kVoxelBoxes is used in production; the other three stay because the enum is part of the
+// engine's public PerceptionConfig.
 //
-// Representations (chosen by measurement, see bench/README.md "Map scene"):
-//   kVoxelBoxes   one Embree user geometry per grid block, one box primitive per occupied
-//                 voxel. Fastest rays by 2-4x on room maps; an update re-commits the
-//                 changed blocks' geometries. The default.
-//   kBlockMasks   one user primitive per block, bounded by the box of its occupied voxels;
-//                 the intersect callback marches the block's 8^3 occupancy bit mask with a
-//                 DDA. Cheapest update (a BVH over blocks), slowest rays.
-//   kBrickMasks   the same with 4^3 bricks (one 64-bit mask each): in between.
-//   kBlockQuads   one quad geometry per block holding the exposed faces of its occupied
-//                 voxels, all in one dynamic scene.
-// All answer the same queries with the same results up to ties, where a ray touches
-// several voxels at the same distance (edges, corners, faces it runs along); see
-// tests/test_map_scene.cpp.
+// Queries: rays are [origin, origin + t dir], t in [0, t_max], dir of unit length (t in
+// metres). The hit is the occupied voxel entered first and the distance at which the ray enters
+// it. Rays should start outside occupied voxels (from inside one, kBlockQuads reports the next
+// exposed face, the others that voxel at distance 0). Embree is single precision: answers can
+// differ from a double-precision DDA where a ray passes within ~1e-6 of the distance from the
+// world origin of a voxel edge or corner.
 //
-// Query semantics: rays are [origin, origin + t dir], t in [0, t_max], dir of unit length
-// (so t is metres). The hit is the occupied voxel entered first and the distance at which
-// the ray enters it. Rays should start outside occupied voxels: from inside one, the box and
-// mask representations report that voxel at distance 0 (as the DDA does) while kBlockQuads,
-// which has no inside, reports the next exposed face.
-// Precision: Embree works in single precision; distances are accurate to about 1e-6 of the
-// distance from the world origin, so answers can differ from a double-precision DDA only
-// where the ray passes within that of a voxel edge or corner.
-//
-// Threading: queries are const and may run concurrently from any number of threads.
-// build() and update() need exclusive access (no query at the same time). Batched
-// *_parallel queries use TBB; run them inside a tbb::task_arena to bound the threads.
-// Lifetime and invalidation: the scene copies what it needs from the grid (block keys and
-// occupancy masks) and holds no reference to it, so the grid may change or be destroyed.
-// Queries answer for the grid as it was at the last build()/update(); after the grid's
-// occupancy changes, call update() with the changed blocks (IntegrationResult::
-// blocks_changed). A grid that was clear()ed (VoxelGrid::generation() changed) makes
-// update() fall back to build(); update() with a different grid is a caller error.
+// Threading: queries are const and may run concurrently. build() and update() need exclusive
+// access. Batched *_parallel queries use TBB; bound them with a tbb::task_arena.
+// Lifetime: the scene copies what it needs (block keys, occupancy masks) and holds no reference
+// to the grid. Queries answer for the grid as at the last build()/update(); after occupancy
+// changes call update() with the changed blocks (IntegrationResult::blocks_changed). A grid that
+// was clear()ed (VoxelGrid::generation() changed) makes update() fall back to build(); update()
+// with a different grid is a caller error.
 
 #include <cstdint>
 #include <memory>
@@ -64,8 +52,8 @@ struct MapSceneConfig {
   /// block whose boundary layer changed also rebuilds the neighbour across that boundary.
   /// Off: faces on block boundaries are always emitted (more quads, no neighbour rebuilds).
   bool cull_faces_across_blocks = true;
-  /// Embree's low build quality (Morton builder) for the scene and its geometries: on the
-  /// room maps about 3x cheaper updates for about 10 % slower rays (bench/README.md).
+  /// Embree's low build quality (Morton builder) for the scene and its geometries: cheaper
+  /// updates for slightly slower rays (measured in bench/README.md, "Map scene").
   bool fast_build = true;
   /// Embree device configuration string (e.g. "threads=1"); empty for Embree's defaults.
   std::string embree_config;

@@ -1,40 +1,23 @@
 #pragma once
 // A fixed set of ray directions per camera model and map resolution, generated once, fine
 // enough that every voxel whose centre lies in the frustum is passed through by at least one
-// ray of length d_max (when nothing occludes it). The gain kernels march these rays.
+// ray of length d_max (when nothing occludes it). The ray-march exploration kernel (kRays,
+// gains.hpp) marches these rays. Directions are unit vectors in the camera optical frame
+// (x right, y down, z forward) and in the body frame (the mount pitch applied).
 //
-// Why it covers (the bound). A voxel of side r contains the ball of radius r/2 around its
-// centre c. If some ray direction u makes an angle θ with the direction of c, the ray passes
-// at distance |c| sin θ from c, at the ray parameter t = |c| cos θ <= |c|. So if every
-// direction in the field of view has a ray within angle
-//     R = asin(ρ / d_max),   ρ = 0.49 r   (r/2 with a 2 % margin against rounding),
-// then every voxel with |c| <= d_max is entered by a ray of length d_max: the ray's
-// distance to c is at most |c| sin R <= ρ < r/2. R is the required covering radius of the
-// direction set on the unit sphere; it is about r / (2 d_max), 0.0218 rad at Table I.
-//
-// How it is built (and why the covering radius is R). Directions are parametrised by
-// azimuth α about the camera y axis and elevation β from the camera x-z plane:
-//     u(α, β) = (cos β sin α, sin β, cos β cos α)   (optical frame: x right, y down, z fwd).
-// The frustum is |α| <= a_h/2 and |tan β| <= tan(a_v/2) cos α, so |β| <= a_v/2. Rays lie on
-// rows of constant elevation β_j spaced Δβ, each row with its own azimuth spacing Δα_j. For
-// a direction P = (α, β) take the row j with |β - β_j| <= Δβ/2 and on it the node Q with
-// |α - α_k| <= Δα_j/2. The haversine formula on this latitude-longitude chart is exact:
-//     sin²(∠PQ/2) = sin²((β - β_j)/2) + cos β cos β_j sin²((α - α_k)/2)
-//                <= sin²(Δβ/4) + c_j sin²(Δα_j/4),   c_j = cos β_j max_{β in band j} cos β.
-// Δβ is chosen so that sin²(Δβ/4) <= sin²(R/2)/2, and Δα_j so that the sum is <= sin²(R/2):
-// hence ∠PQ <= R for every P in the frustum. Each row spans only the azimuths its band of
-// elevations can reach, so the corners of the field of view cost no extra rays. The rows
-// behave like a square lattice of spacing √2 R on the sphere: about Ω / (2 R²) rays for a
-// field of view of solid angle Ω (Table I: Ω = 1.27 sr, R = 0.0218 rad, Ω / 2R² = 1338; the
-// construction makes 1432 rays in 33 rows).
+// The bound: every direction in the field of view lies within the covering radius
+// R = asin(ρ / d_max), ρ = 0.49 r, of some ray, so every voxel with |c| <= d_max is entered
+// (R is about r / (2 d_max), 0.0218 rad at Table I: 1432 rays in 33 rows). Rays lie on rows of
+// constant elevation, each row with its own azimuth spacing. The proof and the construction
+// are at the top of src/ray_set.cpp.
 //
 // Cells. The same construction partitions the field of view: ray (j, k) owns the
 // directions with β in its row's band [β_j - Δβ/2, β_j + Δβ/2) and α in
 // [α_k - Δα_j/2, α_k + Δα_j/2) (the outermost rows and columns extended to cover everything).
-// Every direction lies in exactly one cell, and the cell's ray is within R of it (the proof
-// above). owner(d) returns that ray. (The exploration kernel used to decide each voxel by its
-// owner ray alone; it now decides by any ray that provably sees it, or by the voxel's own
-// line of sight, gains.cpp, and needs only the covering property.)
+// Every direction lies in exactly one cell, and the cell's ray is within R of it. owner(d)
+// returns that ray. (The exploration kernel used to decide each voxel by its owner ray alone;
+// it now decides by any ray that provably sees it, or by the voxel's own line of sight,
+// src/gains/ray_march.cpp, and needs only the covering property.)
 //
 // tests/test_gains_rays.cpp checks the covering radius by dense sampling and checks that
 // every voxel centre in the frustum is reached by the rays in an empty map.

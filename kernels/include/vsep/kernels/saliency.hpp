@@ -17,45 +17,18 @@
 //   6. post-processing of the released node: the normalised map is resized to the input
 //      size (bilinear), scaled to 0-255, histogram-equalised, and threshold-to-zero keeps
 //      the values above 256 (1 - keep_top_fraction) (about the top 5 % of pixels).
+// Where VOCUS2 or the paper leave room (octave down-sampling by a 2x2 mean, octave range,
+// flat frames give an all-zero map, processing at round(processing_scale x input size)):
+// docs/kernels/saliency.md, which also describes the camera path's approximations.
 //
-// Decisions where VOCUS2 or the paper leave room (both paths follow them):
-//   - Octave down-sampling: the scale with smoothing 2 sigma_c of octave o is reduced by a
-//     2x2 mean (cv::INTER_AREA, size floor(w/2) x floor(h/2)) to give c_{o+1,0}.
-//     VOCUS2 takes every second pixel instead, which shifts octave o by (2^o - 1)/2 pixels
-//     against the centre-aligned resizes of step 4; the mean keeps all layers aligned and
-//     adds a negligible 0.25 px^2 of variance to a 36 px^2 blur.
-//   - Octaves: as VOCUS2, octaves first_octave .. min(last_octave, floor(log2(min(w,h)))).
-//     Octaves below first_octave are skipped by a 2 sigma_c blur and a 2x2 mean each.
-//     The "first layer" of eq. (4) is (octave first_octave, scale 0), so the conspicuity
-//     maps have the processing size when first_octave = 0.
-//   - Across-scale resizing: bicubic in the reference (as VOCUS2); see the fast path below.
-//   - A frame whose raw saliency range (max - min) is below min_contrast (a uniform image:
-//     only rounding noise) gives an all-zero map instead of amplified noise.
-//   - The processing resolution is round(processing_scale x input size), reduced with
-//     cv::INTER_AREA; the default 0.25 (a quarter of the width and of the height) is what the
-//     released node ran at camera rate; 1.0 runs the model at full resolution.
+// Two implementations: reference_saliency(), the definitions literally (slow; tests and the
+// benchmark baseline), and SaliencyModel::compute(), the camera path, tested against it
+// (tests/test_saliency*.cpp: Pearson >= 0.97, kept-pixel IoU >= 0.90).
 //
-// Two implementations of the same model:
-//   - reference_saliency(): the definitions literally, with cv::GaussianBlur (4 sigma
-//     kernels) and bicubic across-scale resizing of every contrast map. Slow; kept for tests
-//     and as the benchmark baseline.
-//   - SaliencyModel::compute(): the camera path. Centre blurs are separable 3-sigma kernels;
-//     the scale that feeds the next octave is blurred after the 2x2 mean, at half size;
-//     each surround blur runs on a k-times coarser grid (k x k block means of the centre
-//     image with replicated borders, a Gaussian with the variance left over, bilinear
-//     up-sampling fused with |c - s|; k = 4 for the defaults); on-off + off-on = |c - s|
-//     per layer, so eqs. (3)-(5) need one map per layer; across-scale addition sums each
-//     octave's layers and up-samples octave by octave (bicubic), and at octave 0 sums the
-//     three channels at once (resizing is linear), so the per-channel conspicuity maps are
-//     assembled only when asked for. Buffers are reused; the channels and, inside each, the
-//     layers run as TBB tasks. Agreement with the reference is tested
-//     (tests/test_saliency*.cpp: Pearson >= 0.97, kept-pixel IoU >= 0.90).
-//
-// Input: CV_8UC3 in OpenCV's BGR order (cv::imread, the simulator; see engine/frame.hpp).
-// Also handled: CV_16U (scaled by 1/65535) and CV_32F (taken as already on [0,1], must be
-// finite) depths, and 1-channel grey images (R = G = B, so RG = BY = 0); non-contiguous
-// views (ROIs) are read in place. Any size from 1x1 up works (tiny images give an all-zero
-// map). Anything else is rejected with a status, the output left untouched.
+// Input: CV_8UC3 in OpenCV's BGR order (see engine/frame.hpp); also CV_16U (scaled by 1/65535),
+// CV_32F (taken as [0,1], must be finite) and 1-channel grey images; ROIs are read in place.
+// Any size from 1x1 up (tiny images give an all-zero map). Anything else: a status, the
+// output untouched.
 
 #include <array>
 #include <memory>
