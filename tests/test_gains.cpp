@@ -228,6 +228,9 @@ TEST(ExplorationGain, SparseBricksSplattedWholeOrByVoxelKeepTheDefinitionsCounts
   }
 }
 
+// The kernels do not compute the branch recursion: this tests the tests' reference of it.
+using test::branch_exploration_gain;
+
 TEST(ExplorationGain, BranchRecursionDiscountsByTheCost) {
   EXPECT_DOUBLE_EQ(branch_exploration_gain(2.0, 3.0, 1.0), 2.0 + 3.0 * std::exp(-0.5));
   EXPECT_DOUBLE_EQ(branch_exploration_gain(2.0, 3.0, 0.0), 5.0);

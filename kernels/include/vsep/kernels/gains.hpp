@@ -91,17 +91,6 @@ struct ExplorationCounts {
   return saliency * std::exp(-tau * z_sq_m2 / (fx * fy));
 }
 
-inline constexpr double kExplorationLambda = 0.5;  // λ, Table I
-
-/// ExplorationGain(n_k) = ExplorationGain(n_{k-1}) + gain(ξ_k) e^(-λ c(σ_{k-1,k})) (paper
-/// §IV-B.1). `cost` is c(σ) as the caller defines it: the paper writes the cost of the edge;
-/// NBVP's released code passes the path length from the root.
-[[nodiscard]] inline double branch_exploration_gain(double parent_gain, double node_gain,
-                                                    double cost,
-                                                    double lambda = kExplorationLambda) {
-  return parent_gain + node_gain * std::exp(-lambda * cost);
-}
-
 class GainEvaluator;
 
 /// For tests only: makes the exploration kernels decide every voxel by its own line of sight
