@@ -4,6 +4,14 @@
 // saliency_walk.cpp) and the dispatch (dispatch.cpp). The kernels' member templates are
 // instantiated in their own files for the two class sources (const DenseClasses and
 // AccessorClasses); dispatch.cpp calls them once per viewpoint.
+//
+// Inlining. Split into one file per kernel, each translation unit is smaller, and GCC then
+// inlined helpers it had kept out of line in the single gains.cpp (called once per unit now, or
+// within a larger growth budget): the rare tie fallback of the saliency walk, the shadow scan's
+// splat and row-end lambdas, distance_to_box, BucketBalls::cull. The kernels grew, and the hot
+// loops ran more instructions (callgrind: shadow scan +4 %, saliency walk +1 %). Those helpers
+// are marked noinline ("out of line as in gains.cpp") so that the code generated is that of the
+// single file again (bench/README.md, "Issue 21").
 
 #include <tbb/enumerable_thread_specific.h>
 
@@ -25,7 +33,8 @@ constexpr double kMaxRangeInVoxels = 256.0;  // d_max / r; a cube is then 517^3 
                                              // on the hash map)
 
 /// Distance from p to the box (0 inside).
-inline double distance_to_box(const Vec3d& p, const Aabb& box) {
+// Out of line as in gains.cpp (see "Inlining" above).
+[[gnu::noinline]] inline double distance_to_box(const Vec3d& p, const Aabb& box) {
   const Vec3d below = (box.min - p).cwiseMax(0.0);
   const Vec3d above = (p - box.max).cwiseMax(0.0);
   return (below + above).norm();

@@ -33,7 +33,8 @@ struct BucketBalls {
     radius.push_back(0.5 * box.size().norm() * (1.0 + 1e-6));
   }
   /// The indices of the balls that may meet the frustum, into kept (resized to fit).
-  std::size_t cull(const Frustum& frustum, std::vector<uint32_t>& kept) const {
+  /// Out of line as in gains.cpp (evaluator_impl.hpp, "Inlining").
+  [[gnu::noinline]] std::size_t cull(const Frustum& frustum, std::vector<uint32_t>& kept) const {
     if (kept.size() < radius.size()) kept.resize(radius.size());
     return frustum.may_intersect_balls(x.data(), y.data(), z.data(), radius.data(), radius.size(),
                                        kept.data());

@@ -2,9 +2,9 @@
 // Internal to the gain kernels (kernels/src/gains/): the line-of-sight walks (the definition's
 // own test, vsep::traverse's voxels) and the small per-axis helpers of the kernels' DDA loops.
 // They sit in an anonymous namespace, as they did when the kernels were one file: every
-// kernel's translation unit has its own copy, which the compiler inlines or not exactly as it
-// did then (the build has no LTO). [[maybe_unused]] only because not every kernel calls every
-// overload.
+// kernel's translation unit has its own copy, inlined or not as in that file (the build has no
+// LTO; where the smaller units changed GCC's choice, a noinline restores it: evaluator_impl.hpp,
+// "Inlining"). [[maybe_unused]] only because not every kernel calls every overload.
 
 #ifdef __SSE2__
 #include <emmintrin.h>
@@ -71,11 +71,13 @@ struct WalkStart {
 /// outside the box is unknown, and the walk does not come back (its key moves one way per
 /// axis). On the generic walk such walks took about a third of the walks' cycles
 /// (bench/README.md, round 8).
-[[maybe_unused]] bool line_of_sight_clear(const WalkStart& from, const Vec3d& c, const VoxelKey& k,
-                                          double inv_r, const DenseClasses& classes,
-                                          double t_skip = 0.0,
-                                          uint32_t blocking = kBlocksExploration,
-                                          VoxelKey* blocker = nullptr) {
+/// Out of line as in gains.cpp (evaluator_impl.hpp, "Inlining").
+[[maybe_unused, gnu::noinline]] bool line_of_sight_clear(const WalkStart& from, const Vec3d& c,
+                                                         const VoxelKey& k, double inv_r,
+                                                         const DenseClasses& classes,
+                                                         double t_skip = 0.0,
+                                                         uint32_t blocking = kBlocksExploration,
+                                                         VoxelKey* blocker = nullptr) {
   // A walk from the box to a voxel in it stays in it (the box is convex); one from the box to
   // a voxel outside leaves it once. Else the generic walk.
   const bool target_in = classes.contains(k);

@@ -114,7 +114,9 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
   // distance can then be 1e-16 m instead of 0, and the walks would skip the voxels they enter
   // at t = 0 (tests/test_gains.cpp, SparseBricks...: o on a brick's corner).
   const double splat_margin_m = 1e-9 * (1.0 + range + o.cwiseAbs().maxCoeff());
-  auto splat = [&](double fx0, double fx1, double fy0, double fy1, double dist) {
+  // Out of line as in gains.cpp (evaluator_impl.hpp, "Inlining"), as is `inside` below.
+  auto splat = [&](double fx0, double fx1, double fy0, double fy1, double dist)
+      __attribute__((noinline)) {
     if (fx1 < 0.0 || fy1 < 0.0 || fx0 >= w || fy0 >= h) return;  // (NaN does not occur)
     const auto d = static_cast<float>(std::max(dist * (1.0 - 1e-6) - splat_margin_m, 0.0));
     const int x0 = fx0 <= 0.0 ? 0 : static_cast<int>(fx0);
@@ -208,7 +210,7 @@ ExplorationCounts GainEvaluator::Impl::exploration_scan(const VoxelGrid& grid, C
   constexpr double kRowEps = 1e-9, kBetaMin = 1e-3;
   const double row_eps = kRowEps * (1.0 + range + o.cwiseAbs().maxCoeff());  // m
   const double row_eps_sq = 2.0 * range * row_eps;                           // m²
-  auto inside = [&](int32_t x, int32_t y, int32_t z) {
+  auto inside = [&](int32_t x, int32_t y, int32_t z) __attribute__((noinline)) {
     return frustum.contains(grid.center_of(VoxelKey{x, y, z}));
   };
   // A row's centres, relative to o, are (x, cy, cz) with camera coordinates q = x a + cy b +
