@@ -5,7 +5,9 @@ set_target_properties(vsep_kernels PROPERTIES EXPORT_NAME kernels OUTPUT_NAME vs
 target_sources(vsep_kernels PRIVATE
   src/geometry.cpp
   src/voxel_grid.cpp
-  src/depth_integration.cpp
+  src/integration/dispatch.cpp
+  src/integration/dense_scan.cpp
+  src/integration/slab_walk.cpp
   src/map_scene.cpp
   src/embree_device.cpp
   src/map_scene_quads.cpp
@@ -14,7 +16,11 @@ target_sources(vsep_kernels PRIVATE
   src/inhibition.cpp
   src/frustum.cpp
   src/ray_set.cpp
-  src/gains.cpp
+  src/gains/dispatch.cpp
+  src/gains/prepared_grid.cpp
+  src/gains/shadow_scan.cpp
+  src/gains/ray_march.cpp
+  src/gains/saliency_walk.cpp
   src/saliency.cpp
   src/saliency_reference.cpp
   src/saliency_stages.cpp
