@@ -12,6 +12,7 @@
 #include "support/gain_maps.hpp"
 #include "support/gain_reference.hpp"
 #include "support/test_paths.hpp"
+#include "vsep/engine/planner/branch_gain.hpp"
 #include "vsep/io/map_file.hpp"
 #include "vsep/kernels/gains.hpp"
 
@@ -228,16 +229,16 @@ TEST(ExplorationGain, SparseBricksSplattedWholeOrByVoxelKeepTheDefinitionsCounts
   }
 }
 
-// The kernels do not compute the branch recursion: this tests the tests' reference of it.
-using test::branch_exploration_gain;
+// The branch recursion is the planner's (planner/branch_gain.hpp); λ = 0.5 is Table I's.
+constexpr double kLambda = 0.5;
 
 TEST(ExplorationGain, BranchRecursionDiscountsByTheCost) {
-  EXPECT_DOUBLE_EQ(branch_exploration_gain(2.0, 3.0, 1.0), 2.0 + 3.0 * std::exp(-0.5));
-  EXPECT_DOUBLE_EQ(branch_exploration_gain(2.0, 3.0, 0.0), 5.0);
-  EXPECT_DOUBLE_EQ(branch_exploration_gain(0.0, 3.0, 2.0, 1.0), 3.0 * std::exp(-2.0));
+  EXPECT_DOUBLE_EQ(exploration_branch_gain(2.0, 3.0, 1.0, kLambda), 2.0 + 3.0 * std::exp(-0.5));
+  EXPECT_DOUBLE_EQ(exploration_branch_gain(2.0, 3.0, 0.0, kLambda), 5.0);
+  EXPECT_DOUBLE_EQ(exploration_branch_gain(0.0, 3.0, 2.0, 1.0), 3.0 * std::exp(-2.0));
   // Along a branch root -> n1 -> n2 with edge costs 1.5 and 2.0.
-  const double g1 = branch_exploration_gain(0.0, 4.0, 1.5);
-  const double g2 = branch_exploration_gain(g1, 6.0, 2.0);
+  const double g1 = exploration_branch_gain(0.0, 4.0, 1.5, kLambda);
+  const double g2 = exploration_branch_gain(g1, 6.0, 2.0, kLambda);
   EXPECT_DOUBLE_EQ(g2, 4.0 * std::exp(-0.75) + 6.0 * std::exp(-1.0));
 }
 

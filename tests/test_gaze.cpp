@@ -17,6 +17,13 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kTimeTolerance_s = 1e-9;  // rounding of the segment times
 
+/// The default schedule, switched on (the planner's default is off).
+GazeConfig on() {
+  GazeConfig c;
+  c.enabled = true;
+  return c;
+}
+
 /// A GainSource whose saliency gain is a function of the view.
 class FunctionGains final : public GainSource {
  public:
@@ -69,7 +76,7 @@ TEST(Gaze, KeepsTheLimitsTheVerticesAndTheEndYaws) {
                                     {Vec3d(2.0, 0.2, 1.2), -0.4},
                                     {Vec3d(3.1, 0.0, 1), 2.0}};
   const FunctionGains gains([](const State4& v) { return look_at(v, Vec3d(1.5, 3.0, 1)); });
-  const GazeResult r = plan_gaze(path, m, GazeConfig{}, gains);
+  const GazeResult r = plan_gaze(path, m, on(), gains);
   ASSERT_TRUE(r.changed);
   EXPECT_GT(r.gain, 0.0);
   EXPECT_EQ(r.path.front().position, path.front().position);
@@ -110,7 +117,7 @@ TEST(Gaze, NoSalientViewLeavesThePathUnchanged) {
   const MotionLimits m;
   const std::vector<State4> path = {{Vec3d(0, 0, 1), 0.0}, {Vec3d(2, 0, 1), 0.5}};
   const FunctionGains none([](const State4&) { return 0.0; });
-  const GazeResult r = plan_gaze(path, m, GazeConfig{}, none);
+  const GazeResult r = plan_gaze(path, m, on(), none);
   EXPECT_FALSE(r.changed);
   ASSERT_EQ(r.path.size(), path.size());
   EXPECT_EQ(r.path[1].yaw_rad, path[1].yaw_rad);
@@ -175,7 +182,7 @@ TEST(Gaze, TheScheduleIsTheBestOneOverItsBins) {
                                       {Vec3d(0.4 + 0.2 * u(rng), 0.3 * u(rng), 1), u(rng) * kPi},
                                       {Vec3d(0.8, 0.2 * u(rng), 1), u(rng) * kPi}};
     const FunctionGains gains([&](const State4& v) { return look_at(v, target); });
-    const GazeResult r = plan_gaze(path, m, GazeConfig{}, gains);
+    const GazeResult r = plan_gaze(path, m, on(), gains);
     const double best = exhaustive_best(path, m, 1.0, 2, 16, gains);
     if (best > 0.0) {
       ASSERT_TRUE(r.changed) << trial;

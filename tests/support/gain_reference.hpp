@@ -25,17 +25,4 @@ namespace vsep::test {
 [[nodiscard]] double reference_saliency_gain(const VoxelGrid& grid, const GainConfig& config,
                                              const State4& xi);
 
-inline constexpr double kExplorationLambda = 0.5;  // λ, Table I
-
-/// The branch recursion of the exploration gain (paper §IV-B.1), as the tests' reference:
-/// ExplorationGain(n_k) = ExplorationGain(n_{k-1}) + gain(ξ_k) e^(-λ c(σ_{k-1,k})). `cost` is
-/// c(σ) as the caller defines it: the paper writes the cost of the edge; NBVP's released code
-/// (and the planner, engine/src/planner/planner.cpp) pass the path length from the root. The
-/// planner computes it inline and does not expose it; this copy moved here from the kernels.
-[[nodiscard]] inline double branch_exploration_gain(double parent_gain, double node_gain,
-                                                    double cost,
-                                                    double lambda = kExplorationLambda) {
-  return parent_gain + node_gain * std::exp(-lambda * cost);
-}
-
 }  // namespace vsep::test

@@ -18,8 +18,7 @@
 namespace vsep {
 
 /// ExplorationGain(n_k) from ExplorationGain(n_{k-1}) = `parent_score`, the node's own
-/// viewpoint gain and the path length c from the root (§IV-B.1). (The arguments in the
-/// order of the kernels' former branch_exploration_gain(), which this replaces.)
+/// viewpoint gain and the path length c from the root (§IV-B.1).
 [[nodiscard]] inline double exploration_branch_gain(double parent_score, double node_gain,
                                                     double path_length_m, double lambda) {
   return parent_score + node_gain * std::exp(-lambda * path_length_m);
