@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "images.hpp"
 #include "plots.hpp"
 #include "run_support.hpp"
 #include "vsep/io/mission_config.hpp"
@@ -350,8 +351,8 @@ int run_compare(const CompareOptions& o) {
                                 "explored (%)", lines, o.planners));
   }
   std::vector<fs::path> pictures{dir / "fig4.png", dir / "explored_over_time.png"};
-  cv::imwrite(pictures[0].string(), fig4);
-  cv::imwrite(pictures[1].string(), tile(curves, 3));
+  write_image(pictures[0], fig4);
+  write_image(pictures[1], tile(curves, 3));
 
   std::printf("%s", md.c_str());
   std::printf("wrote %s, %s, %s, %s and one directory per mission under %s (%.0f s wall)\n",

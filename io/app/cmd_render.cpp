@@ -11,6 +11,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "images.hpp"
 #include "vsep/io/scene_file.hpp"
 #include "vsep/kernels/saliency.hpp"
 #include "vsep/sim/camera.hpp"
@@ -52,7 +53,7 @@ State4 parse_pose(const std::string& text) {
 }
 
 void write_png(const std::string& path, const cv::Mat& img) {
-  if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write " + path);
+  write_image(path, img);
   std::cout << "wrote " << path << "\n";
 }
 

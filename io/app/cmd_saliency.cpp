@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "images.hpp"
 #include "vsep/kernels/saliency.hpp"
 
 namespace vsep::cli {
@@ -41,19 +42,6 @@ cv::Mat read_image(const std::string& path) {
                              "': expected an image file OpenCV can read (PNG, JPEG, ...)");
   }
   return img;
-}
-
-void write_image(const std::string& path, const cv::Mat& img) {
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, img);
-  } catch (const cv::Exception& e) {
-    throw std::runtime_error("saliency: cannot write '" + path + "': " + e.msg);
-  }
-  if (!ok) {
-    throw std::runtime_error("saliency: cannot write '" + path +
-                             "' (is the directory writable, the extension .png or .jpg?)");
-  }
 }
 
 /// Heat map (JET) of the normalised saliency blended over the photograph, more opaque where

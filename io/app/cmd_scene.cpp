@@ -13,6 +13,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "images.hpp"
 #include "vsep/io/scene_file.hpp"
 #include "vsep/sim/render.hpp"
 #include "vsep/sim/world.hpp"
@@ -158,8 +159,7 @@ int run_scene(const SceneOptions& o) {
 
   const std::string out =
       o.output.empty() ? std::filesystem::path(o.scene).stem().string() + "_top.png" : o.output;
-  if (!cv::imwrite(out, top_down(world, o.px_per_m)))
-    throw std::runtime_error("cannot write " + out);
+  write_image(out, top_down(world, o.px_per_m));
   std::cout << "wrote " << out << "\n";
   return 0;
 }

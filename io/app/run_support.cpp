@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "images.hpp"
 #include "vsep/io/map_export.hpp"
 #include "vsep/io/map_file.hpp"
 #include "vsep/io/mission_report.hpp"
@@ -22,10 +23,6 @@ const cv::Vec3b kInhibited(60, 180, 60);  // green
 const cv::Vec3b kNormal(200, 110, 40);    // blue
 const cv::Vec3b kFree(225, 225, 225);
 const cv::Vec3b kUnknown(70, 70, 70);
-
-void write_png(const fs::path& p, const cv::Mat& img) {
-  if (!cv::imwrite(p.string(), img)) throw std::runtime_error(p.string() + ": cannot write PNG");
-}
 
 }  // namespace
 
@@ -152,7 +149,7 @@ std::vector<fs::path> write_mission_pictures(const fs::path& dir, const sim::Wor
               cv::LINE_AA);
   cv::Mat out;
   cv::vconcat(img, legend, out);
-  write_png(dir / "map_top.png", out);
+  write_image(dir / "map_top.png", out);
   written.push_back(dir / "map_top.png");
 
   // The 3D view (Embree render of the occupied voxels) with the flown path, and the PLY.
@@ -175,7 +172,7 @@ std::vector<fs::path> write_mission_pictures(const fs::path& dir, const sim::Wor
     cv::applyColorMap(s8, colour, cv::COLORMAP_INFERNO);
     char name[64];
     std::snprintf(name, sizeof name, "saliency_%04zu.png", r.saliency_frame_index[i]);
-    write_png(dir / name, colour);
+    write_image(dir / name, colour);
     written.push_back(dir / name);
   }
   return written;
