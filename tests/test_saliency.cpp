@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -11,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "test_saliency_metrics.hpp"
 #include "vsep/kernels/saliency.hpp"
@@ -180,6 +182,55 @@ TEST(Saliency, UniformImagesKeepNothing) {
       EXPECT_EQ(cv::countNonZero(ref.u8), 0) << colour << " scale " << scale;
       EXPECT_EQ(fast.u8.size(), img.size());
     }
+  }
+}
+
+/// Mid grey with uniform noise of ±`amplitude` grey levels per pixel (seeded).
+cv::Mat noisy_grey(cv::Size size, int amplitude, uint64_t seed) {
+  cv::Mat noise(size, CV_8UC3);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::UNIFORM, cv::Scalar::all(128 - amplitude),
+           cv::Scalar::all(128 + amplitude + 1));
+  return noise;
+}
+
+TEST(Saliency, ConspicuityFloorDropsFaintTextureAndKeepsAStrongObject) {
+  constexpr double kFloor = 4.0;      // kept pixels need 4 x the median raw saliency
+  constexpr float kRounding = 1e-6f;  // of the normalised scale
+  SaliencyConfig with = full_resolution();
+  with.min_peak_over_median = kFloor;
+  const cv::Mat texture = noisy_grey({200, 150}, 6, 3);
+  // Without the floor the top fraction always keeps something, even of faint texture.
+  EXPECT_GT(cv::countNonZero(run_fast(texture, full_resolution()).u8), 0);
+  EXPECT_EQ(cv::countNonZero(run_fast(texture, with).u8), 0);
+  EXPECT_EQ(cv::countNonZero(run_reference(texture, with).u8), 0);
+
+  cv::Mat object = texture.clone();
+  const cv::Point centre(70, 80);
+  cv::circle(object, centre, 15, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_8);
+  for (const bool fast : {true, false}) {
+    const SaliencyRun r = fast ? run_fast(object, with) : run_reference(object, with);
+    const SaliencyRun plain =
+        fast ? run_fast(object, full_resolution()) : run_reference(object, full_resolution());
+    ASSERT_GT(cv::countNonZero(r.u8), 0) << fast;
+    // The definition: kept = kept without the floor and raw >= k median(raw), where the raw
+    // map is the mean of the conspicuity maps (at full resolution, the input size).
+    const cv::Mat raw =
+        (r.conspicuity[0] + r.conspicuity[1] + r.conspicuity[2]) / static_cast<double>(3);
+    std::vector<float> v(raw.begin<float>(), raw.end<float>());
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    double lo = 0.0, hi = 0.0;
+    cv::minMaxLoc(raw, &lo, &hi);
+    const auto floor_n = static_cast<float>((kFloor * v[v.size() / 2] - lo) / (hi - lo));
+    int differ = 0;
+    for (int y = 0; y < r.u8.rows; ++y)
+      for (int x = 0; x < r.u8.cols; ++x) {
+        const float n = r.normalized.at<float>(y, x);
+        if (std::abs(n - floor_n) <= kRounding) continue;  // on the edge: either is right
+        const bool want = plain.u8.at<uint8_t>(y, x) > 0 && n >= floor_n;
+        differ += want != (r.u8.at<uint8_t>(y, x) > 0) ? 1 : 0;
+      }
+    EXPECT_EQ(differ, 0) << (fast ? "fast" : "reference");
   }
 }
 

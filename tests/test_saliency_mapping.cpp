@@ -125,6 +125,39 @@ TEST(SaliencyProjection, GammaZeroKeepsTheFirstImpressionGammaOneTheLatest) {
   }
 }
 
+TEST(SaliencyProjection, PixelsBelowTheMinimumDoNotEnterEq6) {
+  HandMade h;
+  SaliencyMappingConfig c = every_pixel(0.7f);
+  c.min_pixel_value = 125.0f;
+  const ProjectionResult r = h.frame({10, 20, 130, 40, 150, 60, 70, 200}, c, 0.0f);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r.rays, 3u);  // 130, 150, 200: the others are not cast
+  EXPECT_EQ(r.voxels_observed, 2u);
+  EXPECT_EQ(h.s(0), 140.0f);  // (130 + 150) / 2, the 40 and 60 left out
+  EXPECT_EQ(h.s(1), 200.0f);
+  EXPECT_EQ(h.observations(-1), 0u);  // no pixel of voxel -1 reached the minimum
+  EXPECT_EQ(h.label(0), SaliencyState::kSalient);
+  EXPECT_EQ(h.label(1), SaliencyState::kSalient);
+}
+
+TEST(SaliencyProjection, StickySalientVoxelsKeepValueAndLabelUntilInhibited) {
+  HandMade h;
+  SaliencyMappingConfig c = every_pixel(0.7f);
+  c.sticky_salient = true;
+  ASSERT_TRUE(h.frame({10, 20, 30, 40, 50, 60, 70, 200}, c, 0.0f).ok());
+  ASSERT_EQ(h.label(1), SaliencyState::kSalient);  // 135
+  const ProjectionResult r = h.frame({110, 130, 0, 0, 100, 100, 0, 0}, c, 1.0f);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(h.s(1), 135.0f);  // not pulled to 40.5 by eq. (7)
+  EXPECT_EQ(h.label(1), SaliencyState::kSalient);
+  EXPECT_EQ(h.since(1), 0.0f);
+  EXPECT_EQ(h.observations(1), 2u);  // still observed
+  EXPECT_EQ(h.grid.salient_voxels().size(), 1u);
+  // Voxels that are not salient follow eq. (7) as before; one that becomes salient sticks.
+  EXPECT_FLOAT_EQ(h.s(-1), 15.0f + 0.7f * (120.0f - 15.0f));
+  EXPECT_FLOAT_EQ(h.s(0), 45.0f + 0.7f * (50.0f - 45.0f));
+}
+
 TEST(SaliencyProjection, PixelStrideFollowsTheRenderScale) {
   EXPECT_EQ(pixel_stride_for_scale(5, 1.0), 5);
   EXPECT_EQ(pixel_stride_for_scale(5, 0.5), 3);

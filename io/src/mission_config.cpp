@@ -108,10 +108,10 @@ class Reader : public detail::YamlReader<ConfigFileError> {
   }
 
   void saliency(const YAML::Node& n, const std::string& p, MissionConfig& c) const {
-    expect_map(
-        n, p,
-        {"gamma", "threshold", "ior_threshold", "beta", "ior_clock", "pixel_stride",
-         "min_pixel_value", "sticky_labels", "processing_scale", "keep_top_fraction", "source"});
+    expect_map(n, p,
+               {"gamma", "threshold", "ior_threshold", "beta", "ior_clock", "pixel_stride",
+                "min_pixel_value", "sticky_labels", "processing_scale", "keep_top_fraction",
+                "min_peak_over_median", "source"});
     SaliencySpec& m = c.engine.saliency;
     opt(n, p, "gamma",
         [&](const auto& v, const auto& q) { m.gamma = static_cast<float>(fraction(v, q)); });
@@ -144,6 +144,8 @@ class Reader : public detail::YamlReader<ConfigFileError> {
       if (s > 1.0) fail(v, q, "must be in (0, 1] (got " + v.Scalar() + ")");
       m.model.processing_scale = s;
     });
+    opt(n, p, "min_peak_over_median",
+        [&](const auto& v, const auto& q) { m.model.min_peak_over_median = non_negative(v, q); });
     opt(n, p, "keep_top_fraction",
         [&](const auto& v, const auto& q) { m.model.keep_top_fraction = fraction(v, q); });
     opt(n, p, "source", [&](const auto& v, const auto& q) {
@@ -401,6 +403,7 @@ std::string to_yaml(const MissionConfig& c) {
   e << YAML::Key << "sticky_labels" << YAML::Value << sm.sticky_labels;
   e << YAML::Key << "processing_scale" << YAML::Value << sm.model.processing_scale;
   e << YAML::Key << "keep_top_fraction" << YAML::Value << sm.model.keep_top_fraction;
+  e << YAML::Key << "min_peak_over_median" << YAML::Value << sm.model.min_peak_over_median;
   e << YAML::Key << "source" << YAML::Value << sim::to_string(c.saliency_source);
   e << YAML::EndMap;
   e << YAML::Key << "gains" << YAML::Value << YAML::BeginMap;

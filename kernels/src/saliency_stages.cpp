@@ -37,6 +37,8 @@ void validate(const SaliencyConfig& c) {
       "keep_top_fraction", "must be in (0, 1]");
   require(std::isfinite(c.min_contrast) && c.min_contrast >= 0.0, "min_contrast",
           "must be finite and >= 0");
+  require(std::isfinite(c.min_peak_over_median) && c.min_peak_over_median >= 0.0,
+          "min_peak_over_median", "must be finite and >= 0");
 }
 
 const char* to_string(SaliencyChannel c) {
@@ -225,6 +227,18 @@ void finish(FinishBuffers& buffers, cv::Size input_size, const SaliencyConfig& c
     saliency_u8.setTo(0);
     return;
   }
+  // The conspicuity floor, k · median of the raw map, on the normalised scale.
+  float floor_normalized = 0.0f;
+  if (config.min_peak_over_median > 0.0) {
+    std::vector<float>& v = buffers.scratch;
+    v.clear();
+    for (int y = 0; y < mean.rows; ++y)
+      v.insert(v.end(), mean.ptr<float>(y), mean.ptr<float>(y) + mean.cols);
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    floor_normalized = static_cast<float>(
+        (config.min_peak_over_median * static_cast<double>(*mid) - lo) / (hi - lo));
+  }
   // Min-max normalisation to [0,1] (clamped against rounding), then the input size, then
   // 8 bits (in the same pass when no resize is needed).
   const bool same_size = mean.size() == input_size;
@@ -258,8 +272,9 @@ void finish(FinishBuffers& buffers, cv::Size input_size, const SaliencyConfig& c
   const int keep_from = static_cast<int>(std::floor(256.0 * (1.0 - config.keep_top_fraction))) + 1;
   for (int y = 0; y < saliency_u8.rows; ++y) {
     uint8_t* p = saliency_u8.ptr<uint8_t>(y);
+    const float* n = buffers.normalized.ptr<float>(y);
     for (int x = 0; x < saliency_u8.cols; ++x) {
-      if (p[x] < keep_from) p[x] = 0;
+      if (p[x] < keep_from || n[x] < floor_normalized) p[x] = 0;
     }
   }
 }

@@ -55,6 +55,7 @@ void mean_of(const std::array<cv::Mat, kSaliencyChannels>& conspicuity, cv::Mat&
 struct FinishBuffers {
   cv::Mat mean;        // in: the saliency before normalisation, first-layer size (overwritten)
   cv::Mat normalized;  // out: [0,1], input size
+  std::vector<float> scratch;  // the median of `mean` (min_peak_over_median)
 };
 
 /// Min-max normalisation of `buffers.mean`, resize to `input_size`, 8-bit, histogram

@@ -51,6 +51,11 @@ struct SaliencyConfig {
   double keep_top_fraction = 0.05;
   // Raw saliency (on the [0,1] input scale) with max - min below this is treated as flat.
   double min_contrast = 1e-4;
+  // Absolute conspicuity (beyond the released node): a kept pixel must also have a raw
+  // saliency of at least this many times the frame's median raw saliency. The top fraction
+  // is relative, so a frame with nothing that stands out (a plain wall and floor) still keeps
+  // its most contrasted texture; this drops it. 0: off (the released node).
+  double min_peak_over_median = 0.0;
 };
 
 /// Throws std::invalid_argument naming the first bad field.
