@@ -56,6 +56,7 @@ vsep_add_test(test_planner_parts SOURCES test_time_budget.cpp test_sampling.cpp 
               LABELS unit)
 vsep_add_test(test_planner SOURCES test_planner.cpp LABELS unit)
 vsep_add_test(test_gaze SOURCES test_gaze.cpp LABELS unit)
+vsep_add_test(test_label_quality SOURCES test_label_quality.cpp LABELS unit)
 vsep_add_test(test_map_scene SOURCES test_map_scene.cpp LABELS unit oracle)
 vsep_add_test(test_saliency_mapping SOURCES test_saliency_mapping.cpp LABELS unit)
 vsep_add_test(test_world_scene SOURCES test_world_scene.cpp LABELS unit)

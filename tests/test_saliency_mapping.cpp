@@ -153,7 +153,7 @@ TEST(SaliencyProjection, StickySalientVoxelsKeepValueAndLabelUntilInhibited) {
   EXPECT_EQ(h.since(1), 0.0f);
   EXPECT_EQ(h.observations(1), 2u);  // still observed
   EXPECT_EQ(h.grid.salient_voxels().size(), 1u);
-  // Voxels that are not salient follow eq. (7) as before; one that becomes salient sticks.
+  // Voxels that are not salient follow eq. (7) as before.
   EXPECT_FLOAT_EQ(h.s(-1), 15.0f + 0.7f * (120.0f - 15.0f));
   EXPECT_FLOAT_EQ(h.s(0), 45.0f + 0.7f * (50.0f - 45.0f));
 }

@@ -1,8 +1,11 @@
 #include "vsep/engine/config.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace vsep {
 namespace {
@@ -15,24 +18,87 @@ bool finite_positive(double v) {
   return std::isfinite(v) && v > 0.0;
 }
 
-/// Runs a module's own validator; its message is prefixed with the EngineConfig section it
-/// checked, so that every message starts with an EngineConfig field.
+/// A module validator's message as one of EngineConfig's: its module name ("GridConfig: ",
+/// "SaliencyConfig.") dropped and the field it names put under `section`, e.g.
+/// "PlannerConfig: exploration.lambda must be >= 0" under "planner" becomes
+/// "EngineConfig.planner.exploration.lambda: must be >= 0".
+[[noreturn]] void fail_in(const std::string& section, std::string message) {
+  // The configs that PlannerConfig nests validate themselves under their own names.
+  static constexpr std::pair<const char*, const char*> kNested[] = {
+      {"MotionLimits", ".motion"},
+      {"TimeBudgetConfig", ".saliency.budget"},
+      {"CollisionConfig", ".collision"}};
+  const std::size_t colon = message.find(": ");
+  const std::size_t space = message.find(' ');
+  std::string module;
+  if (colon != std::string::npos && colon < space) {
+    module = message.substr(0, colon);  // "Module: field ..." or "Module.field: ..."
+    message.erase(0, colon + 2);
+    if (const std::size_t dot = module.find('.'); dot != std::string::npos) {
+      message = module.substr(dot + 1) + ": " + message;
+      module.resize(dot);
+    }
+  } else if (!message.empty() && std::isupper(static_cast<unsigned char>(message[0]))) {
+    const std::size_t dot = message.find('.');  // "Module.field ..."
+    if (dot != std::string::npos && dot < space) {
+      module = message.substr(0, dot);
+      message.erase(0, dot + 1);
+    }
+  }
+  std::string section_path = section;
+  for (const auto& [name, sub] : kNested)
+    if (module == name) section_path += sub;
+  const std::size_t end = message.find(' ');
+  if (end == std::string::npos) fail(section_path, message);
+  std::string field = message.substr(0, end);
+  if (!field.empty() && field.back() == ':') field.pop_back();
+  const bool is_field = !field.empty() && std::all_of(field.begin(), field.end(), [](char ch) {
+    return std::islower(static_cast<unsigned char>(ch)) ||
+           std::isdigit(static_cast<unsigned char>(ch)) || ch == '_' || ch == '.';
+  });
+  if (!is_field) fail(section_path, message);
+  fail(section_path + "." + field, message.substr(end + 1));
+}
+
+/// Runs a module's own validator for what EngineConfig holds in `section`.
 template <class F>
-void section(const char* name, F&& check) {
+void section(const std::string& name, F&& check) {
   try {
     check();
   } catch (const std::invalid_argument& e) {
-    fail(name, e.what());
+    fail_in(name, e.what());
   }
 }
 
-/// The checks of quantities that exist only here (the modules' validators see them derived).
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kMaxFovRad = 170.0 * kPi / 180.0;
+
+/// The quantities held here under their own names (the modules see them renamed or
+/// derived, so their validators would name other fields).
 void check_camera(const CameraSpec& c) {
   if (!c.intrinsics.valid())
     fail("camera.intrinsics", "fx, fy, cx, cy must be finite, fx, fy > 0, width, height > 0");
-  section("camera", [&] { validate(planner_camera(c), "CameraModel"); });
+  const auto fov_ok = [](double a) { return std::isfinite(a) && a > 0.0 && a <= kMaxFovRad; };
+  if (!fov_ok(c.fov_vertical_rad)) fail("camera.fov_vertical_rad", "must lie in (0, 170°]");
+  if (!fov_ok(c.fov_horizontal_rad)) fail("camera.fov_horizontal_rad", "must lie in (0, 170°]");
+  if (!std::isfinite(c.pitch_down_rad) || std::abs(c.pitch_down_rad) > 0.5 * kPi)
+    fail("camera.pitch_down_rad", "must lie in [-90°, 90°]");
   if (!finite_positive(c.sensor_range_m)) fail("camera.sensor_range_m", "must be finite and > 0");
+  if (!finite_positive(c.planner_range_m)) fail("camera.planner_range_m", "must be finite and > 0");
   if (!finite_positive(c.frame_scale)) fail("camera.frame_scale", "must be finite and > 0");
+}
+
+void check_saliency(const SaliencySpec& s) {
+  const auto in_255 = [](float v) { return std::isfinite(v) && v >= 0.0f && v <= 255.0f; };
+  if (!(std::isfinite(s.gamma) && s.gamma >= 0.0f && s.gamma <= 1.0f))
+    fail("saliency.gamma", "must lie in [0, 1]");
+  if (!in_255(s.threshold)) fail("saliency.threshold", "must lie in [0, 255]");
+  if (!in_255(s.ior_threshold)) fail("saliency.ior_threshold", "must lie in [0, 255]");
+  if (!in_255(s.min_pixel_value)) fail("saliency.min_pixel_value", "must lie in [0, 255]");
+  if (!(std::isfinite(s.beta) && s.beta >= 0.0)) fail("saliency.beta", "must be finite and >= 0");
+  if (s.ior_clock != IorClockUnit::kSaliencyFrames && s.ior_clock != IorClockUnit::kSeconds)
+    fail("saliency.ior_clock", "has an unknown value");
+  if (s.pixel_stride < 1) fail("saliency.pixel_stride", "must be >= 1");
 }
 
 void check_cross(const EngineConfig& c) {
@@ -46,6 +112,7 @@ void check_cross(const EngineConfig& c) {
   if (!std::isfinite(c.depth.min_range_m) || c.depth.min_range_m < 0.0 ||
       c.depth.min_range_m >= c.camera.sensor_range_m)
     fail("depth.min_range_m", "must be finite, >= 0 and < camera.sensor_range_m");
+  if (c.depth.pixel_stride < 1) fail("depth.pixel_stride", "must be >= 1");
   if (c.threads < 0) fail("threads", "must be >= 0");
   if (c.mission_start_s && !std::isfinite(*c.mission_start_s))
     fail("mission_start_s", "must be finite");
@@ -84,23 +151,23 @@ ModuleConfigs assemble(const EngineConfig& c) {
   return m;
 }
 
-/// Every check; the map's own checks (bounds included) only when `with_map`.
-ModuleConfigs checked(const EngineConfig& c, bool with_map) {
+/// Every check. Without `with_bounds` the map is checked with bounds of its own (a box of
+/// 16 voxels a side at the origin), so that all but the bounds' own checks still run.
+ModuleConfigs checked(const EngineConfig& c, bool with_bounds) {
   check_camera(c.camera);
+  check_saliency(c.saliency);
   check_cross(c);
   ModuleConfigs m = assemble(c);
-  if (with_map) section("map", [&] { validate(c.map); });
-  section("depth", [&] {
-    if (c.depth.pixel_stride < 1) throw std::invalid_argument("pixel_stride must be >= 1");
-  });
-  section("saliency", [&] {
-    validate(m.perception.saliency);
-    validate(m.perception.saliency_mapping);
-  });
+  GridConfig map = c.map;
+  if (!with_bounds) map.bounds = {Vec3d::Zero(), Vec3d::Constant(16.0 * c.map.resolution_m)};
+  section("map", [&] { validate(map); });
+  section("saliency.model", [&] { validate(c.saliency.model); });
   section("scene", [&] { validate(c.scene); });
   section("gains", [&] { validate(m.gains); });
   section("planner", [&] { validate(c.planner); });
-  if (with_map) section("(derived perception)", [&] { validate(m.perception); });
+  // Backstops: what the modules check of the derived values (all covered above).
+  section("saliency", [&] { validate(m.perception.saliency_mapping); });
+  if (with_bounds) section("map", [&] { validate(m.perception); });
   return m;
 }
 

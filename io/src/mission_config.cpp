@@ -244,7 +244,12 @@ class Reader : public detail::YamlReader<ConfigFileError> {
       expect_map(s, q, {"enabled", "period_s", "steps_per_period"});
       GazeConfig& x = pc.gaze;
       opt(s, q, "enabled", [&](const auto& v, const auto& r) { x.enabled = boolean(v, r); });
-      opt(s, q, "period_s", [&](const auto& v, const auto& r) { x.period_s = positive(v, r); });
+      opt(s, q, "period_s", [&](const auto& v, const auto& r) {
+        const double period = positive(v, r);
+        if (period < 0.05 || period > 60.0)
+          fail(v, r, "must be in [0.05, 60] (got " + v.Scalar() + ")");
+        x.period_s = period;
+      });
       opt(s, q, "steps_per_period",
           [&](const auto& v, const auto& r) { x.steps_per_period = integer(v, r, 1, 16); });
     });

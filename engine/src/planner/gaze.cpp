@@ -12,6 +12,11 @@ namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kNone = -std::numeric_limits<double>::infinity();
 constexpr int kMaxBins = 360;
+constexpr double kMinPeriod_s = 0.05;
+constexpr double kMaxPeriod_s = 60.0;
+/// Views one schedule may evaluate (K - 1) B at most: a 40 s path at Table I's yaw rate and
+/// the defaults is 39 x 48 = 1872. A longer or finer schedule is not made (path unchanged).
+constexpr double kMaxViews = 20000.0;
 
 /// Bins from i to j the short way round, signed, in (-B/2, B/2].
 int bin_turn(int from, int to, int B) {
@@ -23,8 +28,8 @@ int bin_turn(int from, int to, int B) {
 }  // namespace
 
 void validate(const GazeConfig& c) {
-  if (!(c.period_s > 0.0) || !std::isfinite(c.period_s))
-    throw std::invalid_argument("PlannerConfig: gaze.period_s must be finite and > 0");
+  if (!(c.period_s >= kMinPeriod_s && c.period_s <= kMaxPeriod_s))
+    throw std::invalid_argument("PlannerConfig: gaze.period_s must lie in [0.05, 60] s");
   if (c.steps_per_period < 1 || c.steps_per_period > 16)
     throw std::invalid_argument("PlannerConfig: gaze.steps_per_period must be in [1, 16]");
 }
@@ -41,9 +46,8 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
     t_vertex[i] = t_vertex[i - 1] + travel_time_s(path[i - 1], path[i], m);
   const double T = t_vertex.back();
   const double dt = c.period_s;
-  const int K = static_cast<int>(std::ceil(T / dt - 1e-9));
-  if (!(T > 0.0) || K < 2) return out;  // no stage to choose a heading at
-  auto stage_time = [&](int k) { return k == K ? T : k * dt; };
+  const double stages = std::ceil(T / dt - 1e-9);
+  if (!(T > 0.0) || !(stages >= 2.0)) return out;  // no stage to choose a heading at
   auto state_at_time = [&](double t) {
     const auto it = std::upper_bound(t_vertex.begin() + 1, t_vertex.end() - 1, t);
     const std::size_t i = static_cast<std::size_t>(it - t_vertex.begin());  // segment i-1 -> i
@@ -54,6 +58,9 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
   const double max_turn = m.yaw_rate_max_rad_s * dt;
   const int B = std::clamp(
       static_cast<int>(std::ceil(kTwoPi * c.steps_per_period / max_turn - 1e-9)), 8, kMaxBins);
+  if ((stages - 1.0) * B > kMaxViews) return out;
+  const int K = static_cast<int>(stages);
+  auto stage_time = [&](int k) { return k == K ? T : k * dt; };
   const double delta = kTwoPi / B;
   const int steps = std::min(static_cast<int>(std::floor(max_turn / delta + 1e-9)), B / 2 - 1);
   if (steps < 1) return out;
@@ -136,23 +143,28 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
     psi[static_cast<std::size_t>(k)] = k == 0 ? psi_0 : yaw_of(j);
   auto heading_at = [&](double t) {
     const int k = std::clamp(static_cast<int>(std::ceil(t / dt - 1e-9)), 1, K);  // stage (k-1, k]
-    const double t0 = stage_time(k - 1), t1 = stage_time(k);
+    const double t0 = stage_time(k - 1);
+    const double t1 = stage_time(k);
     const double a = psi[static_cast<std::size_t>(k - 1)], b = psi[static_cast<std::size_t>(k)];
     return wrap_angle(a + (t - t0) / (t1 - t0) * wrap_angle(b - a));
   };
   out.path.assign(1, path.front());
+  auto add = [&](State4 w) {  // a turn-only stretch gives identical waypoints: one
+    const State4& last_w = out.path.back();
+    if (!(w.position == last_w.position && w.yaw_rad == last_w.yaw_rad)) out.path.push_back(w);
+  };
   std::size_t next_vertex = 1;
   for (int k = 1; k <= K; ++k) {
     const double t_k = stage_time(k);
     for (; next_vertex + 1 < path.size() && t_vertex[next_vertex] < t_k - 1e-9; ++next_vertex)
-      out.path.push_back({path[next_vertex].position, heading_at(t_vertex[next_vertex])});
+      add({path[next_vertex].position, heading_at(t_vertex[next_vertex])});
     if (next_vertex + 1 < path.size() && std::abs(t_vertex[next_vertex] - t_k) <= 1e-9)
       ++next_vertex;  // the boundary falls on this vertex: one waypoint, at the vertex
     const Vec3d p =
         k == K ? path.back().position
                : (std::abs(t_vertex[next_vertex - 1] - t_k) <= 1e-9 ? path[next_vertex - 1].position
                                                                     : state_at_time(t_k).position);
-    out.path.push_back({p, psi[static_cast<std::size_t>(k)]});
+    add({p, psi[static_cast<std::size_t>(k)]});
   }
   out.changed = true;
   out.gain = best;

@@ -285,7 +285,7 @@ void Planner::plan_saliency_layer(PlanIteration& it, PlanResult& out) {
 // --- beyond the paper: headings between the vertices ------------------------------------
 
 void Planner::look_along_path(PlanIteration& it, PlanResult& out) const {
-  if (!config_.gaze.enabled) return;
+  if (!config_.gaze.enabled || it.out_of_time()) return;  // no schedule after the deadline
   const auto t0 = SteadyClock::now();
   GazeResult g = plan_gaze(out.path, config_.motion, config_.gaze, it.gains);
   out.gaze_gain = g.gain;

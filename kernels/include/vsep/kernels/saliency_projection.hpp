@@ -91,7 +91,7 @@ struct ProjectionResult {
   int pixel_stride = 0;
   std::size_t rays = 0;
   std::size_t rays_hit = 0;           // stopped at an occupied voxel within range
-  std::size_t voxels_observed = 0;    // distinct voxels updated
+  std::size_t voxels_observed = 0;    // distinct voxels hit (updated, or kept as sticky)
   std::size_t voxels_first_seen = 0;  // of which given saliency for the first time
   std::size_t voxels_became_salient = 0;
   std::size_t voxels_not_occupied = 0;  // hit in the scene but not occupied in the grid

@@ -61,7 +61,7 @@ struct SaliencyDrivenConfig {
 /// Off: the yaw is interpolated between the path's vertices (the paper).
 struct GazeConfig {
   bool enabled = false;
-  double period_s = 1.0;     // time between heading decisions along the path
+  double period_s = 1.0;     // time between heading decisions along the path, [0.05, 60] s
   int steps_per_period = 2;  // yaw bins the heading may move per stage (sets their width)
 };
 
