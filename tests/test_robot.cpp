@@ -17,6 +17,20 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 constexpr double kTimeTolerance_s = 1e-12;
+// 170 -> -170 degrees goes through the yaw wrap and two degree-to-radian conversions.
+constexpr double kWrappedTimeTolerance_s = 1e-9;
+// Relative slack on the speed / yaw-rate limits: finite differences over 1000 steps round.
+constexpr double kLimitRelativeSlack = 1e-9;
+// The sampled yaw rate reaches the limit up to the finite-difference error of the 1000 steps.
+constexpr double kRateAtLimitTolerance_rad_s = 1e-6;
+// A product of two rotations has determinant 1 up to double rounding.
+constexpr double kRotationTolerance = 1e-12;
+// Field of view from the Table 1 intrinsics, checked to 0.1 deg against the quoted values.
+constexpr double kFovTolerance_deg = 0.1;
+// Scaling the intrinsics by 1/4 is exact up to double rounding.
+constexpr double kIntrinsicsTolerance = 1e-12;
+// Interpolated camera position, exact up to double rounding.
+constexpr double kPoseTolerance_m = 1e-12;
 
 State4 state(double x, double y, double z, double yaw_deg) {
   return {Vec3d(x, y, z), yaw_deg * kDeg};
@@ -30,7 +44,8 @@ TEST(Motion, TravelTimeIsTheSlowerOfTranslationAndTurning) {
               kTimeTolerance_s);  // 4 s vs 6 s
   EXPECT_NEAR(travel_time_s(state(0, 0, 1, 0), state(3, 4, 1, 10), L), 40.0, kTimeTolerance_s);
   // The yaw difference is wrapped: 170 -> -170 degrees is a 20 degree turn.
-  EXPECT_NEAR(travel_time_s(state(0, 0, 1, 170), state(0, 0, 1, -170), L), 20.0 / 15.0, 1e-9);
+  EXPECT_NEAR(travel_time_s(state(0, 0, 1, 170), state(0, 0, 1, -170), L), 20.0 / 15.0,
+              kWrappedTimeTolerance_s);
   EXPECT_EQ(travel_time_s(state(1, 2, 3, 4), state(1, 2, 3, 4), L), 0.0);
 }
 
@@ -53,9 +68,10 @@ TEST(Motion, InterpolationNeverExceedsTheSpeedOrTheYawRate) {
   std::printf(
       "segment of %.3f s: max speed %.6f m/s (v_t %.3f), max yaw rate %.6f rad/s (limit %.6f)\n", T,
       max_speed, L.v_t_m_s, max_rate, L.yaw_rate_max_rad_s);
-  EXPECT_LE(max_speed, L.v_t_m_s * (1 + 1e-9));
-  EXPECT_LE(max_rate, L.yaw_rate_max_rad_s * (1 + 1e-9));
-  EXPECT_NEAR(max_rate, L.yaw_rate_max_rad_s, 1e-6);  // the turn is the slower part here
+  EXPECT_LE(max_speed, L.v_t_m_s * (1 + kLimitRelativeSlack));
+  EXPECT_LE(max_rate, L.yaw_rate_max_rad_s * (1 + kLimitRelativeSlack));
+  EXPECT_NEAR(max_rate, L.yaw_rate_max_rad_s,
+              kRateAtLimitTolerance_rad_s);  // the turn is the slower part here
   const State4 end = state_at(a, b, L, T + 1.0);
   EXPECT_EQ(end.position, b.position);
   EXPECT_DOUBLE_EQ(end.yaw_rad, wrap_angle(b.yaw_rad));
@@ -86,22 +102,23 @@ TEST(CameraMount, OpticalAxisFollowsYawAndPitchesDown) {
     EXPECT_TRUE(R.col(2).isApprox(z_expected, 1e-12)) << R.col(2).transpose();
     EXPECT_TRUE(R.col(0).isApprox(x_expected, 1e-12)) << R.col(0).transpose();
     EXPECT_LT(R.col(1).z(), 0.0);  // image down points (mostly) down in the world
-    EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
+    EXPECT_NEAR(R.determinant(), 1.0, kRotationTolerance);
     EXPECT_TRUE(T_W_C.translation().isApprox(Vec3d(1, 2, 3)));
   }
 }
 
 TEST(CameraIntrinsics, TableOneFieldOfViewSurvivesTheRenderScale) {
   const PinholeIntrinsics full = table_one_intrinsics();
-  EXPECT_NEAR(full.fov_h_rad() / kDeg, 84.5, 0.1);  // "FoV about 85 x 55 degrees"
-  EXPECT_NEAR(full.fov_v_rad() / kDeg, 54.0, 0.1);
+  EXPECT_NEAR(full.fov_h_rad() / kDeg, 84.5, kFovTolerance_deg);  // "FoV about 85 x 55 degrees"
+  EXPECT_NEAR(full.fov_v_rad() / kDeg, 54.0, kFovTolerance_deg);
   const PinholeIntrinsics quarter = full.scaled(0.25);
   EXPECT_EQ(quarter.width, 320);
   EXPECT_EQ(quarter.height, 180);
-  EXPECT_NEAR(quarter.fx, 704.58 / 4, 1e-12);
-  EXPECT_NEAR(quarter.cx, 159.5, 1e-12);  // still the image centre (pixel centres at integers)
-  EXPECT_NEAR(quarter.fov_h_rad(), full.fov_h_rad(), 1e-12);
-  EXPECT_NEAR(quarter.fov_v_rad(), full.fov_v_rad(), 1e-12);
+  EXPECT_NEAR(quarter.fx, 704.58 / 4, kIntrinsicsTolerance);
+  EXPECT_NEAR(quarter.cx, 159.5,
+              kIntrinsicsTolerance);  // still the image centre (pixel centres at integers)
+  EXPECT_NEAR(quarter.fov_h_rad(), full.fov_h_rad(), kIntrinsicsTolerance);
+  EXPECT_NEAR(quarter.fov_v_rad(), full.fov_v_rad(), kIntrinsicsTolerance);
   sim::CameraConfig bad;
   bad.render_scale = 0.0;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
@@ -149,7 +166,7 @@ TEST(SimRobot, TakesFramesAtTheRateWithExactStampsAndPoses) {
     EXPECT_EQ(frames[k].depth_m.type(), CV_32FC1);
     EXPECT_EQ(frames[k].bgr.cols, camera.intrinsics().width);
   }
-  EXPECT_NEAR(frames[16].T_W_C.translation().x(), 1.5, 1e-12);  // t = 14 s: half way
+  EXPECT_NEAR(frames[16].T_W_C.translation().x(), 1.5, kPoseTolerance_m);  // t = 14 s: half way
   EXPECT_NEAR(robot.time_s(), 24.0, kTimeTolerance_s);
   EXPECT_EQ(robot.state().position, path[1].position);
 
