@@ -5,7 +5,10 @@
 namespace vsep {
 namespace {
 
+// Eq. (10) and the windowed rate on hand values: exact up to double rounding.
 constexpr double kTol = 1e-12;
+// t_S^max = (1 + zeta) t_E with zeta = 1/3 from a division chain: a looser rounding slack.
+constexpr double kMaxTimeTolerance_s = 1e-9;
 
 TEST(TimeBudget, Eq10OnHandValues) {
   // ε = 0.5, e_rate = 0.01 /s → t_req = 50 s; t_r = 75 s → ζ = 0.5.
@@ -36,8 +39,8 @@ TEST(TimeBudget, RateOverTheLastNuIterations) {
   // Window of ν + 1 = 4 samples: (10, 0.5) .. (40, 0.7) → 0.2 / 30 s.
   EXPECT_NEAR(b.exploration_rate(), 0.2 / 30.0, kTol);
   // t_req = 0.3 / (0.2 / 30) = 45 s; t_r = 60 s → ζ = 1/3; t_S^max = 4/3 t_E.
-  EXPECT_NEAR(b.zeta(60.0, 0.7), 1.0 / 3.0, 1e-12);
-  EXPECT_NEAR(b.max_time_s(12.0, 60.0, 0.7), 16.0, 1e-9);
+  EXPECT_NEAR(b.zeta(60.0, 0.7), 1.0 / 3.0, kTol);
+  EXPECT_NEAR(b.max_time_s(12.0, 60.0, 0.7), 16.0, kMaxTimeTolerance_s);
 }
 
 TEST(TimeBudget, FixedRatioMode) {
