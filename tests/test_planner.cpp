@@ -13,6 +13,21 @@
 namespace vsep {
 namespace {
 
+// Path lengths vs their bounds: sums of segment norms round.
+constexpr double kLengthSlack_m = 1e-9;
+// Yaw turns vs their rate / candidate bounds: wrap_angle and products round.
+constexpr double kTurnSlack_rad = 1e-9;
+// Planner saliency gain vs the same sum recomputed by hand, relative (summation order differs).
+constexpr double kGainRelTolerance = 1e-9;
+// One uniform yaw is aligned with the bearing about 1/8 of the time; 0.3 bounds that loosely.
+constexpr double kMaxUniformAlignedFraction = 0.3;
+// Mean signed yaw offset from the target bearing over > 300 vertices: no bias beyond 0.1 rad.
+constexpr double kMaxMeanYawOffset_rad = 0.1;
+// Mean resultant length of uniform yaws over > 50 vertices is ~1/sqrt(n); 0.3 flags a bias.
+constexpr double kMaxMeanResultantLength = 0.3;
+// A deadline already past: at most one batch of work, with room for a loaded CI machine.
+constexpr double kMaxPromptReturn_ms = 50.0;
+
 // Exploration gain: unknown voxels inside V^E within 2 m of the view (no visibility), × r³.
 // Saliency gain: Σ S_m e^(−0.2 z²) over salient voxels within 4.5 m (no visibility).
 class AnalyticGains : public GainSource {
@@ -101,7 +116,7 @@ TEST(Planner, ExplorationStepIsOneCollisionFreeEdgeTowardsTheUnknown) {
   ASSERT_EQ(r.status, PlanStatus::kPathFound) << r.message;
   ASSERT_EQ(r.path.size(), 2u);
   EXPECT_EQ(r.path[0].position, s.position);
-  EXPECT_LE(path_length(r.path), p.config().exploration.edge_length_m + 1e-9);
+  EXPECT_LE(path_length(r.path), p.config().exploration.edge_length_m + kLengthSlack_m);
   EXPECT_GT(r.exploration_gain, 0.0);
   EXPECT_TRUE(
       CollisionChecker(g, {}, s.position).segment_free(r.path[0].position, r.path[1].position));
@@ -151,7 +166,8 @@ TEST(Planner, SecondLayerBranchesAreAdmissible) {
     const State4 xi_RH = r.path.back();
     EXPECT_EQ(r.path.front().position, s.position);
     // Length budget (eq. 10 → d_S^max), never shorter than the straight edge.
-    EXPECT_LE(path_length(r.path), std::max(d_S_max, (xi_RH.position - s.position).norm()) + 1e-9);
+    EXPECT_LE(path_length(r.path),
+              std::max(d_S_max, (xi_RH.position - s.position).norm()) + kLengthSlack_m);
     // Every edge collision-free; the exact connection ends on ξ_RH from inside the local set.
     const CollisionChecker cc(g, cfg.collision, s.position);
     for (std::size_t i = 1; i < r.path.size(); ++i)
@@ -166,7 +182,7 @@ TEST(Planner, SecondLayerBranchesAreAdmissible) {
     for (std::size_t i = 1; i + 1 < r.path.size(); ++i) {
       const double len = (r.path[i].position - r.path[i - 1].position).norm();
       const double turn = std::abs(wrap_angle(r.path[i].yaw_rad - r.path[i - 1].yaw_rad));
-      EXPECT_LE(turn, cfg.motion.yaw_rate_max_rad_s * len / cfg.motion.v_t_m_s + 1e-9);
+      EXPECT_LE(turn, cfg.motion.yaw_rate_max_rad_s * len / cfg.motion.v_t_m_s + kTurnSlack_rad);
     }
   }
   EXPECT_GT(bent, 0) << "no seed produced a saliency-aware detour";
@@ -220,7 +236,8 @@ TEST(Planner, SampledGainScoresTheStatesAlongThePath) {
       for (const double x : v)
         expected += x;
     }
-    EXPECT_NEAR(r.saliency_gain, expected, 1e-9 * std::max(1.0, expected)) << "seed " << seed;
+    EXPECT_NEAR(r.saliency_gain, expected, kGainRelTolerance * std::max(1.0, expected))
+        << "seed " << seed;
     EXPECT_GE(r.saliency_gain, r.straight_saliency_gain);
   }
   EXPECT_GT(bent, 0);
@@ -322,7 +339,7 @@ TEST(Planner, YawCandidatesTurnSaliencyDrivenVerticesTowardsTheSalientVoxel) {
     // 8 yaws stratified over the circle: the best is the one nearest to the bearing.
     EXPECT_EQ(aligned(8, seed), 1.0);
     // One uniform yaw: about 1/8 of them.
-    EXPECT_LT(aligned(1, seed), 0.3);
+    EXPECT_LT(aligned(1, seed), kMaxUniformAlignedFraction);
   }
   PlannerConfig bad = config(PlannerMode::kVsep, 1);
   bad.saliency_driven.yaw_candidates = 0;
@@ -337,12 +354,14 @@ TEST(Planner, YawCandidatesTurnSecondLayerVerticesTowardsTheSalientVoxelWithinTh
   constexpr int kCandidates = 8;
   int checked = 0;
   for (const VertexTurn& v : second_layer_turns(g, gains, target)) {
-    EXPECT_LE(std::abs(v.turn), v.max_turn + 1e-9) << "vertex " << v.vertex;  // the yaw rate
+    EXPECT_LE(std::abs(v.turn), v.max_turn + kTurnSlack_rad)
+        << "vertex " << v.vertex;  // the yaw rate
     // Where the bearing is within the allowed turn, the chosen yaw is the candidate nearest
     // to it: within one stratum (2 max_turn / k) of it, the candidates being spaced so.
     if (std::abs(v.want) > v.max_turn) continue;
     ++checked;
-    EXPECT_LE(std::abs(wrap_angle(v.turn - v.want)), 2.0 * v.max_turn / kCandidates + 1e-9)
+    EXPECT_LE(std::abs(wrap_angle(v.turn - v.want)),
+              2.0 * v.max_turn / kCandidates + kTurnSlack_rad)
         << "seed " << v.seed << " vertex " << v.vertex;
   }
   EXPECT_GT(checked, 100);
@@ -384,7 +403,8 @@ TEST(Planner, TiedYawCandidatesPutTheSalientVoxelInTheMiddleOfTheView) {
     }
   }
   ASSERT_GT(n, 300);
-  EXPECT_LT(std::abs(sum / n), 0.1) << "mean offset " << sum / n << " rad over " << n;
+  EXPECT_LT(std::abs(sum / n), kMaxMeanYawOffset_rad)
+      << "mean offset " << sum / n << " rad over " << n;
 
   // Second layer: where every allowed turn keeps the voxel in view, all candidates tie and
   // the middle one, no turn, is taken (the first would be the largest clockwise turn).
@@ -402,7 +422,7 @@ TEST(Planner, TiedYawCandidatesPutTheSalientVoxelInTheMiddleOfTheView) {
   }
   ASSERT_GT(m, 20);
   // The middle of 8 stratified offsets over [-max_turn, max_turn): within max_turn / 4.
-  EXPECT_LE(turn_sum, 0.25 * turn_max_sum + 1e-9) << m << " vertices";
+  EXPECT_LE(turn_sum, 0.25 * turn_max_sum + kTurnSlack_rad) << m << " vertices";
 }
 
 TEST(Planner, WithoutSalientVoxelsTheSecondLayerKeepsTheStraightEdge) {
@@ -520,7 +540,8 @@ TEST(Planner, ASaliencyDrivenPhaseWithNothingInViewIsDoneUnlessExplorationIsOutO
     cx += std::cos(r.saliency_tree[i].state.yaw_rad);
     cy += std::sin(r.saliency_tree[i].state.yaw_rad);
   }
-  EXPECT_LT(std::hypot(cx, cy) / static_cast<double>(r.saliency_tree.size() - 1), 0.3);
+  EXPECT_LT(std::hypot(cx, cy) / static_cast<double>(r.saliency_tree.size() - 1),
+            kMaxMeanResultantLength);
 }
 
 TEST(Planner, UnexploredSpaceOutOfReachOfTheEnduranceStartsTheSaliencyDrivenPhase) {
@@ -576,7 +597,8 @@ TEST(Planner, ADeadlineInThePastReturnsPromptly) {
   const auto t0 = SteadyClock::now();
   const PlanResult r = p.plan(g, gains, {Vec3d(1, 3, 1), 0.0}, 0.0, t0);
   const double ms = std::chrono::duration<double, std::milli>(SteadyClock::now() - t0).count();
-  EXPECT_LT(ms, 50.0);  // one batch at most; the Engine test checks the 5 ms contract
+  EXPECT_LT(ms,
+            kMaxPromptReturn_ms);  // one batch at most; the Engine test checks the 5 ms contract
   EXPECT_TRUE(r.status == PlanStatus::kDeadlineBestSoFar ||
               r.status == PlanStatus::kNoAdmissiblePath)
       << to_string(r.status);
