@@ -20,6 +20,14 @@ namespace vsep {
 namespace {
 
 constexpr double kR = 0.2;
+// Saliency gains from different evaluation paths (batch / single / by hand), relative:
+// the same terms summed in a different order.
+constexpr double kBatchRelTolerance = 1e-12;
+// Hand values of the A_p term quoted to three decimals (0.818, 0.164) or 4 (0.0171).
+constexpr double kHandValueTolerance = 1e-3;
+constexpr double kSmallHandValueTolerance = 1e-4;
+// 1.857 m is the quoted (rounded) half-gain distance: 200 -> 100 up to that rounding.
+constexpr double kHalfGainTolerance = 0.05;
 
 GridConfig room_config() {
   GridConfig c;
@@ -207,8 +215,8 @@ TEST(ExplorationGain, SparseBricksSplattedWholeOrByVoxelKeepTheDefinitionsCounts
       seen += ref.unknown > 0 && ref.occupied > 0 ? 1 : 0;
       // The saliency gain: the same sum up to its order and libm's exp.
       const double sal = test::reference_saliency_gain(g, config, xi[i]);
-      ASSERT_NEAR(eval.saliency_gain(g, xi[i]), sal, 1e-12 * std::max(1.0, sal)) << i;
-      ASSERT_NEAR(batch_sal[i], sal, 1e-12 * std::max(1.0, sal)) << i;
+      ASSERT_NEAR(eval.saliency_gain(g, xi[i]), sal, kBatchRelTolerance * std::max(1.0, sal)) << i;
+      ASSERT_NEAR(batch_sal[i], sal, kBatchRelTolerance * std::max(1.0, sal)) << i;
       salient += sal > 0.0 ? 1 : 0;
     }
     EXPECT_GT(seen, xi.size() / 2);  // most views see both occluders and unknown space
@@ -244,10 +252,10 @@ TEST(ExplorationGain, BranchRecursionDiscountsByTheCost) {
 
 TEST(SaliencyGain, TheApTermIsAGaussianFallOffOfAboutTwoMetres) {
   const GainConfig c;  // τ = 1e5, f_x f_y ≈ 4.97e5
-  EXPECT_NEAR(saliency_term(1.0, 1.0, c.tau, c.fx, c.fy), 0.818, 1e-3);
-  EXPECT_NEAR(saliency_term(1.0, 9.0, c.tau, c.fx, c.fy), 0.164, 1e-3);
-  EXPECT_NEAR(saliency_term(1.0, 4.5 * 4.5, c.tau, c.fx, c.fy), 0.0171, 1e-4);
-  EXPECT_NEAR(saliency_term(200.0, 1.857 * 1.857, c.tau, c.fx, c.fy), 100.0, 0.05);
+  EXPECT_NEAR(saliency_term(1.0, 1.0, c.tau, c.fx, c.fy), 0.818, kHandValueTolerance);
+  EXPECT_NEAR(saliency_term(1.0, 9.0, c.tau, c.fx, c.fy), 0.164, kHandValueTolerance);
+  EXPECT_NEAR(saliency_term(1.0, 4.5 * 4.5, c.tau, c.fx, c.fy), 0.0171, kSmallHandValueTolerance);
+  EXPECT_NEAR(saliency_term(200.0, 1.857 * 1.857, c.tau, c.fx, c.fy), 100.0, kHalfGainTolerance);
 }
 
 struct SalientCase {
@@ -343,7 +351,7 @@ TEST(SaliencyGain, SumsOverVisibleSalientVoxels) {
         saliency_term(200.0, (g.center_of(k) - kXi.position).squaredNorm(), c.tau, c.fx, c.fy);
   }
   const GainEvaluator eval(c);
-  EXPECT_NEAR(eval.saliency_gain(g, kXi), expected, 1e-12 * expected);
+  EXPECT_NEAR(eval.saliency_gain(g, kXi), expected, kBatchRelTolerance * expected);
 }
 
 TEST(GainEvaluator, RejectsBadConfigsAndMismatchedInputs) {
@@ -464,8 +472,8 @@ TEST(SaliencyGain, DenseCopyWalksAgreeForViewpointsInsideAndOutsideTheCopy) {
   std::size_t seen = 0, beyond = 0;
   for (std::size_t i = 0; i < xi.size(); ++i) {
     const double sal = test::reference_saliency_gain(g, config, xi[i]);
-    ASSERT_NEAR(batch[i], sal, 1e-12 * std::max(1.0, sal)) << i;
-    ASSERT_NEAR(eval.saliency_gain(g, xi[i]), sal, 1e-12 * std::max(1.0, sal)) << i;
+    ASSERT_NEAR(batch[i], sal, kBatchRelTolerance * std::max(1.0, sal)) << i;
+    ASSERT_NEAR(eval.saliency_gain(g, xi[i]), sal, kBatchRelTolerance * std::max(1.0, sal)) << i;
     const bool free_view = xi[i].position.x() < 6.4;  // else in the margin or beyond the copy
     EXPECT_EQ(sal > 0.0, free_view) << i;
     seen += sal > 0.0 ? 1 : 0;
