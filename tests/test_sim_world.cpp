@@ -14,6 +14,15 @@
 namespace vsep::sim {
 namespace {
 
+// Part bounds from float vertices: exact up to float rounding at metre scale.
+constexpr double kBoundsTolerance_m = 1e-6;
+// Beyond the facet sag, the float ray-triangle hit distance rounds (t = 2.5 m).
+constexpr double kFloatHitSlack_m = 1e-5;
+// Summed per-channel standard deviation (grey levels) below which a pattern counts as uniform.
+constexpr double kMinPatternSd = 0.5;
+// A pattern value rounds to 8 bits: one grey level either way.
+constexpr double kU8Rounding = 1.0;
+
 /// 16 x 16 texture with a red top-left, green top-right, blue bottom-left, yellow
 /// bottom-right quadrant (BGR).
 cv::Mat quadrant_texture() {
@@ -35,19 +44,19 @@ PartSpec box_part(const Vec3d& centre, const Vec3d& size, double yaw = 0.0) {
 
 TEST(Tessellate, PrimitivesHaveTheirSizes) {
   EXPECT_TRUE(part_bounds(box_part(Vec3d(1, 2, 3), Vec3d(0.4, 0.6, 0.8)))
-                  .max.isApprox(Vec3d(1.2, 2.3, 3.4), 1e-6));
+                  .max.isApprox(Vec3d(1.2, 2.3, 3.4), kBoundsTolerance_m));
   PartSpec cyl;
   cyl.kind = ShapeKind::kCylinder;
   cyl.radius_m = 0.5;
   cyl.height_m = 2.0;
   cyl.segments = 64;
   const Aabb b = part_bounds(cyl);
-  EXPECT_NEAR(b.max.x(), 0.5, 1e-6);
-  EXPECT_NEAR(b.max.z(), 1.0, 1e-6);
+  EXPECT_NEAR(b.max.x(), 0.5, kBoundsTolerance_m);
+  EXPECT_NEAR(b.max.z(), 1.0, kBoundsTolerance_m);
   EXPECT_FALSE(check_part(cyl).has_value());
   PartSpec sphere = cyl;
   sphere.kind = ShapeKind::kSphere;
-  EXPECT_NEAR(part_bounds(sphere).min.z(), -0.5, 1e-6);
+  EXPECT_NEAR(part_bounds(sphere).min.z(), -0.5, kBoundsTolerance_m);
   // A ray near the equator hits the tessellated sphere within the facet error: facets span
   // 2 pi / n in longitude and latitude, so they sag by at most r (1 - cos^2(pi / n)).
   const WorldScene scene({tessellate(sphere, 0)});
@@ -55,7 +64,7 @@ TEST(Tessellate, PrimitivesHaveTheirSizes) {
   r.origin = Vec3f(-3, 0.01f, 0.01f);
   r.dir = Vec3f::UnitX();
   const double sag = 0.5 * (1 - std::pow(std::cos(std::numbers::pi / 64), 2));
-  EXPECT_NEAR(scene.intersect(r).t, 2.5, sag + 1e-5);
+  EXPECT_NEAR(scene.intersect(r).t, 2.5, sag + kFloatHitSlack_m);
 }
 
 TEST(Tessellate, EveryBoxFaceShowsItsTextureUprightFromOutside) {
@@ -136,7 +145,7 @@ TEST(Texture, PatternsAreDeterministicDistinctAndValidated) {
     EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0) << name;
     cv::Scalar mean, sd;
     cv::meanStdDev(a, mean, sd);
-    EXPECT_GT(sd[0] + sd[1] + sd[2], 0.5) << name << " is uniform";
+    EXPECT_GT(sd[0] + sd[1] + sd[2], kMinPatternSd) << name << " is uniform";
   }
   PatternSpec p;
   p.pattern = Pattern::kPainting;
@@ -150,8 +159,8 @@ TEST(Texture, PatternsAreDeterministicDistinctAndValidated) {
   wall.amplitude = 0.05;
   double lo = 0, hi = 0;
   cv::minMaxLoc(make_pattern(wall).reshape(1), &lo, &hi);
-  EXPECT_GE(lo, 0.8 * 255 * 0.95 - 1);
-  EXPECT_LE(hi, 0.8 * 255 * 1.05 + 1);
+  EXPECT_GE(lo, 0.8 * 255 * 0.95 - kU8Rounding);
+  EXPECT_LE(hi, 0.8 * 255 * 1.05 + kU8Rounding);
   PatternSpec bad;
   bad.width_px = 0;
   EXPECT_THROW((void)make_pattern(bad), std::invalid_argument);
