@@ -19,6 +19,8 @@ constexpr double kDepthTolerance_m = 1e-4;
 // Box coverage is checked against the box shrunk and grown by this margin, which covers the
 // float rounding of rays that graze the silhouette.
 constexpr double kCoverageMargin_m = 1e-4;
+// Noise statistics (mean, sd, dropout rate) are accepted within this many standard errors.
+constexpr double kStandardErrors = 4.0;
 
 WorldMesh box_mesh(const Vec3d& lo, const Vec3d& hi, uint32_t id) {
   WorldMesh m;
@@ -216,9 +218,9 @@ TEST(Render, DepthNoiseHasTheConfiguredSpreadAndDropoutRate) {
       "0.05)\n",
       mean, sd, n, drop_rate);
   const double N = K.width * K.height;
-  EXPECT_LT(std::abs(mean), 4.0 / std::sqrt(n));  // 4 standard errors
-  EXPECT_LT(std::abs(sd - 1.0), 4.0 / std::sqrt(2.0 * n));
-  EXPECT_LT(std::abs(drop_rate - 0.05), 4.0 * std::sqrt(0.05 * 0.95 / N));
+  EXPECT_LT(std::abs(mean), kStandardErrors / std::sqrt(n));  // 4 standard errors
+  EXPECT_LT(std::abs(sd - 1.0), kStandardErrors / std::sqrt(2.0 * n));
+  EXPECT_LT(std::abs(drop_rate - 0.05), kStandardErrors * std::sqrt(0.05 * 0.95 / N));
   // Another frame (noise stream) gives different noise, the same one the same noise.
   EXPECT_GT(cv::norm(render_rgbd(scene, K, T_W_C, config, 4).depth_m, view.depth_m, cv::NORM_INF),
             0.0);
