@@ -18,6 +18,10 @@ namespace {
 constexpr double kSensorRange_m = 5.0;  // d_max^sensor, Table I
 constexpr int kMinPixels = 20;          // "visible": at least this many pixels at 160 x 90
 constexpr int kMaxCandidates = 60;      // free poses tried per object, nearest first
+// Summed per-channel colour standard deviation (grey levels) above which an image is not blank.
+constexpr double kMinImageSd = 10.0;
+// Rendered (float) centre depth vs the wall face at x = 3.54 m, given to the centimetre.
+constexpr double kWallDepthTolerance_m = 0.01;
 
 sim::World load(const std::string& name) {
   return sim::World(io::load_scene(test::data_path("scenes/" + name + ".yaml")));
@@ -44,7 +48,7 @@ TEST_P(Preset, LoadsAndRendersFromItsStartState) {
   cv::meanStdDev(f.bgr, mean, sd);
   std::printf("%s: start view depth %.2f to %.2f m, colour mean %.0f sd %.0f\n", GetParam().c_str(),
               lo, hi, (mean[0] + mean[1] + mean[2]) / 3, (sd[0] + sd[1] + sd[2]) / 3);
-  EXPECT_GT(sd[0] + sd[1] + sd[2], 10.0);  // not a blank image
+  EXPECT_GT(sd[0] + sd[1] + sd[2], kMinImageSd);  // not a blank image
 }
 
 TEST_P(Preset, EverySalientObjectIsVisibleFromFreeSpace) {
@@ -126,7 +130,7 @@ TEST(Arena, APoseBehindAWallSeesTheWallNotThePaintingOnItsOtherSide) {
   EXPECT_FALSE(world.scene().visible(T_W_C.translation(), world.object_bounds(portrait).center()));
   // The centre pixel's depth is the distance to the wall's face (x = 3.54) along the axis.
   const Vec3d axis = T_W_C.linear().col(2);
-  EXPECT_NEAR(view.depth_m.at<float>(90, 160), (3.54 - 2.6) / axis.x(), 0.01);
+  EXPECT_NEAR(view.depth_m.at<float>(90, 160), (3.54 - 2.6) / axis.x(), kWallDepthTolerance_m);
 }
 
 }  // namespace
