@@ -28,6 +28,14 @@ using nlohmann::json;
 
 constexpr double kDurationS = 60.0;
 constexpr uint64_t kSeed = 3;
+// Mission time vs the endurance: sums of segment times round.
+constexpr double kTimeSlack_s = 1e-6;
+// A mission that ends early still flies at least this fraction of the endurance.
+constexpr double kMinEnduranceUsed = 0.9;
+// Explored fraction this seeded 60 s mission must exceed (a regression floor, not a target).
+constexpr double kMinExploredFraction = 0.3;
+// Explored fraction from the saved map vs the trajectory CSV's last row (text round trip).
+constexpr double kFractionRoundTrip = 1e-12;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -73,14 +81,14 @@ TEST_F(MissionE2E, OutputsParseAndHoldTheDesignNames) {
   // the time left is worth flying (the planner then says the endurance ended it), or when the
   // saliency-driven phase has nothing left to look at.
   const double t = m["mission_time_s"].get<double>();
-  EXPECT_LE(t, kDurationS + 1e-6);
+  EXPECT_LE(t, kDurationS + kTimeSlack_s);
   const std::string end = m["end"].get<std::string>();
   EXPECT_TRUE(end == "endurance spent" || end == "saliency-driven phase complete") << end;
   if (end == "saliency-driven phase complete") {
-    EXPECT_LT(t, kDurationS - 1e-6);
+    EXPECT_LT(t, kDurationS - kTimeSlack_s);
   }
-  EXPECT_GT(t, 0.9 * kDurationS);
-  EXPECT_GT(m["explored_fraction"].get<double>(), 0.3);
+  EXPECT_GT(t, kMinEnduranceUsed * kDurationS);
+  EXPECT_GT(m["explored_fraction"].get<double>(), kMinExploredFraction);
   EXPECT_GE(m["iterations"].get<int>(), 1);
 
   const auto rows = io::read_trajectory_csv(*two_ / "trajectory.csv");
@@ -96,7 +104,7 @@ TEST_F(MissionE2E, OutputsParseAndHoldTheDesignNames) {
   EXPECT_DOUBLE_EQ(c.engine.planner.endurance_s, kDurationS);
 
   const VoxelGrid map = io::load_map(*two_ / "map.vsepmap");
-  EXPECT_NEAR(map.explored_fraction(), rows.back().explored_fraction, 1e-12);
+  EXPECT_NEAR(map.explored_fraction(), rows.back().explored_fraction, kFractionRoundTrip);
   const cv::Mat top = cv::imread((*two_ / "map_top.png").string());
   EXPECT_FALSE(top.empty());
 }
@@ -257,7 +265,7 @@ TEST(MissionCompare, SummaryHoldsEveryRunAndLeavesOutPhasesARunDidNotHave) {
     if (e["planner"] == "nbvp") {
       EXPECT_TRUE(m["nv_per_frame_pct_saliency_driven_phase"].is_null());  // never has one
       EXPECT_DOUBLE_EQ(c.engine.planner.endurance_s, 60.0);                // the --set
-      EXPECT_LE(m["mission_time_s"].get<double>(), 60.0 + 1e-6);
+      EXPECT_LE(m["mission_time_s"].get<double>(), 60.0 + kTimeSlack_s);
     }
   }
 }
