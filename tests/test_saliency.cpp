@@ -29,6 +29,14 @@ using test::pearson;
 // A conspicuity map counts as silent below this (constant opponent planes give exactly
 // constant blurs, so c - s is rounding noise of order 1e-8).
 constexpr float kSilentConspicuity = 1e-6f;
+// A map lit by its own stimulus peaks well above the rounding noise of the silent maps.
+constexpr float kLitConspicuity = 1e-3f;
+// Kept pixels are above 256 (1 - 0.05) = 243.2 after equalisation: 244 and up in 8 bits.
+constexpr double kMinKeptU8 = 244.0;
+// The peak of a single bright pixel's saliency: that pixel or a (diagonal) neighbour.
+constexpr double kPeakOffset_px = 1.5;
+// The peak of a disc stimulus lies within the disc (radius 12 px).
+constexpr double kDiscRadius_px = 12.0;
 
 SaliencyConfig full_resolution() {
   SaliencyConfig c;
@@ -164,7 +172,7 @@ TEST(Saliency, RedDiscOnGreyPeaksInsideTheDiscAndKeepsPixelsAroundIt) {
     // The kept pixels are the values above 256 (1 - 0.05) after equalisation.
     double lo = 0.0;
     cv::minMaxLoc(r.u8, &lo, nullptr, nullptr, nullptr, r.u8 > 0);
-    EXPECT_GE(lo, 244.0);
+    EXPECT_GE(lo, kMinKeptU8);
   }
   expect_agreement("red disc", img, full_resolution());
 }
@@ -241,7 +249,8 @@ TEST(Saliency, SingleBrightPixelIsThePeak) {
   for (const bool fast : {true, false}) {
     const SaliencyRun r =
         fast ? run_fast(img, full_resolution()) : run_reference(img, full_resolution());
-    EXPECT_LE(cv::norm(argmax(r.normalized) - pixel), 1.5) << (fast ? "fast" : "reference");
+    EXPECT_LE(cv::norm(argmax(r.normalized) - pixel), kPeakOffset_px)
+        << (fast ? "fast" : "reference");
     ASSERT_GT(cv::countNonZero(r.u8), 0);
     cv::Mat kept_points;
     cv::findNonZero(r.u8, kept_points);
@@ -305,15 +314,15 @@ TEST(Saliency, EachChannelLightsUpItsOwnConspicuityMap) {
       for (int c = 0; c < kSaliencyChannels; ++c) {
         const float peak = max_of(r.conspicuity[static_cast<std::size_t>(c)]);
         if (static_cast<SaliencyChannel>(c) == st.channel) {
-          EXPECT_GT(peak, 1e-3f) << to_string(st.channel) << " own map, "
-                                 << (fast ? "fast" : "ref");
+          EXPECT_GT(peak, kLitConspicuity)
+              << to_string(st.channel) << " own map, " << (fast ? "fast" : "ref");
         } else {
           EXPECT_LT(peak, kSilentConspicuity)
               << to_string(static_cast<SaliencyChannel>(c)) << " lit by a " << to_string(st.channel)
               << " stimulus, " << (fast ? "fast" : "ref");
         }
       }
-      EXPECT_LE(cv::norm(argmax(r.normalized) - cv::Point(80, 60)), 12.0);
+      EXPECT_LE(cv::norm(argmax(r.normalized) - cv::Point(80, 60)), kDiscRadius_px);
     }
   }
 }
@@ -426,6 +435,7 @@ TEST(SaliencyInput, SixteenBitAndFloatInputMatchEightBit) {
   img.convertTo(img32, CV_32F, 1.0 / 255.0);
   // Only the rounding of the [0,1] scaling differs.
   constexpr double kMaxDifference = 1e-4;
+  constexpr double kMinInputDepthKeptIoU = 0.98;  // the same rounding may flip a few kept pixels
   for (const cv::Mat* m : {&img16, &img32}) {
     const SaliencyRun r = run_fast(*m, full_resolution());
     const double diff = cv::norm(r.normalized, ref8.normalized, cv::NORM_INF);
@@ -433,7 +443,7 @@ TEST(SaliencyInput, SixteenBitAndFloatInputMatchEightBit) {
                 m->depth() == CV_16U ? "16U" : "32F", diff, kMaxDifference,
                 kept_iou(r.u8, ref8.u8));
     EXPECT_LE(diff, kMaxDifference);
-    EXPECT_GE(kept_iou(r.u8, ref8.u8), 0.98);
+    EXPECT_GE(kept_iou(r.u8, ref8.u8), kMinInputDepthKeptIoU);
   }
   cv::Mat bad = img32.clone();
   bad.at<cv::Vec3f>(3, 4)[1] = std::numeric_limits<float>::quiet_NaN();
