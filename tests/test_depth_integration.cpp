@@ -16,6 +16,9 @@
 namespace vsep {
 namespace {
 
+// The integrated scan explores at least this fraction of the bounds (a floor, not a target).
+constexpr double kMinExploredFraction = 0.3;
+
 constexpr double kR = 0.25;  // exact in binary: positions below sit exactly on faces
 
 GridConfig box_config(double r = kR) {
@@ -296,7 +299,7 @@ TEST(Integration, IncrementalCountsMatchAFullRecount) {
   const double eps = static_cast<double>(recount.free + recount.occupied) /
                      static_cast<double>(g.voxels_in_bounds());
   EXPECT_DOUBLE_EQ(g.explored_fraction(), eps);
-  EXPECT_GT(eps, 0.3);
+  EXPECT_GT(eps, kMinExploredFraction);
   std::printf("[ counts   ] free %llu occupied %llu explored %.4f\n",
               static_cast<unsigned long long>(recount.free),
               static_cast<unsigned long long>(recount.occupied), eps);
