@@ -26,6 +26,9 @@
 namespace vsep {
 namespace {
 
+// Saliency gain vs the reference walk, relative: the same sum, up to libm's exp.
+constexpr double kSaliencyRelTolerance = 1e-12;
+
 constexpr std::size_t kViewpoints = 200;
 constexpr uint64_t kSeed = 6;
 /// Fast kernel vs exhaustive reference (issue 6): the mean over viewpoints of the relative
@@ -236,8 +239,9 @@ TEST_P(GainMaps, KernelsEqualTheReferenceOnTheLatticeAtAxisYaws) {
     nonzero += r_counts.total() > 0 ? 1 : 0;
     // The saliency gain's walk is the reference's too: the same sum, up to libm's exp.
     const double sal = test::reference_saliency_gain(grid, config, xi[i]);
-    EXPECT_NEAR(eval.saliency_gain(grid, xi[i]), sal, 1e-12 * std::max(1.0, sal)) << i;
-    EXPECT_NEAR(batch_sal[i], sal, 1e-12 * std::max(1.0, sal)) << i;
+    EXPECT_NEAR(eval.saliency_gain(grid, xi[i]), sal, kSaliencyRelTolerance * std::max(1.0, sal))
+        << i;
+    EXPECT_NEAR(batch_sal[i], sal, kSaliencyRelTolerance * std::max(1.0, sal)) << i;
   }
   EXPECT_GT(nonzero, xi.size() / 2);
 }
