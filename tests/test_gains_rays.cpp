@@ -18,6 +18,11 @@
 namespace vsep {
 namespace {
 
+// The covering radius is the closed form asin(0.49 r / d_max), up to double rounding.
+constexpr double kRadiusTolerance_rad = 1e-15;
+// The ray rows use at most 25 % more rays than the ideal square lattice Omega / 2R^2.
+constexpr double kMaxRayOverhead = 1.25;
+
 Vec3d at_elevation(double azimuth_deg, double elevation_deg, double dist) {
   const double a = deg_to_rad(azimuth_deg), e = deg_to_rad(elevation_deg);
   return dist * Vec3d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a),
@@ -194,7 +199,7 @@ TEST_P(RaySetCoverage, EveryFieldOfViewDirectionIsWithinTheCoveringRadius) {
   const RayCase& c = GetParam();
   const RaySet rays(c.camera, c.resolution_m);
   const double R = rays.covering_radius_rad();
-  EXPECT_NEAR(R, std::asin(0.49 * c.resolution_m / c.camera.max_range_m), 1e-15);
+  EXPECT_NEAR(R, std::asin(0.49 * c.resolution_m / c.camera.max_range_m), kRadiusTolerance_rad);
   std::mt19937_64 rng(11);
   constexpr int kSamples = 20000;
   double worst = 0.0;
@@ -214,7 +219,7 @@ TEST_P(RaySetCoverage, EveryFieldOfViewDirectionIsWithinTheCoveringRadius) {
       "rad\n",
       c.name, rays.size(), rays.rows(), ideal, worst, R);
   EXPECT_LE(worst, R);
-  EXPECT_LT(static_cast<double>(rays.size()), 1.25 * ideal);  // the rows waste little
+  EXPECT_LT(static_cast<double>(rays.size()), kMaxRayOverhead * ideal);  // the rows waste little
 }
 
 CameraModel no_pitch() {
