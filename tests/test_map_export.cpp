@@ -17,6 +17,9 @@
 namespace vsep {
 namespace {
 
+// Orange pixel count vs the poster's projected area: voxel edges and rounding, relative.
+constexpr double kPixelAreaRelTolerance = 0.15;
+
 using ::testing::HasSubstr;
 
 constexpr double kResolutionM = 0.2;
@@ -228,7 +231,7 @@ TEST(MapExport, PngHasTheSizeAndShowsTheSalientVoxelsInOrangeWhereTheyProject) {
   const double expected = 4 * std::pow(kResolutionM * cam.K.fx / 2.5, 2);
   const auto orange = static_cast<double>(count_pixels(png, is_orange));
   std::printf("orange pixels %.0f, expected about %.0f\n", orange, expected);
-  EXPECT_NEAR(orange, expected, 0.15 * expected);
+  EXPECT_NEAR(orange, expected, kPixelAreaRelTolerance * expected);
 }
 
 TEST(MapExport, AutomaticViewFramesTheMapAndThePathIsDrawn) {
