@@ -15,6 +15,11 @@
 namespace vsep {
 namespace {
 
+// The sim preset's pitch in degrees converted to radians: the same product, up to rounding.
+constexpr double kPitchTolerance_rad = 1e-15;
+// camera.fov_deg given as a --set override, converted to radians: double rounding.
+constexpr double kFovTolerance_rad = 1e-12;
+
 namespace fs = std::filesystem;
 
 fs::path write(const std::string& name, const std::string& text) {
@@ -49,7 +54,7 @@ MissionConfig sim_with(const std::vector<std::string>& deltas = {}) {
 TEST(MissionConfigFile, SimPresetReachesEveryModuleFromOneField) {
   const MissionConfig c = sim_with();
   EXPECT_DOUBLE_EQ(c.engine.map.resolution_m, 0.4);
-  EXPECT_NEAR(c.engine.camera.pitch_down_rad, 15.0 * std::numbers::pi / 180.0, 1e-15);
+  EXPECT_NEAR(c.engine.camera.pitch_down_rad, 15.0 * std::numbers::pi / 180.0, kPitchTolerance_rad);
   EXPECT_DOUBLE_EQ(c.engine.camera.sensor_range_m, 6.0);
   EXPECT_DOUBLE_EQ(c.engine.planner.endurance_s, 400.0);
   EXPECT_DOUBLE_EQ(c.engine.planner.exploration.edge_length_m, 2.5);
@@ -209,8 +214,9 @@ TEST(MissionConfigOverrides, SetValuesAsAFileWould) {
   EXPECT_EQ(c.engine.planner.saliency.yaw_candidates, 8);
   EXPECT_EQ(c.engine.planner.saliency_driven.yaw_candidates, 12);
   EXPECT_EQ(sim.engine.planner.saliency.yaw_candidates, 1);  // the default: one random yaw
-  EXPECT_NEAR(c.engine.camera.fov_vertical_rad, 50.0 * std::numbers::pi / 180.0, 1e-12);
-  EXPECT_NEAR(c.engine.camera.fov_horizontal_rad, 80.0 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_NEAR(c.engine.camera.fov_vertical_rad, 50.0 * std::numbers::pi / 180.0, kFovTolerance_rad);
+  EXPECT_NEAR(c.engine.camera.fov_horizontal_rad, 80.0 * std::numbers::pi / 180.0,
+              kFovTolerance_rad);
   EXPECT_DOUBLE_EQ(c.engine.map.resolution_m, 0.2);
   EXPECT_EQ(c.engine.planner.saliency.budget.mode, TimeBudgetConfig::Mode::kFixedRatio);
   EXPECT_DOUBLE_EQ(c.engine.planner.endurance_s, 400.0);  // the rest stays
