@@ -19,6 +19,11 @@
 namespace vsep {
 namespace {
 
+// The recorded frames explore at least this fraction of the map (a floor, not a target).
+constexpr double kMinExploredFraction = 0.5;
+// At least this fraction of the painting's surface voxels are labelled salient.
+constexpr double kMinSalientPaintingFraction = 0.5;
+
 PerceptionConfig config_for(const sim::World& world) {
   PerceptionConfig c;
   c.map.bounds = world.bounds();
@@ -85,7 +90,7 @@ TEST_F(PerceptionEx, ThePaintingIsFarMoreSalientThanTheRestOfTheRoom) {
       "elsewhere: %zu of %zu (%.3f)\n",
       frames_->size(), g.explored_fraction(), on_salient, on, on_fraction, off_salient, off,
       off_fraction);
-  EXPECT_GT(g.explored_fraction(), 0.5);
+  EXPECT_GT(g.explored_fraction(), kMinExploredFraction);
   constexpr double kMinPaintingSalient = 0.5;  // at least half of the painting's voxels
   constexpr double kMinContrast = 5.0;         // and 5x the rate of the rest of the room
   ASSERT_GT(on, 10u);
@@ -142,7 +147,8 @@ TEST_F(PerceptionEx, SuppliedSceneLabelSaliencyLabelsOnlyThePainting) {
   std::printf("painting: %zu of its %zu surface voxels salient; %zu labelled, %zu away from it\n",
               on_salient, painting.size(), labelled, away);
   ASSERT_GT(painting.size(), 10u);
-  EXPECT_GE(static_cast<double>(on_salient), 0.5 * static_cast<double>(painting.size()));
+  EXPECT_GE(static_cast<double>(on_salient),
+            kMinSalientPaintingFraction * static_cast<double>(painting.size()));
   EXPECT_EQ(away, 0u);  // no voxel more than one voxel from the painting
 }
 
