@@ -12,6 +12,9 @@
 namespace vsep {
 namespace {
 
+// Path length vs the budget d_S^max: a sum of segment norms rounds.
+constexpr double kLengthSlack_m = 1e-9;
+
 constexpr double kR = 0.2;
 
 void set(VoxelGrid& g, const VoxelKey& k, float lo) {
@@ -87,7 +90,7 @@ TEST(PlannerBehaviour, TheSecondLayerBendsTowardsThePosterWithinBudget) {
     double len = 0.0;
     for (std::size_t i = 1; i < r.path.size(); ++i)
       len += (r.path[i].position - r.path[i - 1].position).norm();
-    EXPECT_LE(len, 0.125 * r.t_S_max_s + 1e-9);
+    EXPECT_LE(len, 0.125 * r.t_S_max_s + kLengthSlack_m);
     EXPECT_GE(r.saliency_gain, r.straight_saliency_gain);
     if (r.path.size() > 2) {
       ++bent;
