@@ -16,6 +16,11 @@
 namespace vsep {
 namespace {
 
+// The predicted inhibition frame needs log(S_m / S^IOR) / beta clear of an integer by this much.
+constexpr double kMinTieMargin = 1e-6;
+// Inhibition is seen at the first frame after the predicted time: one 4 Hz frame at most.
+constexpr double kFramePeriod_s = 0.25;
+
 // ---- eq. (6) and (7) on a hand-made image ---------------------------------------------
 //
 // A camera at (0.1, 0.1, 0.1) looking along world +z (T_W_C = identity) at a wall of
@@ -318,7 +323,7 @@ TEST(SaliencyMapping, PosterBecomesSalientWallStaysNormalHiddenPosterGetsNothing
 /// the smallest k with S_m exp(-beta k) < S^IOR.
 int predicted_inhibition_frame(double s_m, const SaliencyMappingConfig& c) {
   const double k_exact = std::log(s_m / c.s_ior) / c.beta;
-  EXPECT_GT(k_exact - std::floor(k_exact), 1e-6) << "a tie: pick another beta";
+  EXPECT_GT(k_exact - std::floor(k_exact), kMinTieMargin) << "a tie: pick another beta";
   return static_cast<int>(std::floor(k_exact)) + 1;
 }
 
@@ -385,7 +390,7 @@ TEST(SaliencyMapping, ClockInSecondsDecaysByTime) {
       inhibited_s = now;
   }
   EXPECT_GT(inhibited_s, predicted_s);
-  EXPECT_LE(inhibited_s, predicted_s + 0.25);
+  EXPECT_LE(inhibited_s, predicted_s + kFramePeriod_s);
   EXPECT_FALSE(clock.tick(50.0).has_value());  // time going backwards
   EXPECT_FALSE(clock.tick(std::nan("")).has_value());
   EXPECT_EQ(clock.frames(), 80u);
