@@ -16,6 +16,13 @@
 namespace vsep {
 namespace {
 
+// About 5 % of the pixels are kept (ties and the 8-bit histogram make it a little less).
+constexpr double kMinKeptFraction = 0.03;
+constexpr double kMaxKeptFraction = 0.06;
+// Fraction of the kept pixels on the regions read off the photographs by eye.
+constexpr double kMinKeptOnFace = 0.8;  // chelsea.png: eyes and nose
+constexpr double kMinKeptOnCup = 0.5;   // coffee.png: the cup and its rim
+
 using test::kept_fraction;
 using test::kept_iou;
 using test::kMinKeptIoU;
@@ -90,8 +97,8 @@ TEST(SaliencyPhotos, KeepsAboutTheTopFivePercent) {
     for (const double scale : {1.0, 0.25}) {
       const cv::Mat s = fast_saliency(load(name), at_scale(scale));
       EXPECT_EQ(s.type(), CV_8UC1);
-      EXPECT_GT(kept_fraction(s), 0.03) << name << " scale " << scale;
-      EXPECT_LT(kept_fraction(s), 0.06) << name << " scale " << scale;
+      EXPECT_GT(kept_fraction(s), kMinKeptFraction) << name << " scale " << scale;
+      EXPECT_LT(kept_fraction(s), kMaxKeptFraction) << name << " scale " << scale;
     }
   }
 }
@@ -103,7 +110,7 @@ TEST(SaliencyPhotos, TheCatsEyesAndNoseStandOut) {
     const double inside = kept_inside(fast_saliency(load("chelsea.png"), at_scale(scale)), face);
     std::printf("[chelsea] scale %.2f: %.1f%% of the kept pixels on the eyes and nose\n", scale,
                 100.0 * inside);
-    EXPECT_GT(inside, 0.8) << scale;
+    EXPECT_GT(inside, kMinKeptOnFace) << scale;
   }
 }
 
@@ -111,7 +118,7 @@ TEST(SaliencyPhotos, TheCupRimStandsOutAtFullResolution) {
   const cv::Rect cup(125, 10, 190, 150);  // the cup with its white rim in coffee.png (450 x 300)
   const double inside = kept_inside(fast_saliency(load("coffee.png"), at_scale(1.0)), cup);
   std::printf("[coffee] %.1f%% of the kept pixels on the cup\n", 100.0 * inside);
-  EXPECT_GT(inside, 0.5);
+  EXPECT_GT(inside, kMinKeptOnCup);
 }
 
 TEST(SaliencyPhotos, ThePlainBackdropIsNeverSalient) {
