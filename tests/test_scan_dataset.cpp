@@ -14,6 +14,9 @@
 namespace vsep {
 namespace {
 
+// Sanity bound on the farthest depth in the first frame (catches a wrong depth scale).
+constexpr double kMaxDepth_m = 12.0;
+
 using ::testing::HasSubstr;
 
 constexpr double kPoseTolerance = 1e-12;       // libm may differ in the last bit across machines
@@ -71,7 +74,7 @@ TEST(ScanDataset, LoadsTheDemoData) {
   cv::minMaxLoc(depth, &lo, &hi);
   EXPECT_EQ(lo, 0.0);  // the window: no return
   EXPECT_GT(hi, 5.0);  // beyond the range
-  EXPECT_LT(hi, 12.0);
+  EXPECT_LT(hi, kMaxDepth_m);
 }
 
 class BadDataset : public ::testing::Test {
