@@ -13,6 +13,13 @@
 namespace vsep {
 namespace {
 
+// Parsed yaw in degrees converted to radians: double rounding.
+constexpr double kAngleTolerance_rad = 1e-12;
+// Parsed part pose (relative precision of isApprox): double rounding.
+constexpr double kPoseTolerance = 1e-12;
+// Embree hit distance in float, half a metre along the ray.
+constexpr double kHitTolerance_m = 1e-5;
+
 constexpr double kPi = 3.14159265358979323846;
 
 /// A scene with a marker "#<" on the line where the error is expected.
@@ -73,7 +80,7 @@ TEST(SceneFile, ParsesAValidSceneIntoTheSpec) {
   const sim::SceneSpec s = io::parse_scene(text, "/tmp/scene.yaml");
   EXPECT_EQ(s.name, "test");
   EXPECT_TRUE(s.bounds.max.isApprox(Vec3d(6, 4, 2)));
-  EXPECT_NEAR(s.start.yaw_rad, kPi / 2, 1e-12);
+  EXPECT_NEAR(s.start.yaw_rad, kPi / 2, kAngleTolerance_rad);
   ASSERT_EQ(s.objects.size(), 4u);
   const sim::ObjectSpec& poster = s.objects[1];
   EXPECT_TRUE(poster.salient);
@@ -89,7 +96,7 @@ TEST(SceneFile, ParsesAValidSceneIntoTheSpec) {
   EXPECT_FALSE(person.salient);
   ASSERT_EQ(person.parts.size(), 2u);
   // Group transform: (1, 0, 0.5) yawed by 90 degrees about z, then moved to (3, 3, 0).
-  EXPECT_TRUE(person.parts[0].T_W_P.translation().isApprox(Vec3d(3, 4, 0.5), 1e-12));
+  EXPECT_TRUE(person.parts[0].T_W_P.translation().isApprox(Vec3d(3, 4, 0.5), kPoseTolerance));
   EXPECT_TRUE(person.parts[0].appearance.rgb.isApprox(Vec3f(1, 128 / 255.f, 0)));  // inherited
   EXPECT_TRUE(person.parts[1].appearance.rgb.isApprox(Vec3f(0, 0, 1)));            // overridden
   EXPECT_EQ(s.objects[3].name, "can");
@@ -123,7 +130,7 @@ TEST(SceneFile, LoadsPngTexturesAndObjMeshesRelativeToTheSceneFile) {
   down.origin = Vec3f(2.25f, 2.25f, 1.0f);
   down.dir = -Vec3f::UnitZ();
   EXPECT_EQ(world.scene().intersect(down).object, 1u);
-  EXPECT_NEAR(world.scene().intersect(down).t, 0.5, 1e-5);
+  EXPECT_NEAR(world.scene().intersect(down).t, 0.5, kHitTolerance_m);
   std::filesystem::remove_all(dir);
 }
 
