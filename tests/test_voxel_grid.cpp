@@ -6,6 +6,13 @@
 namespace vsep {
 namespace {
 
+// Occupancy probability from one log-odds update in float.
+constexpr float kProbabilityTolerance = 1e-6f;
+// The clamped probability: sigmoid of the clamped float log-odds, after 22 float updates.
+constexpr float kClampedProbabilityTolerance = 1e-5f;
+// Bytes per voxel as documented in voxel_grid.hpp: quoted to two decimals.
+constexpr double kDocumentedBytesRounding = 0.01;
+
 GridConfig room_config() {
   GridConfig c;
   c.resolution_m = 0.2;
@@ -54,7 +61,7 @@ TEST(VoxelGrid, UpdatesMaintainCountsAndExploredFractionIncrementally) {
 
   EXPECT_FALSE(g.update_occupancy(b, i, /*hit=*/true));  // 0.65 < 0.7: not yet occupied
   EXPECT_EQ(g.state(k), VoxelState::kFree);
-  EXPECT_NEAR(*g.probability(k), 0.65f, 1e-6f);
+  EXPECT_NEAR(*g.probability(k), 0.65f, kProbabilityTolerance);
   EXPECT_EQ(g.counts_in_bounds().free, 1u);
   EXPECT_TRUE(g.update_occupancy(b, i, true));  // two hits: occupied
   EXPECT_EQ(g.state(k), VoxelState::kOccupiedNormal);
@@ -63,7 +70,7 @@ TEST(VoxelGrid, UpdatesMaintainCountsAndExploredFractionIncrementally) {
   EXPECT_DOUBLE_EQ(g.explored_fraction(), 1.0 / 1000.0);
   for (int n = 0; n < 20; ++n)
     (void)g.update_occupancy(b, i, true);
-  EXPECT_NEAR(*g.probability(k), 0.97f, 1e-5f);  // clamped
+  EXPECT_NEAR(*g.probability(k), 0.97f, kClampedProbabilityTolerance);  // clamped
 }
 
 TEST(VoxelGrid, SalientIndexFollowsLabels) {
@@ -119,7 +126,7 @@ TEST(VoxelGrid, MemoryBytesGrowsWithBlocksAndBytesPerVoxelIsAsDocumented) {
     (void)g.get_or_allocate(BlockKey{x, 0, 0});
   EXPECT_GE(g.memory_bytes() - empty, 3 * sizeof(VoxelBlock));
   const double per_voxel = static_cast<double>(VoxelGrid::bytes_per_block()) / kBlockVoxels;
-  EXPECT_NEAR(per_voxel, 15.16, 0.01);  // the note in voxel_grid.hpp
+  EXPECT_NEAR(per_voxel, 15.16, kDocumentedBytesRounding);  // the note in voxel_grid.hpp
 }
 
 TEST(GridConfig, RejectsBadResolutionAndBounds) {
