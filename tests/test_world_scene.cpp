@@ -14,6 +14,8 @@ namespace {
 // Embree works in float: hits agree with the double reference to this many metres at the
 // distances used here (< 20 m).
 constexpr double kHitTolerance_m = 2e-4;
+// Hit normals and bilinear texture samples in float: relative rounding (isApprox).
+constexpr float kFloatTolerance = 1e-6f;
 
 WorldMesh box_mesh(const Vec3f& lo, const Vec3f& hi, uint32_t id) {
   WorldMesh m;
@@ -56,7 +58,7 @@ TEST(WorldScene, HitsABoxAtTheAnalyticDistanceWithItsObjectIdAndNormal) {
   EXPECT_NEAR(h.t, 2.0, kHitTolerance_m);
   EXPECT_EQ(h.object, 7u);
   EXPECT_EQ(h.mesh, 0u);
-  EXPECT_TRUE(h.normal_W.isApprox(-Vec3f::UnitX(), 1e-6f)) << h.normal_W.transpose();
+  EXPECT_TRUE(h.normal_W.isApprox(-Vec3f::UnitX(), kFloatTolerance)) << h.normal_W.transpose();
 
   ray.dir = Vec3f(0, 0, 1);  // misses
   EXPECT_FALSE(scene.intersect(ray).hit());
@@ -184,12 +186,13 @@ TEST(SampleTexture, TexelCentresAreExactAndRowZeroIsTheTop) {
   EXPECT_TRUE(sample_texture(tex, Vec2f(0.25f, 0.25f), false).isApprox(Vec3f(0, 0, 1)));
   EXPECT_TRUE(sample_texture(tex, Vec2f(0.75f, 0.25f), false).isApprox(Vec3f(1, 1, 0)));
   // Bilinear: the centre is the mean of the four texels.
-  EXPECT_TRUE(
-      sample_texture(tex, Vec2f(0.5f, 0.5f), false).isApprox(Vec3f(0.5f, 0.5f, 0.25f), 1e-6f));
+  EXPECT_TRUE(sample_texture(tex, Vec2f(0.5f, 0.5f), false)
+                  .isApprox(Vec3f(0.5f, 0.5f, 0.25f), kFloatTolerance));
   // Clamp keeps the edge texel; repeat wraps to the opposite edge.
   EXPECT_TRUE(sample_texture(tex, Vec2f(-3.0f, 0.75f), false).isApprox(Vec3f(1, 0, 0)));
   EXPECT_TRUE(sample_texture(tex, Vec2f(1.25f, 1.75f), true).isApprox(Vec3f(1, 0, 0)));
-  EXPECT_TRUE(sample_texture(tex, Vec2f(0.0f, 0.75f), true).isApprox(Vec3f(0.5f, 0.5f, 0), 1e-6f));
+  EXPECT_TRUE(sample_texture(tex, Vec2f(0.0f, 0.75f), true)
+                  .isApprox(Vec3f(0.5f, 0.5f, 0), kFloatTolerance));
 }
 
 }  // namespace
