@@ -23,13 +23,13 @@ constexpr double kWrappedTimeTolerance_s = 1e-9;
 constexpr double kLimitRelativeSlack = 1e-9;
 // The sampled yaw rate reaches the limit up to the finite-difference error of the 1000 steps.
 constexpr double kRateAtLimitTolerance_rad_s = 1e-6;
-// A product of two rotations has determinant 1 up to double rounding.
+// The camera axes and the determinant of a product of two rotations: double rounding.
 constexpr double kRotationTolerance = 1e-12;
 // Field of view from the Table 1 intrinsics, checked to 0.1 deg against the quoted values.
 constexpr double kFovTolerance_deg = 0.1;
 // Scaling the intrinsics by 1/4 is exact up to double rounding.
 constexpr double kIntrinsicsTolerance = 1e-12;
-// Interpolated camera position, exact up to double rounding.
+// Interpolated camera pose (position, and the relative precision of isApprox): double rounding.
 constexpr double kPoseTolerance_m = 1e-12;
 
 State4 state(double x, double y, double z, double yaw_deg) {
@@ -99,8 +99,8 @@ TEST(CameraMount, OpticalAxisFollowsYawAndPitchesDown) {
     const Vec3d z_expected(std::cos(psi) * std::cos(eta), std::sin(psi) * std::cos(eta),
                            -std::sin(eta));
     const Vec3d x_expected(std::sin(psi), -std::cos(psi), 0.0);  // image right = robot's right
-    EXPECT_TRUE(R.col(2).isApprox(z_expected, 1e-12)) << R.col(2).transpose();
-    EXPECT_TRUE(R.col(0).isApprox(x_expected, 1e-12)) << R.col(0).transpose();
+    EXPECT_TRUE(R.col(2).isApprox(z_expected, kRotationTolerance)) << R.col(2).transpose();
+    EXPECT_TRUE(R.col(0).isApprox(x_expected, kRotationTolerance)) << R.col(0).transpose();
     EXPECT_LT(R.col(1).z(), 0.0);  // image down points (mostly) down in the world
     EXPECT_NEAR(R.determinant(), 1.0, kRotationTolerance);
     EXPECT_TRUE(T_W_C.translation().isApprox(Vec3d(1, 2, 3)));
@@ -161,7 +161,7 @@ TEST(SimRobot, TakesFramesAtTheRateWithExactStampsAndPoses) {
     // The exact state at t: on the first segment until 18 s, then turning.
     const State4 xi = t <= 18.0 ? state_at(world.start(), path[0], rc.limits, t - 10.0)
                                 : state_at(path[0], path[1], rc.limits, t - 18.0);
-    EXPECT_TRUE(frames[k].T_W_C.isApprox(camera.T_W_C(xi), 1e-12)) << "frame " << k;
+    EXPECT_TRUE(frames[k].T_W_C.isApprox(camera.T_W_C(xi), kPoseTolerance_m)) << "frame " << k;
     EXPECT_EQ(frames[k].bgr.type(), CV_8UC3);
     EXPECT_EQ(frames[k].depth_m.type(), CV_32FC1);
     EXPECT_EQ(frames[k].bgr.cols, camera.intrinsics().width);
