@@ -22,6 +22,8 @@ namespace {
 constexpr double kRadiusTolerance_rad = 1e-15;
 // The ray rows use at most 25 % more rays than the ideal square lattice Omega / 2R^2.
 constexpr double kMaxRayOverhead = 1.25;
+// Points in the frustum lie in its bounding box up to double rounding.
+constexpr double kBoxSlack_m = 1e-12;
 
 Vec3d at_elevation(double azimuth_deg, double elevation_deg, double dist) {
   const double a = deg_to_rad(azimuth_deg), e = deg_to_rad(elevation_deg);
@@ -70,7 +72,7 @@ TEST(Frustum, BoundingBoxContainsTheFrustum) {
         const Vec3d p = xi.position + Vec3d(w(rng), w(rng), w(rng));
         if (!f.contains(p)) continue;
         ++inside;
-        ASSERT_TRUE(box.expanded(1e-12).contains(p));
+        ASSERT_TRUE(box.expanded(kBoxSlack_m).contains(p));
       }
       EXPECT_GT(inside, 100);
     }
