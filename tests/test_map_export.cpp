@@ -17,7 +17,7 @@
 namespace vsep {
 namespace {
 
-// Orange pixel count vs the poster's projected area: voxel edges and rounding, relative.
+// Orange pixel count vs the rough area estimate 4 (r f_x / 2.5 m)^2 of the poster: relative.
 constexpr double kPixelAreaRelTolerance = 0.15;
 
 using ::testing::HasSubstr;
