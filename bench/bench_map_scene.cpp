@@ -14,6 +14,7 @@
 #include <memory>
 #include <string>
 
+#include "support/map_scene_backends.hpp"
 #include "support/mapping_scenes.hpp"
 #include "vsep/kernels/dda.hpp"
 #include "vsep/kernels/grid_accessor.hpp"
@@ -61,10 +62,8 @@ const Fixture& fixture(int r_cm) {
 
 MapScene make_scene(MapSceneRepresentation rep, bool cull = true, bool fast_build = true) {
   MapSceneConfig c;
-  c.representation = rep;
-  c.cull_faces_across_blocks = cull;
   c.fast_build = fast_build;
-  return MapScene(c);
+  return make_map_scene(rep, c, cull);
 }
 
 void BM_MapSceneBuild(benchmark::State& state, MapSceneRepresentation rep, bool cull, bool fast) {

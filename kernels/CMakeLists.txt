@@ -10,7 +10,6 @@ target_sources(vsep_kernels PRIVATE
   src/integration/slab_walk.cpp
   src/map_scene.cpp
   src/embree_device.cpp
-  src/map_scene_quads.cpp
   src/map_scene_user.cpp
   src/saliency_projection.cpp
   src/inhibition.cpp

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <random>
 
+#include "support/map_scene_backends.hpp"
 #include "support/mapping_scenes.hpp"
 #include "vsep/kernels/dda.hpp"
 #include "vsep/kernels/grid_accessor.hpp"
@@ -178,12 +179,7 @@ VoxelGrid room_map() {
 
 class MapSceneOracle : public ::testing::TestWithParam<MapSceneRepresentation> {
  protected:
-  MapScene make_scene(bool cull = true) const {
-    MapSceneConfig c;
-    c.representation = GetParam();
-    c.cull_faces_across_blocks = cull;
-    return MapScene(c);
-  }
+  MapScene make_scene(bool cull = true) const { return make_map_scene(GetParam(), {}, cull); }
 };
 
 void report(const char* what, const Tally& t) {
@@ -368,11 +364,8 @@ INSTANTIATE_TEST_SUITE_P(Representations, MapSceneOracle,
 
 TEST(MapSceneQuads, NoCullingAcrossBlocksGivesTheSameHits) {
   const VoxelGrid g = synthetic_map();
-  MapSceneConfig c;
-  c.representation = MapSceneRepresentation::kBlockQuads;
-  MapScene culled(c);
-  c.cull_faces_across_blocks = false;
-  MapScene unculled(c);
+  MapScene culled = make_map_scene(MapSceneRepresentation::kBlockQuads, {}, true);
+  MapScene unculled = make_map_scene(MapSceneRepresentation::kBlockQuads, {}, false);
   culled.build(g);
   unculled.build(g);
   EXPECT_GT(unculled.stats().primitives, culled.stats().primitives);

@@ -8,9 +8,10 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
-#include "map_scene_backend.hpp"
 #include "vsep/kernels/detail/embree_device.hpp"
+#include "vsep/kernels/detail/map_scene_backend.hpp"
 
 namespace vsep {
 
@@ -88,29 +89,9 @@ RTCRayHit make_rayhit(const MapRay& r) {
 
 }  // namespace
 
-const char* to_string(MapSceneRepresentation r) {
-  switch (r) {
-    case MapSceneRepresentation::kBlockMasks:
-      return "block_masks";
-    case MapSceneRepresentation::kBrickMasks:
-      return "brick_masks";
-    case MapSceneRepresentation::kBlockQuads:
-      return "block_quads";
-    case MapSceneRepresentation::kVoxelBoxes:
-      return "voxel_boxes";
-  }
-  return "?";
-}
-
 void validate(const MapSceneConfig& c) {
-  switch (c.representation) {
-    case MapSceneRepresentation::kBlockMasks:
-    case MapSceneRepresentation::kBrickMasks:
-    case MapSceneRepresentation::kBlockQuads:
-    case MapSceneRepresentation::kVoxelBoxes:
-      return;
-  }
-  throw std::invalid_argument("MapSceneConfig: representation has an unknown value");
+  (void)c;  // every value of every field is valid (an Embree config string Embree rejects
+            // fails when the scene is made)
 }
 
 struct MapScene::Impl {
@@ -122,24 +103,17 @@ struct MapScene::Impl {
   std::size_t occupied_voxels = 0;
   std::size_t last_rebuilt = 0;
 
-  explicit Impl(const MapSceneConfig& c) : config(c), device(c.embree_config) { reset(); }
+  MapSceneBackendFactory make_backend;
+
+  Impl(const MapSceneConfig& c, MapSceneBackendFactory factory)
+      : config(c), device(c.embree_config), make_backend(std::move(factory)) {
+    reset();
+  }
 
   void reset() {
-    switch (config.representation) {
-      case MapSceneRepresentation::kBlockMasks:
-        backend = detail::make_block_masks(device.handle(), config.fast_build);
-        break;
-      case MapSceneRepresentation::kBrickMasks:
-        backend = detail::make_brick_masks(device.handle(), config.fast_build);
-        break;
-      case MapSceneRepresentation::kBlockQuads:
-        backend = detail::make_block_quads(device.handle(), config.cull_faces_across_blocks,
-                                           config.fast_build);
-        break;
-      case MapSceneRepresentation::kVoxelBoxes:
-        backend = detail::make_voxel_boxes(device.handle(), config.fast_build);
-        break;
-    }
+    backend = make_backend ? make_backend(device.handle(), config.fast_build)
+                           : detail::make_voxel_boxes(device.handle(), config.fast_build);
+    if (!backend) throw std::invalid_argument("MapScene: the backend factory returned none");
     table = {};
     occupied_voxels = 0;
     backend->commit();
@@ -194,8 +168,7 @@ struct MapScene::Impl {
     grow(grid);
     std::vector<uint32_t> rebuild;
     rebuild.reserve(changed.size() * 2);
-    const bool neighbours = config.representation == MapSceneRepresentation::kBlockQuads &&
-                            config.cull_faces_across_blocks;
+    const bool neighbours = backend->rebuilds_neighbours();
     for (const uint32_t s : changed) {
       assert(s < table.keys.size());
       const OccMask m = detail::occupancy_mask(grid, grid.block(s));
@@ -311,9 +284,10 @@ struct MapScene::Impl {
   }
 };
 
-MapScene::MapScene(const MapSceneConfig& config) {
+MapScene::MapScene(const MapSceneConfig& config) : MapScene(config, {}) {}
+MapScene::MapScene(const MapSceneConfig& config, MapSceneBackendFactory backend) {
   validate(config);
-  impl_ = std::make_unique<Impl>(config);
+  impl_ = std::make_unique<Impl>(config, std::move(backend));
 }
 MapScene::~MapScene() = default;
 MapScene::MapScene(MapScene&&) noexcept = default;

@@ -16,6 +16,9 @@ target_sources(vsep_test_support PRIVATE
   demo_scans.cpp
   reference_integration.cpp
   perception_regression.cpp
+  map_scene_backends.cpp
+  map_scene_masks.cpp
+  map_scene_quads.cpp
 )
 target_include_directories(vsep_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(vsep_test_support PUBLIC VSEP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -4,20 +4,19 @@
 // metres). Serves saliency projection (saliency_projection.hpp) and io's map export; the gain
 // kernels do not use it (they walk the grid: gains.hpp, "Occlusion source").
 //
-// Representations (MapSceneConfig::representation; chosen by measurement, bench/README.md
-// "Map scene"; details in docs/kernels/map_scene.md): kVoxelBoxes (the default, one box per
-// occupied voxel, fastest rays), kBlockMasks and kBrickMasks (a bit mask marched per block or
-// 4^3 brick, cheapest updates), kBlockQuads (the exposed faces). All give the same results up to
-// ties (a ray touching several voxels at the same distance; tests/test_map_scene.cpp).
-// Only kVoxelBoxes is used in production; the other three stay because the enum is part of the
-// engine's public PerceptionConfig.
+// Geometry: one Embree box per occupied voxel (the fastest rays of the representations that
+// were measured, bench/README.md "Map scene"; docs/kernels/map_scene.md). The alternatives it
+// was chosen against (bit masks marched per block or 4^3 brick, the exposed faces) serve the
+// tests and benchmarks only and live in tests/support/map_scene_backends.hpp; they plug in
+// through the backend factory constructor and give the same results up to ties (a ray
+// touching several voxels at the same distance; tests/test_map_scene.cpp).
 //
 // Queries: rays are [origin, origin + t dir], t in [0, t_max], dir of unit length (t in
 // metres). The hit is the occupied voxel entered first and the distance at which the ray enters
-// it. Rays should start outside occupied voxels (from inside one, kBlockQuads reports the next
-// exposed face, the others that voxel at distance 0). Embree is single precision: answers can
-// differ from a double-precision DDA where a ray passes within ~1e-6 of the distance from the
-// world origin of a voxel edge or corner.
+// it. Rays should start outside occupied voxels (from inside one, the exposed-faces alternative
+// reports the next exposed face, the others that voxel at distance 0). Embree is single precision:
+// answers can differ from a double-precision DDA where a ray passes within ~1e-6 of the distance
+// from the world origin of a voxel edge or corner.
 //
 // Threading: queries are const and may run concurrently. build() and update() need exclusive
 // access. Batched *_parallel queries use TBB; bound them with a tbb::task_arena.
@@ -28,6 +27,7 @@
 // with a different grid is a caller error.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -35,23 +35,11 @@
 
 #include "vsep/kernels/voxel_grid.hpp"
 
+struct RTCDeviceTy;  // Embree's device (RTCDevice is RTCDeviceTy*)
+
 namespace vsep {
 
-enum class MapSceneRepresentation : uint8_t {
-  kVoxelBoxes = 0,
-  kBlockMasks,
-  kBrickMasks,
-  kBlockQuads
-};
-
-[[nodiscard]] const char* to_string(MapSceneRepresentation r);
-
 struct MapSceneConfig {
-  MapSceneRepresentation representation = MapSceneRepresentation::kVoxelBoxes;
-  /// kBlockQuads only: cull faces between occupied voxels of neighbouring blocks. Then a
-  /// block whose boundary layer changed also rebuilds the neighbour across that boundary.
-  /// Off: faces on block boundaries are always emitted (more quads, no neighbour rebuilds).
-  bool cull_faces_across_blocks = true;
   /// Embree's low build quality (Morton builder) for the scene and its geometries: cheaper
   /// updates for slightly slower rays (measured in bench/README.md, "Map scene").
   bool fast_build = true;
@@ -59,8 +47,16 @@ struct MapSceneConfig {
   std::string embree_config;
 };
 
-/// Throws std::invalid_argument naming the bad field.
+/// Throws std::invalid_argument naming the bad field (today every value is valid).
 void validate(const MapSceneConfig& config);
+
+namespace detail {
+class SceneBackend;
+}
+/// Makes a scene's geometry backend on its Embree device (tests and benchmarks: the
+/// alternatives of tests/support/map_scene_backends.hpp). The device is an RTCDevice.
+using MapSceneBackendFactory =
+    std::function<std::unique_ptr<detail::SceneBackend>(RTCDeviceTy* device, bool fast_build)>;
 
 /// A ray in world coordinates, in single precision as Embree takes it.
 struct MapRay {
@@ -79,13 +75,15 @@ struct MapSceneStats {
   std::size_t blocks_with_geometry = 0;
   std::size_t primitives = 0;  // quads, boxes or blocks
   std::size_t occupied_voxels = 0;
-  std::size_t blocks_rebuilt_last_update = 0;  // incl. neighbours (kBlockQuads)
+  std::size_t blocks_rebuilt_last_update = 0;  // incl. neighbours, where the backend needs them
 };
 
 class MapScene {
  public:
-  /// Validates the config; creates its own Embree device.
+  /// Validates the config; creates its own Embree device; voxel boxes.
   explicit MapScene(const MapSceneConfig& config = {});
+  /// The same with another geometry backend (tests and benchmarks).
+  MapScene(const MapSceneConfig& config, MapSceneBackendFactory backend);
   ~MapScene();
   MapScene(MapScene&&) noexcept;
   MapScene& operator=(MapScene&&) noexcept;

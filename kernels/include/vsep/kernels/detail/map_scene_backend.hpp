@@ -1,6 +1,7 @@
 #pragma once
-// Internal: the geometry backends behind MapScene (one per MapSceneRepresentation).
-// Not installed; included by the map_scene*.cpp files only.
+// The geometry backend behind MapScene: the interface, and the production one (voxel boxes).
+// A detail header: for MapScene's own sources and for the alternative backends that the
+// tests and benchmarks compare with it (tests/support/map_scene_backends.hpp). Not an API.
 
 #include <embree3/rtcore.h>
 
@@ -62,14 +63,13 @@ class SceneBackend {
   virtual void commit() = 0;
   [[nodiscard]] virtual VoxelKey decode(const SlotTable& table, const RTCHit& hit) const = 0;
   [[nodiscard]] virtual std::size_t primitives() const = 0;
+  /// Whether a block's geometry depends on its neighbours' occupancy (then MapScene also
+  /// rebuilds the neighbour across a boundary layer that changed).
+  [[nodiscard]] virtual bool rebuilds_neighbours() const { return false; }
 };
 
-[[nodiscard]] std::unique_ptr<SceneBackend> make_block_masks(RTCDevice device, bool fast_build);
-[[nodiscard]] std::unique_ptr<SceneBackend> make_brick_masks(RTCDevice device, bool fast_build);
+/// One Embree user box per occupied voxel: the production backend (map_scene_user.cpp).
 [[nodiscard]] std::unique_ptr<SceneBackend> make_voxel_boxes(RTCDevice device, bool fast_build);
-[[nodiscard]] std::unique_ptr<SceneBackend> make_block_quads(RTCDevice device,
-                                                             bool cull_across_blocks,
-                                                             bool fast_build);
 
 /// Neighbour direction d in 0..5: -x, +x, -y, +y, -z, +z.
 inline constexpr std::array<std::array<int, 3>, 6> kFaceDirs{

@@ -1,5 +1,5 @@
-// kBlockQuads backend of MapScene: one Embree quad geometry per block holding the exposed
-// faces of its occupied voxels, all in one dynamic scene.
+// Alternative MapScene backend kept for the tests and benchmarks (kBlockQuads): one Embree quad
+// geometry per block holding the exposed faces of its occupied voxels, all in one dynamic scene.
 //
 // A face is exposed when the voxel across it is not occupied. With culling across blocks,
 // the voxel across a block boundary is looked up in the neighbour's mask, so MapScene
@@ -11,7 +11,8 @@
 
 #include <cstring>
 
-#include "map_scene_backend.hpp"
+#include "support/map_scene_backends.hpp"
+#include "vsep/kernels/detail/map_scene_backend.hpp"
 
 namespace vsep::detail {
 namespace {
@@ -156,6 +157,8 @@ class BlockQuads final : public SceneBackend {
       n += m.prim_local.size();
     return n;
   }
+
+  [[nodiscard]] bool rebuilds_neighbours() const override { return cull_across_; }
 
  private:
   RTCDevice device_;
