@@ -70,22 +70,16 @@ void section(const std::string& name, F&& check) {
   }
 }
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kMaxFovRad = 170.0 * kPi / 180.0;
-
 /// The quantities held here under their own names (the modules see them renamed or
-/// derived, so their validators would name other fields).
+/// derived, so their validators would name other fields). FoV and pitch keep their names
+/// in the planner's CameraModel, so the kernels' validate(CameraModel) checks them.
 void check_camera(const CameraSpec& c) {
   if (!c.intrinsics.valid())
     fail("camera.intrinsics", "fx, fy, cx, cy must be finite, fx, fy > 0, width, height > 0");
-  const auto fov_ok = [](double a) { return std::isfinite(a) && a > 0.0 && a <= kMaxFovRad; };
-  if (!fov_ok(c.fov_vertical_rad)) fail("camera.fov_vertical_rad", "must lie in (0, 170°]");
-  if (!fov_ok(c.fov_horizontal_rad)) fail("camera.fov_horizontal_rad", "must lie in (0, 170°]");
-  if (!std::isfinite(c.pitch_down_rad) || std::abs(c.pitch_down_rad) > 0.5 * kPi)
-    fail("camera.pitch_down_rad", "must lie in [-90°, 90°]");
   if (!finite_positive(c.sensor_range_m)) fail("camera.sensor_range_m", "must be finite and > 0");
   if (!finite_positive(c.planner_range_m)) fail("camera.planner_range_m", "must be finite and > 0");
   if (!finite_positive(c.frame_scale)) fail("camera.frame_scale", "must be finite and > 0");
+  section("camera", [&] { validate(planner_camera(c)); });
 }
 
 void check_saliency(const SaliencySpec& s) {
@@ -162,13 +156,9 @@ ModuleConfigs checked(const EngineConfig& c, bool with_bounds) {
   if (!with_bounds) map.bounds = {Vec3d::Zero(), Vec3d::Constant(16.0 * c.map.resolution_m)};
   section("map", [&] { validate(map); });
   section("saliency.model", [&] { validate(c.saliency.model); });
-  section("scene", [&] { validate(c.scene); });
   section("gains", [&] { validate(m.gains); });
   section("planner", [&] { validate(c.planner); });
-  // Backstops: what the modules check of the derived values (all covered above).
-  section("saliency", [&] { validate(m.perception.saliency_mapping); });
-  if (with_bounds) section("map", [&] { validate(m.perception); });
-  return m;
+  return m;  // each module validates its part again when it is constructed
 }
 
 }  // namespace

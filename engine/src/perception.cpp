@@ -71,7 +71,6 @@ SaliencyConfig model_config(const PerceptionConfig& c) {
 void validate(const PerceptionConfig& c) {
   validate(c.map);
   validate(c.saliency_mapping);
-  validate(c.scene);
   validate(c.saliency);
   if (!std::isfinite(c.render_scale) || c.render_scale <= 0.0)
     throw std::invalid_argument("PerceptionConfig: render_scale must be finite and > 0");

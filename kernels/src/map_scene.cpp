@@ -89,11 +89,6 @@ RTCRayHit make_rayhit(const MapRay& r) {
 
 }  // namespace
 
-void validate(const MapSceneConfig& c) {
-  (void)c;  // every value of every field is valid (an Embree config string Embree rejects
-            // fails when the scene is made)
-}
-
 struct MapScene::Impl {
   MapSceneConfig config;
   EmbreeDevice device;
@@ -286,7 +281,6 @@ struct MapScene::Impl {
 
 MapScene::MapScene(const MapSceneConfig& config) : MapScene(config, {}) {}
 MapScene::MapScene(const MapSceneConfig& config, MapSceneBackendFactory backend) {
-  validate(config);
   impl_ = std::make_unique<Impl>(config, std::move(backend));
 }
 MapScene::~MapScene() = default;

@@ -270,11 +270,12 @@ void finish(FinishBuffers& buffers, cv::Size input_size, const SaliencyConfig& c
   cv::equalizeHist(saliency_u8, saliency_u8);
   // Keep v > 256 (1 - f): with f = 0.05, v > 243.2, i.e. v >= 244.
   const int keep_from = static_cast<int>(std::floor(256.0 * (1.0 - config.keep_top_fraction))) + 1;
+  const bool with_floor = floor_normalized > 0.0f;  // normalized >= 0: no floor otherwise
   for (int y = 0; y < saliency_u8.rows; ++y) {
     uint8_t* p = saliency_u8.ptr<uint8_t>(y);
     const float* n = buffers.normalized.ptr<float>(y);
     for (int x = 0; x < saliency_u8.cols; ++x) {
-      if (p[x] < keep_from || n[x] < floor_normalized) p[x] = 0;
+      if (p[x] < keep_from || (with_floor && n[x] < floor_normalized)) p[x] = 0;
     }
   }
 }

@@ -47,9 +47,6 @@ struct MapSceneConfig {
   std::string embree_config;
 };
 
-/// Throws std::invalid_argument naming the bad field (today every value is valid).
-void validate(const MapSceneConfig& config);
-
 namespace detail {
 class SceneBackend;
 }
@@ -80,7 +77,7 @@ struct MapSceneStats {
 
 class MapScene {
  public:
-  /// Validates the config; creates its own Embree device; voxel boxes.
+  /// Creates its own Embree device (an Embree config string it rejects throws); voxel boxes.
   explicit MapScene(const MapSceneConfig& config = {});
   /// The same with another geometry backend (tests and benchmarks).
   MapScene(const MapSceneConfig& config, MapSceneBackendFactory backend);
