@@ -18,5 +18,6 @@ void add_run(CLI::App& app, Runner& run);
 void add_compare(CLI::App& app, Runner& run);    // cmd_compare.cpp
 void add_integrate(CLI::App& app, Runner& run);  // cmd_integrate.cpp
 void add_map(CLI::App& app, Runner& run);        // cmd_map.cpp
+void add_labels(CLI::App& app, Runner& run);     // cmd_labels.cpp
 
 }  // namespace vsep::cli

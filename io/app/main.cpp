@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   vsep::cli::add_compare(app, run);
   vsep::cli::add_integrate(app, run);
   vsep::cli::add_map(app, run);
+  vsep::cli::add_labels(app, run);
 
   try {
     app.parse(argc, argv);
