@@ -157,27 +157,37 @@ TEST(MissionConfigFile, ToYamlReadsBackToTheSameValues) {
 
 TEST(MissionConfigFile, TheNewKeysReadAndRoundTripWithOtherValuesThanTheDefaults) {
   const MissionConfig c = io::apply_overrides(
-      sim_with(), {"planner.gaze.enabled=true", "planner.gaze.period_s=0.75",
-                   "planner.gaze.steps_per_period=3", "saliency.min_pixel_value=42.5",
-                   "saliency.sticky_labels=true", "saliency.min_peak_over_median=3.25"});
+      sim_with(),
+      {"planner.gaze.enabled=true", "planner.gaze.period_s=0.75", "planner.gaze.steps_per_period=3",
+       "saliency.min_pixel_value=42.5", "saliency.sticky_labels=true",
+       "saliency.min_peak_over_median=3.25", "saliency.min_conspicuity=0.015",
+       "saliency.spill_radius_px=24", "saliency.spill_depth_ratio=1.25"});
   EXPECT_TRUE(c.engine.planner.gaze.enabled);
   EXPECT_EQ(c.engine.planner.gaze.period_s, 0.75);
   EXPECT_EQ(c.engine.planner.gaze.steps_per_period, 3);
   EXPECT_EQ(c.engine.saliency.min_pixel_value, 42.5f);
   EXPECT_TRUE(c.engine.saliency.sticky_labels);
   EXPECT_EQ(c.engine.saliency.model.min_peak_over_median, 3.25);
+  EXPECT_EQ(c.engine.saliency.model.min_conspicuity, 0.015);
+  EXPECT_EQ(c.engine.saliency.spill_radius_px, 24.0);
+  EXPECT_EQ(c.engine.saliency.spill_depth_ratio, 1.25);
   const std::string y = io::to_yaml(c);
   const MissionConfig back = io::load_mission_config(write("new_keys.yaml", y));
   EXPECT_EQ(io::to_yaml(back), y);
   EXPECT_TRUE(back.engine.planner.gaze.enabled);
   EXPECT_EQ(back.engine.planner.gaze.period_s, 0.75);
   EXPECT_EQ(back.engine.saliency.model.min_peak_over_median, 3.25);
+  EXPECT_EQ(back.engine.saliency.model.min_conspicuity, 0.015);
+  EXPECT_EQ(back.engine.saliency.spill_radius_px, 24.0);
+  EXPECT_EQ(back.engine.saliency.spill_depth_ratio, 1.25);
   // The defaults leave the mapping and the planner as they were.
   const MissionConfig d;
   EXPECT_FALSE(d.engine.planner.gaze.enabled);
   EXPECT_EQ(d.engine.saliency.min_pixel_value, 0.0f);
   EXPECT_FALSE(d.engine.saliency.sticky_labels);
   EXPECT_EQ(d.engine.saliency.model.min_peak_over_median, 0.0);
+  EXPECT_EQ(d.engine.saliency.model.min_conspicuity, 0.0);
+  EXPECT_EQ(d.engine.saliency.spill_radius_px, 0.0);
 }
 
 TEST(MissionConfigFile, AnEmptyFileIsTheBase) {
@@ -209,6 +219,8 @@ TEST(MissionConfigFile, BadFilesNameFileLineAndKey) {
        "planner.saliency.yaw_candidates: expected an integer"},
       {"planner:\n  gaze:\n    period_s: 0.001\n", "planner.gaze.period_s: must be in [0.05, 60]"},
       {"saliency:\n  min_pixel_value: 300\n", "saliency.min_pixel_value: must be in [0, 255]"},
+      {"saliency:\n  spill_depth_ratio: 0.5\n", "saliency.spill_depth_ratio: must be >= 1"},
+      {"saliency:\n  min_conspicuity: -0.1\n", "saliency.min_conspicuity: must be"},
       {"gains:\n  exploration_kernel: octree\n",
        "gains.exploration_kernel: expected scan or rays (got 'octree')"},
       {"mission: [1, 2\n", "not valid YAML"},

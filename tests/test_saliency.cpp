@@ -242,6 +242,50 @@ TEST(Saliency, ConspicuityFloorDropsFaintTextureAndKeepsAStrongObject) {
   }
 }
 
+TEST(Saliency, AbsoluteConspicuityFloorKeepsOnlyWhatStandsOut) {
+  constexpr float kRounding = 1e-6f;  // of the normalised scale
+  const cv::Mat texture = noisy_grey({200, 150}, 6, 3);
+  cv::Mat object = texture.clone();
+  cv::circle(object, cv::Point(70, 80), 15, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_8);
+  // The floor between the texture's raw peak and the object's: derived from the maps, not
+  // a constant, so that the test holds whatever the model's absolute scale.
+  const auto raw_of = [](const SaliencyRun& r) {
+    return cv::Mat((r.conspicuity[0] + r.conspicuity[1] + r.conspicuity[2]) /
+                   static_cast<double>(3));
+  };
+  double tex_hi = 0.0, obj_hi = 0.0;
+  cv::minMaxLoc(raw_of(run_reference(texture, full_resolution())), nullptr, &tex_hi);
+  cv::minMaxLoc(raw_of(run_reference(object, full_resolution())), nullptr, &obj_hi);
+  ASSERT_LT(2.0 * tex_hi, obj_hi);
+  SaliencyConfig with = full_resolution();
+  with.min_conspicuity = 1.5 * tex_hi;
+  EXPECT_GT(cv::countNonZero(run_fast(texture, full_resolution()).u8), 0);
+  EXPECT_EQ(cv::countNonZero(run_fast(texture, with).u8), 0);
+  EXPECT_EQ(cv::countNonZero(run_reference(texture, with).u8), 0);
+  for (const bool fast : {true, false}) {
+    const SaliencyRun r = fast ? run_fast(object, with) : run_reference(object, with);
+    const SaliencyRun plain =
+        fast ? run_fast(object, full_resolution()) : run_reference(object, full_resolution());
+    ASSERT_GT(cv::countNonZero(r.u8), 0) << fast;
+    // The definition: kept = kept without the floor and raw >= min_conspicuity.
+    double lo = 0.0, hi = 0.0;
+    cv::minMaxLoc(raw_of(r), &lo, &hi);
+    const auto floor_n = static_cast<float>((with.min_conspicuity - lo) / (hi - lo));
+    int differ = 0;
+    for (int y = 0; y < r.u8.rows; ++y)
+      for (int x = 0; x < r.u8.cols; ++x) {
+        const float n = r.normalized.at<float>(y, x);
+        if (std::abs(n - floor_n) <= kRounding) continue;  // on the edge: either is right
+        const bool want = plain.u8.at<uint8_t>(y, x) > 0 && n >= floor_n;
+        differ += want != (r.u8.at<uint8_t>(y, x) > 0) ? 1 : 0;
+      }
+    EXPECT_EQ(differ, 0) << (fast ? "fast" : "reference");
+  }
+  // Above every pixel's raw saliency: nothing, also for the object.
+  with.min_conspicuity = 2.0 * obj_hi;
+  EXPECT_EQ(cv::countNonZero(run_fast(object, with).u8), 0);
+}
+
 TEST(Saliency, SingleBrightPixelIsThePeak) {
   cv::Mat img(101, 121, CV_8UC3, cv::Scalar::all(0));
   const cv::Point pixel(60, 45);

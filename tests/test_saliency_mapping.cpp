@@ -7,6 +7,9 @@
 #include <cstring>
 #include <numbers>
 #include <opencv2/core.hpp>
+#include <optional>
+#include <tuple>
+#include <vector>
 
 #include "support/mapping_scenes.hpp"
 #include "vsep/kernels/inhibition.hpp"
@@ -163,6 +166,64 @@ TEST(SaliencyProjection, StickySalientVoxelsKeepValueAndLabelUntilInhibited) {
   EXPECT_FLOAT_EQ(h.s(0), 45.0f + 0.7f * (50.0f - 45.0f));
 }
 
+// ---- background spill (SaliencyMappingConfig::spill_radius_px) --------------------------
+
+/// The rule as saliency_projection.hpp states it, by brute force: a salient sample (value >=
+/// 125 with a hit) at distance d is rejected iff d > ratio near + tol or d lies outside
+/// [m / ratio - tol, ratio m + tol], near and m the minimum and the (upper) median of the
+/// salient samples' distances in the (2r+1)^2 window, clipped at the grid's border.
+std::vector<uint8_t> spill_by_definition(const std::vector<std::optional<MapHit>>& hits,
+                                         std::vector<uint8_t> values, int rows, int cols, int r,
+                                         float ratio, float tol) {
+  std::vector<uint8_t> out = values;
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x) {
+      const auto i = static_cast<std::size_t>(y * cols + x);
+      if (values[i] < 125 || !hits[i]) continue;
+      std::vector<float> w;
+      for (int yy = std::max(0, y - r); yy <= std::min(rows - 1, y + r); ++yy)
+        for (int xx = std::max(0, x - r); xx <= std::min(cols - 1, x + r); ++xx) {
+          const auto j = static_cast<std::size_t>(yy * cols + xx);
+          if (values[j] >= 125 && hits[j]) w.push_back(hits[j]->distance_m);
+        }
+      std::sort(w.begin(), w.end());
+      const float d = hits[i]->distance_m, near = w.front(), m = w[w.size() / 2];
+      if (d > ratio * near + tol || d > ratio * m + tol || d < m / ratio - tol) out[i] = 0;
+    }
+  return out;
+}
+
+TEST(SaliencyProjection, SpillRuleMatchesItsDefinitionOnRandomGrids) {
+  cv::RNG rng(7);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int rows = 3 + rng.uniform(0, 20), cols = 3 + rng.uniform(0, 30);
+    const int radius = 1 + rng.uniform(0, 4);
+    const auto n = static_cast<std::size_t>(rows * cols);
+    std::vector<std::optional<MapHit>> hits(n);
+    std::vector<uint8_t> values(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (rng.uniform(0.0, 1.0) < 0.9)  // a few rays hit nothing
+        hits[i] = MapHit{VoxelKey{0, 0, 0}, static_cast<float>(rng.uniform(0.5, 6.0))};
+      values[i] = rng.uniform(0.0, 1.0) < 0.4 ? static_cast<uint8_t>(rng.uniform(1, 256)) : 0;
+    }
+    std::vector<uint8_t> got = values;
+    const std::size_t rejected =
+        reject_spill(hits, got, static_cast<std::size_t>(rows), static_cast<std::size_t>(cols),
+                     radius, 1.1, 0.2f, 125.0f);
+    const std::vector<uint8_t> want =
+        spill_by_definition(hits, values, rows, cols, radius, 1.1f, 0.2f);
+    EXPECT_EQ(got, want) << "trial " << trial;
+    std::size_t zeroed = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      zeroed += (values[i] != got[i]) ? 1 : 0;
+    EXPECT_EQ(rejected, zeroed);
+  }
+  EXPECT_EQ(spill_radius_samples(0.0, 0.25, 1), 0);
+  EXPECT_EQ(spill_radius_samples(32.0, 0.25, 1), 8);
+  EXPECT_EQ(spill_radius_samples(32.0, 1.0, 5), 6);
+  EXPECT_EQ(spill_radius_samples(1.0, 0.25, 1), 1);  // at least one sample
+}
+
 TEST(SaliencyProjection, PixelStrideFollowsTheRenderScale) {
   EXPECT_EQ(pixel_stride_for_scale(5, 1.0), 5);
   EXPECT_EQ(pixel_stride_for_scale(5, 0.5), 3);
@@ -317,6 +378,82 @@ TEST(SaliencyMapping, PosterBecomesSalientWallStaysNormalHiddenPosterGetsNothing
   EXPECT_GT(wall_seen, 200);
   EXPECT_GT(occluder_seen, 10);
   EXPECT_EQ(w.grid.counts_in_bounds().salient, w.grid.salient_voxels().size());
+}
+
+/// PosterWall's view with the occluder (x = 2.0-2.2 m, y 0.6-1.4, z 0.6-2.0) salient: the
+/// saliency image is 255 on the occluder's silhouette grown by `grow_px` pixels, as a blurred
+/// saliency map spills past an object's edge, and 0 elsewhere.
+void salient_occluder_with_spill(PosterWall& w, int grow_px) {
+  cv::Mat silhouette(w.obs.K.height, w.obs.K.width, CV_8UC1, cv::Scalar(0));
+  for (int v = 0; v < w.obs.K.height; ++v)
+    for (int u = 0; u < w.obs.K.width; ++u) {
+      const Vec3d d = w.obs.T_W_C.linear() * w.obs.K.unproject(u, v);
+      const Vec3d p =
+          w.obs.T_W_C.translation() + d * ((2.0 - w.obs.T_W_C.translation().x()) / d.x());
+      if (p.y() > 0.6 && p.y() < 1.4 && p.z() > 0.6 && p.z() < 2.0)
+        silhouette.at<uint8_t>(v, u) = 255;
+    }
+  w.obs.saliency = silhouette.clone();
+  for (int v = 0; v < w.obs.K.height; ++v)
+    for (int u = 0; u < w.obs.K.width; ++u)
+      for (int dv = -grow_px; dv <= grow_px; ++dv)
+        for (int du = -grow_px; du <= grow_px; ++du) {
+          const int vv = v + dv, uu = u + du;
+          if (vv >= 0 && uu >= 0 && vv < w.obs.K.height && uu < w.obs.K.width &&
+              silhouette.at<uint8_t>(vv, uu) > 0)
+            w.obs.saliency.at<uint8_t>(v, u) = 255;
+        }
+}
+
+TEST(SaliencyMapping, SpillPastAnObjectsSilhouetteLabelsTheWallUnlessRejected) {
+  // Salient wall voxels (x = 15) with and without the rule; the occluder (x = 10) stays
+  // salient either way.
+  const auto run = [](double spill_radius_px) {
+    PosterWall w;
+    salient_occluder_with_spill(w, 4);
+    SaliencyMappingConfig c = poster_config();
+    c.spill_radius_px = spill_radius_px;
+    const ProjectionResult r = project_saliency(w.grid, w.scene, w.obs, c, 0.0f);
+    EXPECT_TRUE(r.ok()) << r.message;
+    int wall = 0, occluder = 0;
+    for (const VoxelKey& k : w.grid.salient_voxels()) {
+      wall += k.x == 15 ? 1 : 0;
+      occluder += k.x == 10 ? 1 : 0;
+    }
+    return std::tuple{wall, occluder, r.samples_spill};
+  };
+  const auto [wall_off, occluder_off, spill_off] = run(0.0);
+  const auto [wall_on, occluder_on, spill_on] = run(8.0);  // 8 samples at stride 1, scale 1
+  // 4 px of spill (0.27 m on the wall, which is twice as far as the occluder) cover a ring
+  // of 0.2 m wall voxels around the occluder's shadow, where it is not hidden by it.
+  EXPECT_GE(wall_off, 6);
+  EXPECT_EQ(spill_off, 0u);
+  EXPECT_EQ(wall_on, 0);
+  EXPECT_GT(spill_on, 0u);
+  EXPECT_EQ(occluder_on, occluder_off);
+  EXPECT_GT(occluder_on, 10);
+}
+
+TEST(SaliencyMapping, SpillRuleChangesNothingForAPosterFlatOnTheWall) {
+  // PosterWall: 255 on the posters (at the wall's depth), 40 on the rest of the wall. Some
+  // poster pixels' rays hit the occluder's edge first, so three occluder voxels are salient
+  // too, with or without the rule: the samples there are the majority of their window.
+  const auto salient_with = [](double spill_radius_px) {
+    PosterWall w;
+    SaliencyMappingConfig c = poster_config();
+    c.spill_radius_px = spill_radius_px;
+    const ProjectionResult r = project_saliency(w.grid, w.scene, w.obs, c, 0.0f);
+    EXPECT_TRUE(r.ok()) << r.message;
+    EXPECT_EQ(r.samples_spill, 0u);
+    std::vector<VoxelKey> keys(w.grid.salient_voxels().begin(), w.grid.salient_voxels().end());
+    std::sort(keys.begin(), keys.end());
+    return keys;
+  };
+  const std::vector<VoxelKey> off = salient_with(0.0), on = salient_with(8.0);
+  EXPECT_EQ(on, off);
+  const auto poster = std::count_if(
+      on.begin(), on.end(), [](const VoxelKey& k) { return in_box(k, kPosterLo, kPosterHi); });
+  EXPECT_EQ(poster, 16);
 }
 
 /// The first frame k at which a voxel salient since frame 0 with constant S_m is inhibited:

@@ -93,6 +93,10 @@ void check_saliency(const SaliencySpec& s) {
   if (s.ior_clock != IorClockUnit::kSaliencyFrames && s.ior_clock != IorClockUnit::kSeconds)
     fail("saliency.ior_clock", "has an unknown value");
   if (s.pixel_stride < 1) fail("saliency.pixel_stride", "must be >= 1");
+  if (!(std::isfinite(s.spill_radius_px) && s.spill_radius_px >= 0.0))
+    fail("saliency.spill_radius_px", "must be finite and >= 0");
+  if (!(std::isfinite(s.spill_depth_ratio) && s.spill_depth_ratio >= 1.0))
+    fail("saliency.spill_depth_ratio", "must be finite and >= 1");
 }
 
 void check_cross(const EngineConfig& c) {
@@ -128,6 +132,8 @@ ModuleConfigs assemble(const EngineConfig& c) {
   p.saliency_mapping.full_res_pixel_stride = c.saliency.pixel_stride;
   p.saliency_mapping.min_pixel_value = c.saliency.min_pixel_value;
   p.saliency_mapping.sticky_salient = c.saliency.sticky_labels;
+  p.saliency_mapping.spill_radius_px = c.saliency.spill_radius_px;
+  p.saliency_mapping.spill_depth_ratio = c.saliency.spill_depth_ratio;
   p.saliency_mapping.max_range_m = c.camera.sensor_range_m;
   p.scene = c.scene;
   p.render_scale = c.camera.frame_scale;

@@ -111,7 +111,8 @@ class Reader : public detail::YamlReader<ConfigFileError> {
     expect_map(n, p,
                {"gamma", "threshold", "ior_threshold", "beta", "ior_clock", "pixel_stride",
                 "min_pixel_value", "sticky_labels", "processing_scale", "keep_top_fraction",
-                "min_peak_over_median", "source"});
+                "min_peak_over_median", "min_conspicuity", "spill_radius_px", "spill_depth_ratio",
+                "source"});
     SaliencySpec& m = c.engine.saliency;
     opt(n, p, "gamma",
         [&](const auto& v, const auto& q) { m.gamma = static_cast<float>(fraction(v, q)); });
@@ -146,6 +147,15 @@ class Reader : public detail::YamlReader<ConfigFileError> {
     });
     opt(n, p, "min_peak_over_median",
         [&](const auto& v, const auto& q) { m.model.min_peak_over_median = non_negative(v, q); });
+    opt(n, p, "min_conspicuity",
+        [&](const auto& v, const auto& q) { m.model.min_conspicuity = non_negative(v, q); });
+    opt(n, p, "spill_radius_px",
+        [&](const auto& v, const auto& q) { m.spill_radius_px = non_negative(v, q); });
+    opt(n, p, "spill_depth_ratio", [&](const auto& v, const auto& q) {
+      const double r = number(v, q);
+      if (!(r >= 1.0)) fail(v, q, "must be >= 1 (got " + v.Scalar() + ")");
+      m.spill_depth_ratio = r;
+    });
     opt(n, p, "keep_top_fraction",
         [&](const auto& v, const auto& q) { m.model.keep_top_fraction = fraction(v, q); });
     opt(n, p, "source", [&](const auto& v, const auto& q) {
@@ -409,6 +419,9 @@ std::string to_yaml(const MissionConfig& c) {
   e << YAML::Key << "processing_scale" << YAML::Value << sm.model.processing_scale;
   e << YAML::Key << "keep_top_fraction" << YAML::Value << sm.model.keep_top_fraction;
   e << YAML::Key << "min_peak_over_median" << YAML::Value << sm.model.min_peak_over_median;
+  e << YAML::Key << "min_conspicuity" << YAML::Value << sm.model.min_conspicuity;
+  e << YAML::Key << "spill_radius_px" << YAML::Value << sm.spill_radius_px;
+  e << YAML::Key << "spill_depth_ratio" << YAML::Value << sm.spill_depth_ratio;
   e << YAML::Key << "source" << YAML::Value << sim::to_string(c.saliency_source);
   e << YAML::EndMap;
   e << YAML::Key << "gains" << YAML::Value << YAML::BeginMap;

@@ -44,7 +44,7 @@ class Accumulator {
     for (const auto& [k, v] : map_)
       out.push_back({k, v});
   }
-  std::size_t rays = 0, rays_hit = 0;
+  std::size_t rays_hit = 0;
 
  private:
   tsl::robin_map<VoxelKey, PixelSum, KeyHash> map_;
@@ -52,6 +52,86 @@ class Accumulator {
   // Points into map_: valid until the next insertion, which always refreshes it.
   PixelSum* last_ = nullptr;
 };
+
+/// Sliding-window minimum of `in` (rows x cols, row-major) over [-r, r] along one axis:
+/// `step` 1 for rows, `cols` for columns. O(n r); r is a few samples.
+void window_min(const std::vector<float>& in, std::vector<float>& out, std::size_t rows,
+                std::size_t cols, int r, bool along_rows) {
+  out.assign(in.size(), std::numeric_limits<float>::infinity());
+  const auto ir = static_cast<std::ptrdiff_t>(r);
+  const auto nr = static_cast<std::ptrdiff_t>(rows), nc = static_cast<std::ptrdiff_t>(cols);
+  for (std::ptrdiff_t y = 0; y < nr; ++y)
+    for (std::ptrdiff_t x = 0; x < nc; ++x) {
+      float m = std::numeric_limits<float>::infinity();
+      if (along_rows) {
+        for (std::ptrdiff_t k = std::max<std::ptrdiff_t>(0, x - ir); k <= std::min(nc - 1, x + ir);
+             ++k)
+          m = std::min(m, in[static_cast<std::size_t>(y * nc + k)]);
+      } else {
+        for (std::ptrdiff_t k = std::max<std::ptrdiff_t>(0, y - ir); k <= std::min(nr - 1, y + ir);
+             ++k)
+          m = std::min(m, in[static_cast<std::size_t>(k * nc + x)]);
+      }
+      out[static_cast<std::size_t>(y * nc + x)] = m;
+    }
+}
+
+}  // namespace
+
+int spill_radius_samples(double spill_radius_px, double render_scale, int stride) {
+  if (!(spill_radius_px > 0.0)) return 0;
+  return std::max(1, static_cast<int>(std::lround(spill_radius_px * render_scale / stride)));
+}
+
+std::size_t reject_spill(const std::vector<std::optional<MapHit>>& hits,
+                         std::vector<uint8_t>& values, std::size_t rows, std::size_t cols,
+                         int radius, double depth_ratio, float tolerance_m, float salient_from) {
+  const auto salient = [&](std::size_t i) { return values[i] >= salient_from && hits[i]; };
+  // Distance of every salient sample that hit something; +inf elsewhere.
+  std::vector<float> near(hits.size(), std::numeric_limits<float>::infinity());
+  for (std::size_t i = 0; i < hits.size(); ++i)
+    if (salient(i)) near[i] = hits[i]->distance_m;
+  std::vector<float> tmp;
+  window_min(near, tmp, rows, cols, radius, true);
+  window_min(tmp, near, rows, cols, radius, false);  // near: the window's nearest salient hit
+  std::size_t rejected = 0;
+  const auto ratio = static_cast<float>(depth_ratio);
+  // The median distance of the salient samples in the window: the surface the blob is on.
+  const auto ir = static_cast<std::ptrdiff_t>(radius);
+  const auto nr = static_cast<std::ptrdiff_t>(rows), nc = static_cast<std::ptrdiff_t>(cols);
+  std::vector<float> window;
+  std::vector<uint8_t> keep(values.size(), 1);
+  for (std::ptrdiff_t y = 0; y < nr; ++y)
+    for (std::ptrdiff_t x = 0; x < nc; ++x) {
+      const auto i = static_cast<std::size_t>(y * nc + x);
+      if (!salient(i)) continue;
+      const float d = hits[i]->distance_m;
+      if (d > ratio * near[i] + tolerance_m) {
+        keep[i] = 0;
+        continue;
+      }
+      window.clear();
+      for (std::ptrdiff_t yy = std::max<std::ptrdiff_t>(0, y - ir); yy <= std::min(nr - 1, y + ir);
+           ++yy)
+        for (std::ptrdiff_t xx = std::max<std::ptrdiff_t>(0, x - ir);
+             xx <= std::min(nc - 1, x + ir); ++xx) {
+          const auto j = static_cast<std::size_t>(yy * nc + xx);
+          if (salient(j)) window.push_back(hits[j]->distance_m);
+        }
+      const auto mid = window.begin() + static_cast<std::ptrdiff_t>(window.size() / 2);
+      std::nth_element(window.begin(), mid, window.end());
+      const float m = *mid;
+      if (d > ratio * m + tolerance_m || d < m / ratio - tolerance_m) keep[i] = 0;
+    }
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (salient(i) && keep[i] == 0) {
+      values[i] = 0;
+      ++rejected;
+    }
+  return rejected;
+}
+
+namespace {
 
 ProjectionResult reject(ProjectionStatus s, std::string message) {
   ProjectionResult r;
@@ -76,6 +156,10 @@ std::string check_config(const SaliencyMappingConfig& c) {
     return "max_range_m must be finite and > 0, got " + std::to_string(c.max_range_m);
   if (!in_255(c.min_pixel_value))
     return "min_pixel_value must lie in [0, 255], got " + std::to_string(c.min_pixel_value);
+  if (!(std::isfinite(c.spill_radius_px) && c.spill_radius_px >= 0.0))
+    return "spill_radius_px must be finite and >= 0, got " + std::to_string(c.spill_radius_px);
+  if (!(std::isfinite(c.spill_depth_ratio) && c.spill_depth_ratio >= 1.0))
+    return "spill_depth_ratio must be finite and >= 1, got " + std::to_string(c.spill_depth_ratio);
   return {};
 }
 
@@ -142,42 +226,66 @@ ProjectionResult project_saliency(VoxelGrid& grid, const MapScene& scene,
   const Vec3f origin = obs.T_W_C.translation().cast<float>();
   const auto t_max = static_cast<float>(config.max_range_m);
 
-  // 1. Rays through the strided pixels, traced in parallel, eq. (6) sums per thread.
-  tbb::enumerable_thread_specific<Accumulator> local;
+  // 1. Rays through the strided pixels, traced in parallel; each sample keeps its hit.
+  const std::size_t samples = rows * cols;
+  std::vector<std::optional<MapHit>> hit_of(samples);
+  std::vector<uint8_t> value_of(samples, 0);
+  std::vector<uint8_t> projected(samples, 0);
+  tbb::enumerable_thread_specific<std::size_t> rays_traced(0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, kRowsPerTask),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-                      Accumulator& acc = local.local();
                       std::vector<MapRay> rays;
+                      std::vector<std::size_t> sample;
                       std::vector<std::optional<MapHit>> hits;
-                      std::vector<uint8_t> values;
                       rays.reserve(range.size() * cols);
-                      values.reserve(range.size() * cols);
+                      sample.reserve(range.size() * cols);
                       for (std::size_t rr = range.begin(); rr < range.end(); ++rr) {
                         const int v = static_cast<int>(rr * ustride);
                         const uint8_t* row = img.ptr<uint8_t>(v);
-                        for (int u = 0; u < img.cols; u += stride) {
+                        for (std::size_t cc = 0; cc < cols; ++cc) {
+                          const int u = static_cast<int>(cc * ustride);
                           if (row[u] < config.min_pixel_value) continue;
                           const Vec3d d = R * K.unproject(u, v);
                           rays.push_back({origin, d.normalized().cast<float>(), t_max});
-                          values.push_back(row[u]);
+                          sample.push_back(rr * cols + cc);
+                          value_of[rr * cols + cc] = row[u];
+                          projected[rr * cols + cc] = 1;
                         }
                       }
                       hits.resize(rays.size());
                       scene.first_hits(rays, hits);
-                      acc.rays += rays.size();
-                      for (std::size_t j = 0; j < hits.size(); ++j) {
-                        if (!hits[j]) continue;
-                        ++acc.rays_hit;
-                        acc.add(hits[j]->key, values[j]);
-                      }
+                      rays_traced.local() += rays.size();
+                      for (std::size_t j = 0; j < hits.size(); ++j)
+                        hit_of[sample[j]] = hits[j];
                     });
-
   ProjectionResult result;
   result.pixel_stride = stride;
+  for (const std::size_t n_rays : rays_traced)
+    result.rays += n_rays;
+
+  // 1b. Background spill (config.spill_radius_px): a salient sample whose surface lies
+  // behind a nearer salient sample in its window gets the value 0.
+  if (config.spill_radius_px > 0.0) {
+    const int radius = spill_radius_samples(config.spill_radius_px, obs.render_scale, stride);
+    result.samples_spill =
+        reject_spill(hit_of, value_of, rows, cols, radius, config.spill_depth_ratio,
+                     static_cast<float>(grid.resolution()), config.s_thres);
+  }
+
+  // 1c. eq. (6) sums per thread.
+  tbb::enumerable_thread_specific<Accumulator> local;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, kRowsPerTask),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      Accumulator& acc = local.local();
+                      for (std::size_t i = range.begin() * cols; i < range.end() * cols; ++i) {
+                        if (!projected[i] || !hit_of[i]) continue;
+                        ++acc.rays_hit;
+                        acc.add(hit_of[i]->key, value_of[i]);
+                      }
+                    });
   std::vector<VoxelSum> sums;
   for (const Accumulator& acc : local) {
     acc.append_to(sums);
-    result.rays += acc.rays;
     result.rays_hit += acc.rays_hit;
   }
   // 2. Merge in key order: the same voxel may have been hit from several threads.

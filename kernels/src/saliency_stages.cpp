@@ -39,6 +39,8 @@ void validate(const SaliencyConfig& c) {
           "must be finite and >= 0");
   require(std::isfinite(c.min_peak_over_median) && c.min_peak_over_median >= 0.0,
           "min_peak_over_median", "must be finite and >= 0");
+  require(std::isfinite(c.min_conspicuity) && c.min_conspicuity >= 0.0, "min_conspicuity",
+          "must be finite and >= 0");
 }
 
 const char* to_string(SaliencyChannel c) {
@@ -227,7 +229,8 @@ void finish(FinishBuffers& buffers, cv::Size input_size, const SaliencyConfig& c
     saliency_u8.setTo(0);
     return;
   }
-  // The conspicuity floor, k · median of the raw map, on the normalised scale.
+  // The conspicuity floors on the normalised scale: k · median of the raw map, and the
+  // absolute floor; the higher one applies.
   float floor_normalized = 0.0f;
   if (config.min_peak_over_median > 0.0) {
     std::vector<float>& v = buffers.scratch;
@@ -238,6 +241,13 @@ void finish(FinishBuffers& buffers, cv::Size input_size, const SaliencyConfig& c
     std::nth_element(v.begin(), mid, v.end());
     floor_normalized = static_cast<float>(
         (config.min_peak_over_median * static_cast<double>(*mid) - lo) / (hi - lo));
+  }
+  if (config.min_conspicuity > 0.0) {
+    // Above the frame's peak, nothing is kept (a frame with nothing that stands out).
+    floor_normalized = std::max(
+        floor_normalized, config.min_conspicuity > hi
+                              ? 2.0f
+                              : static_cast<float>((config.min_conspicuity - lo) / (hi - lo)));
   }
   // Min-max normalisation to [0,1] (clamped against rounding), then the input size, then
   // 8 bits (in the same pass when no resize is needed).

@@ -59,6 +59,8 @@ struct SaliencySpec {
   int pixel_stride = SaliencyMappingConfig{}.full_res_pixel_stride;  // full-resolution pixels
   float min_pixel_value = SaliencyMappingConfig{}.min_pixel_value;   // projected pixels (0: all)
   bool sticky_labels = SaliencyMappingConfig{}.sticky_salient;       // salient until inhibited
+  double spill_radius_px = SaliencyMappingConfig{}.spill_radius_px;  // full-res px (0: off)
+  double spill_depth_ratio = SaliencyMappingConfig{}.spill_depth_ratio;  // >= 1
 };
 
 /// The gain kernels' own parameters (camera and resolution come from camera and map).

@@ -13,7 +13,8 @@
 //             occupied_threshold
 //   saliency: gamma, threshold, ior_threshold, beta, ior_clock (saliency_frames | seconds:
 //             the unit of beta, DESIGN.md), pixel_stride, min_pixel_value, sticky_labels,
-//             processing_scale, min_peak_over_median,
+//             processing_scale, min_peak_over_median, min_conspicuity, spill_radius_px,
+//             spill_depth_ratio,
 //             keep_top_fraction, source (model | scene_labels: the simulator supplies the
 //             scene's ground truth as the saliency image, an ablation; sim::SaliencySource)
 //   gains:    tau, weights [unmapped, occupied, free], exploration_kernel (scan | rays: the

@@ -56,6 +56,13 @@ struct SaliencyConfig {
   // is relative, so a frame with nothing that stands out (a plain wall and floor) still keeps
   // its most contrasted texture; this drops it. 0: off (the released node).
   double min_peak_over_median = 0.0;
+  // Absolute conspicuity (beyond the released node): a kept pixel must also have a raw
+  // saliency (the mean of the three conspicuity maps, eq. (5), on the [0,1] input scale:
+  // a local centre-surround contrast) of at least this. Min-max normalisation makes every
+  // frame's map span [0,1], so the top fraction alone labels the most contrasted patch of
+  // any frame; this floor keeps only what stands out in absolute terms (measurements:
+  // docs/kernels/saliency.md). 0: off (the released node).
+  double min_conspicuity = 0.0;
 };
 
 /// Throws std::invalid_argument naming the first bad field.

@@ -10,7 +10,9 @@
 //   later observations:                   S_m <- S_m + gamma (S_proj - S_m)     eq. (7)
 //   label: inhibited stays inhibited (final); otherwise salient iff S_m >= S^thres.
 //   Options (config): only pixels >= min_pixel_value enter the sums; with sticky_salient a
-//   salient voxel is not updated at all (its observations still count).
+//   salient voxel is not updated at all (its observations still count); with
+//   spill_radius_px > 0 salient pixels that lie off the surface their blob is on enter the
+//   sums as 0 (the spill rule at SaliencyMappingConfig).
 //   salient_since: the IOR clock value of the frame in which the voxel first became
 //   salient; NaN while it never has been (see inhibition.hpp).
 //   observations: +1 per frame that hit it (saturating at 65535).
@@ -32,7 +34,9 @@
 // Invalid input is rejected with a status before anything is touched (map unchanged).
 
 #include <opencv2/core/mat.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "vsep/kernels/map_scene.hpp"
 #include "vsep/kernels/voxel_grid.hpp"
@@ -57,6 +61,21 @@ struct SaliencyMappingConfig {
   /// mapping updates only voxels that are still normal). Off: eq. (7) updates every voxel
   /// that is not inhibited, so a salient voxel can become normal again.
   bool sticky_salient = false;
+  /// Background spill (beyond the paper and the released code). The saliency map is
+  /// computed at a quarter of the image size and blurred by its centre-surround filters,
+  /// so a salient object's blob spills past its silhouette onto whatever lies behind it,
+  /// and rays through those pixels label the background, or the floor in front of it. With
+  /// a radius > 0 (in full-resolution pixels) a salient sample (value >= S^thres, with a hit
+  /// at distance d) enters eq. (6) as 0 (it saw the surface, not a salient one) when
+  ///   d > rho d_near + r_voxel,  or  d > rho d_med + r_voxel,  or  d < d_med / rho - r_voxel
+  /// with rho = spill_depth_ratio, d_near and d_med the minimum and the upper median of the
+  /// salient samples' hit distances in the square window of that radius around it (both
+  /// image axes, clipped at the border; it includes the sample) and r_voxel the grid
+  /// resolution (a hit is where a ray enters a voxel). d_med is the surface the blob is on:
+  /// farther is background behind the object, nearer is floor in front of it. Objects flat
+  /// on a wall (posters) lie at the wall's depth and keep their samples. 0: off.
+  double spill_radius_px = 0.0;
+  double spill_depth_ratio = 1.1;  // >= 1
 };
 
 /// Throws std::invalid_argument naming the bad field.
@@ -64,6 +83,19 @@ void validate(const SaliencyMappingConfig& config);
 
 /// The stride rule above.
 [[nodiscard]] int pixel_stride_for_scale(int full_res_pixel_stride, double render_scale);
+
+/// The spill window's radius in samples: round(spill_radius_px * render_scale / stride),
+/// at least 1; 0 when spill_radius_px is 0.
+[[nodiscard]] int spill_radius_samples(double spill_radius_px, double render_scale, int stride);
+
+/// The spill rule above on a rows x cols grid of samples (row-major): `hits` are the
+/// samples' first hits (empty: none), `values` their pixel values, set to 0 where the rule
+/// rejects; samples with values >= salient_from are salient. Returns the number rejected.
+/// Serial; O(rows cols radius^2) in the worst case (a frame full of salient samples).
+[[nodiscard]] std::size_t reject_spill(const std::vector<std::optional<MapHit>>& hits,
+                                       std::vector<uint8_t>& values, std::size_t rows,
+                                       std::size_t cols, int radius, double depth_ratio,
+                                       float tolerance_m, float salient_from);
 
 /// One saliency image with its camera. `saliency` is CV_8UC1 (0-255) of the size of K;
 /// non-contiguous views are fine.
@@ -95,6 +127,7 @@ struct ProjectionResult {
   std::size_t voxels_first_seen = 0;  // of which given saliency for the first time
   std::size_t voxels_became_salient = 0;
   std::size_t voxels_not_occupied = 0;  // hit in the scene but not occupied in the grid
+  std::size_t samples_spill = 0;        // salient samples set to 0 as background spill
 
   [[nodiscard]] bool ok() const { return status == ProjectionStatus::kOk; }
 };
