@@ -562,7 +562,7 @@ TEST(SaliencyMapping, SalientVoxelTurningFreeLeavesTheSalientSetAndKeepsItsClock
 // ---- determinism ----------------------------------------------------------------------
 
 /// Several frames of a synthetic saliency pattern onto the integrated room, with IOR.
-VoxelGrid run_room(int threads) {
+VoxelGrid run_room(int threads, double spill_radius_px = 0.0) {
   VoxelGrid grid = [] {
     const test::BoxWorld w = test::furnished_room();
     VoxelGrid g(test::room_grid_config(w, 0.2));
@@ -576,6 +576,7 @@ VoxelGrid run_room(int threads) {
     const auto poses = test::survey_poses(test::furnished_room(), 2, 6);
     SaliencyMappingConfig c;
     c.beta = 0.2;  // inhibit within the run
+    c.spill_radius_px = spill_radius_px;
     SaliencyObservation obs;
     obs.K = test::paper_camera(0.25);
     obs.render_scale = 0.25;
@@ -594,8 +595,10 @@ VoxelGrid run_room(int threads) {
   return grid;
 }
 
-TEST(SaliencyMapping, BitIdenticalForOneAndTwoThreads) {
-  const VoxelGrid a = run_room(1), b = run_room(2);
+class SaliencyMappingThreads : public ::testing::TestWithParam<double> {};
+
+TEST_P(SaliencyMappingThreads, BitIdenticalForOneAndTwoThreads) {
+  const VoxelGrid a = run_room(1, GetParam()), b = run_room(2, GetParam());
   ASSERT_EQ(a.num_blocks(), b.num_blocks());
   std::size_t salient = 0, inhibited = 0, observed = 0;
   for (uint32_t i = 0; i < a.num_blocks(); ++i) {
@@ -618,6 +621,9 @@ TEST(SaliencyMapping, BitIdenticalForOneAndTwoThreads) {
   EXPECT_GT(salient, 0u);
   EXPECT_GT(inhibited, 0u);
 }
+
+// Without and with the spill rule (its median pass runs rows in parallel).
+INSTANTIATE_TEST_SUITE_P(Spill, SaliencyMappingThreads, ::testing::Values(0.0, 32.0));
 
 }  // namespace
 }  // namespace vsep

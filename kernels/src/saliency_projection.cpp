@@ -99,30 +99,34 @@ std::size_t reject_spill(const std::vector<std::optional<MapHit>>& hits,
   // The median distance of the salient samples in the window: the surface the blob is on.
   const auto ir = static_cast<std::ptrdiff_t>(radius);
   const auto nr = static_cast<std::ptrdiff_t>(rows), nc = static_cast<std::ptrdiff_t>(cols);
-  std::vector<float> window;
   std::vector<uint8_t> keep(values.size(), 1);
-  for (std::ptrdiff_t y = 0; y < nr; ++y)
-    for (std::ptrdiff_t x = 0; x < nc; ++x) {
-      const auto i = static_cast<std::size_t>(y * nc + x);
-      if (!salient(i)) continue;
-      const float d = hits[i]->distance_m;
-      if (d > ratio * near[i] + tolerance_m) {
-        keep[i] = 0;
-        continue;
-      }
-      window.clear();
-      for (std::ptrdiff_t yy = std::max<std::ptrdiff_t>(0, y - ir); yy <= std::min(nr - 1, y + ir);
-           ++yy)
-        for (std::ptrdiff_t xx = std::max<std::ptrdiff_t>(0, x - ir);
-             xx <= std::min(nc - 1, x + ir); ++xx) {
-          const auto j = static_cast<std::size_t>(yy * nc + xx);
-          if (salient(j)) window.push_back(hits[j]->distance_m);
+  // Rows in parallel; each sample's verdict is written once, so the result does not depend
+  // on the number of threads.
+  tbb::parallel_for(tbb::blocked_range<std::ptrdiff_t>(0, nr), [&](const auto& range) {
+    std::vector<float> window;
+    for (std::ptrdiff_t y = range.begin(); y < range.end(); ++y)
+      for (std::ptrdiff_t x = 0; x < nc; ++x) {
+        const auto i = static_cast<std::size_t>(y * nc + x);
+        if (!salient(i)) continue;
+        const float d = hits[i]->distance_m;
+        if (d > ratio * near[i] + tolerance_m) {
+          keep[i] = 0;
+          continue;
         }
-      const auto mid = window.begin() + static_cast<std::ptrdiff_t>(window.size() / 2);
-      std::nth_element(window.begin(), mid, window.end());
-      const float m = *mid;
-      if (d > ratio * m + tolerance_m || d < m / ratio - tolerance_m) keep[i] = 0;
-    }
+        window.clear();
+        for (std::ptrdiff_t yy = std::max<std::ptrdiff_t>(0, y - ir);
+             yy <= std::min(nr - 1, y + ir); ++yy)
+          for (std::ptrdiff_t xx = std::max<std::ptrdiff_t>(0, x - ir);
+               xx <= std::min(nc - 1, x + ir); ++xx) {
+            const auto j = static_cast<std::size_t>(yy * nc + xx);
+            if (salient(j)) window.push_back(hits[j]->distance_m);
+          }
+        const auto mid = window.begin() + static_cast<std::ptrdiff_t>(window.size() / 2);
+        std::nth_element(window.begin(), mid, window.end());
+        const float m = *mid;
+        if (d > ratio * m + tolerance_m || d < m / ratio - tolerance_m) keep[i] = 0;
+      }
+  });
   for (std::size_t i = 0; i < values.size(); ++i)
     if (salient(i) && keep[i] == 0) {
       values[i] = 0;

@@ -91,7 +91,8 @@ void validate(const SaliencyMappingConfig& config);
 /// The spill rule above on a rows x cols grid of samples (row-major): `hits` are the
 /// samples' first hits (empty: none), `values` their pixel values, set to 0 where the rule
 /// rejects; samples with values >= salient_from are salient. Returns the number rejected.
-/// Serial; O(rows cols radius^2) in the worst case (a frame full of salient samples).
+/// O(salient samples x (2 radius + 1)^2); rows run as TBB tasks in the caller's arena, the
+/// result is the same for any number of threads.
 [[nodiscard]] std::size_t reject_spill(const std::vector<std::optional<MapHit>>& hits,
                                        std::vector<uint8_t>& values, std::size_t rows,
                                        std::size_t cols, int radius, double depth_ratio,
