@@ -5,5 +5,12 @@ function(vsep_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Wconversion)
   if(VSEP_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
+    # g++ 12 at -O3 reports std::string members of a default-constructed MissionConfig
+    # temporary as "may be used uninitialized" once EngineConfig's members are initialised by
+    # function calls (default_planner()): one of that compiler's known false positives of
+    # -Wmaybe-uninitialized through inlined std::string code. It stays a warning, not an error.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized)
+    endif()
   endif()
 endfunction()

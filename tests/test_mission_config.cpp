@@ -107,6 +107,33 @@ TEST(MissionConfigFile, SceneLabelPresetIsSimWithGroundTruthSaliency) {
   EXPECT_EQ(io::to_yaml(io::load_mission_config(write("labels.yaml", y))), y);
 }
 
+TEST(MissionConfigFile, PaperLiteralTurnsOffWhatVsepAddsAndNothingElse) {
+  // vsep's default algorithm (EngineConfig's defaults) goes beyond the paper in three rules;
+  // paper_literal.yaml restores the paper's definitions, which are the modules' own defaults.
+  const MissionConfig d;
+  EXPECT_TRUE(d.engine.planner.gaze.enabled);
+  EXPECT_EQ(d.engine.saliency.model.min_conspicuity, kDefaultMinConspicuity);
+  EXPECT_EQ(d.engine.saliency.spill_radius_px, kDefaultSpillRadiusPx);
+  for (const char* base : {"configs/table1.yaml", "configs/sim.yaml"}) {
+    MissionConfig c = io::load_mission_configs(
+        {test::data_path(base).string(), test::data_path("configs/paper_literal.yaml").string()},
+        {});
+    EXPECT_FALSE(c.engine.planner.gaze.enabled) << base;
+    EXPECT_EQ(c.engine.saliency.model.min_conspicuity, SaliencyConfig{}.min_conspicuity) << base;
+    EXPECT_EQ(c.engine.saliency.spill_radius_px, SaliencyMappingConfig{}.spill_radius_px) << base;
+    c.engine.planner.gaze.enabled = true;
+    c.engine.saliency.model.min_conspicuity = kDefaultMinConspicuity;
+    c.engine.saliency.spill_radius_px = kDefaultSpillRadiusPx;
+    EXPECT_EQ(io::to_yaml(c), io::to_yaml(io::load_mission_config(test::data_path(base)))) << base;
+  }
+  // released.yaml reads, and sets the released mapping's rules.
+  const MissionConfig r = sim_with({"released.yaml"});
+  EXPECT_TRUE(r.engine.saliency.sticky_labels);
+  EXPECT_EQ(r.engine.saliency.min_pixel_value, 125.0f);
+  EXPECT_EQ(r.engine.saliency.model.keep_top_fraction, 0.025);
+  EXPECT_FALSE(r.engine.planner.gaze.enabled);
+}
+
 TEST(MissionConfigFile, PathGainPresetsDifferFromTheirBaseOnlyInTheGainSampling) {
   const MissionConfig sim = sim_with();
   const MissionConfig labels = sim_with({"sim_scene_labels.yaml"});
@@ -157,12 +184,12 @@ TEST(MissionConfigFile, ToYamlReadsBackToTheSameValues) {
 
 TEST(MissionConfigFile, TheNewKeysReadAndRoundTripWithOtherValuesThanTheDefaults) {
   const MissionConfig c = io::apply_overrides(
-      sim_with(),
-      {"planner.gaze.enabled=true", "planner.gaze.period_s=0.75", "planner.gaze.steps_per_period=3",
-       "saliency.min_pixel_value=42.5", "saliency.sticky_labels=true",
-       "saliency.min_peak_over_median=3.25", "saliency.min_conspicuity=0.015",
-       "saliency.spill_radius_px=24", "saliency.spill_depth_ratio=1.25"});
-  EXPECT_TRUE(c.engine.planner.gaze.enabled);
+      sim_with(), {"planner.gaze.enabled=false", "planner.gaze.period_s=0.75",
+                   "planner.gaze.steps_per_period=3", "saliency.min_pixel_value=42.5",
+                   "saliency.sticky_labels=true", "saliency.min_peak_over_median=3.25",
+                   "saliency.min_conspicuity=0.015", "saliency.spill_radius_px=24",
+                   "saliency.spill_depth_ratio=1.25"});
+  EXPECT_FALSE(c.engine.planner.gaze.enabled);
   EXPECT_EQ(c.engine.planner.gaze.period_s, 0.75);
   EXPECT_EQ(c.engine.planner.gaze.steps_per_period, 3);
   EXPECT_EQ(c.engine.saliency.min_pixel_value, 42.5f);
@@ -174,20 +201,17 @@ TEST(MissionConfigFile, TheNewKeysReadAndRoundTripWithOtherValuesThanTheDefaults
   const std::string y = io::to_yaml(c);
   const MissionConfig back = io::load_mission_config(write("new_keys.yaml", y));
   EXPECT_EQ(io::to_yaml(back), y);
-  EXPECT_TRUE(back.engine.planner.gaze.enabled);
+  EXPECT_FALSE(back.engine.planner.gaze.enabled);
   EXPECT_EQ(back.engine.planner.gaze.period_s, 0.75);
   EXPECT_EQ(back.engine.saliency.model.min_peak_over_median, 3.25);
   EXPECT_EQ(back.engine.saliency.model.min_conspicuity, 0.015);
   EXPECT_EQ(back.engine.saliency.spill_radius_px, 24.0);
   EXPECT_EQ(back.engine.saliency.spill_depth_ratio, 1.25);
-  // The defaults leave the mapping and the planner as they were.
+  // The released mapping's rules and the median floor stay off by default.
   const MissionConfig d;
-  EXPECT_FALSE(d.engine.planner.gaze.enabled);
   EXPECT_EQ(d.engine.saliency.min_pixel_value, 0.0f);
   EXPECT_FALSE(d.engine.saliency.sticky_labels);
   EXPECT_EQ(d.engine.saliency.model.min_peak_over_median, 0.0);
-  EXPECT_EQ(d.engine.saliency.model.min_conspicuity, 0.0);
-  EXPECT_EQ(d.engine.saliency.spill_radius_px, 0.0);
 }
 
 TEST(MissionConfigFile, AnEmptyFileIsTheBase) {

@@ -28,17 +28,18 @@ constexpr double kYawToleranceRad = 1e-9;
 struct Case {
   test::EnvMap map;
   PlannerMode mode;
+  bool gaze = false;  // the heading schedule along the path (planner.gaze, gaze.hpp)
 };
 
 class PlannerRegression : public ::testing::TestWithParam<Case> {};
 
 TEST_P(PlannerRegression, StoredMapAndSeedGiveTheStoredFirstPath) {
-  const auto [map, mode] = GetParam();
+  const auto [map, mode, gaze] = GetParam();
   const VoxelGrid grid = io::load_map(test::env_map_path(map));
   const GainEvaluator eval(test::table_i_gain_config(grid.resolution()));
   const KernelGainSource gains(eval, grid);
   auto run = [&](int threads) {
-    Planner planner(test::env_planner_config(mode));
+    Planner planner(test::env_planner_config(mode, gaze));
     tbb::task_arena arena(threads);
     return arena.execute([&] {
       return planner.plan(grid, gains, test::env_flight_end(map), test::kEnvMissionTimeS,
@@ -53,7 +54,7 @@ TEST_P(PlannerRegression, StoredMapAndSeedGiveTheStoredFirstPath) {
     EXPECT_EQ(one.path[i].position, two.path[i].position) << "waypoint " << i;
     EXPECT_EQ(one.path[i].yaw_rad, two.path[i].yaw_rad) << "waypoint " << i;
   }
-  const std::vector<State4> stored = test::load_path_csv(test::env_plan_path(map, mode));
+  const std::vector<State4> stored = test::load_path_csv(test::env_plan_path(map, mode, gaze));
   ASSERT_EQ(one.path.size(), stored.size());
   double worst_m = 0.0;
   for (std::size_t i = 0; i < stored.size(); ++i) {
@@ -65,21 +66,24 @@ TEST_P(PlannerRegression, StoredMapAndSeedGiveTheStoredFirstPath) {
   std::printf(
       "%s %s: %zu waypoints, worst deviation %.3g m; exploration gain %.4f m3, "
       "saliency gain %.4f (straight %.4f), %d admissible branches\n",
-      test::env_map_name(map).c_str(), mode == PlannerMode::kVsep ? "vsep" : "nbvp", stored.size(),
-      worst_m, one.exploration_gain, one.saliency_gain, one.straight_saliency_gain,
-      one.admissible_branches);
+      test::env_map_name(map).c_str(),
+      mode == PlannerMode::kVsep ? (gaze ? "vsep+gaze" : "vsep") : "nbvp", stored.size(), worst_m,
+      one.exploration_gain, one.saliency_gain, one.straight_saliency_gain, one.admissible_branches);
 }
 
-INSTANTIATE_TEST_SUITE_P(Maps, PlannerRegression,
-                         ::testing::Values(Case{test::EnvMap::kArenaHalf, PlannerMode::kVsep},
-                                           Case{test::EnvMap::kArenaHalf, PlannerMode::kNbvp},
-                                           Case{test::EnvMap::kMachineShopHalf, PlannerMode::kVsep},
-                                           Case{test::EnvMap::kMachineShopHalf,
-                                                PlannerMode::kNbvp}),
-                         [](const auto& param_info) {
-                           return test::env_map_name(param_info.param.map) +
-                                  (param_info.param.mode == PlannerMode::kVsep ? "_vsep" : "_nbvp");
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Maps, PlannerRegression,
+    ::testing::Values(Case{test::EnvMap::kArenaHalf, PlannerMode::kVsep},
+                      Case{test::EnvMap::kArenaHalf, PlannerMode::kVsep, true},
+                      Case{test::EnvMap::kArenaHalf, PlannerMode::kNbvp},
+                      Case{test::EnvMap::kMachineShopHalf, PlannerMode::kVsep},
+                      Case{test::EnvMap::kMachineShopHalf, PlannerMode::kVsep, true},
+                      Case{test::EnvMap::kMachineShopHalf, PlannerMode::kNbvp}),
+    [](const auto& param_info) {
+      const Case& c = param_info.param;
+      return test::env_map_name(c.map) +
+             (c.mode == PlannerMode::kVsep ? (c.gaze ? "_vsep_gaze" : "_vsep") : "_nbvp");
+    });
 
 }  // namespace
 }  // namespace vsep

@@ -169,6 +169,18 @@ ModuleConfigs checked(const EngineConfig& c, bool with_bounds) {
 
 }  // namespace
 
+SaliencyConfig default_saliency_model() {
+  SaliencyConfig c;
+  c.min_conspicuity = kDefaultMinConspicuity;
+  return c;
+}
+
+PlannerConfig default_planner() {
+  PlannerConfig c;
+  c.gaze.enabled = true;
+  return c;
+}
+
 PinholeIntrinsics table_one_intrinsics() {
   PinholeIntrinsics K;
   K.fx = 704.58;

@@ -77,16 +77,17 @@ VoxelGrid build_env_map(EnvMap m, std::size_t* frames_out, double* duration_s) {
   return perception.map();
 }
 
-PlannerConfig env_planner_config(PlannerMode mode) {
+PlannerConfig env_planner_config(PlannerMode mode, bool gaze) {
   PlannerConfig c;  // Table I defaults
   c.mode = mode;
   c.seed = 7;
+  c.gaze.enabled = gaze;
   return c;
 }
 
-std::filesystem::path env_plan_path(EnvMap m, PlannerMode mode) {
-  return data_path("maps") /
-         (env_map_name(m) + (mode == PlannerMode::kVsep ? ".plan_vsep.csv" : ".plan_nbvp.csv"));
+std::filesystem::path env_plan_path(EnvMap m, PlannerMode mode, bool gaze) {
+  const std::string planner = mode == PlannerMode::kVsep ? (gaze ? "vsep_gaze" : "vsep") : "nbvp";
+  return data_path("maps") / (env_map_name(m) + ".plan_" + planner + ".csv");
 }
 
 void save_path_csv(const std::filesystem::path& path, const std::vector<State4>& waypoints) {

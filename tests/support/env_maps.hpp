@@ -43,15 +43,15 @@ inline constexpr EnvMap kEnvMaps[] = {EnvMap::kArenaHalf, EnvMap::kMachineShopHa
                                       double* duration_s = nullptr);
 
 /// Planner configuration of the planner regression test and BM_PlanIteration: Table I
-/// defaults with a fixed seed; `mode` VSEP or NBVP.
-[[nodiscard]] PlannerConfig env_planner_config(PlannerMode mode);
+/// defaults with a fixed seed; `mode` VSEP or NBVP, `gaze` the heading schedule (VSEP only).
+[[nodiscard]] PlannerConfig env_planner_config(PlannerMode mode, bool gaze = false);
 /// Mission time passed to plan(): the flights take about 82 s (arena: 24 s of turning on the
 /// spot, 3.2 m and 2.6 m at v_t = 0.125 m/s, three quarter turns) and 76 s (machine shop).
 inline constexpr double kEnvMissionTimeS = 80.0;
 
-/// First paths of the planner regression: data/maps/<name>.plan_<mode>.csv, one waypoint
-/// (x, y, z, yaw) per line.
-[[nodiscard]] std::filesystem::path env_plan_path(EnvMap m, PlannerMode mode);
+/// First paths of the planner regression: data/maps/<name>.plan_<mode>.csv (mode vsep,
+/// vsep_gaze or nbvp), one waypoint (x, y, z, yaw) per line.
+[[nodiscard]] std::filesystem::path env_plan_path(EnvMap m, PlannerMode mode, bool gaze = false);
 void save_path_csv(const std::filesystem::path& path, const std::vector<State4>& waypoints);
 [[nodiscard]] std::vector<State4> load_path_csv(const std::filesystem::path& path);
 

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <utility>
 
 #include "support/env_maps.hpp"
 #include "support/gain_maps.hpp"
@@ -81,8 +82,10 @@ int main(int argc, char** argv) {
     const GainEvaluator evaluator(test::table_i_gain_config(grid.resolution()));
     // The planner regression's first paths: one iteration from the flight's end.
     const KernelGainSource gains(evaluator, grid);
-    for (const PlannerMode mode : {PlannerMode::kVsep, PlannerMode::kNbvp}) {
-      Planner planner(test::env_planner_config(mode));
+    for (const auto& [mode, gaze] :
+         {std::pair{PlannerMode::kVsep, false}, std::pair{PlannerMode::kVsep, true},
+          std::pair{PlannerMode::kNbvp, false}}) {
+      Planner planner(test::env_planner_config(mode, gaze));
       const PlanResult r = tbb::task_arena(1).execute([&] {
         return planner.plan(grid, gains, test::env_flight_end(m), test::kEnvMissionTimeS,
                             no_deadline());
@@ -92,7 +95,7 @@ int main(int argc, char** argv) {
                   << r.message << "\n";
         return 1;
       }
-      const std::filesystem::path plan_path = out / test::env_plan_path(m, mode).filename();
+      const std::filesystem::path plan_path = out / test::env_plan_path(m, mode, gaze).filename();
       test::save_path_csv(plan_path, r.path);
       std::cout << plan_path.string() << ": " << r.path.size() << " waypoints, "
                 << r.exploration_tree.size() << " nodes in T^E, " << r.timings.total_ms << " ms\n";

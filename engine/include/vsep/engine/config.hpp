@@ -2,7 +2,14 @@
 // EngineConfig: the engine's one configuration. Every quantity is held once; derive() hands
 // each module (perception, gain kernels, planner) its part and validates once, naming the
 // EngineConfig field. So a camera pitch, a resolution or a sensor range cannot disagree
-// between modules: there is only one of each. Defaults are the paper's Table I.
+// between modules: there is only one of each. Defaults are the paper's Table I, and vsep's
+// default algorithm where it goes beyond the paper (issue 22; the modules' own config structs
+// keep the paper's definitions, and data/configs/paper_literal.yaml restores them here):
+//   - saliency.model.min_conspicuity = kDefaultMinConspicuity: a kept pixel must stand out in
+//     absolute terms, not only be among its frame's top 5 %;
+//   - saliency.spill_radius_px = kDefaultSpillRadiusPx: salient pixels off the surface their
+//     blob is on do not label the background (docs/kernels/saliency_labels.md);
+//   - planner.gaze.enabled: VSEP's headings along the chosen path follow eq. (11) (gaze.hpp).
 //
 //   camera       intrinsics, FoV, pitch η^m, d_max^sensor, d_max^planner, frame scale
 //   map          r, V^E, margin, memory cap, occupancy model          (GridConfig)
@@ -21,6 +28,20 @@
 #include "vsep/kernels/gains.hpp"
 
 namespace vsep {
+
+/// The absolute conspicuity floor of vsep's default (SaliencyConfig::min_conspicuity): raw
+/// saliency on the [0,1] scale, for the model run on 320 x 180 frames (docs/kernels/
+/// saliency_labels.md, where it was measured).
+inline constexpr double kDefaultMinConspicuity = 0.012;
+/// The spill window of vsep's default (SaliencyMappingConfig::spill_radius_px), full-resolution
+/// pixels: the extent of the model's blobs past an object's silhouette.
+inline constexpr double kDefaultSpillRadiusPx = 32.0;
+
+/// The saliency model of vsep's default: the released node's, with the conspicuity floor.
+[[nodiscard]] SaliencyConfig default_saliency_model();
+
+/// The planner of vsep's default: Table I's, with the gaze schedule.
+[[nodiscard]] PlannerConfig default_planner();
 
 /// Table I's camera at full resolution: 1280 x 720, f_x 704.58, f_y 705.71, principal point
 /// at the image centre (pixel centres at integers: 639.5, 359.5).
@@ -50,7 +71,7 @@ struct DepthSpec {
 /// The attention model and the saliency mapping (eq. (6)-(8); the range is the sensor's).
 struct SaliencySpec {
   /// The image model; its processing_scale is relative to the camera's full resolution.
-  SaliencyConfig model;
+  SaliencyConfig model = default_saliency_model();
   float gamma = SaliencyMappingConfig{}.gamma;                       // γ of eq. (7)
   float threshold = SaliencyMappingConfig{}.s_thres;                 // S^thres (0-255)
   float ior_threshold = SaliencyMappingConfig{}.s_ior;               // S^IOR (0-255)
@@ -59,7 +80,7 @@ struct SaliencySpec {
   int pixel_stride = SaliencyMappingConfig{}.full_res_pixel_stride;  // full-resolution pixels
   float min_pixel_value = SaliencyMappingConfig{}.min_pixel_value;   // projected pixels (0: all)
   bool sticky_labels = SaliencyMappingConfig{}.sticky_salient;       // salient until inhibited
-  double spill_radius_px = SaliencyMappingConfig{}.spill_radius_px;  // full-res px (0: off)
+  double spill_radius_px = kDefaultSpillRadiusPx;                    // full-res px (0: off)
   double spill_depth_ratio = SaliencyMappingConfig{}.spill_depth_ratio;  // >= 1
 };
 
@@ -77,7 +98,7 @@ struct EngineConfig {
   SaliencySpec saliency;
   MapSceneConfig scene;
   GainSpec gains;
-  PlannerConfig planner;
+  PlannerConfig planner = default_planner();
   int threads = 0;  // per entry point (integrate, plan); 0: one per hardware thread
   /// Mission start on the stamps' clock; unset: the stamp of the first frame integrated (or
   /// of the first plan request, whichever comes first).
