@@ -146,6 +146,12 @@ set_tests_properties(mission.compare_e_x PROPERTIES LABELS mission FIXTURES_SETU
 vsep_add_test(test_mission_e2e SOURCES test_mission_e2e.cpp LABELS mission)
 target_compile_definitions(test_mission_e2e PRIVATE VSEP_MISSION_E2E_DIR="${VSEP_MISSION_E2E_DIR}")
 vsep_test_properties(test_mission_e2e FIXTURES_REQUIRED mission_e2e)
+# vsep labels on that mission: the painting, e_x's one salient object, is listed as such.
+add_test(NAME mission.labels_e_x
+         COMMAND vsep labels ${VSEP_MISSION_E2E_DIR}/threads1 --every 4
+                 --json ${VSEP_MISSION_E2E_DIR}/labels.json)
+set_tests_properties(mission.labels_e_x PROPERTIES LABELS mission FIXTURES_REQUIRED mission_e2e
+                     PASS_REGULAR_EXPRESSION "painting +yes +[0-9.]+% +[0-9.]+% +[0-9.]+%.*kept pixels on ground-truth salient objects: [0-9.]+ %.*wrote .*labels.json")
 # vsep map: counts per state and a small render + PLY of a stored map.
 add_test(NAME cli.map_render_ply
          COMMAND vsep map ${PROJECT_SOURCE_DIR}/data/maps/box_room_half.vsepmap --size 160x100
