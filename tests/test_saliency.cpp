@@ -202,6 +202,22 @@ cv::Mat noisy_grey(cv::Size size, int amplitude, uint64_t seed) {
   return noise;
 }
 
+/// Pixels where `r` (with a floor at `floor_n` on the normalised scale) differs from the floor's
+/// definition: kept iff kept by `plain` (the same image without the floor) and at or above the
+/// floor. Pixels within `rounding` of the floor may go either way and are not counted.
+int pixels_off_the_floor_rule(const SaliencyRun& r, const SaliencyRun& plain, float floor_n,
+                              float rounding) {
+  int differ = 0;
+  for (int y = 0; y < r.u8.rows; ++y)
+    for (int x = 0; x < r.u8.cols; ++x) {
+      const float n = r.normalized.at<float>(y, x);
+      if (std::abs(n - floor_n) <= rounding) continue;
+      const bool want = plain.u8.at<uint8_t>(y, x) > 0 && n >= floor_n;
+      differ += want != (r.u8.at<uint8_t>(y, x) > 0) ? 1 : 0;
+    }
+  return differ;
+}
+
 TEST(Saliency, ConspicuityFloorDropsFaintTextureAndKeepsAStrongObject) {
   constexpr double kFloor = 4.0;      // kept pixels need 4 x the median raw saliency
   constexpr float kRounding = 1e-6f;  // of the normalised scale
@@ -230,15 +246,8 @@ TEST(Saliency, ConspicuityFloorDropsFaintTextureAndKeepsAStrongObject) {
     double lo = 0.0, hi = 0.0;
     cv::minMaxLoc(raw, &lo, &hi);
     const auto floor_n = static_cast<float>((kFloor * v[v.size() / 2] - lo) / (hi - lo));
-    int differ = 0;
-    for (int y = 0; y < r.u8.rows; ++y)
-      for (int x = 0; x < r.u8.cols; ++x) {
-        const float n = r.normalized.at<float>(y, x);
-        if (std::abs(n - floor_n) <= kRounding) continue;  // on the edge: either is right
-        const bool want = plain.u8.at<uint8_t>(y, x) > 0 && n >= floor_n;
-        differ += want != (r.u8.at<uint8_t>(y, x) > 0) ? 1 : 0;
-      }
-    EXPECT_EQ(differ, 0) << (fast ? "fast" : "reference");
+    EXPECT_EQ(pixels_off_the_floor_rule(r, plain, floor_n, kRounding), 0)
+        << (fast ? "fast" : "reference");
   }
 }
 
@@ -271,15 +280,8 @@ TEST(Saliency, AbsoluteConspicuityFloorKeepsOnlyWhatStandsOut) {
     double lo = 0.0, hi = 0.0;
     cv::minMaxLoc(raw_of(r), &lo, &hi);
     const auto floor_n = static_cast<float>((with.min_conspicuity - lo) / (hi - lo));
-    int differ = 0;
-    for (int y = 0; y < r.u8.rows; ++y)
-      for (int x = 0; x < r.u8.cols; ++x) {
-        const float n = r.normalized.at<float>(y, x);
-        if (std::abs(n - floor_n) <= kRounding) continue;  // on the edge: either is right
-        const bool want = plain.u8.at<uint8_t>(y, x) > 0 && n >= floor_n;
-        differ += want != (r.u8.at<uint8_t>(y, x) > 0) ? 1 : 0;
-      }
-    EXPECT_EQ(differ, 0) << (fast ? "fast" : "reference");
+    EXPECT_EQ(pixels_off_the_floor_rule(r, plain, floor_n, kRounding), 0)
+        << (fast ? "fast" : "reference");
   }
   // Above every pixel's raw saliency: nothing, also for the object.
   with.min_conspicuity = 2.0 * obj_hi;
