@@ -54,7 +54,7 @@ class Accumulator {
 };
 
 /// Sliding-window minimum of `in` (rows x cols, row-major) over [-r, r] along one axis:
-/// `step` 1 for rows, `cols` for columns. O(n r); r is a few samples.
+/// along each row (x) when `along_rows`, else along each column (y). O(n r).
 void window_min(const std::vector<float>& in, std::vector<float>& out, std::size_t rows,
                 std::size_t cols, int r, bool along_rows) {
   out.assign(in.size(), std::numeric_limits<float>::infinity());
