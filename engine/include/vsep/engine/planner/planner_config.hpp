@@ -58,7 +58,8 @@ struct SaliencyDrivenConfig {
 };
 
 /// Headings along the chosen path (gaze.hpp): VSEP's paths, in both phases; never NBVP's.
-/// Off: the yaw is interpolated between the path's vertices (the paper).
+/// Off: the yaw is interpolated between the path's vertices (the paper; off here, on in
+/// EngineConfig's defaults, vsep's default algorithm).
 struct GazeConfig {
   bool enabled = false;
   double period_s = 1.0;     // time between heading decisions along the path, [0.05, 60] s
