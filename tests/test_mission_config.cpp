@@ -108,12 +108,13 @@ TEST(MissionConfigFile, SceneLabelPresetIsSimWithGroundTruthSaliency) {
 }
 
 TEST(MissionConfigFile, PaperLiteralTurnsOffWhatVsepAddsAndNothingElse) {
-  // vsep's default algorithm (EngineConfig's defaults) goes beyond the paper in three rules;
-  // paper_literal.yaml restores the paper's definitions, which are the modules' own defaults.
+  // vsep's default algorithm (EngineConfig's defaults) goes beyond the paper in two rules;
+  // paper_literal.yaml restores the paper's definitions, which are the modules' own defaults
+  // (and sets the spill rule, off by default, off explicitly).
   const MissionConfig d;
   EXPECT_TRUE(d.engine.planner.gaze.enabled);
   EXPECT_EQ(d.engine.saliency.model.min_conspicuity, kDefaultMinConspicuity);
-  EXPECT_EQ(d.engine.saliency.spill_radius_px, kDefaultSpillRadiusPx);
+  EXPECT_EQ(d.engine.saliency.spill_radius_px, 0.0);
   for (const char* base : {"configs/table1.yaml", "configs/sim.yaml"}) {
     MissionConfig c = io::load_mission_configs(
         {test::data_path(base).string(), test::data_path("configs/paper_literal.yaml").string()},
@@ -123,7 +124,6 @@ TEST(MissionConfigFile, PaperLiteralTurnsOffWhatVsepAddsAndNothingElse) {
     EXPECT_EQ(c.engine.saliency.spill_radius_px, SaliencyMappingConfig{}.spill_radius_px) << base;
     c.engine.planner.gaze.enabled = true;
     c.engine.saliency.model.min_conspicuity = kDefaultMinConspicuity;
-    c.engine.saliency.spill_radius_px = kDefaultSpillRadiusPx;
     EXPECT_EQ(io::to_yaml(c), io::to_yaml(io::load_mission_config(test::data_path(base)))) << base;
   }
   // released.yaml reads, and sets the released mapping's rules.

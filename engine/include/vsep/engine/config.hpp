@@ -6,10 +6,10 @@
 // default algorithm where it goes beyond the paper (issue 22; the modules' own config structs
 // keep the paper's definitions, and data/configs/paper_literal.yaml restores them here):
 //   - saliency.model.min_conspicuity = kDefaultMinConspicuity: a kept pixel must stand out in
-//     absolute terms, not only be among its frame's top 5 %;
-//   - saliency.spill_radius_px = kDefaultSpillRadiusPx: salient pixels off the surface their
-//     blob is on do not label the background (docs/kernels/saliency_labels.md);
+//     absolute terms, not only be among its frame's top 5 % (docs/kernels/saliency_labels.md);
 //   - planner.gaze.enabled: VSEP's headings along the chosen path follow eq. (11) (gaze.hpp).
+// The spill rule (saliency.spill_radius_px) stays off: with it on, five seeds gave the same
+// views per frame at a lower label recall (docs/results/attention).
 //
 //   camera       intrinsics, FoV, pitch η^m, d_max^sensor, d_max^planner, frame scale
 //   map          r, V^E, margin, memory cap, occupancy model          (GridConfig)
@@ -33,10 +33,6 @@ namespace vsep {
 /// saliency on the [0,1] scale, for the model run on 320 x 180 frames (docs/kernels/
 /// saliency_labels.md, where it was measured).
 inline constexpr double kDefaultMinConspicuity = 0.012;
-/// The spill window of vsep's default (SaliencyMappingConfig::spill_radius_px), full-resolution
-/// pixels: the extent of the model's blobs past an object's silhouette.
-inline constexpr double kDefaultSpillRadiusPx = 32.0;
-
 /// The saliency model of vsep's default: the released node's, with the conspicuity floor.
 [[nodiscard]] SaliencyConfig default_saliency_model();
 
@@ -80,7 +76,7 @@ struct SaliencySpec {
   int pixel_stride = SaliencyMappingConfig{}.full_res_pixel_stride;  // full-resolution pixels
   float min_pixel_value = SaliencyMappingConfig{}.min_pixel_value;   // projected pixels (0: all)
   bool sticky_labels = SaliencyMappingConfig{}.sticky_salient;       // salient until inhibited
-  double spill_radius_px = kDefaultSpillRadiusPx;                    // full-res px (0: off)
+  double spill_radius_px = SaliencyMappingConfig{}.spill_radius_px;  // full-res px (0: off)
   double spill_depth_ratio = SaliencyMappingConfig{}.spill_depth_ratio;  // >= 1
 };
 
