@@ -230,19 +230,25 @@ ProjectionResult project_saliency(VoxelGrid& grid, const MapScene& scene,
   const Vec3f origin = obs.T_W_C.translation().cast<float>();
   const auto t_max = static_cast<float>(config.max_range_m);
 
-  // 1. Rays through the strided pixels, traced in parallel; each sample keeps its hit.
-  const std::size_t samples = rows * cols;
+  // 1. Rays through the strided pixels, traced in parallel. Without the spill rule each
+  // task adds its hits to the eq. (6) sums at once; with it the hits are kept per sample
+  // (a sample without a ray has no hit), the rule runs over the whole frame, and a second
+  // pass adds them.
+  const bool spill = config.spill_radius_px > 0.0;
+  const std::size_t samples = spill ? rows * cols : 0;
   std::vector<std::optional<MapHit>> hit_of(samples);
   std::vector<uint8_t> value_of(samples, 0);
-  std::vector<uint8_t> projected(samples, 0);
+  tbb::enumerable_thread_specific<Accumulator> local;
   tbb::enumerable_thread_specific<std::size_t> rays_traced(0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, kRowsPerTask),
                     [&](const tbb::blocked_range<std::size_t>& range) {
                       std::vector<MapRay> rays;
                       std::vector<std::size_t> sample;
+                      std::vector<uint8_t> values;
                       std::vector<std::optional<MapHit>> hits;
                       rays.reserve(range.size() * cols);
                       sample.reserve(range.size() * cols);
+                      values.reserve(range.size() * cols);
                       for (std::size_t rr = range.begin(); rr < range.end(); ++rr) {
                         const int v = static_cast<int>(rr * ustride);
                         const uint8_t* row = img.ptr<uint8_t>(v);
@@ -252,41 +258,45 @@ ProjectionResult project_saliency(VoxelGrid& grid, const MapScene& scene,
                           const Vec3d d = R * K.unproject(u, v);
                           rays.push_back({origin, d.normalized().cast<float>(), t_max});
                           sample.push_back(rr * cols + cc);
-                          value_of[rr * cols + cc] = row[u];
-                          projected[rr * cols + cc] = 1;
+                          values.push_back(row[u]);
                         }
                       }
                       hits.resize(rays.size());
                       scene.first_hits(rays, hits);
                       rays_traced.local() += rays.size();
-                      for (std::size_t j = 0; j < hits.size(); ++j)
-                        hit_of[sample[j]] = hits[j];
+                      Accumulator& acc = local.local();
+                      for (std::size_t j = 0; j < hits.size(); ++j) {
+                        if (spill) {
+                          hit_of[sample[j]] = hits[j];
+                          value_of[sample[j]] = values[j];
+                        } else if (hits[j]) {
+                          ++acc.rays_hit;
+                          acc.add(hits[j]->key, values[j]);
+                        }
+                      }
                     });
   ProjectionResult result;
   result.pixel_stride = stride;
   for (const std::size_t n_rays : rays_traced)
     result.rays += n_rays;
 
-  // 1b. Background spill (config.spill_radius_px): a salient sample whose surface lies
-  // behind a nearer salient sample in its window gets the value 0.
-  if (config.spill_radius_px > 0.0) {
+  // 1b. Background spill (config.spill_radius_px): salient samples off the surface their
+  // window's blob is on get the value 0; then their eq. (6) sums.
+  if (spill) {
     const int radius = spill_radius_samples(config.spill_radius_px, obs.render_scale, stride);
     result.samples_spill =
         reject_spill(hit_of, value_of, rows, cols, radius, config.spill_depth_ratio,
                      static_cast<float>(grid.resolution()), config.s_thres);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, kRowsPerTask),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                        Accumulator& acc = local.local();
+                        for (std::size_t i = range.begin() * cols; i < range.end() * cols; ++i) {
+                          if (!hit_of[i]) continue;
+                          ++acc.rays_hit;
+                          acc.add(hit_of[i]->key, value_of[i]);
+                        }
+                      });
   }
-
-  // 1c. eq. (6) sums per thread.
-  tbb::enumerable_thread_specific<Accumulator> local;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, kRowsPerTask),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-                      Accumulator& acc = local.local();
-                      for (std::size_t i = range.begin() * cols; i < range.end() * cols; ++i) {
-                        if (!projected[i] || !hit_of[i]) continue;
-                        ++acc.rays_hit;
-                        acc.add(hit_of[i]->key, value_of[i]);
-                      }
-                    });
   std::vector<VoxelSum> sums;
   for (const Accumulator& acc : local) {
     acc.append_to(sums);
