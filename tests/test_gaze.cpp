@@ -24,12 +24,16 @@ GazeConfig on() {
   return c;
 }
 
-/// A GainSource whose saliency gain is a function of the view.
+/// A GainSource whose saliency gain (and exploration gain, 0 unless given) is a function
+/// of the view.
 class FunctionGains final : public GainSource {
  public:
-  explicit FunctionGains(std::function<double(const State4&)> f) : f_(std::move(f)) {}
-  void exploration_gains(std::span<const State4>, std::span<double> out) const override {
-    std::fill(out.begin(), out.end(), 0.0);
+  explicit FunctionGains(std::function<double(const State4&)> f,
+                         std::function<double(const State4&)> e = nullptr)
+      : f_(std::move(f)), e_(std::move(e)) {}
+  void exploration_gains(std::span<const State4> views, std::span<double> out) const override {
+    for (std::size_t i = 0; i < views.size(); ++i)
+      out[i] = e_ ? e_(views[i]) : 0.0;
   }
   void saliency_gains(std::span<const State4> views, std::span<double> out) const override {
     for (std::size_t i = 0; i < views.size(); ++i)
@@ -41,6 +45,7 @@ class FunctionGains final : public GainSource {
 
  private:
   std::function<double(const State4&)> f_;
+  std::function<double(const State4&)> e_;
 };
 
 /// Gain of looking at `target` from the view: 1 when it is straight ahead, falling to 0 at 60°.
@@ -128,10 +133,11 @@ TEST(Gaze, NoSalientViewLeavesThePathUnchanged) {
   EXPECT_EQ(some.calls, 0u);
 }
 
-/// The best Σ gain over all bin sequences that plan_gaze() may choose (same bins, same
-/// limits), by exhaustive search.
-double exhaustive_best(const std::vector<State4>& path, const MotionLimits& m, double dt, int steps,
-                       int B, const GainSource& gains) {
+/// (Σ G_S, Σ G_E) of every bin sequence that plan_gaze() may choose (same bins, same limits),
+/// by exhaustive search.
+std::vector<std::pair<double, double>> all_schedules(const std::vector<State4>& path,
+                                                     const MotionLimits& m, double dt, int steps,
+                                                     int B, const GainSource& gains) {
   const double T = path_time(path, m);
   const int K = static_cast<int>(std::ceil(T / dt - 1e-9));
   const double delta = 2.0 * kPi / B;
@@ -147,27 +153,60 @@ double exhaustive_best(const std::vector<State4>& path, const MotionLimits& m, d
       s -= Ti;
     }
   }
-  double best = -1.0;
+  std::vector<std::pair<double, double>> out;
   std::vector<int> seq(static_cast<std::size_t>(K), 0);
-  std::function<void(int, double)> go = [&](int k, double sum) {
+  std::function<void(int, double, double)> go = [&](int k, double sum_s, double sum_e) {
     if (k == K) {
       const double gap =
           std::abs(wrap_angle(path.back().yaw_rad - (path[0].yaw_rad + seq[K - 1] * delta)));
       if (gap <= m.yaw_rate_max_rad_s * (T - (K - 1) * dt) + delta + 1e-12)
-        best = std::max(best, sum);
+        out.emplace_back(sum_s, sum_e);
       return;
     }
     for (int d = -steps; d <= steps; ++d) {
       seq[static_cast<std::size_t>(k)] = seq[static_cast<std::size_t>(k - 1)] + d;
       const State4 v{p[static_cast<std::size_t>(k)],
                      wrap_angle(path[0].yaw_rad + seq[static_cast<std::size_t>(k)] * delta)};
-      double g = 0.0;
+      double g = 0.0, e = 0.0;
       gains.saliency_gains(std::span<const State4>(&v, 1), std::span<double>(&g, 1));
-      go(k + 1, sum + g);
+      gains.exploration_gains(std::span<const State4>(&v, 1), std::span<double>(&e, 1));
+      go(k + 1, sum_s + g, sum_e + e);
     }
   };
-  go(1, 0.0);
+  go(1, 0.0, 0.0);
+  return out;
+}
+
+/// The best Σ G_S over all bin sequences that plan_gaze() may choose (-1: none).
+double exhaustive_best(const std::vector<State4>& path, const MotionLimits& m, double dt, int steps,
+                       int B, const GainSource& gains) {
+  double best = -1.0;
+  for (const auto& [s, e] : all_schedules(path, m, dt, steps, B, gains))
+    best = std::max(best, s);
   return best;
+}
+
+/// Σ G_E of the path's own headings (interpolated between its vertices) at the stage times.
+double reference_exploration(const std::vector<State4>& path, const MotionLimits& m, double dt,
+                             const GainSource& gains) {
+  const double T = path_time(path, m);
+  const int K = static_cast<int>(std::ceil(T / dt - 1e-9));
+  double sum = 0.0;
+  for (int k = 1; k < K; ++k) {
+    double s = k * dt;
+    for (std::size_t i = 1; i < path.size(); ++i) {
+      const double Ti = travel_time_s(path[i - 1], path[i], m);
+      if (s <= Ti) {
+        const State4 v = state_at(path[i - 1], path[i], m, s);
+        double e = 0.0;
+        gains.exploration_gains(std::span<const State4>(&v, 1), std::span<double>(&e, 1));
+        sum += e;
+        break;
+      }
+      s -= Ti;
+    }
+  }
+  return sum;
 }
 
 TEST(Gaze, TheScheduleIsTheBestOneOverItsBins) {
@@ -193,6 +232,78 @@ TEST(Gaze, TheScheduleIsTheBestOneOverItsBins) {
     }
   }
   EXPECT_GE(scheduled, 4);  // most targets are in view of some schedule
+}
+
+TEST(Gaze, KeepsThePathsExplorationAndIsParetoOptimalOverItsBins) {
+  MotionLimits m;
+  m.yaw_rate_max_rad_s = kPi / 4.0;  // 16 bins, as above
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int bound = 0;  // trials where the most salient schedule would have cost exploration
+  for (int trial = 0; trial < 8; ++trial) {
+    const Vec3d salient(u(rng) * 3, u(rng) * 3, 1.0);
+    const Vec3d unknown(u(rng) * 3, u(rng) * 3, 1.0);
+    const std::vector<State4> path = {{Vec3d(0, 0, 1), u(rng) * kPi},
+                                      {Vec3d(0.4 + 0.2 * u(rng), 0.3 * u(rng), 1), u(rng) * kPi},
+                                      {Vec3d(0.8, 0.2 * u(rng), 1), u(rng) * kPi}};
+    const FunctionGains gains([&](const State4& v) { return look_at(v, salient); },
+                              [&](const State4& v) { return 10.0 * look_at(v, unknown); });
+    for (const double ratio : {1.0, 0.7}) {
+      GazeConfig c = on();
+      c.min_exploration_ratio = ratio;
+      const GazeResult r = plan_gaze(path, m, c, gains);
+      const double reference = reference_exploration(path, m, 1.0, gains);
+      EXPECT_NEAR(r.reference_exploration_gain, reference, 1e-9) << trial;
+      const auto all = all_schedules(path, m, 1.0, 2, 16, gains);
+      if (!r.changed) {
+        // Unchanged only when no weight t selects a schedule that sees a salient voxel and
+        // keeps the floor (a schedule inside the hull of the sums is not found: the header).
+        for (double t = 0.0; t <= 1.0; t += 1.0 / 64) {
+          double top = -1e300;
+          for (const auto& [s, e] : all)
+            top = std::max(top, (1 - t) * s + t * e);
+          for (const auto& [s, e] : all)
+            if ((1 - t) * s + t * e >= top - 1e-12) {
+              EXPECT_FALSE(s > 1e-9 && e >= ratio * reference - 1e-9) << trial << " " << t;
+            }
+        }
+        continue;
+      }
+      EXPECT_GT(r.gain, 0.0);
+      EXPECT_GE(r.exploration_gain, ratio * reference - 1e-9) << trial << " " << ratio;
+      // No schedule is better in one sum and no worse in the other.
+      bool found = false;
+      double best_s = 0.0;
+      for (const auto& [s, e] : all) {
+        EXPECT_FALSE((s > r.gain + 1e-9 && e >= r.exploration_gain - 1e-9) ||
+                     (s >= r.gain - 1e-9 && e > r.exploration_gain + 1e-9))
+            << trial << " " << ratio;
+        found = found || (std::abs(s - r.gain) < 1e-9 && std::abs(e - r.exploration_gain) < 1e-9);
+        best_s = std::max(best_s, s);
+      }
+      EXPECT_TRUE(found) << trial;  // it is one of the schedules
+      if (r.gain < best_s - 1e-9) ++bound;
+    }
+  }
+  EXPECT_GE(bound, 3);  // the floor was exercised, not only met by the most salient schedule
+}
+
+TEST(Gaze, ARatioOfZeroIsTheMostSalientSchedule) {
+  MotionLimits m;
+  m.yaw_rate_max_rad_s = kPi / 4.0;
+  const std::vector<State4> path = {
+      {Vec3d(0, 0, 1), 0.2}, {Vec3d(0.5, 0.1, 1), -0.3}, {Vec3d(0.8, 0.0, 1), 1.1}};
+  const FunctionGains gains([](const State4& v) { return look_at(v, Vec3d(0.0, 2.0, 1)); },
+                            [](const State4& v) { return 10.0 * look_at(v, Vec3d(0.0, -2.0, 1)); });
+  GazeConfig c = on();
+  c.min_exploration_ratio = 0.0;
+  const GazeResult r = plan_gaze(path, m, c, gains);
+  ASSERT_TRUE(r.changed);
+  EXPECT_NEAR(r.gain, exhaustive_best(path, m, 1.0, 2, 16, gains), 1e-12);
+  EXPECT_EQ(r.exploration_gain, 0.0);  // not evaluated with the floor off
+  GazeConfig bad = on();
+  bad.min_exploration_ratio = 1.5;
+  EXPECT_THROW(validate(bad), std::invalid_argument);
 }
 
 }  // namespace

@@ -185,13 +185,14 @@ TEST(MissionConfigFile, ToYamlReadsBackToTheSameValues) {
 TEST(MissionConfigFile, TheNewKeysReadAndRoundTripWithOtherValuesThanTheDefaults) {
   const MissionConfig c = io::apply_overrides(
       sim_with(), {"planner.gaze.enabled=false", "planner.gaze.period_s=0.75",
-                   "planner.gaze.steps_per_period=3", "saliency.min_pixel_value=42.5",
-                   "saliency.sticky_labels=true", "saliency.min_peak_over_median=3.25",
-                   "saliency.min_conspicuity=0.015", "saliency.spill_radius_px=24",
-                   "saliency.spill_depth_ratio=1.25"});
+                   "planner.gaze.steps_per_period=3", "planner.gaze.min_exploration_ratio=0.6",
+                   "saliency.min_pixel_value=42.5", "saliency.sticky_labels=true",
+                   "saliency.min_peak_over_median=3.25", "saliency.min_conspicuity=0.015",
+                   "saliency.spill_radius_px=24", "saliency.spill_depth_ratio=1.25"});
   EXPECT_FALSE(c.engine.planner.gaze.enabled);
   EXPECT_EQ(c.engine.planner.gaze.period_s, 0.75);
   EXPECT_EQ(c.engine.planner.gaze.steps_per_period, 3);
+  EXPECT_EQ(c.engine.planner.gaze.min_exploration_ratio, 0.6);
   EXPECT_EQ(c.engine.saliency.min_pixel_value, 42.5f);
   EXPECT_TRUE(c.engine.saliency.sticky_labels);
   EXPECT_EQ(c.engine.saliency.model.min_peak_over_median, 3.25);
@@ -203,6 +204,7 @@ TEST(MissionConfigFile, TheNewKeysReadAndRoundTripWithOtherValuesThanTheDefaults
   EXPECT_EQ(io::to_yaml(back), y);
   EXPECT_FALSE(back.engine.planner.gaze.enabled);
   EXPECT_EQ(back.engine.planner.gaze.period_s, 0.75);
+  EXPECT_EQ(back.engine.planner.gaze.min_exploration_ratio, 0.6);
   EXPECT_EQ(back.engine.saliency.model.min_peak_over_median, 3.25);
   EXPECT_EQ(back.engine.saliency.model.min_conspicuity, 0.015);
   EXPECT_EQ(back.engine.saliency.spill_radius_px, 24.0);
@@ -242,6 +244,8 @@ TEST(MissionConfigFile, BadFilesNameFileLineAndKey) {
       {"planner:\n  saliency:\n    yaw_candidates: 2.5\n",
        "planner.saliency.yaw_candidates: expected an integer"},
       {"planner:\n  gaze:\n    period_s: 0.001\n", "planner.gaze.period_s: must be in [0.05, 60]"},
+      {"planner:\n  gaze:\n    min_exploration_ratio: 1.5\n",
+       "planner.gaze.min_exploration_ratio: must be in [0, 1] (got 1.5)"},
       {"saliency:\n  min_pixel_value: 300\n", "saliency.min_pixel_value: must be in [0, 255]"},
       {"saliency:\n  spill_depth_ratio: 0.5\n", "saliency.spill_depth_ratio: must be >= 1"},
       {"saliency:\n  min_conspicuity: -0.1\n", "saliency.min_conspicuity: must be"},

@@ -251,7 +251,7 @@ class Reader : public detail::YamlReader<ConfigFileError> {
       });
     });
     opt(n, p, "gaze", [&](const auto& s, const auto& q) {
-      expect_map(s, q, {"enabled", "period_s", "steps_per_period"});
+      expect_map(s, q, {"enabled", "period_s", "steps_per_period", "min_exploration_ratio"});
       GazeConfig& x = pc.gaze;
       opt(s, q, "enabled", [&](const auto& v, const auto& r) { x.enabled = boolean(v, r); });
       opt(s, q, "period_s", [&](const auto& v, const auto& r) {
@@ -262,6 +262,12 @@ class Reader : public detail::YamlReader<ConfigFileError> {
       });
       opt(s, q, "steps_per_period",
           [&](const auto& v, const auto& r) { x.steps_per_period = integer(v, r, 1, 16); });
+      opt(s, q, "min_exploration_ratio", [&](const auto& v, const auto& r) {
+        const double ratio = number(v, r);
+        if (!(ratio >= 0.0 && ratio <= 1.0))
+          fail(v, r, "must be in [0, 1] (got " + v.Scalar() + ")");
+        x.min_exploration_ratio = ratio;
+      });
     });
     opt(n, p, "saliency_driven", [&](const auto& s, const auto& q) {
       expect_map(s, q, {"start_explored_fraction", "n_max", "edge_length_m", "yaw_candidates"});
@@ -470,6 +476,7 @@ std::string to_yaml(const MissionConfig& c) {
   e << YAML::Key << "enabled" << YAML::Value << pc.gaze.enabled;
   e << YAML::Key << "period_s" << YAML::Value << pc.gaze.period_s;
   e << YAML::Key << "steps_per_period" << YAML::Value << pc.gaze.steps_per_period;
+  e << YAML::Key << "min_exploration_ratio" << YAML::Value << pc.gaze.min_exploration_ratio;
   e << YAML::EndMap;
   e << YAML::EndMap;
   e << YAML::EndMap;

@@ -17,6 +17,10 @@ constexpr double kMaxPeriod_s = 60.0;
 /// Views one schedule may evaluate (K - 1) B at most: a 40 s path at Table I's yaw rate and
 /// the defaults is 39 x 48 = 1872. A longer or finer schedule is not made (path unchanged).
 constexpr double kMaxViews = 20000.0;
+/// Halvings of the weight interval when the exploration floor binds: 2^-24 of it.
+constexpr int kBisections = 24;
+/// The weight of the other gain when one gain's sum decides and the other breaks its ties.
+constexpr double kTieWeight = 1e-9;
 
 /// Bins from i to j the short way round, signed, in (-B/2, B/2].
 int bin_turn(int from, int to, int B) {
@@ -32,6 +36,8 @@ void validate(const GazeConfig& c) {
     throw std::invalid_argument("PlannerConfig: gaze.period_s must lie in [0.05, 60] s");
   if (c.steps_per_period < 1 || c.steps_per_period > 16)
     throw std::invalid_argument("PlannerConfig: gaze.steps_per_period must be in [1, 16]");
+  if (!(c.min_exploration_ratio >= 0.0 && c.min_exploration_ratio <= 1.0))
+    throw std::invalid_argument("PlannerConfig: gaze.min_exploration_ratio must lie in [0, 1]");
 }
 
 GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const GazeConfig& c,
@@ -89,58 +95,114 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
       }
   }
   if (views.empty()) return out;
-  std::vector<double> gain(views.size(), 0.0);
-  gains.saliency_gains(views, gain);
+  // With the exploration floor, the reference: the headings the path flies without a
+  // schedule, at the same stage times (views n_free + k - 1).
+  const bool keep_exploration = c.min_exploration_ratio > 0.0;
+  const std::size_t n_free = views.size();
+  if (keep_exploration)
+    for (int k = 1; k < K; ++k)
+      views.push_back(state_at_time(stage_time(k)));
+  std::vector<double> gain_s(n_free, 0.0), gain_e(views.size(), 0.0);
+  gains.saliency_gains(std::span<const State4>(views.data(), n_free), gain_s);
+  if (keep_exploration) gains.exploration_gains(views, gain_e);
   out.views = static_cast<int>(views.size());
-
-  // value[k][j]: the best Σ G_S of stages 1..k ending in bin j; from[k][j] its predecessor.
-  std::vector<double> value(static_cast<std::size_t>(K) * B, kNone);
-  std::vector<int> from(static_cast<std::size_t>(K) * B, -1);
-  value[cell(0, 0)] = 0.0;
-  for (int k = 1; k < K; ++k)
-    for (int j = 0; j < B; ++j) {
-      const int v = view_of[cell(k, j)];
-      if (v < 0) continue;
-      double best = kNone;
-      int best_from = -1, best_turn = 0;
-      for (int d = -steps; d <= steps; ++d) {
-        const int i = ((j - d) % B + B) % B;
-        const double x = value[cell(k - 1, i)];
-        if (x == kNone) continue;
-        // Larger value; on a tie the smaller turn, then the smaller bin.
-        if (x > best || (x == best && (std::abs(d) < std::abs(best_turn) ||
-                                       (std::abs(d) == std::abs(best_turn) && i < best_from)))) {
-          best = x;
-          best_from = i;
-          best_turn = d;
-        }
-      }
-      if (best_from < 0) continue;
-      value[cell(k, j)] = best + gain[static_cast<std::size_t>(v)];
-      from[cell(k, j)] = best_from;
-    }
-  // The last stage ends at the goal's yaw.
+  double reference_e = 0.0;
+  for (std::size_t v = n_free; v < views.size(); ++v)
+    reference_e += gain_e[v];
+  out.reference_exploration_gain = reference_e;
+  const double required_e = c.min_exploration_ratio * reference_e;
+  // One dynamic programme: the schedule of the largest Σ (w_s G_S + w_e G_E) over stages
+  // 1..K-1 that ends within the last stage's turn of the goal's yaw.
   const double last_turn = m.yaw_rate_max_rad_s * (T - stage_time(K - 1)) + delta + 1e-12;
-  double best = kNone;
-  int last = -1;
-  double last_gap = 0.0;
-  for (int j = 0; j < B; ++j) {
-    const double x = value[cell(K - 1, j)];
-    const double gap = std::abs(wrap_angle(psi_goal - yaw_of(j)));
-    if (x == kNone || gap > last_turn) continue;
-    if (x > best || (x == best && gap < last_gap)) {
-      best = x;
-      last = j;
-      last_gap = gap;
+  std::vector<double> value(static_cast<std::size_t>(K) * B);
+  std::vector<int> from(static_cast<std::size_t>(K) * B);
+  struct Schedule {
+    std::vector<int> bins;  // bins[k] at stage k = 1..K-1 (bins[0] unused); empty: none
+    double s = 0.0, e = 0.0;
+  };
+  auto solve = [&](double w_s, double w_e) {
+    std::fill(value.begin(), value.end(), kNone);
+    std::fill(from.begin(), from.end(), -1);
+    value[cell(0, 0)] = 0.0;
+    for (int k = 1; k < K; ++k)
+      for (int j = 0; j < B; ++j) {
+        const int v = view_of[cell(k, j)];
+        if (v < 0) continue;
+        double best = kNone;
+        int best_from = -1, best_turn = 0;
+        for (int d = -steps; d <= steps; ++d) {
+          const int i = ((j - d) % B + B) % B;
+          const double x = value[cell(k - 1, i)];
+          if (x == kNone) continue;
+          // Larger value; on a tie the smaller turn, then the smaller bin.
+          if (x > best || (x == best && (std::abs(d) < std::abs(best_turn) ||
+                                         (std::abs(d) == std::abs(best_turn) && i < best_from)))) {
+            best = x;
+            best_from = i;
+            best_turn = d;
+          }
+        }
+        if (best_from < 0) continue;
+        const auto u = static_cast<std::size_t>(v);
+        value[cell(k, j)] = best + w_s * gain_s[u] + w_e * gain_e[u];
+        from[cell(k, j)] = best_from;
+      }
+    double best = kNone;
+    int last = -1;
+    double last_gap = 0.0;
+    for (int j = 0; j < B; ++j) {
+      const double x = value[cell(K - 1, j)];
+      const double gap = std::abs(wrap_angle(psi_goal - yaw_of(j)));
+      if (x == kNone || gap > last_turn) continue;
+      if (x > best || (x == best && gap < last_gap)) {
+        best = x;
+        last = j;
+        last_gap = gap;
+      }
     }
+    Schedule r;
+    if (last < 0) return r;
+    r.bins.assign(static_cast<std::size_t>(K), 0);
+    for (int k = K - 1, j = last; k >= 1; j = from[cell(k, j)], --k) {
+      r.bins[static_cast<std::size_t>(k)] = j;
+      const auto u = static_cast<std::size_t>(view_of[cell(k, j)]);
+      r.s += gain_s[u];
+      r.e += gain_e[u];
+    }
+    return r;
+  };
+  // Σ G_E may not fall below min_exploration_ratio × the reference: the smallest weight λ on
+  // G_E (w_s = 1 - t, w_e = t, by bisection on t) whose schedule keeps it.
+  auto keeps = [&](const Schedule& x) {
+    return !x.bins.empty() && (!keep_exploration || x.e >= required_e - 1e-12 * reference_e);
+  };
+  // The most salient schedule (exploration breaking its ties when the floor is on).
+  Schedule chosen = solve(1.0, keep_exploration ? kTieWeight : 0.0);
+  if (!keeps(chosen)) {
+    Schedule hi = solve(kTieWeight, 1.0);  // the most exploring one, saliency breaking ties
+    if (!keeps(hi)) return out;            // none keeps it on these bins: the path's own headings
+    double t_lo = 0.0, t_hi = 1.0;
+    for (int i = 0; i < kBisections; ++i) {
+      const double t = 0.5 * (t_lo + t_hi);
+      Schedule mid = solve(1.0 - t, t);
+      if (keeps(mid)) {
+        t_hi = t;
+        hi = std::move(mid);
+      } else {
+        t_lo = t;
+      }
+    }
+    chosen = std::move(hi);
   }
-  if (last < 0 || !(best > 0.0)) return out;
+  if (!(chosen.s > 0.0)) return out;
+  out.exploration_gain = chosen.e;
 
   // Headings at the stage boundaries, then the waypoints: the vertices and the boundaries.
   std::vector<double> psi(static_cast<std::size_t>(K) + 1);
+  psi[0] = psi_0;
   psi[static_cast<std::size_t>(K)] = psi_goal;
-  for (int k = K - 1, j = last; k >= 0; j = from[cell(k, j)], --k)
-    psi[static_cast<std::size_t>(k)] = k == 0 ? psi_0 : yaw_of(j);
+  for (int k = 1; k < K; ++k)
+    psi[static_cast<std::size_t>(k)] = yaw_of(chosen.bins[static_cast<std::size_t>(k)]);
   auto heading_at = [&](double t) {
     const int k = std::clamp(static_cast<int>(std::ceil(t / dt - 1e-9)), 1, K);  // stage (k-1, k]
     const double t0 = stage_time(k - 1);
@@ -167,7 +229,7 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
     add({p, psi[static_cast<std::size_t>(k)]});
   }
   out.changed = true;
-  out.gain = best;
+  out.gain = chosen.s;
   return out;
 }
 

@@ -14,7 +14,25 @@
 //
 // by dynamic programming over (stage, bin), starting at the robot's yaw and arriving at the
 // goal's yaw (within one bin of what the last stage's rate allows, so the last segment may
-// take up to δ / ψ̇_max longer). Positions are those of the path at the stage times: the
+// take up to δ / ψ̇_max longer), subject to keeping the path's exploration:
+//
+//   Σ_k G_E(p(t_k), ψ_k) >= min_exploration_ratio · Σ_k G_E(p(t_k), ψ°(t_k))
+//
+// where G_E is the exploration gain of one view (gain_source.hpp, the same unmapped voxels
+// counted at every stage, as the map is not updated within a plan) and ψ°(t) the heading the
+// path flies without a schedule (interpolated between its vertices). When the most salient
+// schedule breaks it, the schedule maximises Σ_k ((1 - t) G_S + t G_E) for the smallest t in
+// [0, 1] that keeps it (bisection to 2^-24; Σ G_E of the optimum does not decrease with t); when
+// no schedule on the bins keeps it, the path is unchanged. So the schedule keeps the floor and
+// no schedule on the bins is better in one sum and no worse in the other; a schedule that no
+// weight selects (inside the hull of the (Σ G_S, Σ G_E) pairs) is not found, and the path may
+// stay unchanged while one exists. With the floor on, ties in Σ G_S go to the larger Σ G_E
+// (weight 1e-9). A ratio of 0 turns the floor off (no G_E is evaluated).
+//
+// Measured (4 seeds; arena at its scene defaults, e_low and e_medium on sim.yaml): without the
+// floor the arena's explored share fell from 91 % to 86 % on average (seed 1: 97 % to 78 %);
+// with it, 94 %; a per-stage floor instead (each view >= its reference) explored less.
+// Positions are those of the path at the stage times: the
 // path's vertices are kept as waypoints, a waypoint is added at every stage boundary, and
 // the yaw at a vertex is interpolated between its stage's two headings. So no new segment
 // leaves the checked polyline, and each takes at most as long as the path took there (less
@@ -23,10 +41,11 @@
 // Ties go to the smaller turn, then the smaller bin. When no stage sees a salient voxel, or no
 // schedule satisfies the limits, the path is returned unchanged.
 //
-// Cost: one batched saliency-gain call over at most (K - 1) B views (K stages; only the bins
-// reachable from the start and from which the goal's yaw can still be reached are
-// evaluated); a schedule of more than 20000 views is not made. Deterministic: the gains are, and
-// the dynamic programme is sequential.
+// Cost: one batched saliency-gain and one exploration-gain call over at most (K - 1)(B + 1)
+// views (K stages; only the bins reachable from the start and from which the goal's yaw can
+// still be reached are evaluated, plus the reference headings), and at most 26 dynamic
+// programmes of O(K B steps); a schedule of more than 20000 views is not made. Deterministic: the
+// gains are, and the dynamic programme is sequential.
 
 #include <span>
 #include <vector>
@@ -40,8 +59,10 @@ namespace vsep {
 struct GazeResult {
   std::vector<State4> path;  // the input path when `changed` is false
   bool changed = false;
-  double gain = 0.0;  // Σ_k G_S of the schedule (the stages' views, goal excluded)
-  int views = 0;      // views whose gain was evaluated
+  double gain = 0.0;              // Σ_k G_S of the schedule (the stages' views, goal excluded)
+  double exploration_gain = 0.0;  // Σ_k G_E of the schedule, m³ (0: floor off)
+  double reference_exploration_gain = 0.0;  // Σ_k G_E of the path's own headings, m³
+  int views = 0;  // views whose gains were evaluated (the reference headings included)
 };
 
 /// The heading schedule along `path` (see the header comment). `path` needs two states.

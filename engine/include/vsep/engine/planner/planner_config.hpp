@@ -64,6 +64,9 @@ struct GazeConfig {
   bool enabled = false;
   double period_s = 1.0;     // time between heading decisions along the path, [0.05, 60] s
   int steps_per_period = 2;  // yaw bins the heading may move per stage (sets their width)
+  /// The schedule's Σ G_E over its stages may not fall below this share of the path's own
+  /// headings' (gaze.hpp), [0, 1]; 0 turns the floor off. 1: gaze must not cost exploration.
+  double min_exploration_ratio = 1.0;
 };
 
 /// Throws std::invalid_argument naming the field.
