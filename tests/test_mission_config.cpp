@@ -186,6 +186,7 @@ TEST(MissionConfigFile, TheNewKeysReadAndRoundTripWithOtherValuesThanTheDefaults
   const MissionConfig c = io::apply_overrides(
       sim_with(), {"planner.gaze.enabled=false", "planner.gaze.period_s=0.75",
                    "planner.gaze.steps_per_period=3", "planner.gaze.min_exploration_ratio=0.6",
+                   "planner.exploration.goal_yaw_candidates=8",
                    "saliency.min_pixel_value=42.5", "saliency.sticky_labels=true",
                    "saliency.min_peak_over_median=3.25", "saliency.min_conspicuity=0.015",
                    "saliency.spill_radius_px=24", "saliency.spill_depth_ratio=1.25"});
@@ -193,6 +194,7 @@ TEST(MissionConfigFile, TheNewKeysReadAndRoundTripWithOtherValuesThanTheDefaults
   EXPECT_EQ(c.engine.planner.gaze.period_s, 0.75);
   EXPECT_EQ(c.engine.planner.gaze.steps_per_period, 3);
   EXPECT_EQ(c.engine.planner.gaze.min_exploration_ratio, 0.6);
+  EXPECT_EQ(c.engine.planner.exploration.goal_yaw_candidates, 8);
   EXPECT_EQ(c.engine.saliency.min_pixel_value, 42.5f);
   EXPECT_TRUE(c.engine.saliency.sticky_labels);
   EXPECT_EQ(c.engine.saliency.model.min_peak_over_median, 3.25);

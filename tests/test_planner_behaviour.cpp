@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
+#include <vector>
 
 #include "vsep/engine/kernel_gain_source.hpp"
 #include "vsep/engine/planner/planner.hpp"
@@ -109,6 +111,52 @@ TEST(PlannerBehaviour, TheSecondLayerBendsTowardsThePosterWithinBudget) {
   }
   EXPECT_GE(bent, kSeeds / 2) << "the second layer should usually find a detour";
   EXPECT_GT(closer, 0.0) << "detours should bring the robot closer to the poster";
+}
+
+// exploration.goal_yaw_candidates = k: ξ_RH keeps the position the tree chose and takes, of
+// the k yaws evenly spaced from its sampled yaw, the one with the most unmapped volume in
+// view (the first on a tie), for both planners; k = 1 is the sampled yaw.
+TEST(PlannerBehaviour, TheGoalYawIsTheBestOfItsCandidatesByExplorationGain) {
+  const VoxelGrid g = room(true);
+  const GainEvaluator eval([] {
+    GainConfig c;
+    c.camera = CameraModel::table_i();
+    c.resolution_m = kR;
+    return c;
+  }());
+  const KernelGainSource gains(eval, g);
+  const State4 start{Vec3d(1.0, 3.0, 1.2), 0.0};
+  int turned = 0;
+  for (const PlannerMode mode : {PlannerMode::kNbvp, PlannerMode::kVsep})
+    for (uint64_t seed = 1; seed <= 4; ++seed) {
+      PlannerConfig one = planner_config(seed), eight = one;
+      one.mode = eight.mode = mode;
+      eight.exploration.goal_yaw_candidates = 8;
+      Planner a(one), b(eight);
+      const PlanResult r = a.plan(g, gains, start, 0.0, no_deadline());
+      const PlanResult s = b.plan(g, gains, start, 0.0, no_deadline());
+      ASSERT_TRUE(r.has_path() && s.has_path());
+      const State4 sampled = r.path.back(), chosen = s.path.back();  // ξ_RH
+      EXPECT_EQ(chosen.position, sampled.position);  // the same tree and branch
+      std::vector<State4> views(8, sampled);
+      for (int j = 1; j < 8; ++j)
+        views[static_cast<std::size_t>(j)].yaw_rad =
+            wrap_angle(sampled.yaw_rad + 2.0 * std::numbers::pi * j / 8);
+      std::vector<double> gain(8);
+      gains.exploration_gains(views, gain);
+      std::size_t best = 0;
+      for (std::size_t j = 1; j < 8; ++j)
+        if (gain[j] > gain[best]) best = j;
+      EXPECT_EQ(chosen.yaw_rad, views[best].yaw_rad) << seed;
+      std::vector<double> at_chosen(1);
+      gains.exploration_gains(std::span<const State4>(&chosen, 1), at_chosen);
+      EXPECT_GE(at_chosen[0], gain[0]);  // never less than the sampled yaw sees
+      turned += best != 0;
+    }
+  EXPECT_GE(turned, 4);  // the rule moved the yaw in most plans, not only kept it
+  PlannerConfig bad = planner_config(1);
+  bad.exploration.goal_yaw_candidates = 0;
+  EXPECT_THROW(validate(bad), std::invalid_argument);
 }
 
 }  // namespace

@@ -203,7 +203,9 @@ class Reader : public detail::YamlReader<ConfigFileError> {
       pc.collision.box_size_m = b;
     });
     opt(n, p, "exploration", [&](const auto& e, const auto& q) {
-      expect_map(e, q, {"n_min", "n_max", "edge_length_m", "lambda", "min_gain_voxels"});
+      expect_map(e, q,
+                 {"n_min", "n_max", "edge_length_m", "lambda", "min_gain_voxels",
+                  "goal_yaw_candidates"});
       ExplorationLayerConfig& x = pc.exploration;
       opt(e, q, "n_min",
           [&](const auto& v, const auto& r) { x.n_min = integer(v, r, 1, 1000000); });
@@ -214,6 +216,8 @@ class Reader : public detail::YamlReader<ConfigFileError> {
       opt(e, q, "lambda", [&](const auto& v, const auto& r) { x.lambda = non_negative(v, r); });
       opt(e, q, "min_gain_voxels",
           [&](const auto& v, const auto& r) { x.min_gain_voxels = non_negative(v, r); });
+      opt(e, q, "goal_yaw_candidates",
+          [&](const auto& v, const auto& r) { x.goal_yaw_candidates = integer(v, r, 1, 360); });
     });
     opt(n, p, "saliency", [&](const auto& s, const auto& q) {
       expect_map(s, q,
@@ -450,6 +454,7 @@ std::string to_yaml(const MissionConfig& c) {
   e << YAML::Key << "edge_length_m" << YAML::Value << pc.exploration.edge_length_m;
   e << YAML::Key << "lambda" << YAML::Value << pc.exploration.lambda;
   e << YAML::Key << "min_gain_voxels" << YAML::Value << pc.exploration.min_gain_voxels;
+  e << YAML::Key << "goal_yaw_candidates" << YAML::Value << pc.exploration.goal_yaw_candidates;
   e << YAML::EndMap;
   e << YAML::Key << "saliency" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "n_max" << YAML::Value << pc.saliency.n_max;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <numbers>
 #include <stdexcept>
 #include <utility>
 
@@ -62,6 +63,22 @@ std::vector<State4> extract_best_segment(const Tree& tree, int32_t best, const S
   return {root, tree[static_cast<std::size_t>(branch[1])].state};
 }
 
+/// The yaw at xi's position that sees the most unmapped volume among k yaws evenly spaced on
+/// the circle from xi's own (ties keep the earlier; k = 1 returns xi's yaw unevaluated). Only
+/// the yaw changes: a collision box is the same at every yaw, and travel_time_s() accounts for
+/// a longer turn.
+double best_goal_yaw(PlanIteration& it, const State4& xi, int k) {
+  if (k <= 1) return xi.yaw_rad;
+  std::vector<State4> views(static_cast<std::size_t>(k), xi);
+  for (int j = 1; j < k; ++j)
+    views[static_cast<std::size_t>(j)].yaw_rad =
+        wrap_angle(xi.yaw_rad + 2.0 * std::numbers::pi * j / k);
+  std::vector<double> gain(views.size(), 0.0);
+  it.gains.exploration_gains(views, gain);
+  const auto best = std::max_element(gain.begin(), gain.end()) - gain.begin();
+  return views[static_cast<std::size_t>(best)].yaw_rad;
+}
+
 /// Alg. 1 l. 36, σ^S: the best branch of T^S and the extra connection to exactly ξ_RH.
 std::vector<State4> branch_to_goal(const Tree& tree, const std::vector<int32_t>& branch,
                                    const State4& xi_RH) {
@@ -109,6 +126,8 @@ void validate(const PlannerConfig& c) {
     bad("exploration.edge_length_m must be > 0");
   if (!(e.lambda >= 0.0) || !std::isfinite(e.lambda)) bad("exploration.lambda must be >= 0");
   if (!(e.min_gain_voxels >= 0.0)) bad("exploration.min_gain_voxels must be >= 0");
+  if (e.goal_yaw_candidates < 1 || e.goal_yaw_candidates > 360)
+    bad("exploration.goal_yaw_candidates must be in [1, 360]");
   if (e.batch < 1) bad("exploration.batch must be >= 1");
   const auto& s = c.saliency;
   if (s.n_max < 1 || s.n_hard_max < s.n_max) bad("saliency: need 1 <= n_max <= n_hard_max");
@@ -240,6 +259,7 @@ void Planner::plan_exploration(PlanIteration& it, PlanResult& out) {
   if (exploration_failed(tree, exploration, it, out)) return;
   // l. 17: σ_RH^E, n_RH^E, ξ_RH; the rest of the branch seeds the next iteration.
   out.path = extract_best_segment(tree, exploration.best, it.root, branch_memory_);
+  out.path[1].yaw_rad = best_goal_yaw(it, out.path[1], c.goal_yaw_candidates);
   out.t_E_s = travel_time_s(out.path[0], out.path[1], config_.motion);
   out.status = PlanStatus::kPathFound;
 }

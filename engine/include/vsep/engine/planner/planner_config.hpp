@@ -22,6 +22,10 @@ struct ExplorationLayerConfig {
   /// unmapped volume (× r³) itself (the undiscounted viewpoint gain; NBVP's zero-gain test).
   double min_gain_voxels = 1.0;
   int batch = 16;  // nodes grown between parallel gain evaluations
+  /// ξ_RH's yaw: the best by exploration gain of this many yaws evenly spaced on the circle
+  /// from the sampled one (ties keep the earlier, so 1 is the sampled yaw, the paper); the
+  /// released implementation uses 8. [1, 360]. Both planners: it is the first layer.
+  int goal_yaw_candidates = 1;
 };
 
 /// Second layer: the saliency-aware tree T^S inside V^S (Algorithm 1, lines 18–36).
