@@ -186,10 +186,10 @@ TEST(MissionConfigFile, TheNewKeysReadAndRoundTripWithOtherValuesThanTheDefaults
   const MissionConfig c = io::apply_overrides(
       sim_with(), {"planner.gaze.enabled=false", "planner.gaze.period_s=0.75",
                    "planner.gaze.steps_per_period=3", "planner.gaze.min_exploration_ratio=0.6",
-                   "planner.exploration.goal_yaw_candidates=8",
-                   "saliency.min_pixel_value=42.5", "saliency.sticky_labels=true",
-                   "saliency.min_peak_over_median=3.25", "saliency.min_conspicuity=0.015",
-                   "saliency.spill_radius_px=24", "saliency.spill_depth_ratio=1.25"});
+                   "planner.exploration.goal_yaw_candidates=8", "saliency.min_pixel_value=42.5",
+                   "saliency.sticky_labels=true", "saliency.min_peak_over_median=3.25",
+                   "saliency.min_conspicuity=0.015", "saliency.spill_radius_px=24",
+                   "saliency.spill_depth_ratio=1.25"});
   EXPECT_FALSE(c.engine.planner.gaze.enabled);
   EXPECT_EQ(c.engine.planner.gaze.period_s, 0.75);
   EXPECT_EQ(c.engine.planner.gaze.steps_per_period, 3);

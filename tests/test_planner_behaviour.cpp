@@ -137,7 +137,7 @@ TEST(PlannerBehaviour, TheGoalYawIsTheBestOfItsCandidatesByExplorationGain) {
       const PlanResult s = b.plan(g, gains, start, 0.0, no_deadline());
       ASSERT_TRUE(r.has_path() && s.has_path());
       const State4 sampled = r.path.back(), chosen = s.path.back();  // ξ_RH
-      EXPECT_EQ(chosen.position, sampled.position);  // the same tree and branch
+      EXPECT_EQ(chosen.position, sampled.position);                  // the same tree and branch
       std::vector<State4> views(8, sampled);
       for (int j = 1; j < 8; ++j)
         views[static_cast<std::size_t>(j)].yaw_rad =

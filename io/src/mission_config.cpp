@@ -203,9 +203,9 @@ class Reader : public detail::YamlReader<ConfigFileError> {
       pc.collision.box_size_m = b;
     });
     opt(n, p, "exploration", [&](const auto& e, const auto& q) {
-      expect_map(e, q,
-                 {"n_min", "n_max", "edge_length_m", "lambda", "min_gain_voxels",
-                  "goal_yaw_candidates"});
+      expect_map(
+          e, q,
+          {"n_min", "n_max", "edge_length_m", "lambda", "min_gain_voxels", "goal_yaw_candidates"});
       ExplorationLayerConfig& x = pc.exploration;
       opt(e, q, "n_min",
           [&](const auto& v, const auto& r) { x.n_min = integer(v, r, 1, 1000000); });
