@@ -131,6 +131,7 @@ TEST(MissionConfigFile, PaperLiteralTurnsOffWhatVsepAddsAndNothingElse) {
   EXPECT_TRUE(r.engine.saliency.sticky_labels);
   EXPECT_EQ(r.engine.saliency.min_pixel_value, 125.0f);
   EXPECT_EQ(r.engine.saliency.model.keep_top_fraction, 0.025);
+  EXPECT_EQ(r.engine.planner.exploration.goal_yaw_candidates, 8);
   EXPECT_FALSE(r.engine.planner.gaze.enabled);
 }
 

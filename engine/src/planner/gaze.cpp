@@ -104,8 +104,26 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
       views.push_back(state_at_time(stage_time(k)));
   std::vector<double> gain_s(n_free, 0.0), gain_e(views.size(), 0.0);
   gains.saliency_gains(std::span<const State4>(views.data(), n_free), gain_s);
-  if (keep_exploration) gains.exploration_gains(views, gain_e);
-  out.views = static_cast<int>(views.size());
+  out.views = static_cast<int>(n_free);
+  // G_E is evaluated lazily: the reference now, the most salient schedule's views next, and
+  // every view only when that schedule does not keep the floor.
+  auto evaluate_e = [&](std::span<const std::size_t> which) {
+    std::vector<State4> v;
+    v.reserve(which.size());
+    for (const std::size_t i : which)
+      v.push_back(views[i]);
+    std::vector<double> e(v.size(), 0.0);
+    gains.exploration_gains(v, e);
+    for (std::size_t i = 0; i < which.size(); ++i)
+      gain_e[which[i]] = e[i];
+    out.views += static_cast<int>(which.size());
+  };
+  if (keep_exploration) {
+    std::vector<std::size_t> reference(views.size() - n_free);
+    for (std::size_t i = 0; i < reference.size(); ++i)
+      reference[i] = n_free + i;
+    evaluate_e(reference);
+  }
   double reference_e = 0.0;
   for (std::size_t v = n_free; v < views.size(); ++v)
     reference_e += gain_e[v];
@@ -176,9 +194,24 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
   auto keeps = [&](const Schedule& x) {
     return !x.bins.empty() && (!keep_exploration || x.e >= required_e - 1e-12 * reference_e);
   };
-  // The most salient schedule (exploration breaking its ties when the floor is on).
-  Schedule chosen = solve(1.0, keep_exploration ? kTieWeight : 0.0);
+  // The most salient schedule; with the floor, Σ G_E of its own views decides whether it keeps
+  // the floor.
+  Schedule chosen = solve(1.0, 0.0);
+  if (keep_exploration && !chosen.bins.empty()) {
+    std::vector<std::size_t> own;
+    for (int k = 1; k < K; ++k)
+      own.push_back(
+          static_cast<std::size_t>(view_of[cell(k, chosen.bins[static_cast<std::size_t>(k)])]));
+    evaluate_e(own);
+    chosen.e = 0.0;
+    for (const std::size_t u : own)
+      chosen.e += gain_e[u];
+  }
   if (!keeps(chosen)) {
+    std::vector<std::size_t> all(n_free);
+    for (std::size_t i = 0; i < n_free; ++i)
+      all[i] = i;
+    evaluate_e(all);                       // (the schedule's own views again: 1/B of the work)
     Schedule hi = solve(kTieWeight, 1.0);  // the most exploring one, saliency breaking ties
     if (!keeps(hi)) return out;            // none keeps it on these bins: the path's own headings
     double t_lo = 0.0, t_hi = 1.0;

@@ -26,12 +26,14 @@
 // no schedule on the bins keeps it, the path is unchanged. So the schedule keeps the floor and
 // no schedule on the bins is better in one sum and no worse in the other; a schedule that no
 // weight selects (inside the hull of the (Σ G_S, Σ G_E) pairs) is not found, and the path may
-// stay unchanged while one exists. With the floor on, ties in Σ G_S go to the larger Σ G_E
-// (weight 1e-9). A ratio of 0 turns the floor off (no G_E is evaluated).
+// stay unchanged while one exists. A ratio of 0 turns the floor off (no G_E is evaluated).
 //
 // Measured (4 seeds; arena at its scene defaults, e_low and e_medium on sim.yaml): without the
 // floor the arena's explored share fell from 91 % to 86 % on average (seed 1: 97 % to 78 %);
 // with it, 94 %; a per-stage floor instead (each view >= its reference) explored less.
+// Evaluating G_E at every view up front (so that it also breaks ties in Σ G_S) gave the same
+// views over the issue-22 protocol (per frame 1.31 against 1.29, geometric mean over six
+// scenes) at 3-4x the planning time (arena: 20.2 / 60.6 ms mean / p95 against 5.3 / 21.1).
 // Positions are those of the path at the stage times: the
 // path's vertices are kept as waypoints, a waypoint is added at every stage boundary, and
 // the yaw at a vertex is interpolated between its stage's two headings. So no new segment
@@ -41,10 +43,11 @@
 // Ties go to the smaller turn, then the smaller bin. When no stage sees a salient voxel, or no
 // schedule satisfies the limits, the path is returned unchanged.
 //
-// Cost: one batched saliency-gain and one exploration-gain call over at most (K - 1)(B + 1)
-// views (K stages; only the bins reachable from the start and from which the goal's yaw can
-// still be reached are evaluated, plus the reference headings), and at most 26 dynamic
-// programmes of O(K B steps); a schedule of more than 20000 views is not made. Deterministic: the
+// Cost: one batched saliency-gain call over at most (K - 1) B views (K stages; only the bins
+// reachable from the start and from which the goal's yaw can still be reached are
+// evaluated); G_E at the K - 1 reference views and at the most salient schedule's K - 1, and
+// at all the views only when that schedule breaks the floor; at most 26 dynamic programmes
+// of O(K B steps); a schedule of more than 20000 views is not made. Deterministic: the
 // gains are, and the dynamic programme is sequential.
 
 #include <span>
