@@ -9,10 +9,11 @@
 #  - Headings: the released planner picks each vertex's yaw among sampled candidates after the
 #    tree is built (5 per vertex, traced back from the exploration viewpoint); vsep's nearest
 #    expression is the best of 5 yaws per new vertex by eq. (11).
+#  - The exploration viewpoint ξ_RH is re-oriented to the best of 8 yaws by exploration gain,
+#    in both planners (planner.exploration.goal_yaw_candidates).
 #  - Not expressible here: the top 25 image rows cut in simulation, the backward heading
-#    assignment with cloned vertices, the e^(-0.1 d) discount of the saliency-driven branch
-#    gain, and the re-orientation of the exploration viewpoint to the best of 8 yaws (in both
-#    planners).
+#    assignment with cloned vertices, and the e^(-0.1 d) discount of the saliency-driven
+#    branch gain.
 # Beyond-the-paper rules of vsep are off, as in paper_literal.yaml.
 # Format: io/include/vsep/io/mission_config.hpp.
 saliency:
@@ -22,6 +23,8 @@ saliency:
   min_conspicuity: 0
   spill_radius_px: 0
 planner:
+  exploration:
+    goal_yaw_candidates: 8
   saliency:
     yaw_candidates: 5
   saliency_driven:
