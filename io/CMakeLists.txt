@@ -31,3 +31,13 @@ target_link_libraries(vsep PRIVATE vsep::io vsep::sim CLI11::CLI11)
 set_target_properties(vsep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 vsep_set_warnings(vsep)
 install(TARGETS vsep RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# OctoMap files in and out (octomap_io.hpp): its own library, so that vsep::io and
+# find_package(vsep) users do not need OctoMap.
+find_package(octomap REQUIRED)
+add_library(vsep_octomap_io STATIC src/octomap_io.cpp)
+add_library(vsep::octomap_io ALIAS vsep_octomap_io)
+set_target_properties(vsep_octomap_io PROPERTIES EXPORT_NAME octomap_io OUTPUT_NAME vsep_octomap_io)
+target_link_libraries(vsep_octomap_io PUBLIC vsep::io octomap octomath)
+vsep_set_warnings(vsep_octomap_io)
+target_link_libraries(vsep PRIVATE vsep::octomap_io)

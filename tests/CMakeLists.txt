@@ -113,6 +113,8 @@ vsep_add_test(test_dda SOURCES test_dda.cpp LABELS unit)
 vsep_add_test(test_depth_integration SOURCES test_depth_integration.cpp LABELS unit)
 vsep_add_test(test_integration_exhaustive SOURCES test_integration_exhaustive.cpp LABELS unit)
 vsep_add_test(test_octomap_oracle SOURCES test_octomap_oracle.cpp LABELS oracle)
+vsep_add_test(test_octomap_io SOURCES test_octomap_io.cpp LABELS unit oracle)
+target_link_libraries(test_octomap_io PRIVATE vsep::octomap_io)
 vsep_add_test(test_map_file SOURCES test_map_file.cpp LABELS unit)
 vsep_add_test(test_map_export SOURCES test_map_export.cpp LABELS unit)
 vsep_add_test(test_scan_dataset SOURCES test_scan_dataset.cpp LABELS unit)
@@ -158,3 +160,17 @@ add_test(NAME cli.map_render_ply
                  --render ${CMAKE_CURRENT_BINARY_DIR}/cli_map.png --ply ${CMAKE_CURRENT_BINARY_DIR}/cli_map.ply)
 set_tests_properties(cli.map_render_ply PROPERTIES LABELS unit
                      PASS_REGULAR_EXPRESSION "occupied-salient +113 +238.*wrote .*cli_map.ply: 2304 occupied voxels.*wrote .*cli_map.png: 160x100")
+# vsep map --bt / --ot, then --from-bt of the .bt: the counts OctoMap's leaves carry are the
+# stored ones (arena_half: 3746 occupied, 7209 free), and a wrong resolution is refused with
+# nothing written. In sh, so that every step's exit code counts (no PASS_REGULAR_EXPRESSION).
+add_test(NAME cli.map_octomap
+         COMMAND sh -c "set -e; m=${PROJECT_SOURCE_DIR}/data/maps/arena_half.vsepmap; d=${CMAKE_CURRENT_BINARY_DIR}; \
+$<TARGET_FILE:vsep> map $m --bt $d/cli_map.bt --ot $d/cli_map.ot > $d/cli_map_bt.txt; \
+grep -q 'wrote .*cli_map.bt: OcTree, 3746 occupied and 7209 free leaves' $d/cli_map_bt.txt; \
+$<TARGET_FILE:vsep> map --from-bt $d/cli_map.bt --bounds 0,0,0,11,6,2 --out $d/cli_map_from_bt.vsepmap > $d/cli_map_from_bt.txt; \
+grep -q 'r = 0.2 m, 10955 cells imported, 0 outside' $d/cli_map_from_bt.txt; \
+grep -Eq 'occupied-normal +1904 +3746' $d/cli_map_from_bt.txt; \
+rm -f $d/cli_bad.vsepmap; \
+if $<TARGET_FILE:vsep> map --from-bt $d/cli_map.bt --bounds 0,0,0,11,6,2 --resolution 0.1 --out $d/cli_bad.vsepmap; then exit 1; fi; \
+test ! -e $d/cli_bad.vsepmap")
+set_tests_properties(cli.map_octomap PROPERTIES LABELS unit)

@@ -1,9 +1,14 @@
 // vsep map MAPFILE [--render OUT.png] [--ply OUT.ply] [--view AZ,EL | --eye X,Y,Z --look-at X,Y,Z]
+//          [--bt OUT.bt] [--ot OUT.ot]
+// vsep map --from-bt IN.bt|IN.ot --bounds MINX,MINY,MINZ,MAXX,MAXY,MAXZ --out MAP.vsepmap
+//          [--resolution R] [--margin M] [the exports above]
 //
 // Prints what a stored map holds (voxel counts per state, inside V^E and stored, blocks,
 // memory) and optionally exports it in the voxel colours of the paper's Fig. 6: a PNG
 // rendered with Embree from an automatic oblique view or a chosen viewpoint, and/or a PLY
-// (coloured cubes, or points with --points).
+// (coloured cubes, or points with --points), and OctoMap files (octomap_io.hpp): an OcTree
+// (.bt) and a ColorOcTree in the Fig. 6 colours (.ot). --from-bt builds a map from an OctoMap
+// file (a .bt or an .ot) in the given V^E and writes it as a .vsepmap.
 
 #include <tbb/info.h>
 #include <tbb/task_arena.h>
@@ -17,6 +22,7 @@
 #include "commands.hpp"
 #include "vsep/io/map_export.hpp"
 #include "vsep/io/map_file.hpp"
+#include "vsep/io/octomap_io.hpp"
 
 namespace vsep::cli {
 namespace {
@@ -32,6 +38,12 @@ struct MapOptions {
   std::string size = "1280x720";
   double fov_v_deg = 50.0;
   int threads = 0;
+  std::string bt, ot;          // OctoMap exports
+  std::string from_bt;         // OctoMap import
+  std::vector<double> bounds;  // with --from-bt: V^E
+  std::string out;             // with --from-bt: the .vsepmap written
+  double resolution = 0.0;     // with --from-bt: expected resolution (0: the tree's)
+  double margin = GridConfig{}.margin_m;
 };
 
 unsigned long long ull(uint64_t v) {
@@ -63,9 +75,41 @@ void print_counts(const std::string& name, const VoxelGrid& grid) {
   std::printf("  explored fraction eps = %.2f %%\n", 100.0 * grid.explored_fraction());
 }
 
+VoxelGrid import_octomap(const MapOptions& opt) {
+  GridConfig gc;
+  gc.resolution_m = opt.resolution > 0.0 ? opt.resolution : io::octomap_resolution(opt.from_bt);
+  gc.bounds = {Vec3d(opt.bounds[0], opt.bounds[1], opt.bounds[2]),
+               Vec3d(opt.bounds[3], opt.bounds[4], opt.bounds[5])};
+  gc.margin_m = opt.margin;
+  validate(gc);
+  io::OctomapImport in = io::read_octomap(opt.from_bt, gc);
+  std::printf(
+      "read %s: r = %g m, %zu cells imported, %zu outside the map's extent (bounds + %g m) "
+      "not imported\n",
+      opt.from_bt.c_str(), in.tree_resolution_m, in.imported, in.outside_extent, gc.margin_m);
+  io::save_map(in.grid, opt.out);
+  std::printf("wrote %s\n", opt.out.c_str());
+  return std::move(in.grid);
+}
+
 int run_map(const MapOptions& opt) {
-  const VoxelGrid grid = io::load_map(opt.map);
-  print_counts(opt.map, grid);
+  if (opt.from_bt.empty() == opt.map.empty())
+    throw std::invalid_argument("give a map file or --from-bt FILE, not both or neither");
+  if (!opt.from_bt.empty() && (opt.bounds.empty() || opt.out.empty()))
+    throw std::invalid_argument("--from-bt needs --bounds and --out");
+  const VoxelGrid grid = opt.from_bt.empty() ? io::load_map(opt.map) : import_octomap(opt);
+  print_counts(opt.from_bt.empty() ? opt.map : opt.out, grid);
+
+  if (!opt.bt.empty()) {
+    const io::OctomapExportStats s = io::write_octomap_bt(grid, opt.bt);
+    std::printf("wrote %s: OcTree, %zu occupied and %zu free leaves at r = %g m\n", opt.bt.c_str(),
+                s.occupied, s.free, grid.resolution());
+  }
+  if (!opt.ot.empty()) {
+    const io::OctomapExportStats s = io::write_octomap_ot(grid, opt.ot);
+    std::printf("wrote %s: ColorOcTree (Fig. 6 colours), %zu occupied and %zu free leaves\n",
+                opt.ot.c_str(), s.occupied, s.free);
+  }
 
   if (!opt.ply.empty()) {
     io::PlyOptions po;
@@ -109,8 +153,33 @@ int run_map(const MapOptions& opt) {
 void add_map(CLI::App& app, Runner& run) {
   auto opt = std::make_shared<MapOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "map", "Print the voxel counts of a map file; render it (PNG) or export it (PLY)");
-  cmd->add_option("map", opt->map, "Map file (.vsepmap)")->required()->check(CLI::ExistingFile);
+      "map",
+      "Print the voxel counts of a map file; render it (PNG) or export it (PLY, OctoMap); "
+      "or build one from an OctoMap file");
+  cmd->add_option("map", opt->map, "Map file (.vsepmap)")->check(CLI::ExistingFile);
+  cmd->add_option("--bt", opt->bt, "Write an OctoMap OcTree (.bt) of every known voxel");
+  cmd->add_option("--ot", opt->ot,
+                  "Write an OctoMap ColorOcTree (.ot) with log-odds and the Fig. 6 colours");
+  auto* from = cmd->add_option("--from-bt", opt->from_bt,
+                               "Build the map from an OctoMap file (.bt or .ot) instead")
+                   ->check(CLI::ExistingFile);
+  auto* bounds = cmd->add_option("--bounds", opt->bounds,
+                                 "With --from-bt: V^E, MINX,MINY,MINZ,MAXX,MAXY,MAXZ in metres")
+                     ->expected(6)
+                     ->delimiter(',');
+  auto* out = cmd->add_option("--out", opt->out, "With --from-bt: the .vsepmap to write");
+  auto* res = cmd->add_option("--resolution", opt->resolution,
+                              "With --from-bt: the resolution the tree must have, in metres "
+                              "(default: the tree's)")
+                  ->check(CLI::PositiveNumber);
+  auto* margin = cmd->add_option("--margin", opt->margin,
+                                 "With --from-bt: the map's margin around V^E, in metres "
+                                 "(default 0.6)")
+                     ->check(CLI::NonNegativeNumber);
+  bounds->needs(from);
+  out->needs(from);
+  res->needs(from);
+  margin->needs(from);
   cmd->add_option("--render", opt->render,
                   "Write a PNG rendered with Embree in the Fig. 6 colours (salient orange, "
                   "inhibited green, normal blue)");

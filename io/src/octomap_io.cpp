@@ -1,0 +1,178 @@
+#include "vsep/io/octomap_io.hpp"
+
+#include <octomap/ColorOcTree.h>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include "vsep/io/atomic_file.hpp"
+#include "vsep/io/map_export.hpp"
+
+namespace vsep::io {
+namespace {
+
+constexpr int32_t kTreeMaxVal = 32768;  // OctoMap's key offset at depth 16 (2^15)
+
+octomap::OcTreeKey octomap_key(const VoxelKey& k) {
+  auto axis = [&](int32_t v) {
+    if (v < -kTreeMaxVal || v >= kTreeMaxVal)
+      throw OctomapError("OctoMap export: voxel key (" + std::to_string(k.x) + ", " +
+                         std::to_string(k.y) + ", " + std::to_string(k.z) +
+                         ") lies beyond OctoMap's 2^16 cells per axis");
+    return static_cast<octomap::key_type>(v + kTreeMaxVal);
+  };
+  return octomap::OcTreeKey(axis(k.x), axis(k.y), axis(k.z));
+}
+
+/// The map's occupancy model on the tree, so that isNodeOccupied() is vsep's occupied test.
+template <class Tree>
+void set_model(Tree& tree, const OccupancyParams& p) {
+  tree.setProbHit(p.prob_hit);
+  tree.setProbMiss(p.prob_miss);
+  tree.setClampingThresMin(p.clamp_min);
+  tree.setClampingThresMax(p.clamp_max);
+  tree.setOccupancyThres(p.occupied_threshold);
+}
+
+/// Every known voxel into the tree at its log-odds; f(node, state) per leaf set.
+template <class Tree, class F>
+OctomapExportStats fill(const VoxelGrid& grid, Tree& tree, F&& on_leaf) {
+  OctomapExportStats stats;
+  grid.for_each_block([&](const BlockKey& b, const VoxelBlock& block) {
+    for (int v = 0; v < kBlockVoxels; ++v) {
+      if (!block.is_known(v)) continue;
+      const VoxelKey k = voxel_of(b, v);
+      auto* node = tree.setNodeValue(octomap_key(k), block.log_odds[static_cast<std::size_t>(v)],
+                                     /*lazy_eval=*/true);
+      const VoxelState s = grid.state(k);
+      (is_occupied(s) ? stats.occupied : stats.free) += 1;
+      on_leaf(node, s);
+    }
+  });
+  tree.updateInnerOccupancy();
+  return stats;
+}
+
+std::string metres(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+std::string first_line(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw OctomapError(path.string() + ": cannot open");
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+/// What kind of OctoMap file `path` is, from its first line (OctoMap's own headers).
+bool is_binary_tree(const std::filesystem::path& path) {
+  const std::string line = first_line(path);
+  if (line.rfind("# Octomap OcTree binary file", 0) == 0) return true;
+  if (line.rfind("# Octomap OcTree file", 0) == 0) return false;
+  throw OctomapError(path.string() + ": not an OctoMap file (expected a .bt or .ot header, got '" +
+                     line.substr(0, 60) + "')");
+}
+
+std::unique_ptr<octomap::AbstractOccupancyOcTree> read_tree(const std::filesystem::path& path) {
+  if (is_binary_tree(path)) {
+    auto tree = std::make_unique<octomap::OcTree>(0.1);
+    std::ifstream in(path, std::ios::binary);
+    if (!tree->readBinary(in) || in.fail())
+      throw OctomapError(path.string() + ": truncated or corrupt .bt file");
+    return tree;
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(in));
+  auto* occ = dynamic_cast<octomap::AbstractOccupancyOcTree*>(t.get());
+  if (occ == nullptr || in.fail())
+    throw OctomapError(path.string() + ": truncated or corrupt .ot file, or not an occupancy tree");
+  t.release();
+  return std::unique_ptr<octomap::AbstractOccupancyOcTree>(occ);
+}
+
+template <class Tree>
+void import_leaves(const Tree& tree, OctomapImport& out) {
+  VoxelGrid& grid = out.grid;
+  const double r = grid.resolution();
+  const float lo_min = grid.log_odds_min(), lo_max = grid.log_odds_max();
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const double size = it.getSize();
+    const octomap::point3d c = it.getCoordinate();
+    const int n = static_cast<int>(std::lround(size / r));  // cells per axis of this leaf
+    const VoxelKey k0 = grid.key_of(Vec3d(
+        c.x() - 0.5 * size + 0.5 * r, c.y() - 0.5 * size + 0.5 * r, c.z() - 0.5 * size + 0.5 * r));
+    const float lo = std::clamp(it->getLogOdds(), lo_min, lo_max);
+    for (int dz = 0; dz < n; ++dz)
+      for (int dy = 0; dy < n; ++dy)
+        for (int dx = 0; dx < n; ++dx) {
+          const VoxelKey k{k0.x + dx, k0.y + dy, k0.z + dz};
+          if (!grid.in_extent(k)) {
+            ++out.outside_extent;
+            continue;
+          }
+          grid.set_log_odds(grid.get_or_allocate(block_of(k)), local_index(k), lo);
+          ++out.imported;
+        }
+  }
+}
+
+}  // namespace
+
+OctomapExportStats write_octomap_bt(const VoxelGrid& grid, const std::filesystem::path& path) {
+  octomap::OcTree tree(grid.resolution());
+  set_model(tree, grid.config().occupancy);
+  const OctomapExportStats stats = fill(grid, tree, [](auto*, VoxelState) {});
+  std::ostringstream os(std::ios::binary);
+  if (!tree.writeBinary(os))
+    throw OctomapError(path.string() + ": OctoMap could not encode the tree");
+  write_file_atomic(path, os.str());
+  return stats;
+}
+
+OctomapExportStats write_octomap_ot(const VoxelGrid& grid, const std::filesystem::path& path) {
+  octomap::ColorOcTree tree(grid.resolution());
+  set_model(tree, grid.config().occupancy);
+  const OctomapExportStats stats = fill(grid, tree, [](octomap::ColorOcTreeNode* n, VoxelState s) {
+    const std::optional<Rgb8> c = voxel_colour(s);  // Fig. 6; free leaves white
+    const Rgb8 rgb = c ? *c : Rgb8{255, 255, 255};
+    n->setColor(rgb.r, rgb.g, rgb.b);
+  });
+  std::ostringstream os(std::ios::binary);
+  if (!tree.write(os)) throw OctomapError(path.string() + ": OctoMap could not encode the tree");
+  write_file_atomic(path, os.str());
+  return stats;
+}
+
+double octomap_resolution(const std::filesystem::path& path) {
+  return read_tree(path)->getResolution();
+}
+
+OctomapImport read_octomap(const std::filesystem::path& path, const GridConfig& config) {
+  const std::unique_ptr<octomap::AbstractOccupancyOcTree> tree = read_tree(path);
+  const double res = tree->getResolution();
+  if (!(std::abs(res - config.resolution_m) <= 1e-9 * config.resolution_m))
+    throw OctomapError(path.string() + ": the tree's resolution is " + metres(res) +
+                       " m, the map's " + metres(config.resolution_m) +
+                       " m (vsep does not resample; set the map's resolution to the tree's)");
+  OctomapImport out{VoxelGrid(config), 0, 0, res};
+  if (const auto* t = dynamic_cast<const octomap::OcTree*>(tree.get()))
+    import_leaves(*t, out);
+  else if (const auto* c = dynamic_cast<const octomap::ColorOcTree*>(tree.get()))
+    import_leaves(*c, out);
+  else
+    throw OctomapError(path.string() + ": tree type '" + tree->getTreeType() +
+                       "' is not an OcTree or a ColorOcTree");
+  return out;
+}
+
+}  // namespace vsep::io
