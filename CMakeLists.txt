@@ -16,6 +16,9 @@ option(VSEP_BUILD_TESTS "Build the test suite" ON)
 option(VSEP_BUILD_BENCH "Build the Google Benchmark suite (build/bench/vsep_bench)" ON)
 option(VSEP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VSEP_TSAN "Build with ThreadSanitizer (exclusive with VSEP_SANITIZE)" OFF)
+option(VSEP_BUILD_PYTHON "Build the Python module (build/python/vsep*.so; pybind11)" ON)
+# The static libraries are linked into the Python module, a shared object.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
@@ -62,6 +65,9 @@ add_subdirectory(kernels)
 add_subdirectory(engine)
 add_subdirectory(engine/sim)
 add_subdirectory(io)
+if(VSEP_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(VSEP_BUILD_TESTS OR VSEP_BUILD_BENCH)
   # OctoMap is only the tests' and benchmarks' reference and baseline (tests/support).

@@ -21,13 +21,20 @@ install(TARGETS vsep_io EXPORT vsepTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_L
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # The command-line tool: build/vsep
+# What `vsep run` and the Python module's run_mission() share: flying one mission and writing
+# its outputs (app/run_support.hpp). Not installed.
+add_library(vsep_run_support STATIC app/run_support.cpp app/images.cpp)
+target_include_directories(vsep_run_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
+target_link_libraries(vsep_run_support PUBLIC vsep::io vsep::sim vsep::opencv_imgproc)
+vsep_set_warnings(vsep_run_support)
+
 add_executable(vsep app/main.cpp)
 target_sources(vsep PRIVATE app/cmd_render.cpp app/cmd_scene.cpp)
 target_sources(vsep PRIVATE app/cmd_saliency.cpp)
-target_sources(vsep PRIVATE app/cmd_run.cpp app/run_support.cpp app/cmd_compare.cpp app/plots.cpp)
+target_sources(vsep PRIVATE app/cmd_run.cpp app/cmd_compare.cpp app/plots.cpp)
 target_sources(vsep PRIVATE app/cmd_integrate.cpp)
-target_sources(vsep PRIVATE app/cmd_map.cpp app/cmd_labels.cpp app/images.cpp)
-target_link_libraries(vsep PRIVATE vsep::io vsep::sim CLI11::CLI11)
+target_sources(vsep PRIVATE app/cmd_map.cpp app/cmd_labels.cpp)
+target_link_libraries(vsep PRIVATE vsep_run_support vsep::io vsep::sim CLI11::CLI11)
 set_target_properties(vsep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 vsep_set_warnings(vsep)
 install(TARGETS vsep RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -17,6 +17,7 @@ packages=(
   libtinyobjloader-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 
 missing=()

@@ -2,8 +2,9 @@
 # The whole test suite, as CI runs it (.ci/run calls this and nothing else):
 #   1. install the Debian packages (scripts/install-deps.sh)
 #   2. Release build with -Werror, then every ctest test (labels: unit, oracle, regression,
-#      slow; see tests/CMakeLists.txt)
-#   3. AddressSanitizer + UndefinedBehaviorSanitizer build, unit tests under it (except the
+#      slow, python (pytest on the Python module); see tests/CMakeLists.txt)
+#   3. AddressSanitizer + UndefinedBehaviorSanitizer build (without the Python module, which
+#      a non-instrumented interpreter cannot load), unit tests under it (except the
 #      wall-clock contract tests, label timing)
 #   4. ThreadSanitizer build, tests labelled "tsan" under it
 # Usage: scripts/test.sh [--skip-install] [--fast]   (--fast: step 2 only, without "slow")
@@ -42,7 +43,7 @@ step "known failures (reported, not counted; see tests/CMakeLists.txt)"
 ctest --test-dir build --output-on-failure -L known_failure || true
 
 step "AddressSanitizer + UBSan build"
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_SANITIZE=ON -DVSEP_BUILD_BENCH=OFF
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_SANITIZE=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF
 cmake --build build-asan -j"$jobs"
 step "unit tests under ASan + UBSan"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
@@ -50,7 +51,7 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 
 if ctest --test-dir build -N -L tsan 2>/dev/null | grep -q "Total Tests: [1-9]"; then
   step "ThreadSanitizer build"
-  cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_TSAN=ON -DVSEP_BUILD_BENCH=OFF
+  cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_TSAN=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF
   cmake --build build-tsan -j"$jobs" --target tsan_tests
   step "tests labelled tsan under ThreadSanitizer"
   TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --test-dir build-tsan --output-on-failure -L tsan

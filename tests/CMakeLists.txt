@@ -174,3 +174,12 @@ rm -f $d/cli_bad.vsepmap; \
 if $<TARGET_FILE:vsep> map --from-bt $d/cli_map.bt --bounds 0,0,0,11,6,2 --resolution 0.1 --out $d/cli_bad.vsepmap; then exit 1; fi; \
 test ! -e $d/cli_bad.vsepmap")
 set_tests_properties(cli.map_octomap PROPERTIES LABELS unit)
+
+# The Python module against the command (tests/python): pytest, with the module from the build
+# tree. A collection of zero tests exits 5 and fails.
+if(VSEP_BUILD_PYTHON)
+  add_test(NAME python.pytest
+           COMMAND ${VSEP_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(python.pytest PROPERTIES LABELS python
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;VSEP_BIN=$<TARGET_FILE:vsep>")
+endif()
