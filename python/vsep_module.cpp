@@ -11,17 +11,19 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
+#include <initializer_list>
 #include <memory>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include "run_support.hpp"
+#include "vsep/engine.hpp"
 #include "vsep/io/map_file.hpp"
 #include "vsep/io/mission_config.hpp"
 #include "vsep/io/scene_file.hpp"
@@ -151,7 +153,8 @@ void flatten(const py::handle& node, const std::string& prefix, std::vector<std:
 MissionConfig mission_config(const py::object& config) {
   std::vector<std::string> files, sets;
   if (config.is_none()) {
-  } else if (py::isinstance<py::str>(config) || py::isinstance(config, py::module_::import("pathlib").attr("Path"))) {
+  } else if (py::isinstance<py::str>(config) ||
+             py::isinstance(config, py::module_::import("pathlib").attr("Path"))) {
     files.push_back(py::str(config));
   } else if (py::isinstance<py::list>(config)) {
     for (const auto& f : config)
@@ -179,10 +182,10 @@ py::object run_mission(const std::string& scene, const std::string& planner, uin
   }
   // Without `out`, the outputs go to a temporary directory that is removed afterwards.
   const bool keep = !out.is_none();
-  const fs::path dir = keep ? fs::path(std::string(py::str(out)))
-                            : fs::temp_directory_path() /
-                                  ("vsep_py_" + std::to_string(::getpid()) + "_" +
-                                   std::to_string(seed) + "_" + planner);
+  const fs::path dir =
+      keep ? fs::path(std::string(py::str(out)))
+           : fs::temp_directory_path() / ("vsep_py_" + std::to_string(::getpid()) + "_" +
+                                          std::to_string(seed) + "_" + planner);
   std::string json;
   {
     py::gil_scoped_release release;
@@ -207,6 +210,118 @@ py::object run_mission(const std::string& scene, const std::string& planner, uin
   }
   return py::module_::import("json").attr("loads")(json);
 }
+
+/// A float64 array of the given shape (a copy of any numeric array), or a ValueError naming
+/// `what`.
+py::array_t<double> doubles(const py::handle& a, std::initializer_list<py::ssize_t> shape,
+                            const char* what) {
+  auto x = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  bool ok = x && x.ndim() == static_cast<py::ssize_t>(shape.size());
+  std::size_t i = 0;
+  for (const py::ssize_t n : shape)
+    ok = ok && x.shape(static_cast<py::ssize_t>(i++)) == n;
+  if (!ok) {
+    std::string dims;
+    for (const py::ssize_t n : shape)
+      dims += (dims.empty() ? "" : " x ") + std::to_string(n);
+    throw py::value_error(std::string(what) + ": expected a " + dims + " array of numbers");
+  }
+  return x;
+}
+
+/// The Engine (vsep/engine.hpp) for a caller with its own frames and, optionally, its own
+/// attention model.
+class PyEngine {
+ public:
+  PyEngine(const py::object& config, const py::handle& bounds) {
+    const auto b = doubles(bounds, {2, 3}, "bounds ((minx, miny, minz), (maxx, maxy, maxz))");
+    EngineConfig c = mission_config(config).engine;
+    c.map.bounds = {Vec3d(b.at(0, 0), b.at(0, 1), b.at(0, 2)),
+                    Vec3d(b.at(1, 0), b.at(1, 1), b.at(1, 2))};
+    engine_ = std::make_unique<Engine>(c);  // std::invalid_argument names a bad field
+  }
+
+  py::dict integrate(const py::array& rgb, const py::array& depth, const py::handle& K,
+                     const py::handle& T_W_C, double stamp, const py::object& saliency) {
+    CameraFrame f;
+    f.bgr = bgr_of(rgb);
+    const auto d = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(depth);
+    if (!d || d.ndim() != 2 || d.shape(0) != f.bgr.rows || d.shape(1) != f.bgr.cols)
+      throw py::value_error("depth: expected an H x W array of metres, the colour image's size");
+    f.depth_m = cv::Mat(f.bgr.rows, f.bgr.cols, CV_32FC1);
+    std::copy(d.data(), d.data() + d.size(), f.depth_m.ptr<float>());
+    const auto k = doubles(K, {3, 3}, "K");
+    f.K = {k.at(0, 0), k.at(1, 1), k.at(0, 2), k.at(1, 2), f.bgr.cols, f.bgr.rows};
+    const auto t = doubles(T_W_C, {4, 4}, "T_W_C");
+    Eigen::Matrix4d T;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c)
+        T(r, c) = t.at(r, c);
+    f.T_W_C = Pose(T);
+    f.stamp_s = stamp;
+    if (!saliency.is_none()) {
+      const auto s =
+          py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(saliency);
+      if (!s || s.ndim() != 2 || s.shape(0) != f.bgr.rows || s.shape(1) != f.bgr.cols)
+        throw py::value_error("saliency: expected an H x W uint8 array, the colour image's size");
+      f.saliency = cv::Mat(f.bgr.rows, f.bgr.cols, CV_8UC1);
+      std::copy(s.data(), s.data() + s.size(), f.saliency.ptr<uint8_t>());
+    }
+    FrameResult r;
+    {
+      py::gil_scoped_release release;
+      r = engine_->integrate(f);
+    }
+    py::dict out;
+    out["status"] = to_string(r.status);
+    out["ok"] = r.ok();
+    out["message"] = r.message;
+    out["explored_fraction"] = r.explored_fraction;
+    out["salient_voxels"] = r.salient_voxels;
+    return out;
+  }
+
+  py::dict plan(const py::handle& state, double stamp, const py::object& deadline_ms) {
+    const auto x = doubles(state, {4}, "state (x, y, z, yaw)");
+    PlanRequest req{{Vec3d(x.at(0), x.at(1), x.at(2)), x.at(3)}, stamp};
+    Deadline deadline = no_deadline();
+    if (!deadline_ms.is_none()) {
+      const double ms = deadline_ms.cast<double>();
+      if (!(ms > 0.0)) throw py::value_error("deadline_ms: must be > 0");
+      deadline = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                                          std::chrono::duration<double, std::milli>(ms));
+    }
+    PlanResult r;
+    {
+      py::gil_scoped_release release;
+      r = engine_->plan(req, deadline);
+    }
+    py::array_t<double> path({static_cast<py::ssize_t>(r.path.size()), py::ssize_t{4}});
+    for (std::size_t i = 0; i < r.path.size(); ++i) {
+      const State4& w = r.path[i];
+      const auto j = static_cast<py::ssize_t>(i);
+      path.mutable_at(j, 0) = w.position.x();
+      path.mutable_at(j, 1) = w.position.y();
+      path.mutable_at(j, 2) = w.position.z();
+      path.mutable_at(j, 3) = w.yaw_rad;
+    }
+    py::dict out;
+    out["status"] = to_string(r.status);
+    out["phase"] = to_string(r.phase);
+    out["message"] = r.message;
+    out["path"] = path;
+    out["exploration_gain"] = r.exploration_gain;
+    out["saliency_gain"] = r.saliency_gain;
+    out["straight_saliency_gain"] = r.straight_saliency_gain;
+    out["gaze_gain"] = r.gaze_gain;
+    return out;
+  }
+
+  Map map() const { return Map{std::make_shared<VoxelGrid>(*engine_->map_snapshot())}; }
+
+ private:
+  std::unique_ptr<Engine> engine_;
+};
 
 }  // namespace
 }  // namespace vsep::python
@@ -247,6 +362,22 @@ PYBIND11_MODULE(vsep, m) {
             io::save_map(*x.grid, p);
           },
           py::arg("path"), "Writes the map as a .vsepmap (atomically)");
+
+  py::class_<PyEngine>(m, "Engine",
+                       "The engine: integrate camera frames, plan (vsep/engine.hpp). config: "
+                       "None, a YAML path, a list of paths, or a dict in a config file's keys; "
+                       "bounds: V^E, ((minx, miny, minz), (maxx, maxy, maxz)) in metres")
+      .def(py::init<const py::object&, const py::handle&>(), py::arg("config"), py::arg("bounds"))
+      .def("integrate", &PyEngine::integrate, py::arg("rgb"), py::arg("depth"), py::arg("K"),
+           py::arg("T_W_C"), py::arg("stamp"), py::arg("saliency") = py::none(),
+           "One frame: rgb H x W x 3 uint8, depth H x W metres (z along the optical axis, 0 "
+           "none), K 3 x 3, T_W_C 4 x 4 (optical frame in the world), stamp s; saliency an "
+           "optional H x W uint8 S_l of one's own attention model. Returns a dict with status")
+      .def("plan", &PyEngine::plan, py::arg("state"), py::arg("stamp"),
+           py::arg("deadline_ms") = py::none(),
+           "One planning iteration from state (x, y, z, yaw); returns status, phase, path "
+           "(N x 4) and the gains")
+      .def("map", &PyEngine::map, "A copy of the map as of the last frame");
 
   m.def("load_map", &load_map, py::arg("path"), "Reads a .vsepmap");
   m.def("saliency", &saliency, py::arg("image"), py::arg("scale") = 0.25,

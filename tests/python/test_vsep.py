@@ -119,3 +119,65 @@ def test_run_mission_is_vsep_run(tmp_path):
     off = vsep.run_mission(str(scene), seed=2, config={"planner": {"gaze": {"enabled": False}}},
                            duration=20)
     assert off["camera_frames"] > 0
+
+
+def wall_frames():
+    """A camera at (1, 2, 1.2) m looking along +x at a wall 3 m away (x = 4 m): depth 3 m
+    everywhere; the optical frame's z is world +x, its x world -y, its y world -z."""
+    h, w = 180, 320
+    K = np.array([[160.0, 0, 159.5], [0, 160.0, 89.5], [0, 0, 1]])
+    T = np.eye(4)
+    T[:3, :3] = [[0, 0, 1], [-1, 0, 0], [0, -1, 0]]
+    T[:3, 3] = (1.0, 2.0, 1.2)
+    rgb = np.full((h, w, 3), 120, np.uint8)
+    depth = np.full((h, w), 3.0, np.float32)
+    patch = np.zeros((h, w), np.uint8)
+    patch[60:100, 100:140] = 255  # one's own attention model: this patch is salient
+    return rgb, depth, K, T, patch
+
+
+@pytest.mark.parametrize("own_saliency", [False, True])
+def test_the_engine_maps_the_wall_and_plans(own_saliency):
+    rgb, depth, K, T, patch = wall_frames()
+    eng = vsep.Engine(None, bounds=((0, 0, 0), (6, 4, 2.5)))
+    for i in range(3):
+        r = eng.integrate(rgb, depth, K, T, 0.25 * i,
+                          saliency=patch if own_saliency else np.zeros_like(patch))
+        assert r["ok"], r
+    m = eng.map()
+    xyz, states = m.occupied(), m.states()
+    assert len(xyz) > 100
+    # The wall's surface voxels: the cell that holds x = 4 m (centre 4.1 m at r = 0.2).
+    np.testing.assert_allclose(xyz[:, 0], 4.1, atol=1e-9)
+    salient = xyz[states == vsep.STATE_OCCUPIED_SALIENT]
+    if own_saliency:
+        # The patch's pixels (columns 100-139, rows 60-99) seen at 3 m: y in 2.45-3.2 m,
+        # z in 1.2-1.95 m (x_c = (u - cx) / fx * z, world y = 2 - x_c, z = 1.2 - y_c).
+        assert len(salient) >= 9
+        assert salient[:, 1].min() >= 2.45 - 0.2 and salient[:, 1].max() <= 3.2 + 0.2
+        assert salient[:, 2].min() >= 1.2 - 0.2 and salient[:, 2].max() <= 1.95 + 0.2
+    else:
+        assert len(salient) == 0
+    p = eng.plan((1.0, 2.0, 1.2, 0.0), 1.0, deadline_ms=200)
+    assert p["status"] == "path found" and p["phase"] == "exploration"
+    assert p["path"].shape[1] == 4 and len(p["path"]) >= 2
+    np.testing.assert_allclose(p["path"][0], (1.0, 2.0, 1.2, 0.0))
+    # Every waypoint in the known free space in front of the wall.
+    assert (p["path"][:, 0] < 4.0).all()
+
+
+def test_the_engine_rejects_bad_arrays_and_configs():
+    rgb, depth, K, T, patch = wall_frames()
+    eng = vsep.Engine(None, bounds=((0, 0, 0), (6, 4, 2.5)))
+    with pytest.raises(ValueError, match="depth"):
+        eng.integrate(rgb, depth[:10], K, T, 0.0)
+    with pytest.raises(ValueError, match="T_W_C"):
+        eng.integrate(rgb, depth, K, T[:3], 0.0)
+    with pytest.raises(ValueError, match="saliency"):
+        eng.integrate(rgb, depth, K, T, 0.0, saliency=patch[:, :5])
+    with pytest.raises(ValueError, match="state"):
+        eng.plan((1.0, 2.0), 0.0)
+    with pytest.raises(Exception, match="bounds"):
+        vsep.Engine(None, bounds=((0, 0, 0), (0, 0, 0)))
+    with pytest.raises(Exception, match="unknown key"):
+        vsep.Engine({"map": {"voxel": 1}}, bounds=((0, 0, 0), (6, 4, 2.5)))
