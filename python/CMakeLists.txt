@@ -21,4 +21,5 @@ execute_process(
   COMMAND ${Python_EXECUTABLE} -c
           "import sysconfig; p = sysconfig.get_path('platlib', vars={'platbase': '', 'base': ''}).lstrip('/'); print(p[6:] if p.startswith('local/') else p)"
   OUTPUT_VARIABLE VSEP_PYTHON_SITE OUTPUT_STRIP_TRAILING_WHITESPACE)
+set(VSEP_PYTHON_SITE ${VSEP_PYTHON_SITE} CACHE INTERNAL "the module's directory under the prefix")
 install(TARGETS vsep_python LIBRARY DESTINATION ${VSEP_PYTHON_SITE})

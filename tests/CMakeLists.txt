@@ -124,7 +124,9 @@ vsep_add_test(test_scan_dataset SOURCES test_scan_dataset.cpp LABELS unit)
 add_test(NAME package.find_package_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DGENERATOR=${CMAKE_GENERATOR}
-                 -DBUILD_TYPE=$<IF:$<CONFIG:>,Release,$<CONFIG>> -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+                 -DBUILD_TYPE=$<IF:$<CONFIG:>,Release,$<CONFIG>>
+                 -DPYTHON=${VSEP_PYTHON_EXECUTABLE} -DPYTHON_SITE=${VSEP_PYTHON_SITE}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(package.find_package_consumer PROPERTIES LABELS package TIMEOUT 600)
 
 # A short mission end to end through the vsep command (issue 8): two ctest fixtures fly it

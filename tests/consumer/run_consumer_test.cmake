@@ -38,6 +38,12 @@ endforeach()
 if(NOT EXISTS "${prefix}/include/vsep/engine.hpp" OR NOT EXISTS "${prefix}/include/vsep/sim/world.hpp")
   message(FATAL_ERROR "consumer test: the installed headers are not where expected")
 endif()
+# The Python module, when built: importable from the prefix's site directory.
+if(PYTHON AND PYTHON_SITE)
+  run("import the installed Python module" ${CMAKE_COMMAND} -E env "PYTHONPATH=${prefix}/${PYTHON_SITE}"
+      ${PYTHON} -c "import vsep, sys; assert vsep.__file__.startswith(sys.argv[1]), vsep.__file__; print(vsep.load_map(sys.argv[2]).counts())"
+      "${prefix}" "${SOURCE_DIR}/data/maps/box_room_half.vsepmap")
+endif()
 message(STATUS "consumer test: no simulator header among the flight libraries' headers ok")
 run("configure" ${CMAKE_COMMAND} -S "${SOURCE_DIR}/tests/consumer" -B "${consumer_build}" -G "${GENERATOR}"
     -DCMAKE_BUILD_TYPE=${BUILD_TYPE} "-DCMAKE_PREFIX_PATH=${prefix}")

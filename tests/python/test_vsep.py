@@ -181,3 +181,27 @@ def test_the_engine_rejects_bad_arrays_and_configs():
         vsep.Engine(None, bounds=((0, 0, 0), (0, 0, 0)))
     with pytest.raises(Exception, match="unknown key"):
         vsep.Engine({"map": {"voxel": 1}}, bounds=((0, 0, 0), (6, 4, 2.5)))
+
+
+def test_the_gil_is_released_while_a_mission_flies():
+    """Python threads keep running while C++ flies a mission (not serialised behind it)."""
+    import threading
+    import time
+    done = threading.Event()
+    ticks = []
+
+    def fly():
+        vsep.run_mission(str(DATA / "scenes" / "e_x.yaml"), seed=1, duration=30)
+        done.set()
+
+    t = threading.Thread(target=fly)
+    start = time.monotonic()
+    t.start()
+    while not done.is_set():
+        ticks.append(time.monotonic())
+        time.sleep(0.01)
+    t.join()
+    elapsed = time.monotonic() - start
+    assert elapsed > 0.5  # the mission took long enough for the check to mean something
+    # Holding the GIL for the mission would leave one or two ticks; released, ~100 per second.
+    assert len(ticks) > 20 * elapsed, (len(ticks), elapsed)
