@@ -17,6 +17,10 @@ option(VSEP_BUILD_BENCH "Build the Google Benchmark suite (build/bench/vsep_benc
 option(VSEP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VSEP_TSAN "Build with ThreadSanitizer (exclusive with VSEP_SANITIZE)" OFF)
 option(VSEP_BUILD_PYTHON "Build the Python module (build/python/vsep*.so; pybind11)" ON)
+if(VSEP_SANITIZE OR VSEP_TSAN)
+  # An instrumented module does not load into an uninstrumented interpreter.
+  set(VSEP_BUILD_PYTHON OFF CACHE BOOL "" FORCE)
+endif()
 # The static libraries are linked into the Python module, a shared object.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
@@ -70,7 +74,8 @@ if(VSEP_BUILD_PYTHON)
 endif()
 
 if(VSEP_BUILD_TESTS OR VSEP_BUILD_BENCH)
-  # OctoMap is only the tests' and benchmarks' reference and baseline (tests/support).
+  # OctoMap is the tests' and benchmarks' reference and baseline (tests/support); the CLI's
+  # OctoMap files (io/, vsep_octomap_io) find it there too.
   find_package(octomap REQUIRED)
   add_subdirectory(tests/support)
 endif()

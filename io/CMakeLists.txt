@@ -18,7 +18,8 @@ target_link_libraries(vsep_io
 vsep_set_warnings(vsep_io)
 
 install(TARGETS vsep_io EXPORT vsepTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# octomap_io.hpp belongs to vsep_octomap_io, which is not installed (the CLI's and the tests').
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN "octomap_io.hpp" EXCLUDE)
 
 # The command-line tool: build/vsep
 # What `vsep run` and the Python module's run_mission() share: flying one mission and writing

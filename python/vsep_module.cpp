@@ -13,6 +13,7 @@
 #include <pybind11/stl/filesystem.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <initializer_list>
@@ -182,10 +183,11 @@ py::object run_mission(const std::string& scene, const std::string& planner, uin
   }
   // Without `out`, the outputs go to a temporary directory that is removed afterwards.
   const bool keep = !out.is_none();
+  static std::atomic<uint64_t> missions{0};  // unique per call, also across Python threads
   const fs::path dir =
       keep ? fs::path(std::string(py::str(out)))
            : fs::temp_directory_path() / ("vsep_py_" + std::to_string(::getpid()) + "_" +
-                                          std::to_string(seed) + "_" + planner);
+                                          std::to_string(missions.fetch_add(1)));
   std::string json;
   {
     py::gil_scoped_release release;
@@ -203,7 +205,8 @@ py::object run_mission(const std::string& scene, const std::string& planner, uin
       const cli::RunOutcome r = cli::run_and_write(run, observable);
       json = r.json.dump();
     } catch (...) {
-      if (!keep) fs::remove_all(dir);
+      std::error_code ignored;  // the mission's error is the one to report
+      if (!keep) fs::remove_all(dir, ignored);
       throw;
     }
     if (!keep) fs::remove_all(dir);

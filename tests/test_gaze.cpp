@@ -34,6 +34,7 @@ class FunctionGains final : public GainSource {
   void exploration_gains(std::span<const State4> views, std::span<double> out) const override {
     for (std::size_t i = 0; i < views.size(); ++i)
       out[i] = e_ ? e_(views[i]) : 0.0;
+    exploration_calls += views.size();
   }
   void saliency_gains(std::span<const State4> views, std::span<double> out) const override {
     for (std::size_t i = 0; i < views.size(); ++i)
@@ -41,7 +42,8 @@ class FunctionGains final : public GainSource {
     calls += views.size();
   }
   [[nodiscard]] bool any_salient() const override { return true; }
-  mutable std::size_t calls = 0;
+  mutable std::size_t calls = 0;              // saliency gains evaluated
+  mutable std::size_t exploration_calls = 0;  // exploration gains evaluated
 
  private:
   std::function<double(const State4&)> f_;
@@ -124,6 +126,7 @@ TEST(Gaze, NoSalientViewLeavesThePathUnchanged) {
   const FunctionGains none([](const State4&) { return 0.0; });
   const GazeResult r = plan_gaze(path, m, on(), none);
   EXPECT_FALSE(r.changed);
+  EXPECT_EQ(none.exploration_calls, 0u);  // nothing salient: the floor costs nothing
   ASSERT_EQ(r.path.size(), path.size());
   EXPECT_EQ(r.path[1].yaw_rad, path[1].yaw_rad);
   GazeConfig off;
@@ -253,7 +256,9 @@ TEST(Gaze, KeepsThePathsExplorationAndIsParetoOptimalOverItsBins) {
       c.min_exploration_ratio = ratio;
       const GazeResult r = plan_gaze(path, m, c, gains);
       const double reference = reference_exploration(path, m, 1.0, gains);
-      EXPECT_NEAR(r.reference_exploration_gain, reference, 1e-9) << trial;
+      if (r.changed) {
+        EXPECT_NEAR(r.reference_exploration_gain, reference, 1e-9) << trial;
+      }
       const auto all = all_schedules(path, m, 1.0, 2, 16, gains);
       if (!r.changed) {
         // Unchanged only when no weight t selects a schedule that sees a salient voxel and
@@ -301,9 +306,10 @@ TEST(Gaze, ARatioOfZeroIsTheMostSalientSchedule) {
   GazeConfig c = on();
   c.min_exploration_ratio = 0.0;
   const GazeResult r = plan_gaze(path, m, c, gains);
+  EXPECT_EQ(gains.exploration_calls, 0u);  // no G_E evaluated with the floor off
   ASSERT_TRUE(r.changed);
   EXPECT_NEAR(r.gain, exhaustive_best(path, m, 1.0, 2, 16, gains), 1e-12);
-  EXPECT_EQ(r.exploration_gain, 0.0);  // not evaluated with the floor off
+  EXPECT_EQ(r.exploration_gain, 0.0);
   GazeConfig bad = on();
   bad.min_exploration_ratio = 1.5;
   EXPECT_THROW(validate(bad), std::invalid_argument);

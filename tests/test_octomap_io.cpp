@@ -181,6 +181,35 @@ TEST(OctomapIo, CellsOutsideTheExtentAreCountedNotImported) {
   EXPECT_GT(r.outside_extent, 0u);
 }
 
+TEST(OctomapIo, PrunedLeavesExpandAndAreClippedToTheExtent) {
+  // The arena's free space prunes into coarse leaves; reading them back expands them, and a
+  // small extent that cuts through them imports exactly its own known cells.
+  const VoxelGrid g = io::load_map(test::data_path("maps/arena_half.vsepmap"));
+  const auto dir = test::temp_dir("octomap_pruned");
+  (void)io::write_octomap_bt(g, dir / "m.bt");
+  auto bt = read_bt(dir / "m.bt");
+  std::size_t leaves = 0, coarse = 0;
+  for (auto it = bt->begin_leafs(); it != bt->end_leafs(); ++it, ++leaves)
+    coarse += it.getDepth() < 16;
+  const auto want = known(g);
+  ASSERT_GT(coarse, 10u);  // the import below meets pruned leaves
+  EXPECT_LT(leaves, want.size());
+  GridConfig cut = g.config();
+  cut.bounds = {Vec3d(1.1, 0.7, 0.3), Vec3d(3.3, 2.9, 1.7)};  // off the 8-cell boundaries
+  cut.margin_m = 0.0;
+  const io::OctomapImport r = io::read_octomap(dir / "m.bt", cut);
+  std::size_t inside = 0;
+  for (const auto& [k, v] : want) {
+    const VoxelKey key{std::get<0>(k), std::get<1>(k), std::get<2>(k)};
+    if (!r.grid.in_extent(key)) continue;
+    ++inside;
+    EXPECT_EQ(is_occupied(r.grid.state(key)), is_occupied(v.second));
+  }
+  EXPECT_GT(inside, 100u);
+  EXPECT_EQ(r.imported, inside);
+  EXPECT_EQ(r.imported + r.outside_extent, want.size());
+}
+
 TEST(OctomapIo, BadFilesAndAnotherResolutionFailNamingTheFile) {
   const VoxelGrid g = signed_grid();
   const auto dir = test::temp_dir("octomap_bad");

@@ -112,11 +112,28 @@ void import_leaves(const Tree& tree, OctomapImport& out) {
     const VoxelKey k0 = grid.key_of(Vec3d(
         c.x() - 0.5 * size + 0.5 * r, c.y() - 0.5 * size + 0.5 * r, c.z() - 0.5 * size + 0.5 * r));
     const float lo = std::clamp(it->getLogOdds(), lo_min, lo_max);
-    for (int dz = 0; dz < n; ++dz)
-      for (int dy = 0; dy < n; ++dy)
-        for (int dx = 0; dx < n; ++dx) {
-          const VoxelKey k{k0.x + dx, k0.y + dy, k0.z + dz};
-          if (!grid.in_extent(k)) {
+    // The leaf's cells clipped to the extent; the rest are counted, not visited (a coarse
+    // pruned leaf may hold up to 2^48 cells).
+    const VoxelKey lo_k = grid.extent_min_key(), hi_k = grid.extent_max_key();
+    const int64_t x0 = std::max<int64_t>(k0.x, lo_k.x),
+                  x1 = std::min<int64_t>(k0.x + n - 1, hi_k.x);
+    const int64_t y0 = std::max<int64_t>(k0.y, lo_k.y),
+                  y1 = std::min<int64_t>(k0.y + n - 1, hi_k.y);
+    const int64_t z0 = std::max<int64_t>(k0.z, lo_k.z),
+                  z1 = std::min<int64_t>(k0.z + n - 1, hi_k.z);
+    const auto span = [](int64_t a, int64_t b) {
+      return b >= a ? static_cast<uint64_t>(b - a + 1) : 0u;
+    };
+    const uint64_t inside = span(x0, x1) * span(y0, y1) * span(z0, z1);
+    const uint64_t all =
+        static_cast<uint64_t>(n) * static_cast<uint64_t>(n) * static_cast<uint64_t>(n);
+    out.outside_extent += all - inside;
+    for (int64_t z = z0; z <= z1; ++z)
+      for (int64_t y = y0; y <= y1; ++y)
+        for (int64_t x = x0; x <= x1; ++x) {
+          const VoxelKey k{static_cast<int32_t>(x), static_cast<int32_t>(y),
+                           static_cast<int32_t>(z)};
+          if (!grid.in_extent(k)) {  // the extent is a box of keys: never, kept as a guard
             ++out.outside_extent;
             continue;
           }

@@ -116,9 +116,14 @@ def test_run_mission_is_vsep_run(tmp_path):
     assert (tmp_path / "py" / "trajectory.csv").read_bytes() == \
         (tmp_path / "cli" / "trajectory.csv").read_bytes()
     # A dict config in the keys of a file, and no outputs kept without `out`.
+    import tempfile
+    mine = f"vsep_py_{os.getpid()}_"
+    before = {p.name for p in Path(tempfile.gettempdir()).iterdir() if p.name.startswith(mine)}
     off = vsep.run_mission(str(scene), seed=2, config={"planner": {"gaze": {"enabled": False}}},
                            duration=20)
     assert off["camera_frames"] > 0
+    after = {p.name for p in Path(tempfile.gettempdir()).iterdir() if p.name.startswith(mine)}
+    assert after == before
 
 
 def wall_frames():

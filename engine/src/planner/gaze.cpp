@@ -118,17 +118,6 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
       gain_e[which[i]] = e[i];
     out.views += static_cast<int>(which.size());
   };
-  if (keep_exploration) {
-    std::vector<std::size_t> reference(views.size() - n_free);
-    for (std::size_t i = 0; i < reference.size(); ++i)
-      reference[i] = n_free + i;
-    evaluate_e(reference);
-  }
-  double reference_e = 0.0;
-  for (std::size_t v = n_free; v < views.size(); ++v)
-    reference_e += gain_e[v];
-  out.reference_exploration_gain = reference_e;
-  const double required_e = c.min_exploration_ratio * reference_e;
   // One dynamic programme: the schedule of the largest Σ (w_s G_S + w_e G_E) over stages
   // 1..K-1 that ends within the last stage's turn of the goal's yaw.
   const double last_turn = m.yaw_rate_max_rad_s * (T - stage_time(K - 1)) + delta + 1e-12;
@@ -189,15 +178,27 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
     }
     return r;
   };
+  // The most salient schedule; none sees a salient voxel: the path is unchanged (no G_E is
+  // evaluated). With the floor, Σ G_E of its own views decides whether it keeps the floor.
+  Schedule chosen = solve(1.0, 0.0);
+  if (chosen.bins.empty() || !(chosen.s > 0.0)) return out;
+  if (keep_exploration) {
+    std::vector<std::size_t> reference(views.size() - n_free);
+    for (std::size_t i = 0; i < reference.size(); ++i)
+      reference[i] = n_free + i;
+    evaluate_e(reference);
+  }
+  double reference_e = 0.0;
+  for (std::size_t v = n_free; v < views.size(); ++v)
+    reference_e += gain_e[v];
+  out.reference_exploration_gain = reference_e;
+  const double required_e = c.min_exploration_ratio * reference_e;
   // Σ G_E may not fall below min_exploration_ratio × the reference: the smallest weight λ on
   // G_E (w_s = 1 - t, w_e = t, by bisection on t) whose schedule keeps it.
   auto keeps = [&](const Schedule& x) {
     return !x.bins.empty() && (!keep_exploration || x.e >= required_e - 1e-12 * reference_e);
   };
-  // The most salient schedule; with the floor, Σ G_E of its own views decides whether it keeps
-  // the floor.
-  Schedule chosen = solve(1.0, 0.0);
-  if (keep_exploration && !chosen.bins.empty()) {
+  if (keep_exploration) {
     std::vector<std::size_t> own;
     for (int k = 1; k < K; ++k)
       own.push_back(

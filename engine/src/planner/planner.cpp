@@ -64,10 +64,11 @@ std::vector<State4> extract_best_segment(const Tree& tree, int32_t best, const S
 }
 
 /// The yaw at xi's position that sees the most unmapped volume among k yaws evenly spaced on
-/// the circle from xi's own (ties keep the earlier; k = 1 returns xi's yaw unevaluated). Only
-/// the yaw changes: a collision box is the same at every yaw, and travel_time_s() accounts for
-/// a longer turn.
-double best_goal_yaw(PlanIteration& it, const State4& xi, int k) {
+/// the circle from xi's own (ties keep the earlier; k = 1 returns xi's yaw unevaluated), among
+/// those that keep the flight from the root within the remaining endurance t_r (xi's own did).
+/// Only the yaw changes: a collision box is the same at every yaw, and travel_time_s()
+/// accounts for a longer turn.
+double best_goal_yaw(PlanIteration& it, const State4& xi, int k, const MotionLimits& m) {
   if (k <= 1) return xi.yaw_rad;
   std::vector<State4> views(static_cast<std::size_t>(k), xi);
   for (int j = 1; j < k; ++j)
@@ -75,8 +76,10 @@ double best_goal_yaw(PlanIteration& it, const State4& xi, int k) {
         wrap_angle(xi.yaw_rad + 2.0 * std::numbers::pi * j / k);
   std::vector<double> gain(views.size(), 0.0);
   it.gains.exploration_gains(views, gain);
-  const auto best = std::max_element(gain.begin(), gain.end()) - gain.begin();
-  return views[static_cast<std::size_t>(best)].yaw_rad;
+  std::size_t best = 0;
+  for (std::size_t j = 1; j < views.size(); ++j)  // a yaw whose turn outlasts t_r is not taken
+    if (gain[j] > gain[best] && travel_time_s(it.root, views[j], m) <= it.t_r) best = j;
+  return views[best].yaw_rad;
 }
 
 /// Alg. 1 l. 36, σ^S: the best branch of T^S and the extra connection to exactly ξ_RH.
@@ -259,7 +262,7 @@ void Planner::plan_exploration(PlanIteration& it, PlanResult& out) {
   if (exploration_failed(tree, exploration, it, out)) return;
   // l. 17: σ_RH^E, n_RH^E, ξ_RH; the rest of the branch seeds the next iteration.
   out.path = extract_best_segment(tree, exploration.best, it.root, branch_memory_);
-  out.path[1].yaw_rad = best_goal_yaw(it, out.path[1], c.goal_yaw_candidates);
+  out.path[1].yaw_rad = best_goal_yaw(it, out.path[1], c.goal_yaw_candidates, config_.motion);
   out.t_E_s = travel_time_s(out.path[0], out.path[1], config_.motion);
   out.status = PlanStatus::kPathFound;
 }

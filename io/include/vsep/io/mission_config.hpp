@@ -21,12 +21,13 @@
 //             exploration gain's visibility, GainConfig::exploration_kernel; both count the
 //             same voxels up to the ray set's misses, scan is the default and faster)
 //   planner:  velocity_m_s, yaw_rate_deg_s, collision_box_m [x, y, z],
-//             exploration {n_min, n_max, edge_length_m, lambda, min_gain_voxels},
+//             exploration {n_min, n_max, edge_length_m, lambda, min_gain_voxels,
+//                          goal_yaw_candidates},
 //             saliency {n_max, n_hard_max, local_set_radius_m, min_edge_length_m,
 //                       gain_sample_period_s, yaw_candidates,
 //                       budget {mode: adaptive|fixed_ratio, nu, zeta_max, fixed_ratio}},
 //             saliency_driven {start_explored_fraction, n_max, edge_length_m, yaw_candidates},
-//             gaze {enabled, period_s, steps_per_period}
+//             gaze {enabled, period_s, steps_per_period, min_exploration_ratio}
 //
 // One quantity has one key and one field of EngineConfig (vsep/engine/config.hpp), which
 // derive() hands to every module that needs it: the camera's pitch, FoV and focal lengths

@@ -23,8 +23,10 @@
 // path flies without a schedule (interpolated between its vertices). When the most salient
 // schedule breaks it, the schedule maximises Σ_k ((1 - t) G_S + t G_E) for the smallest t in
 // [0, 1] that keeps it (bisection to 2^-24; Σ G_E of the optimum does not decrease with t); when
-// no schedule on the bins keeps it, the path is unchanged. So the schedule keeps the floor and
-// no schedule on the bins is better in one sum and no worse in the other; a schedule that no
+// no schedule on the bins keeps it, the path is unchanged. So the schedule keeps the floor;
+// when the floor binds, no schedule on the bins is better in one sum and no worse in the other
+// (when it does not, the most salient schedule is taken as the tie-breaking rule below picks
+// it, not the one of most Σ G_E among equally salient ones); a schedule that no
 // weight selects (inside the hull of the (Σ G_S, Σ G_E) pairs) is not found, and the path may
 // stay unchanged while one exists. A ratio of 0 turns the floor off (no G_E is evaluated).
 //
@@ -46,8 +48,9 @@
 // Cost: one batched saliency-gain call over at most (K - 1) B views (K stages; only the bins
 // reachable from the start and from which the goal's yaw can still be reached are
 // evaluated); G_E at the K - 1 reference views and at the most salient schedule's K - 1, and
-// at all the views only when that schedule breaks the floor; at most 26 dynamic programmes
-// of O(K B steps); a schedule of more than 20000 views is not made. Deterministic: the
+// at all the views only when that schedule breaks the floor (none when no schedule sees a
+// salient voxel); at most 26 dynamic programmes of O(K B (2 steps + 1)); a schedule of more
+// than 20000 views is not made. Deterministic: the
 // gains are, and the dynamic programme is sequential.
 
 #include <span>
@@ -65,7 +68,7 @@ struct GazeResult {
   double gain = 0.0;              // Σ_k G_S of the schedule (the stages' views, goal excluded)
   double exploration_gain = 0.0;  // Σ_k G_E of the schedule, m³ (0: floor off)
   double reference_exploration_gain = 0.0;  // Σ_k G_E of the path's own headings, m³
-  int views = 0;  // views whose gains were evaluated (the reference headings included)
+  int views = 0;  // gain evaluations (G_S and G_E each count, the reference's included)
 };
 
 /// The heading schedule along `path` (see the header comment). `path` needs two states.
