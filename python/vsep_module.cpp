@@ -50,13 +50,14 @@ Map load_map(const fs::path& path) {
 
 py::dict counts(const Map& m) {
   const VoxelGrid& g = *m.grid;
-  const VoxelCounts& in = g.counts_in_bounds();
+  const std::array<uint64_t, 5> in = g.state_counts_in_bounds();
+  auto of = [&](VoxelState s) { return in[static_cast<std::size_t>(s)]; };
   py::dict d;  // inside V^E, as `vsep map` prints them
-  d["unknown"] = g.voxels_in_bounds() - in.free - in.occupied;
-  d["free"] = in.free;
-  d["occupied_normal"] = in.occupied - in.salient - in.inhibited;
-  d["occupied_salient"] = in.salient;
-  d["occupied_inhibited"] = in.inhibited;
+  d["unknown"] = of(VoxelState::kUnknown);
+  d["free"] = of(VoxelState::kFree);
+  d["occupied_normal"] = of(VoxelState::kOccupiedNormal);
+  d["occupied_salient"] = of(VoxelState::kOccupiedSalient);
+  d["occupied_inhibited"] = of(VoxelState::kOccupiedInhibited);
   return d;
 }
 

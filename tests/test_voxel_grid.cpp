@@ -87,6 +87,28 @@ TEST(VoxelGrid, SalientIndexFollowsLabels) {
   EXPECT_EQ(g.counts_in_bounds().salient, 1u);
 }
 
+TEST(VoxelGrid, StateCountsCountStatesNotLabels) {
+  // A labelled voxel that is free (or unknown) is not occupied-salient or -inhibited: the
+  // state counts follow state(), the label counters count labels.
+  VoxelGrid g(room_config());
+  const VoxelKey a{1, 1, 1}, c{2, 1, 1}, d{3, 1, 1};
+  const uint32_t b = g.get_or_allocate(block_of(a));
+  g.set_log_odds(b, local_index(a), g.log_odds_max());  // occupied, salient
+  g.set_saliency(b, local_index(a), 200.f, SaliencyState::kSalient, 0.f);
+  g.set_log_odds(b, local_index(c), g.log_odds_min());  // free, labelled inhibited
+  g.set_saliency(b, local_index(c), 90.f, SaliencyState::kInhibited, 0.f);
+  g.set_saliency(b, local_index(d), 90.f, SaliencyState::kInhibited, 0.f);  // unknown, labelled
+  const std::array<uint64_t, 5> n = g.state_counts_in_bounds();
+  EXPECT_EQ(n[static_cast<int>(VoxelState::kOccupiedSalient)], 1u);
+  EXPECT_EQ(n[static_cast<int>(VoxelState::kOccupiedInhibited)], 0u);
+  EXPECT_EQ(n[static_cast<int>(VoxelState::kOccupiedNormal)], 0u);
+  EXPECT_EQ(n[static_cast<int>(VoxelState::kFree)], 1u);
+  EXPECT_EQ(n[static_cast<int>(VoxelState::kUnknown)], g.voxels_in_bounds() - 2);
+  EXPECT_EQ(g.counts_in_bounds().inhibited, 2u);  // labels
+  for (const VoxelKey& k : {a, c, d})
+    EXPECT_EQ(n[static_cast<int>(g.state(k))] > 0, true);
+}
+
 TEST(GridAccessor, SeesBlocksAllocatedAfterACachedMiss) {
   VoxelGrid g(room_config());
   GridAccessor acc(g);

@@ -53,25 +53,19 @@ unsigned long long ull(uint64_t v) {
 void print_counts(const std::string& name, const VoxelGrid& grid) {
   std::array<uint64_t, 5> stored{};
   grid.for_each_known_voxel([&](const VoxelKey&, VoxelState s) { ++stored[static_cast<int>(s)]; });
-  const VoxelCounts& in = grid.counts_in_bounds();
-  const uint64_t v_e = grid.voxels_in_bounds();
-  const uint64_t in_normal = in.occupied - in.salient - in.inhibited;
+  const std::array<uint64_t, 5> in = grid.state_counts_in_bounds();
+  auto of = [&](VoxelState s) { return ull(in[static_cast<std::size_t>(s)]); };
   const Aabb& b = grid.bounds();
   std::printf("vsep map %s: r = %g m, bounds [%g %g %g] - [%g %g %g] m, %zu blocks, %.1f KiB\n",
               name.c_str(), grid.resolution(), b.min.x(), b.min.y(), b.min.z(), b.max.x(),
               b.max.y(), b.max.z(), grid.num_blocks(),
               static_cast<double>(grid.memory_bytes()) / 1024.0);
   std::printf("  %-19s %12s %12s\n", "state", "in V^E", "stored");
-  std::printf("  %-19s %12llu %12s\n", to_string(VoxelState::kUnknown),
-              ull(v_e - in.free - in.occupied), "-");
-  std::printf("  %-19s %12llu %12llu\n", to_string(VoxelState::kFree), ull(in.free),
-              ull(stored[static_cast<int>(VoxelState::kFree)]));
-  std::printf("  %-19s %12llu %12llu\n", to_string(VoxelState::kOccupiedNormal), ull(in_normal),
-              ull(stored[static_cast<int>(VoxelState::kOccupiedNormal)]));
-  std::printf("  %-19s %12llu %12llu\n", to_string(VoxelState::kOccupiedSalient), ull(in.salient),
-              ull(stored[static_cast<int>(VoxelState::kOccupiedSalient)]));
-  std::printf("  %-19s %12llu %12llu\n", to_string(VoxelState::kOccupiedInhibited),
-              ull(in.inhibited), ull(stored[static_cast<int>(VoxelState::kOccupiedInhibited)]));
+  std::printf("  %-19s %12llu %12s\n", to_string(VoxelState::kUnknown), of(VoxelState::kUnknown),
+              "-");
+  for (const VoxelState s : {VoxelState::kFree, VoxelState::kOccupiedNormal,
+                             VoxelState::kOccupiedSalient, VoxelState::kOccupiedInhibited})
+    std::printf("  %-19s %12llu %12llu\n", to_string(s), of(s), ull(stored[static_cast<int>(s)]));
   std::printf("  explored fraction eps = %.2f %%\n", 100.0 * grid.explored_fraction());
 }
 

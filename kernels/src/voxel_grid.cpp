@@ -108,6 +108,18 @@ bool VoxelGrid::block_in_extent(const BlockKey& b) const {
          hi.x >= extent_min_.x && hi.y >= extent_min_.y && hi.z >= extent_min_.z;
 }
 
+std::array<uint64_t, 5> VoxelGrid::state_counts_in_bounds() const {
+  std::array<uint64_t, 5> n{};
+  uint64_t known = 0;
+  for_each_known_voxel([&](const VoxelKey& k, VoxelState s) {
+    if (!in_bounds(k)) return;
+    ++n[static_cast<std::size_t>(s)];
+    ++known;
+  });
+  n[static_cast<std::size_t>(VoxelState::kUnknown)] = voxels_in_bounds_ - known;
+  return n;
+}
+
 VoxelState VoxelGrid::state_in(const VoxelBlock& b, int i) const {
   if (!b.is_known(i)) return VoxelState::kUnknown;
   if (b.log_odds[i] < lo_occ_) return VoxelState::kFree;

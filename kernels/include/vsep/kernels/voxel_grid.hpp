@@ -172,6 +172,10 @@ class VoxelGrid {
   /// Counts over voxels inside V^E, maintained incrementally by every update.
   [[nodiscard]] const VoxelCounts& counts_in_bounds() const { return counts_; }
   [[nodiscard]] uint64_t voxels_in_bounds() const { return voxels_in_bounds_; }
+  /// Voxels inside V^E per VoxelState (indexed by it; unknown = V^E minus the known ones),
+  /// counted over the stored voxels: exact, O(stored voxels). (counts_in_bounds()'s salient
+  /// and inhibited count labels, occupied or not; these are states.)
+  [[nodiscard]] std::array<uint64_t, 5> state_counts_in_bounds() const;
   /// ε = (V_free + V_occ) / V^E, in [0, 1].
   [[nodiscard]] double explored_fraction() const;
 
