@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -91,7 +92,37 @@ std::unique_ptr<octomap::AbstractOccupancyOcTree> read_tree(const std::filesyste
       throw OctomapError(path.string() + ": truncated or corrupt .bt file");
     return tree;
   }
-  std::ifstream in(path, std::ios::binary);
+  // OctoMap's .ot reader follows each node's child bits without checking the stream, so a
+  // truncated file makes it recurse on uninitialised bytes (a stack overflow under ASan).
+  // Check first that the data holds the `size` nodes the header announces (value, [colour,]
+  // child bits per node).
+  std::ifstream file(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(file)), {});
+  const std::size_t data = bytes.find("\ndata\n");
+  auto header_value = [&](const std::string& key) -> std::string {
+    const std::size_t at = bytes.find("\n" + key + " ");
+    if (at == std::string::npos || at > data) return {};
+    const std::size_t from = at + key.size() + 2;
+    return bytes.substr(from, bytes.find('\n', from) - from);
+  };
+  if (data == std::string::npos)
+    throw OctomapError(path.string() + ": truncated or corrupt .ot file (no data section)");
+  const std::string id = header_value("id");
+  const std::size_t node_bytes = id == "ColorOcTree" ? 8 : (id == "OcTree" ? 5 : 0);
+  if (node_bytes == 0)
+    throw OctomapError(path.string() + ": tree type '" + id +
+                       "' is not an OcTree or a ColorOcTree");
+  std::size_t nodes = 0;
+  try {
+    nodes = std::stoull(header_value("size"));
+  } catch (const std::exception&) {
+    throw OctomapError(path.string() + ": truncated or corrupt .ot file (no node count)");
+  }
+  if (bytes.size() - (data + 6) < nodes * node_bytes)
+    throw OctomapError(path.string() + ": truncated or corrupt .ot file (" +
+                       std::to_string(bytes.size() - (data + 6)) + " bytes of data for " +
+                       std::to_string(nodes) + " nodes)");
+  std::istringstream in(bytes, std::ios::binary);
   std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(in));
   auto* occ = dynamic_cast<octomap::AbstractOccupancyOcTree*>(t.get());
   if (occ == nullptr || in.fail())
