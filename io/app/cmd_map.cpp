@@ -71,11 +71,10 @@ void print_counts(const std::string& name, const VoxelGrid& grid) {
 
 VoxelGrid import_octomap(const MapOptions& opt) {
   GridConfig gc;
-  gc.resolution_m = opt.resolution > 0.0 ? opt.resolution : io::octomap_resolution(opt.from_bt);
+  gc.resolution_m = opt.resolution;  // 0: the tree's (read_octomap)
   gc.bounds = {Vec3d(opt.bounds[0], opt.bounds[1], opt.bounds[2]),
                Vec3d(opt.bounds[3], opt.bounds[4], opt.bounds[5])};
   gc.margin_m = opt.margin;
-  validate(gc);
   io::OctomapImport in = io::read_octomap(opt.from_bt, gc);
   std::printf(
       "read %s: r = %g m, %zu cells imported, %zu outside the map's extent (bounds + %g m) "

@@ -201,13 +201,10 @@ OctomapExportStats write_octomap_ot(const VoxelGrid& grid, const std::filesystem
   return stats;
 }
 
-double octomap_resolution(const std::filesystem::path& path) {
-  return read_tree(path)->getResolution();
-}
-
-OctomapImport read_octomap(const std::filesystem::path& path, const GridConfig& config) {
+OctomapImport read_octomap(const std::filesystem::path& path, GridConfig config) {
   const std::unique_ptr<octomap::AbstractOccupancyOcTree> tree = read_tree(path);
   const double res = tree->getResolution();
+  if (config.resolution_m <= 0.0) config.resolution_m = res;
   if (!(std::abs(res - config.resolution_m) <= 1e-9 * config.resolution_m))
     throw OctomapError(path.string() + ": the tree's resolution is " + metres(res) +
                        " m, the map's " + metres(config.resolution_m) +

@@ -55,11 +55,9 @@ struct OctomapImport {
 };
 
 /// Reads a .bt or .ot file into a grid with `config` (its bounds and margin; its resolution
-/// must equal the tree's within 1e-9 relative, otherwise OctomapError names both). Throws
-/// OctomapError naming the file for a missing, unreadable or non-OctoMap file.
-[[nodiscard]] OctomapImport read_octomap(const std::filesystem::path& path,
-                                         const GridConfig& config);
-/// The resolution stored in a .bt or .ot file, in metres (OctomapError as above).
-[[nodiscard]] double octomap_resolution(const std::filesystem::path& path);
+/// must equal the tree's within 1e-9 relative, otherwise OctomapError names both; <= 0: the
+/// tree's). Throws OctomapError naming the file for a missing, unreadable or non-OctoMap
+/// file, std::invalid_argument for a bad config.
+[[nodiscard]] OctomapImport read_octomap(const std::filesystem::path& path, GridConfig config);
 
 }  // namespace vsep::io
