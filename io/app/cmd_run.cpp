@@ -1,5 +1,5 @@
 // vsep run --scene FILE --planner vsep|nbvp --seed N --out DIR [--config FILE ...]
-//          [--set key.path=value ...] [--duration S]
+//          [--set key.path=value ...] [--duration S | --endurance-of NBVP_DIR --endurance-ratio R]
 //
 // Flies one simulated mission and writes DIR/metrics.json, trajectory.csv, iterations.csv,
 // config.yaml, map.vsepmap, and pictures (see io/mission_report.hpp and print_outputs()).
@@ -29,6 +29,8 @@ struct RunOptions {
   std::vector<std::string> configs;  // --config, in order: later files override earlier ones
   std::vector<std::string> sets;     // --set key.path=value over the config
   double duration_s = 0.0;           // 0: the config's endurance
+  std::string endurance_of;          // the paired protocol: R x this NBVP run's mission time
+  double endurance_ratio = 0.0;
   int threads = 0;
   int saliency_frames = 4;
   bool quiet = false;
@@ -51,6 +53,8 @@ int run_mission(const RunOptions& o) {
   c.engine.planner.seed = o.seed;
   c.engine.threads = o.threads;
   if (o.duration_s > 0.0) c.engine.planner.endurance_s = o.duration_s;
+  if (!o.endurance_of.empty())
+    c.engine.planner.endurance_s = paired_endurance_s(o.endurance_of, o.endurance_ratio);
 
   std::fprintf(
       stderr, "vsep run: scene %s (%s), planner %s, seed %llu, endurance %.0f s, r %.2f m%s%s\n",
@@ -94,8 +98,19 @@ void add_run(CLI::App& app, Runner& run) {
   cmd->add_option("--set", o->sets,
                   "override a config value, key.path=value as in a config file "
                   "(e.g. saliency.ior_clock=seconds); repeatable; config.yaml records the result");
-  cmd->add_option("--duration", o->duration_s, "override the endurance (mission time), s")
-      ->check(CLI::PositiveNumber);
+  CLI::Option* duration =
+      cmd->add_option("--duration", o->duration_s, "override the endurance (mission time), s")
+          ->check(CLI::PositiveNumber);
+  CLI::Option* ratio =
+      cmd->add_option("--endurance-ratio", o->endurance_ratio,
+                      "with --endurance-of: the endurance is this x that mission's time")
+          ->check(CLI::PositiveNumber);
+  cmd->add_option("--endurance-of", o->endurance_of,
+                  "the paired protocol of vsep compare: the endurance is --endurance-ratio x the "
+                  "mission time in this NBVP run directory's metrics.json")
+      ->needs(ratio)
+      ->excludes(duration);
+  ratio->needs("--endurance-of");
   cmd->add_option("--threads", o->threads,
                   "worker threads (0: all cores); results do not depend on it")
       ->check(CLI::NonNegativeNumber);

@@ -1,11 +1,14 @@
 #include "run_support.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <string>
 
 #include "images.hpp"
 #include "vsep/io/map_export.hpp"
@@ -178,7 +181,47 @@ std::vector<fs::path> write_mission_pictures(const fs::path& dir, const sim::Wor
   return written;
 }
 
+double paired_endurance_s(const fs::path& nbvp_run_dir, double ratio) {
+  const fs::path metrics = nbvp_run_dir / "metrics.json";
+  if (!fs::exists(metrics))
+    throw std::runtime_error("the NBVP mission this one is paired with (" + nbvp_run_dir.string() +
+                             ") has no metrics.json: it has not run, or it failed");
+  const nlohmann::json m = io::read_json(metrics);
+  if (!m.contains("mission_time_s") || !m["mission_time_s"].is_number() ||
+      !(m["mission_time_s"].get<double>() > 0.0))
+    throw std::runtime_error(metrics.string() + ": no positive mission_time_s");
+  return ratio * m["mission_time_s"].get<double>();
+}
+
+namespace {
+
+/// `dir` without a trailing separator or dot components ("out/" and "out/." are "out").
+fs::path clean(const fs::path& dir) {
+  fs::path p = dir.lexically_normal();
+  if (!p.empty() && p.filename().empty()) p = p.parent_path();
+  if (p.empty() || p == "." || p == ".." || p == p.root_path())
+    throw std::runtime_error("--out " + dir.string() +
+                             ": a mission needs a directory of its own (e.g. --out run1)");
+  return p;
+}
+
+/// Whether `dir` may be replaced by a new mission's outputs: absent, empty, or an earlier
+/// mission's output directory (it holds metrics.json).
+void check_replaceable(const fs::path& dir) {
+  if (!fs::exists(dir)) return;
+  if (!fs::is_directory(dir))
+    throw std::runtime_error(dir.string() + " exists and is not a directory");
+  if (fs::is_empty(dir) || fs::exists(dir / "metrics.json")) return;
+  throw std::runtime_error(dir.string() +
+                           " exists and is not a mission's output directory (no metrics.json); "
+                           "vsep replaces a mission directory as a whole, so choose another --out");
+}
+
+}  // namespace
+
 RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observable) {
+  const fs::path final_dir = clean(spec.out);
+  check_replaceable(final_dir);  // before the mission, not after it
   MissionConfig c = spec.config;
   const double frames_expected = c.engine.planner.endurance_s * c.frame_rate_hz;
   c.keep_saliency_every =
@@ -197,11 +240,27 @@ RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observab
   out.metrics = compute_metrics(*spec.world, r, planner_camera(c.engine.camera), observable);
   const io::RunIdentity id{spec.scene_name, spec.scene_file, spec.planner, c.engine.planner.seed};
   out.json = io::metrics_to_json(id, r, out.metrics);
-  out.written = io::write_mission_report(spec.out, id, c, r, out.metrics);
-  io::save_map(*r.map, spec.out / "map.vsepmap");
-  out.written.push_back(spec.out / "map.vsepmap");
-  for (const fs::path& p : write_mission_pictures(spec.out, *spec.world, c, r))
-    out.written.push_back(p);
+
+  // Everything goes into <out>.vsep-partial (one left over from a killed run is replaced),
+  // which then takes the place of <out>: the directory is complete or absent, never half
+  // written.
+  const fs::path staging = final_dir.string() + ".vsep-partial";
+  fs::remove_all(staging);
+  std::vector<fs::path> written = io::write_mission_report(staging, id, c, r, out.metrics);
+  io::save_map(*r.map, staging / "map.vsepmap");
+  written.push_back(staging / "map.vsepmap");
+  for (const fs::path& p : write_mission_pictures(staging, *spec.world, c, r))
+    written.push_back(p);
+  check_replaceable(final_dir);
+  const fs::path old = final_dir.string() + ".vsep-old-" + std::to_string(::getpid());
+  if (fs::exists(final_dir)) {
+    fs::remove_all(old);
+    fs::rename(final_dir, old);
+  }
+  fs::rename(staging, final_dir);
+  fs::remove_all(old);
+  for (const fs::path& p : written)
+    out.written.push_back(final_dir / p.lexically_relative(staging));
   out.mission_wall_s = r.wall_time_s;
   return out;
 }

@@ -31,6 +31,9 @@ std::vector<std::filesystem::path> write_mission_pictures(const std::filesystem:
 
 /// One mission of `vsep run` or `vsep compare`: fly it, evaluate it, write everything into
 /// `out` (metrics.json, trajectory.csv, iterations.csv, config.yaml, map.vsepmap, pictures).
+/// The directory is complete or absent: the outputs are written into `<out>.vsep-partial`, which
+/// then replaces `out` as a whole. An existing `out` must be empty or an earlier mission's
+/// directory (it holds metrics.json); anything else is refused before the mission flies.
 struct RunSpec {
   const sim::World* world = nullptr;
   std::string scene_name, scene_file;
@@ -48,5 +51,10 @@ struct RunOutcome {
 };
 /// `observable`: observable_voxels() of the scene for this config.
 [[nodiscard]] RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observable);
+
+/// The paired protocol of `vsep compare` (the paper's 300 s versus 400 s): VSEP's endurance is
+/// `ratio` x the mission time (s) of the NBVP mission in `nbvp_run_dir` (its metrics.json), the
+/// same scene and seed. Throws, naming the directory, when that mission has no metrics.json.
+[[nodiscard]] double paired_endurance_s(const std::filesystem::path& nbvp_run_dir, double ratio);
 
 }  // namespace vsep::cli
