@@ -1,7 +1,18 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package vsep needs to build, test and benchmark.
 # This is the one list of package names; CI and the README call this script.
+# Usage: scripts/install-deps.sh [--slurm]
+#   --slurm  also Slurm and munge (slurm-wlm), for `vsep compare --backend slurm`'s test on a
+#            one-node cluster (scripts/test.sh uses it; vsep itself does not need Slurm)
 set -euo pipefail
+
+slurm=0
+for a in "$@"; do
+  case "$a" in
+    --slurm) slurm=1 ;;
+    *) echo "usage: $0 [--slurm]" >&2; exit 2 ;;
+  esac
+done
 
 packages=(
   build-essential cmake git pkg-config
@@ -19,6 +30,7 @@ packages=(
   libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-pytest
 )
+[ "$slurm" -eq 1 ] && packages+=(slurm-wlm munge)
 
 missing=()
 for p in "${packages[@]}"; do

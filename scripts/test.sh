@@ -6,7 +6,9 @@
 #   3. AddressSanitizer + UndefinedBehaviorSanitizer build (without the Python module, which
 #      a non-instrumented interpreter cannot load), unit tests under it (except the
 #      wall-clock contract tests, label timing)
-#   4. ThreadSanitizer build, tests labelled "tsan" under it
+#   4. vsep compare on a one-node Slurm cluster that the test starts on 127.0.0.1 and stops
+#      (label slurm; needs root, as CI runs)
+#   5. ThreadSanitizer build, tests labelled "tsan" under it
 # Usage: scripts/test.sh [--skip-install] [--fast]   (--fast: step 2 only, without "slow")
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,7 +28,7 @@ step() { printf '\n==== %s (%s)\n' "$1" "$(date +%T)"; }
 
 if [ "$skip_install" -eq 0 ]; then
   step "install dependencies"
-  ./scripts/install-deps.sh
+  ./scripts/install-deps.sh --slurm
 fi
 
 step "Release build with -Werror"
@@ -35,10 +37,12 @@ cmake --build build -j"$jobs"
 
 step "tests (Release)"
 if [ "$fast" -eq 1 ]; then
-  ctest --test-dir build --output-on-failure -j"$jobs" -LE "slow|known_failure"
+  ctest --test-dir build --output-on-failure -j"$jobs" -LE "slow|known_failure|slurm"
   exit 0
 fi
-ctest --test-dir build --output-on-failure -j"$jobs" -LE known_failure
+ctest --test-dir build --output-on-failure -j"$jobs" -LE "known_failure|slurm"
+step "vsep compare on a one-node Slurm cluster (label slurm)"
+ctest --test-dir build --output-on-failure --no-tests=error -L slurm
 step "known failures (reported, not counted; see tests/CMakeLists.txt)"
 ctest --test-dir build --output-on-failure -L known_failure || true
 

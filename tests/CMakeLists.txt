@@ -156,6 +156,42 @@ add_test(NAME mission.labels_e_x
                  --json ${VSEP_MISSION_E2E_DIR}/labels.json)
 set_tests_properties(mission.labels_e_x PROPERTIES LABELS mission FIXTURES_REQUIRED mission_e2e
                      PASS_REGULAR_EXPRESSION "painting +yes +[0-9.]+% +[0-9.]+% +[0-9.]+%.*kept pixels on ground-truth salient objects: [0-9.]+ %.*wrote .*labels.json")
+# vsep run's output directory is complete or absent: a directory that is not a mission's is
+# refused before the flight (its files stay), and a VSEP mission paired with an NBVP mission
+# that has no outputs fails naming it, with nothing written.
+add_test(NAME cli.run_out_and_pairing
+         COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/cli_run_out; rm -rf $d; mkdir -p $d/mine; echo keep > $d/mine/notes.txt; \
+if $<TARGET_FILE:vsep> run --scene ${PROJECT_SOURCE_DIR}/data/scenes/e_x.yaml --duration 5 --quiet --out $d/mine 2> $d/err1.txt; then exit 1; fi; \
+grep -q 'is not a mission.s output directory' $d/err1.txt && test \"$(cat $d/mine/notes.txt)\" = keep || exit 1; \
+if $<TARGET_FILE:vsep> run --scene ${PROJECT_SOURCE_DIR}/data/scenes/e_x.yaml --quiet --out $d/vsep --endurance-of $d/nbvp --endurance-ratio 1.5 2> $d/err2.txt; then exit 1; fi; \
+grep -q 'paired with (.*/nbvp) has no metrics.json' $d/err2.txt && test ! -e $d/vsep && test ! -e $d/vsep.vsep-partial")
+set_tests_properties(cli.run_out_and_pairing PROPERTIES LABELS unit)
+# The same comparison by hand (issue 27): --backend list writes the mission list, any tool runs
+# the lines (here xargs, NBVP lines before VSEP lines), --collect summarises; summary.json
+# equals the local run's above except in wall-clock fields.
+add_test(NAME mission.compare_by_hand
+         COMMAND sh -c "set -e; d=${VSEP_MISSION_E2E_DIR}/compare_by_hand; rm -rf $d; \
+$<TARGET_FILE:vsep> compare --scenes ${PROJECT_SOURCE_DIR}/data/scenes/e_x.yaml --planners vsep nbvp --seeds 1 \
+ --config ${PROJECT_SOURCE_DIR}/data/configs/sim.yaml --set mission.endurance_s=60 --backend list --out $d; \
+test $(wc -l < $d/missions.txt) -eq 2; test ! -e $d/summary.json; \
+grep ' --planner nbvp ' $d/missions.txt | xargs -I{} sh -c {}; grep ' --planner vsep ' $d/missions.txt | xargs -I{} sh -c {}; \
+$<TARGET_FILE:vsep> compare --collect $d; \
+python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/same_summary.py ${VSEP_MISSION_E2E_DIR}/compare/summary.json $d/summary.json")
+set_tests_properties(mission.compare_by_hand PROPERTIES LABELS mission FIXTURES_REQUIRED mission_e2e
+                     DEPENDS mission.compare_e_x)
+# vsep compare --backend slurm on a one-node cluster that the test starts on 127.0.0.1 and stops
+# (tests/slurm/compare_on_slurm.sh): a killed array task is reported and resubmitted, and the
+# summary equals the local one. Registered where Slurm is installed (install-deps.sh --slurm);
+# scripts/test.sh runs it as its own stage with --no-tests=error.
+find_program(VSEP_SLURMCTLD slurmctld PATHS /usr/sbin)
+find_program(VSEP_MUNGED munged PATHS /usr/sbin)
+if(VSEP_SLURMCTLD AND VSEP_MUNGED)
+  add_test(NAME slurm.compare
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/compare_on_slurm.sh $<TARGET_FILE:vsep>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/slurm_compare)
+  set_tests_properties(slurm.compare PROPERTIES LABELS slurm TIMEOUT 900 RUN_SERIAL TRUE
+                       ENVIRONMENT "PATH=/usr/sbin:/usr/bin:/sbin:/bin:$ENV{PATH}")
+endif()
 # vsep map: counts per state and a small render + PLY of a stored map.
 add_test(NAME cli.map_render_ply
          COMMAND vsep map ${PROJECT_SOURCE_DIR}/data/maps/box_room_half.vsepmap --size 160x100

@@ -242,6 +242,31 @@ TEST(MissionCompare, SummaryHoldsEveryRunAndLeavesOutPhasesARunDidNotHave) {
   EXPECT_EQ(s["protocol"], "paired");
   ASSERT_EQ(s["runs"].size(), 2u);
   ASSERT_EQ(s["entries"].size(), 2u);
+  // Runs in the order scene, planner (as given: vsep, nbvp), seed; dirs relative to the summary.
+  EXPECT_EQ(s["runs"][0]["dir"], "e_x/vsep_seed1");
+  EXPECT_EQ(s["runs"][1]["dir"], "e_x/nbvp_seed1");
+  // The pairing rule: VSEP's endurance is vsep_time_ratio (4/3) x NBVP's mission time of the
+  // same scene and seed, and its mission is no longer than that.
+  const json nbvp = io::read_json(dir / "e_x" / "nbvp_seed1" / "metrics.json");
+  const MissionConfig vsep = io::load_mission_config(dir / "e_x" / "vsep_seed1" / "config.yaml");
+  EXPECT_DOUBLE_EQ(s["vsep_time_ratio"].get<double>(), 4.0 / 3.0);
+  EXPECT_NEAR(vsep.engine.planner.endurance_s,
+              4.0 / 3.0 * nbvp["mission_time_s"].get<double>(), 1e-9);
+  EXPECT_LE(s["runs"][0]["mission_time_s"].get<double>(),
+            vsep.engine.planner.endurance_s + kTimeSlack_s);
+  // compare.json and missions.txt: the vsep run line of each mission, VSEP's paired with NBVP's.
+  const json plan = io::read_json(dir / "compare.json");
+  ASSERT_EQ(plan["missions"].size(), 2u);
+  EXPECT_EQ(plan["missions"][0]["planner"], "nbvp");  // phase 1 first
+  EXPECT_EQ(plan["missions"][1]["phase"], 2);
+  const std::string lines = slurp(dir / "missions.txt");
+  EXPECT_NE(lines.find("--planner vsep --seed 1 --out " + (dir / "e_x" / "vsep_seed1").string()),
+            std::string::npos)
+      << lines;
+  EXPECT_NE(lines.find("--endurance-of " + (dir / "e_x" / "nbvp_seed1").string() +
+                       " --endurance-ratio 1.3333333333333333"),
+            std::string::npos)
+      << lines;
   for (const json& e : s["entries"]) {
     EXPECT_EQ(e["scene"], "e_x");
     EXPECT_EQ(e["runs"], 1);
