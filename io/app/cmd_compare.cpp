@@ -23,6 +23,10 @@
 // (`vsep run --endurance-of`). Protocol "fixed": every mission uses the config's endurance,
 // all in phase 1.
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -46,6 +50,7 @@
 #include "images.hpp"
 #include "plots.hpp"
 #include "run_support.hpp"
+#include "slurm.hpp"
 #include "vsep/io/mission_config.hpp"
 #include "vsep/io/mission_report.hpp"
 #include "vsep/io/scene_file.hpp"
@@ -159,7 +164,8 @@ int collect(const Plan& p, const KnownErrors& known, std::chrono::steady_clock::
   bool failed = false;
   for (std::size_t i = 0; i < p.missions.size(); ++i) {
     const MissionSpec& m = p.missions[i];
-    if (p.complete(m)) {
+    const auto known_error = known.find(i);  // before the files: an earlier run's are stale
+    if (known_error == known.end() && p.complete(m)) {
       results[i] = io::read_json(p.mission_dir(m) / "metrics.json");
       continue;
     }
@@ -168,13 +174,13 @@ int collect(const Plan& p, const KnownErrors& known, std::chrono::steady_clock::
     r["scene"] = p.scene_names[m.scene];
     r["planner"] = m.planner;
     r["seed"] = m.seed;
-    if (const auto e = known.find(i); e != known.end()) {
-      r["error"] = e->second;
+    if (known_error != known.end()) {
+      r["error"] = known_error->second;
     } else if (const std::string task = task_of(subs, i); !task.empty()) {
       r["slurm_task"] = task;
-      r["log"] = log_of(p, task).string();
+      r["log"] = log_of(p, task).lexically_relative(p.out).string();  // as "dir" is
       r["error"] = queued.count(task) ? "still queued or running"
-                                      : "no outputs: " + log_reason(log_of(p, task));
+                                      : "no outputs: " + read_log(log_of(p, task)).reason;
     } else {
       r["error"] = "no outputs (not run, or it failed): run " + command_line(m.command);
     }
@@ -355,6 +361,29 @@ int collect(const Plan& p, const KnownErrors& known, std::chrono::steady_clock::
 // ---------------------------------------------------------------------------------------------
 // The backends.
 
+/// An exclusive flock(2) on `file` (created), held for the object's life; throws when another
+/// process holds it.
+class DirLock {
+ public:
+  explicit DirLock(const fs::path& file) {
+    fs::create_directories(file.parent_path());
+    fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error(file.string() + ": cannot open the lock file");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw std::runtime_error("another vsep compare is submitting to or waiting on " +
+                               file.parent_path().parent_path().string() + " (" + file.string() +
+                               " is locked); let it finish, or stop it first");
+    }
+  }
+  ~DirLock() { ::close(fd_); }
+  DirLock(const DirLock&) = delete;
+  DirLock& operator=(const DirLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 int run_local(const Plan& p, const CompareOptions& o, std::chrono::steady_clock::time_point wall0) {
   const int jobs =
       o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -392,9 +421,16 @@ int run_local(const Plan& p, const CompareOptions& o, std::chrono::steady_clock:
     r.config.engine.threads = jobs > 1 ? 1 : 0;
     std::string line;
     try {
-      if (m.phase == 2)
-        r.config.engine.planner.endurance_s = paired_endurance_s(
-            p.out / (r.scene_name + "/nbvp_seed" + std::to_string(m.seed)), p.vsep_time_ratio);
+      if (m.phase == 2) {
+        // Its NBVP mission flew in phase 1 of this run; if that failed, an earlier run's
+        // outputs may still be in its directory, and they are not this comparison's.
+        const std::string nbvp = p.scene_names[m.scene] + "/nbvp_seed" + std::to_string(m.seed);
+        for (std::size_t k = 0; k < p.missions.size(); ++k)
+          if (p.missions[k].dir == nbvp && errors.count(k))
+            throw std::runtime_error("the NBVP mission it is paired with (" + nbvp +
+                                     ") failed: " + errors.at(k));
+        r.config.engine.planner.endurance_s = paired_endurance_s(p.out / nbvp, p.vsep_time_ratio);
+      }
       const RunOutcome out = run_and_write(r, observable[m.scene]);
       char buf[256];
       std::snprintf(buf, sizeof buf,
@@ -427,6 +463,7 @@ int run_local(const Plan& p, const CompareOptions& o, std::chrono::steady_clock:
 /// Submits the missions of `p` that have no outputs and are not queued; waits and collects
 /// unless `no_wait`.
 int run_slurm(const Plan& p, bool no_wait, std::chrono::steady_clock::time_point wall0) {
+  const DirLock lock(p.out / "slurm" / "lock");  // one submitter per comparison at a time
   const std::vector<Submission> subs = read_submissions(p);
   const std::set<std::string> queued = queued_tasks(subs);
   std::vector<std::size_t> todo;
@@ -467,9 +504,20 @@ int run_compare(const CompareOptions& o) {
   if (!o.collect.empty()) {
     const Plan p = read_plan(o.collect);
     if (!o.resubmit_failed) return collect(p, {}, wall0);
+    // The mission commands write where the plan was made; a moved directory would never see
+    // their outputs.
+    const fs::path planned = p.cwd / p.written_out;
+    std::error_code ec;
+    if (!fs::equivalent(planned, p.out, ec))
+      throw std::runtime_error(
+          p.out.string() + " was planned as " + planned.string() +
+          ", where its missions write; resubmit there, or plan it again here with vsep compare "
+          "--backend slurm --out " +
+          p.out.string() + " and the same arguments");
     Plan q = p;
     if (!o.partition.empty()) q.partition = o.partition;
     q.slurm_opts.insert(q.slurm_opts.end(), o.slurm_opts.begin(), o.slurm_opts.end());
+    write_plan(q);  // the options the resubmission uses
     return run_slurm(q, o.no_wait, wall0);
   }
   if (o.scenes.empty()) throw std::runtime_error("--scenes: give at least one scene file");
@@ -493,12 +541,14 @@ int run_compare(const CompareOptions& o) {
   p.vsep_time_ratio = p.paired ? o.vsep_time_ratio : 0.0;
   p.saliency_frames = o.saliency_frames;
   p.out = o.out;
+  p.written_out = o.out;
   p.cwd = fs::current_path();
   p.partition = o.partition;
   p.slurm_opts = o.slurm_opts;
   add_missions(p);
-  if (o.backend == "slurm" && fs::exists(p.out / "compare.json")) {
-    // The same comparison again finishes what is missing; another one is refused.
+  if (fs::exists(p.out / "compare.json")) {
+    // The same comparison again: on Slurm it finishes what is missing, locally it flies all
+    // again. Another comparison in the same directory is refused: their missions would mix.
     const Plan before = read_plan(p.out);
     if (before.arguments() != p.arguments())
       throw std::runtime_error(p.out.string() +
@@ -582,10 +632,22 @@ void add_compare(CLI::App& app, Runner& run) {
     if (o->collect.empty() && o->scenes.empty())
       throw CLI::RequiredError("--scenes (or --collect DIR)");
     if (!o->collect.empty())
-      for (const char* name : {"--planners", "--seeds", "--first-seed", "--out", "--config",
-                               "--set", "--protocol", "--vsep-time-ratio", "--backend"})
+      for (const char* name :
+           {"--planners", "--seeds", "--first-seed", "--out", "--config", "--set", "--protocol",
+            "--vsep-time-ratio", "--backend", "--saliency-frames", "--jobs"})
         if (cmd->count(name) > 0)
           throw CLI::ValidationError(name, "--collect takes the arguments from DIR/compare.json");
+    const bool slurm = o->backend == "slurm" || o->resubmit_failed;
+    for (const char* name : {"--partition", "--slurm-opt", "--no-wait"})
+      if (cmd->count(name) > 0 && !slurm)
+        throw CLI::ValidationError(name, "only with --backend slurm or --resubmit-failed");
+    for (const std::string& opt : o->slurm_opts) {
+      try {
+        check_user_sbatch_option(opt);
+      } catch (const std::invalid_argument& e) {
+        throw CLI::ValidationError("--slurm-opt", e.what());
+      }
+    }
     run = [o] { return run_compare(*o); };
   });
 }

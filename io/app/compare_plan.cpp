@@ -45,7 +45,7 @@ json Plan::arguments() const {
 json Plan::to_json() const {
   json j = arguments();
   j["format"] = "vsep compare plan 1";
-  j["out"] = out.string();
+  j["out"] = written_out.string();
   j["cwd"] = cwd.string();
   j["slurm"] = {{"partition", partition}, {"options", slurm_opts}};
   j["missions"] = json::array();
@@ -73,7 +73,7 @@ Plan Plan::from_json(const json& j, const fs::path& file) {
     p.paired = j.at("protocol").get<std::string>() == "paired";
     p.vsep_time_ratio = j.at("vsep_time_ratio").get<double>();
     p.saliency_frames = j.at("saliency_frames").get<int>();
-    p.out = j.at("out").get<std::string>();
+    p.written_out = j.at("out").get<std::string>();
     p.cwd = j.at("cwd").get<std::string>();
     p.partition = j.at("slurm").at("partition").get<std::string>();
     p.slurm_opts = j.at("slurm").at("options").get<std::vector<std::string>>();
@@ -118,7 +118,7 @@ void add_missions(Plan& p) {
                      "--seed",
                      std::to_string(m.seed),
                      "--out",
-                     (p.out / m.dir).string(),
+                     (p.written_out / m.dir).string(),
                      "--saliency-frames",
                      std::to_string(p.saliency_frames),
                      "--threads",
@@ -130,7 +130,7 @@ void add_missions(Plan& p) {
           m.command.insert(m.command.end(), {"--set", set});
         if (m.phase == 2)
           m.command.insert(m.command.end(),
-                           {"--endurance-of", (p.out / dir_of(s, "nbvp", m.seed)).string(),
+                           {"--endurance-of", (p.written_out / dir_of(s, "nbvp", m.seed)).string(),
                             "--endurance-ratio", exact(p.vsep_time_ratio)});
         p.missions.push_back(std::move(m));
       }
@@ -164,7 +164,7 @@ Plan read_plan(const fs::path& dir) {
     throw std::runtime_error(dir.string() +
                              ": no compare.json (not the output directory of vsep compare)");
   Plan p = Plan::from_json(io::read_json(file), file);
-  p.out = dir;  // where it is now, wherever it was written
+  p.out = dir;  // where it is now (written_out: where it was planned)
   return p;
 }
 

@@ -31,9 +31,10 @@ struct Plan {
   double vsep_time_ratio = 0.0;
   int saliency_frames = 0;
   // Where and how they ran.
-  std::filesystem::path out;  // as given (the commands use it as given)
-  std::filesystem::path cwd;  // the directory the commands run in
-  std::string partition;      // slurm
+  std::filesystem::path out;          // the comparison's directory here: --out, or --collect DIR
+  std::filesystem::path written_out;  // --out as given when planned: relative to cwd
+  std::filesystem::path cwd;          // the directory the commands run in
+  std::string partition;              // slurm
   std::vector<std::string> slurm_opts;
   std::vector<MissionSpec> missions;
 

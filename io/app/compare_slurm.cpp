@@ -1,9 +1,11 @@
 #include "compare_slurm.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <stdexcept>
 #include <thread>
 
@@ -51,19 +53,20 @@ fs::path log_of(const Plan& p, const std::string& task) {
   return slurm_dir(p) / "logs" / (task + ".log");
 }
 
-std::string log_reason(const fs::path& log) {
+LogVerdict read_log(const fs::path& log) {
   std::ifstream in(log);
-  if (!in) return "no log (the task never started)";
+  if (!in) return {false, "no log (the task never started, or the filesystem does not show it)"};
   std::string line, last, error;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
     last = line;
     if (line.find("error") != std::string::npos || line.find("CANCELLED") != std::string::npos ||
-        line.find("TIME LIMIT") != std::string::npos || line.find("Killed") != std::string::npos)
+        line.find("TIME LIMIT") != std::string::npos || line.find("Killed") != std::string::npos ||
+        line.find("oom") != std::string::npos)
       error = line;
   }
-  const std::string r = error.empty() ? last : error;
-  return r.empty() ? "the log is empty" : r;
+  if (!error.empty()) return {true, error};
+  return {false, last.empty() ? "the log is empty" : "its log ends: " + last};
 }
 
 std::vector<std::string> submit(const Plan& p, const std::vector<std::size_t>& todo) {
@@ -71,40 +74,60 @@ std::vector<std::string> submit(const Plan& p, const std::vector<std::size_t>& t
   fs::create_directories(sd / "logs");
   write_array_script(sd / "task.sh");
   std::vector<Submission> subs = read_submissions(p);
+  // Phase 2 starts after every phase-1 job that may still fly one of its NBVP missions: this
+  // call's, and earlier calls' that still have tasks queued.
+  std::vector<std::string> phase1;
+  {
+    const std::set<std::string> queued = queued_tasks(subs);
+    for (const Submission& s : subs)
+      if (s.phase == 1)
+        for (std::size_t i = 0; i < s.missions.size(); ++i)
+          if (queued.count(s.job + "_" + std::to_string(i))) {
+            phase1.push_back(s.job);
+            break;
+          }
+  }
+  const std::size_t chunk = max_array_tasks();
   std::vector<std::string> jobs;
-  std::string previous;
   for (int phase : {1, 2}) {
-    Submission s;
-    s.phase = phase;
-    std::string lines;
+    std::vector<std::size_t> these;
     for (std::size_t m : todo)
-      if (p.missions[m].phase == phase) {
-        s.missions.push_back(m);
-        lines += command_line(p.missions[m].command) + "\n";
+      if (p.missions[m].phase == phase) these.push_back(m);
+    std::string after;
+    if (phase == 2)
+      for (const std::string& j : phase1)
+        after += (after.empty() ? "" : ":") + j;
+    for (std::size_t begin = 0; begin < these.size(); begin += chunk) {
+      Submission s;
+      s.phase = phase;
+      std::string lines;
+      for (std::size_t k = begin; k < std::min(these.size(), begin + chunk); ++k) {
+        s.missions.push_back(these[k]);
+        lines += command_line(p.missions[these[k]].command) + "\n";
       }
-    if (s.missions.empty()) continue;
-    const fs::path list = sd / ("submission" + std::to_string(subs.size() + 1) + "_phase" +
-                                std::to_string(phase) + ".txt");
-    io::write_text_atomic(list, lines);
-    SlurmArray a;
-    a.script = fs::absolute(sd / "task.sh");
-    a.list = fs::absolute(list);
-    a.tasks = s.missions.size();
-    a.log_dir = fs::absolute(sd / "logs");
-    a.chdir = p.cwd;
-    a.job_name = "vsep-compare-p" + std::to_string(phase);
-    a.partition = p.partition;
-    a.after = previous;
-    a.options = p.slurm_opts;
-    s.job = sbatch_array(a);
-    std::fprintf(stderr, "  submitted job %s: %zu mission%s (phase %d%s), logs %s/%s_*.log\n",
-                 s.job.c_str(), s.missions.size(), s.missions.size() == 1 ? "" : "s", phase,
-                 previous.empty() ? "" : (", after job " + previous).c_str(),
-                 a.log_dir.string().c_str(), s.job.c_str());
-    previous = s.job;
-    jobs.push_back(s.job);
-    subs.push_back(std::move(s));
-    write_submissions(p, subs);  // at once: a later failure leaves the record of this one
+      const fs::path list = sd / ("submission" + std::to_string(subs.size() + 1) + "_phase" +
+                                  std::to_string(phase) + ".txt");
+      io::write_text_atomic(list, lines);
+      SlurmArray a;
+      a.script = fs::absolute(sd / "task.sh");
+      a.list = fs::absolute(list);
+      a.tasks = s.missions.size();
+      a.log_dir = fs::absolute(sd / "logs");
+      a.chdir = p.cwd;
+      a.job_name = "vsep-compare-p" + std::to_string(phase);
+      a.partition = p.partition;
+      a.after = after;
+      a.options = p.slurm_opts;
+      s.job = sbatch_array(a);
+      std::fprintf(stderr, "  submitted job %s: %zu mission%s (phase %d%s), logs %s/%s_*.log\n",
+                   s.job.c_str(), s.missions.size(), s.missions.size() == 1 ? "" : "s", phase,
+                   after.empty() ? "" : (", after job " + after).c_str(),
+                   a.log_dir.string().c_str(), s.job.c_str());
+      if (phase == 1) phase1.push_back(s.job);
+      jobs.push_back(s.job);
+      subs.push_back(std::move(s));
+      write_submissions(p, subs);  // at once: a later failure leaves the record of this one
+    }
   }
   return jobs;
 }
@@ -115,8 +138,10 @@ void wait_for(const Plan& p, const std::vector<std::string>& jobs,
                "  waiting for jobs %s (Ctrl-C stops the waiting, not the jobs; then vsep compare "
                "--collect %s)\n",
                join(jobs).c_str(), p.out.string().c_str());
+  using Clock = std::chrono::steady_clock;
   const std::vector<Submission> subs = read_submissions(p);
   std::set<std::size_t> reported;
+  std::map<std::size_t, Clock::time_point> missing_since;  // out of the queue, no outputs yet
   std::size_t last_done = SIZE_MAX, last_queued = SIZE_MAX;
   int squeue_failures = 0;
   for (;;) {
@@ -133,7 +158,7 @@ void wait_for(const Plan& p, const std::vector<std::string>& jobs,
       std::this_thread::sleep_for(std::chrono::seconds(5));
       continue;
     }
-    std::size_t done = 0;
+    std::size_t done = 0, pending = 0;
     for (std::size_t m : todo) {
       const MissionSpec& ms = p.missions[m];
       if (p.complete(ms)) {
@@ -142,11 +167,18 @@ void wait_for(const Plan& p, const std::vector<std::string>& jobs,
       }
       const std::string task = task_of(subs, m);
       if (queued.count(task) || reported.count(m)) continue;
+      // A task that left the queue without outputs failed if its log says so. Otherwise the
+      // shared filesystem may not show the directory yet (NFS caches lookups): wait a while.
+      const LogVerdict v = read_log(log_of(p, task));
+      const auto since = missing_since.emplace(m, Clock::now()).first->second;
+      if (!v.failed && Clock::now() - since < kFilesystemGrace) {
+        ++pending;
+        continue;
+      }
       reported.insert(m);
       std::fprintf(stderr, "  FAILED: %s %s seed %llu (task %s): %s\n",
                    p.scene_names[ms.scene].c_str(), ms.planner.c_str(),
-                   static_cast<unsigned long long>(ms.seed), task.c_str(),
-                   log_reason(log_of(p, task)).c_str());
+                   static_cast<unsigned long long>(ms.seed), task.c_str(), v.reason.c_str());
     }
     if (done != last_done || queued.size() != last_queued) {
       std::fprintf(stderr,
@@ -155,7 +187,7 @@ void wait_for(const Plan& p, const std::vector<std::string>& jobs,
       last_done = done;
       last_queued = queued.size();
     }
-    if (queued.empty()) return;
+    if (queued.empty() && pending == 0) return;
     std::this_thread::sleep_for(std::chrono::seconds(2));
   }
 }

@@ -3,6 +3,7 @@
 // per phase, the record of the submissions (DIR/slurm/submissions.json), the queue, and what a
 // failed task's log says.
 
+#include <chrono>
 #include <filesystem>
 #include <set>
 #include <string>
@@ -26,19 +27,29 @@ struct Submission {
 [[nodiscard]] std::string task_of(const std::vector<Submission>& subs, std::size_t m);
 /// DIR/slurm/logs/<task>.log.
 [[nodiscard]] std::filesystem::path log_of(const Plan& p, const std::string& task);
-/// Why a task left no outputs, from its log: the last line that names an error or Slurm's end
-/// of the task (CANCELLED, TIME LIMIT, ...), else its last line.
-[[nodiscard]] std::string log_reason(const std::filesystem::path& log);
+/// What a task's log says about why it left no outputs.
+struct LogVerdict {
+  bool failed = false;  // the log names an error or Slurm's end of the task (CANCELLED, TIME
+                        // LIMIT, Killed, oom): the task failed, whatever the filesystem shows
+  std::string reason;   // that line, or what the log ends with
+};
+[[nodiscard]] LogVerdict read_log(const std::filesystem::path& log);
+/// How long a task that left the queue without outputs, and whose log names no failure, is
+/// given before it counts as failed: a shared filesystem (NFS) may show another node's rename
+/// late.
+inline constexpr std::chrono::seconds kFilesystemGrace{60};
 /// The tasks of the recorded submissions that squeue still lists. Throws when squeue fails.
 [[nodiscard]] std::set<std::string> queued_tasks(const std::vector<Submission>& subs);
 
-/// Submits the missions `todo` (indices into p.missions): phase 1 as one array job, phase 2 as
-/// another that starts after it (afterany: a VSEP mission whose NBVP mission failed fails at
+/// Submits the missions `todo` (indices into p.missions): phase 1 as array jobs of at most
+/// max_array_tasks() tasks, then phase 2 as array jobs that start after every phase-1 job that
+/// may still fly an NBVP mission (afterany: a VSEP mission whose NBVP mission failed fails at
 /// once, naming it). Records each submission as soon as sbatch accepts it; returns the job ids.
 std::vector<std::string> submit(const Plan& p, const std::vector<std::size_t>& todo);
 
-/// Waits until no task of `jobs` is queued, printing progress over the missions `todo` and
-/// each failure as it happens (stderr). Throws after five failed squeue calls in a row.
+/// Waits until no task of `jobs` is queued and every mission of `todo` has outputs or has
+/// failed (kFilesystemGrace), printing progress and each failure as it happens (stderr).
+/// Throws after five failed squeue calls in a row.
 void wait_for(const Plan& p, const std::vector<std::string>& jobs,
               const std::vector<std::size_t>& todo);
 

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -205,16 +206,48 @@ fs::path clean(const fs::path& dir) {
   return p;
 }
 
-/// Whether `dir` may be replaced by a new mission's outputs: absent, empty, or an earlier
-/// mission's output directory (it holds metrics.json).
+/// Whether `name` is a file that run_and_write() writes into a mission directory.
+bool mission_output(const std::string& name) {
+  static const std::set<std::string> kNames{"metrics.json", "trajectory.csv", "iterations.csv",
+                                            "config.yaml",  "map.vsepmap",    "map.png",
+                                            "map_top.png",  "map.ply"};
+  if (kNames.count(name) > 0) return true;
+  // saliency_NNNN.png
+  return name.size() > 13 && name.rfind("saliency_", 0) == 0 &&
+         name.compare(name.size() - 4, 4, ".png") == 0 &&
+         name.find_first_not_of("0123456789", 9) == name.size() - 4;
+}
+
+/// Refuses a `dir` that a new mission's outputs may not replace. Replaceable: absent, or a
+/// directory that holds only what a mission writes (a user's own file in it, or a directory
+/// that is not a mission's, is never deleted), and neither the working directory nor one of
+/// its parents.
 void check_replaceable(const fs::path& dir) {
   if (!fs::exists(dir)) return;
   if (!fs::is_directory(dir))
     throw std::runtime_error(dir.string() + " exists and is not a directory");
-  if (fs::is_empty(dir) || fs::exists(dir / "metrics.json")) return;
-  throw std::runtime_error(dir.string() +
-                           " exists and is not a mission's output directory (no metrics.json); "
-                           "vsep replaces a mission directory as a whole, so choose another --out");
+  const fs::path here = fs::current_path(), it = fs::canonical(dir);
+  for (fs::path p = here; !p.empty(); p = p.parent_path()) {
+    if (p == it)
+      throw std::runtime_error("--out " + dir.string() +
+                               " is the working directory or one of its parents; a mission "
+                               "needs a directory of its own (e.g. --out run1)");
+    if (p == p.root_path()) break;
+  }
+  for (const fs::directory_entry& e : fs::directory_iterator(dir))
+    if (!e.is_regular_file() || !mission_output(e.path().filename().string()))
+      throw std::runtime_error(
+          dir.string() + " exists and holds " + e.path().filename().string() +
+          ", which is not a mission's output; vsep replaces a mission directory as a whole, so "
+          "choose another --out (or move that file away)");
+}
+
+/// "<host>-<pid>", unique among the processes that may write next to each other on a shared
+/// filesystem.
+std::string process_tag() {
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
+  return std::string(host[0] != '\0' ? host : "host") + "-" + std::to_string(::getpid());
 }
 
 }  // namespace
@@ -241,10 +274,12 @@ RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observab
   const io::RunIdentity id{spec.scene_name, spec.scene_file, spec.planner, c.engine.planner.seed};
   out.json = io::metrics_to_json(id, r, out.metrics);
 
-  // Everything goes into <out>.vsep-partial (one left over from a killed run is replaced),
-  // which then takes the place of <out>: the directory is complete or absent, never half
-  // written.
-  const fs::path staging = final_dir.string() + ".vsep-partial";
+  // Everything goes into <out>.vsep-partial-<host>-<pid> (a name of this process's own, so
+  // that two runs of the same mission cannot mix their files), which then takes the place of
+  // <out>: the directory is complete or absent, never half written. A run killed while it
+  // writes leaves its staging directory, which nothing reads.
+  const std::string tag = process_tag();
+  const fs::path staging = final_dir.string() + ".vsep-partial-" + tag;
   fs::remove_all(staging);
   std::vector<fs::path> written = io::write_mission_report(staging, id, c, r, out.metrics);
   io::save_map(*r.map, staging / "map.vsepmap");
@@ -252,7 +287,7 @@ RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observab
   for (const fs::path& p : write_mission_pictures(staging, *spec.world, c, r))
     written.push_back(p);
   check_replaceable(final_dir);
-  const fs::path old = final_dir.string() + ".vsep-old-" + std::to_string(::getpid());
+  const fs::path old = final_dir.string() + ".vsep-old-" + tag;
   if (fs::exists(final_dir)) {
     fs::remove_all(old);
     fs::rename(final_dir, old);

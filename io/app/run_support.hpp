@@ -31,9 +31,10 @@ std::vector<std::filesystem::path> write_mission_pictures(const std::filesystem:
 
 /// One mission of `vsep run` or `vsep compare`: fly it, evaluate it, write everything into
 /// `out` (metrics.json, trajectory.csv, iterations.csv, config.yaml, map.vsepmap, pictures).
-/// The directory is complete or absent: the outputs are written into `<out>.vsep-partial`, which
-/// then replaces `out` as a whole. An existing `out` must be empty or an earlier mission's
-/// directory (it holds metrics.json); anything else is refused before the mission flies.
+/// The directory is complete or absent: the outputs are written into
+/// `<out>.vsep-partial-<host>-<pid>`, which then replaces `out` as a whole. An existing `out`
+/// must hold only a mission's outputs (an earlier run's); anything else, and the working
+/// directory or a parent of it, is refused before the mission flies.
 struct RunSpec {
   const sim::World* world = nullptr;
   std::string scene_name, scene_file;

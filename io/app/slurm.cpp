@@ -160,7 +160,8 @@ std::string sbatch_array(const SlurmArray& a) {
 std::set<std::string> squeue_tasks(const std::vector<std::string>& jobs) {
   // All of this user's tasks, one per line (-r expands pending arrays), filtered here: a job
   // id that the controller has already forgotten would make `squeue -j` fail.
-  const ProcessResult r = run_process({"squeue", "--noheader", "--array", "--me", "--format=%i"});
+  const ProcessResult r =
+      run_process({"squeue", "--noheader", "--array", "--all", "--me", "--format=%i"});
   if (r.exit_code != 0) throw std::runtime_error(failure("squeue", r));
   std::set<std::string> tasks;
   std::size_t begin = 0;
@@ -174,6 +175,46 @@ std::set<std::string> squeue_tasks(const std::vector<std::string>& jobs) {
       if (job == j) tasks.insert(task);
   }
   return tasks;
+}
+
+std::size_t max_array_tasks() {
+  constexpr std::size_t kDefault = 1001;
+  ProcessResult r;
+  try {
+    r = run_process({"scontrol", "show", "config"});
+  } catch (const std::exception&) {
+    return kDefault;
+  }
+  if (r.exit_code != 0) return kDefault;
+  // A line "MaxArraySize            = 1001".
+  const std::size_t at = r.out.find("MaxArraySize");
+  if (at == std::string::npos) return kDefault;
+  const std::size_t eq = r.out.find('=', at);
+  if (eq == std::string::npos) return kDefault;
+  try {
+    const long n = std::stol(r.out.substr(eq + 1));
+    return n > 0 ? static_cast<std::size_t>(n) : kDefault;
+  } catch (const std::exception&) {
+    return kDefault;
+  }
+}
+
+void check_user_sbatch_option(const std::string& option) {
+  static const char* const kLong[] = {"--array",    "--output",     "--error",    "--chdir",
+                                      "--job-name", "--dependency", "--parsable", "--clusters",
+                                      "--cluster",  "--wrap",       "--open-mode"};
+  static const char* const kShort[] = {"-a", "-o", "-e", "-D", "-J", "-d", "-M"};
+  for (const char* name : kLong) {
+    const std::string n = name;
+    if (option == n || option.rfind(n + "=", 0) == 0)
+      throw std::invalid_argument(
+          "--slurm-opt " + option + ": vsep compare sets " + n +
+          " itself (one array job per phase, logs in DIR/slurm/logs, the jobs visible to squeue)");
+  }
+  for (const char* name : kShort)
+    if (option.rfind(name, 0) == 0 && option.rfind("--", 0) != 0)
+      throw std::invalid_argument("--slurm-opt " + option + ": vsep compare sets " + name +
+                                  " itself (one array job per phase, logs in DIR/slurm/logs)");
 }
 
 }  // namespace vsep::cli

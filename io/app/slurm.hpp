@@ -41,7 +41,17 @@ void write_array_script(const std::filesystem::path& script);
 /// message when the submission fails.
 [[nodiscard]] std::string sbatch_array(const SlurmArray& a);
 /// The tasks, as "<job>_<task>", of `jobs` that squeue lists for this user (pending, running
-/// or completing). Throws with squeue's message when it fails.
+/// or completing; in every partition, hidden ones included). Throws with squeue's message when
+/// it fails.
 [[nodiscard]] std::set<std::string> squeue_tasks(const std::vector<std::string>& jobs);
+
+/// The most tasks one array job may have: the cluster's MaxArraySize (`scontrol show config`;
+/// task ids run from 0 to MaxArraySize - 1), or Slurm's default 1001 when it cannot be read.
+[[nodiscard]] std::size_t max_array_tasks();
+
+/// Refuses (std::invalid_argument, naming it) an sbatch option that `vsep compare` sets itself
+/// or that would hide the jobs from it: --array, --output, --error, --chdir, --job-name,
+/// --dependency, --parsable, --clusters, --wrap and their short forms.
+void check_user_sbatch_option(const std::string& option);
 
 }  // namespace vsep::cli

@@ -5,8 +5,9 @@
 #      accounting) on free ports, as root;
 #   2. `vsep compare --backend slurm` on 2 scenes x 2 planners x 2 seeds while one array task
 #      is killed on purpose: compare reports it (Slurm task and log) and exits 1;
-#   3. `--collect --resubmit-failed` submits only the missing missions (the killed one and the
-#      VSEP mission paired with it), leaves the finished ones untouched, and completes;
+#   3. `--collect --resubmit-failed --no-wait` submits only the missing missions (the killed one
+#      and the VSEP mission paired with it) and leaves the finished ones untouched; once the
+#      queue is empty, `--collect` from another working directory completes the summary;
 #   4. summary.json equals the local `vsep compare` of the same arguments except wall-clock
 #      fields (planning_ms, perception_ms, sim_over_wall, wall_time_s).
 # Usage: compare_on_slurm.sh VSEP_BINARY SOURCE_DIR WORK_DIR
@@ -31,22 +32,35 @@ s = [socket.socket() for _ in range(2)]
 for x in s: x.bind(("127.0.0.1", 0))
 print(*[x.getsockname()[1] for x in s])')
 
+compare_pid=""
 cleanup() {
   set +e
+  [ -n "$compare_pid" ] && kill "$compare_pid" 2> /dev/null
   if [ -f slurm.conf ]; then
-    SLURM_CONF=$work/slurm.conf scancel --me > /dev/null 2>&1
-    SLURM_CONF=$work/slurm.conf scontrol shutdown > /dev/null 2>&1
+    export SLURM_CONF=$work/slurm.conf
+    scancel --me > /dev/null 2>&1
+    for _ in $(seq 50); do [ -z "$(squeue -h 2> /dev/null)" ] && break; sleep 0.2; done
+    scontrol shutdown > /dev/null 2>&1
   fi
-  for f in slurmctld.pid slurmd.pid munge/munged.pid; do
+  for f in slurmctld.pid slurmd.pid; do
     [ -f "$f" ] || continue
     pid=$(cat "$f")
     for _ in $(seq 50); do kill -0 "$pid" 2> /dev/null || break; sleep 0.1; done
     kill -9 "$pid" 2> /dev/null
   done
+  pkill -9 -f "slurmstepd.*$work" 2> /dev/null
   [ -S munge/socket ] && munged --stop --socket="$work/munge/socket" > /dev/null 2>&1
+  [ -f munge/munged.pid ] && kill -9 "$(cat munge/munged.pid)" 2> /dev/null
+  [ -n "$watchdog" ] && pkill -P "$watchdog" 2> /dev/null && kill "$watchdog" 2> /dev/null
   echo "slurm cluster stopped"
 }
 trap cleanup EXIT
+trap 'echo "FAIL: interrupted, or more than 10 minutes" >&2; exit 1' TERM INT
+# Well before ctest's TIMEOUT (which would kill this script without its trap): end the test,
+# with the cleanup, after 10 minutes. No stdout or stderr, so that ctest does not wait for it.
+watchdog=""
+( sleep 600; kill -TERM $$; sleep 1; pkill -TERM -P $$ ) > /dev/null 2>&1 &
+watchdog=$!
 
 dd if=/dev/urandom of=munge/munge.key bs=1024 count=1 status=none
 chmod 400 munge/munge.key
@@ -107,7 +121,7 @@ set -e
 # The first phase-1 task (e_x nbvp seed 1), as soon as it runs.
 victim=""
 for _ in $(seq 600); do
-  victim=$(squeue -h -r -t RUNNING -o %i | grep '_0$' | head -n 1 || true)
+  victim=$(squeue -h -r -t RUNNING -n vsep-compare-p1 -o %i | grep '_0$' | head -n 1 || true)
   [ -n "$victim" ] && break
   sleep 0.1
 done
@@ -116,11 +130,12 @@ scancel "$victim"
 echo "killed task $victim"
 rc=0
 wait "$compare_pid" || rc=$?
+compare_pid=""
 cat cluster.txt
 [ "$rc" -eq 1 ] || { echo "FAIL: compare with a killed task exited $rc, not 1" >&2; exit 1; }
 grep -q "FAILED: e_x nbvp seed 1 (task $victim)" cluster.txt
 grep -q "FAILED: e_x vsep seed 1" cluster.txt  # its pair: no NBVP mission time
-grep -q "| e_x nbvp seed 1 | $victim | .*/slurm/logs/$victim.log | no outputs: .*CANCELLED" cluster/summary.md
+grep -q "| e_x nbvp seed 1 | $victim | slurm/logs/$victim.log | no outputs: .*CANCELLED" cluster/summary.md
 test -s "cluster/slurm/logs/$victim.log"
 test ! -e cluster/e_x/nbvp_seed1 && test ! -e cluster/e_x/vsep_seed1
 python3 - << 'EOF'
@@ -131,13 +146,17 @@ assert [(r["scene"], r["planner"], r["seed"]) for r in failed] == [("e_x", "vsep
 assert all("slurm_task" in r and "log" in r for r in failed), failed
 EOF
 
-echo "== --collect --resubmit-failed"
+echo "== --collect --resubmit-failed --no-wait, then --collect from another directory"
 stamp=$(stat -c %Y.%i cluster/e_low/vsep_seed2/metrics.json)
-"$vsep" compare --collect cluster --resubmit-failed > resubmit.txt 2>&1 || { cat resubmit.txt; exit 1; }
+"$vsep" compare --collect cluster --resubmit-failed --no-wait > resubmit.txt 2>&1 || { cat resubmit.txt; exit 1; }
 cat resubmit.txt
 grep -q "8 missions, 6 complete (not run again), 0 still queued, 2 to submit" resubmit.txt
+grep -q "when the jobs are done: vsep compare --collect cluster" resubmit.txt
+for _ in $(seq 600); do [ -z "$(squeue -h)" ] && break; sleep 0.2; done
+[ -z "$(squeue -h)" ] || { echo "FAIL: the resubmitted tasks did not finish" >&2; exit 1; }
+(cd / && "$vsep" compare --collect "$work/cluster") > collect.txt 2>&1 || { cat collect.txt; exit 1; }
 [ "$(stat -c %Y.%i cluster/e_low/vsep_seed2/metrics.json)" = "$stamp" ]
-[ -z "$(squeue -h)" ]
+test -s cluster/fig4.png && test -s cluster/explored_over_time.png
 
 echo "== summary.json: Slurm against local"
 python3 - << 'EOF'
