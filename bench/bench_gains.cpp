@@ -10,12 +10,16 @@
 // One iteration evaluates all 650 viewpoints; times are wall-clock (UseRealTime).
 //   vsep          GainEvaluator batch call in a tbb::task_arena of 2 threads (the default
 //                 exploration kernel, the shadow scan)
+//   vsep_1thread  the same in a 1-thread arena: against the 1-thread baselines, the per-core
+//                 ratio (the primary figure; the 2-thread ratios are printed beside it)
 //   vsep_rays     the same with ExplorationKernel::kRays (the ray-set kernel)
 //   reference     tests/support/gain_reference (one line of sight per voxel), 1 thread
 //   octomap_nbvp  tests/support/nbvp_octomap (NBVP's gain() on an OcTree), 1 thread
 //   octomap_nbvp_released  the same with the released code's per-voxel overheads
 //                 (supplementary; see nbvp_octomap.hpp)
-// BM_GainRatios, run after them in the same process, prints the ratios of the medians.
+// Every implementation gets one untimed call before its timed ones (timed()), so the
+// fixed-iteration baselines are not timed cold. BM_GainRatios, run after them in the same
+// process, prints the ratios of the medians: per core first, then vsep on 2 threads.
 //
 // BM_ExplorationGainScaling/<impl>/<r in mm>: the same room generated at r = 0.2 and 0.1 m
 // (gain_maps.hpp), on the first 40 of those viewpoints that are free in both maps, for the
@@ -125,8 +129,12 @@ bench::RunTimes& timings() {
   return t;
 }
 
+/// One untimed call of `body` first, for every implementation: the baselines run a fixed
+/// single iteration, and without it they would be timed cold (caches, first-touch page
+/// faults, the OcTree's node pool) while the calibrated vsep runs are warm.
 template <class Body>
 void timed(benchmark::State& state, const std::string& key, std::size_t items, Body&& body) {
+  body();
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state)
     body();
@@ -148,6 +156,16 @@ void exploration_batch(benchmark::State& state, const GainEvaluator& eval, const
 
 void BM_ExplorationGain_vsep(benchmark::State& state) {
   exploration_batch(state, *fixture().eval, "explo_vsep");
+}
+
+// The same batch call on one thread: the per-core comparison with the 1-thread baselines.
+void BM_ExplorationGain_vsep_1thread(benchmark::State& state) {
+  const Fixture& f = fixture();
+  std::vector<double> out(f.xi.size());
+  timed(state, "explo_vsep_1thread", f.xi.size(), [&] {
+    one_thread().execute([&] { f.eval->exploration_gains(*f.grid, f.xi, out); });
+    benchmark::DoNotOptimize(out.data());
+  });
 }
 
 void BM_ExplorationGain_vsep_rays(benchmark::State& state) {
@@ -193,6 +211,15 @@ void BM_SaliencyGain_vsep(benchmark::State& state) {
   });
 }
 
+void BM_SaliencyGain_vsep_1thread(benchmark::State& state) {
+  const Fixture& f = fixture();
+  std::vector<double> out(f.xi.size());
+  timed(state, "sal_vsep_1thread", f.xi.size(), [&] {
+    one_thread().execute([&] { f.eval->saliency_gains(*f.grid, f.xi, out); });
+    benchmark::DoNotOptimize(out.data());
+  });
+}
+
 void BM_SaliencyGain_reference(benchmark::State& state) {
   const Fixture& f = fixture();
   double sum = 0.0;
@@ -217,12 +244,22 @@ void BM_GainRatios(benchmark::State& state) {
     std::printf("%-36s %7.1fx  %-12s (medians %.4g s / %.4g s per %zu viewpoints)\n", label, r,
                 goal.c_str(), t.median(slow), t.median(fast), kViewpoints);
   };
+  // Per core first (both on one thread): the primary figures. Then vsep on 2 threads against
+  // the same 1-thread baselines, beside them.
+  std::printf("per core (vsep on 1 thread, as the baselines):\n");
+  ratio("explo_octomap_nbvp_over_vsep_1thread", "explo_octomap", "explo_vsep_1thread", 0);
+  ratio("explo_octomap_released_over_vsep_1thread", "explo_octomap_released", "explo_vsep_1thread",
+        0);
+  ratio("explo_reference_over_vsep_1thread", "explo_reference", "explo_vsep_1thread", 0);
+  ratio("saliency_reference_over_vsep_1thread", "sal_reference", "sal_vsep_1thread", 0);
+  std::printf("vsep on %d threads against the same 1-thread baselines:\n", kThreads);
   ratio("explo_octomap_nbvp_over_vsep", "explo_octomap", "explo_vsep", 100);
   ratio("explo_reference_over_vsep", "explo_reference", "explo_vsep", 0);
   ratio("explo_vsep_rays_over_vsep", "explo_vsep_rays", "explo_vsep", 0);
   ratio("explo_octomap_nbvp_over_vsep_rays", "explo_octomap", "explo_vsep_rays", 0);
   ratio("explo_octomap_released_over_vsep", "explo_octomap_released", "explo_vsep", 0);
   ratio("saliency_reference_over_vsep", "sal_reference", "sal_vsep", 20);
+  ratio("explo_vsep_1thread_over_vsep", "explo_vsep_1thread", "explo_vsep", 0);
 }
 
 void BM_ExplorationGainScaling(benchmark::State& state, int impl) {
@@ -253,6 +290,10 @@ BENCHMARK(BM_ExplorationGain_vsep)
     ->Name("BM_ExplorationGain/vsep")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExplorationGain_vsep_1thread)
+    ->Name("BM_ExplorationGain/vsep_1thread")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExplorationGain_vsep_rays)
     ->Name("BM_ExplorationGain/vsep_rays")
     ->UseRealTime()
@@ -274,6 +315,10 @@ BENCHMARK(BM_ExplorationGain_octomap_nbvp_released)
     ->Iterations(1);
 BENCHMARK(BM_SaliencyGain_vsep)
     ->Name("BM_SaliencyGain/vsep")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SaliencyGain_vsep_1thread)
+    ->Name("BM_SaliencyGain/vsep_1thread")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SaliencyGain_reference)

@@ -163,7 +163,13 @@ const bool kRegistered = [] {
                         {"block_quads_hq", R::kBlockQuads, true, false},
                         {"block_quads_nocull", R::kBlockQuads, false, true}};
   auto reg = [](const std::string& name, auto fn) {
-    benchmark::RegisterBenchmark(name.c_str(), fn)->Arg(20)->Arg(10)->Unit(benchmark::kMicrosecond);
+    // Wall time: Embree builds the scene on TBB's default arena (every core), and CPU time
+    // would count the calling thread only.
+    benchmark::RegisterBenchmark(name.c_str(), fn)
+        ->Arg(20)
+        ->Arg(10)
+        ->UseRealTime()
+        ->Unit(benchmark::kMicrosecond);
   };
   for (const Impl& i : impls) {
     const std::string n = i.name;

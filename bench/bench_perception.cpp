@@ -9,11 +9,12 @@
 // timed frame is the last of them, integrated again and again with its stamp advanced by
 // 0.25 s per iteration (the map is in its steady state: the frame changes few voxels, as a
 // frame of a hovering robot would). The per-step split is reported as counters (ms per
-// frame, from PerceptionTimings).
+// frame, from PerceptionTimings). BM_Perception/vsep_moving flies the whole flight instead.
 
 #include <benchmark/benchmark.h>
 #include <tbb/task_arena.h>
 
+#include <chrono>
 #include <map>
 #include <memory>
 #include <string>
@@ -91,6 +92,60 @@ void BM_Perception(benchmark::State& state) {
   state.counters["salient_voxels"] = static_cast<double>(p.map().salient_voxels().size());
   state.SetLabel(std::to_string(frame.K.width) + "x" + std::to_string(frame.K.height));
 }
+// The moving flight: one iteration flies the whole flight above (the turn on the spot, then
+// the flight to (4, 3, 1)), every frame into a fresh Perception whose map grows as it goes,
+// as on a flying robot. Every frame differs from the one before, so the map scene update and
+// the projection see new voxels each time, unlike BM_Perception/vsep's hovering frame. The
+// time is per flight; `ms_per_frame` divides it by the flight's frames (`flight_frames`).
+void BM_PerceptionMoving(benchmark::State& state) {
+  const double scale = static_cast<double>(state.range(0)) / 100.0;
+  tbb::task_arena arena(static_cast<int>(state.range(1)));
+  const Fixture& fx = fixture(scale);
+  PerceptionConfig pc;
+  pc.map.bounds = fx.world->bounds();
+  pc.map.resolution_m = 0.2;
+  pc.render_scale = scale;
+  PerceptionTimings sum;
+  double seconds = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Perception p(pc);
+    state.ResumeTiming();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (const CameraFrame& frame : fx.frames) {
+      FrameResult r;
+      arena.execute([&] { r = p.integrate(frame); });
+      if (!r.ok()) {
+        state.SkipWithError(r.message.c_str());
+        return;
+      }
+      sum.saliency_ms += r.timings.saliency_ms;
+      sum.integration_ms += r.timings.integration_ms;
+      sum.scene_ms += r.timings.scene_ms;
+      sum.projection_ms += r.timings.projection_ms;
+      sum.ior_ms += r.timings.ior_ms;
+      benchmark::DoNotOptimize(r);
+    }
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  const double frames = static_cast<double>(fx.frames.size() * state.iterations());
+  state.counters["ms_per_frame"] = 1e3 * seconds / frames;
+  state.counters["saliency_ms"] = sum.saliency_ms / frames;
+  state.counters["integration_ms"] = sum.integration_ms / frames;
+  state.counters["scene_ms"] = sum.scene_ms / frames;
+  state.counters["projection_ms"] = sum.projection_ms / frames;
+  state.counters["ior_ms"] = sum.ior_ms / frames;
+  state.counters["flight_frames"] = static_cast<double>(fx.frames.size());
+  state.SetItemsProcessed(static_cast<int64_t>(frames));
+}
+BENCHMARK(BM_PerceptionMoving)
+    ->Name("BM_Perception/vsep_moving")
+    ->ArgNames({"scale", "threads"})
+    ->Args({25, 1})
+    ->Args({100, 1})
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Perception)
     ->Name("BM_Perception/vsep")
     ->ArgNames({"scale", "threads"})

@@ -6,22 +6,31 @@
 // Frozen input: data/maps/arena_half.vsepmap (the half-explored arena written by
 // gen_env_maps), planned from the flight's end (env_flight_end) with the planner config of
 // the regression test (env_planner_config: Table I defaults, seed 7; mission time 80 s), no
-// deadline. Every iteration uses a fresh Planner, so each repeats the same first iteration.
+// deadline. Every iteration uses a fresh Planner, so each repeats the same first iteration;
+// every benchmark plans once untimed first, so all of them, baselines included, run warm.
 //   vsep          VSEP mode, KernelGainSource (GainEvaluator) in a tbb::task_arena of 2 threads,
 //                 built per iteration (its PreparedGrid, as Engine::plan builds one per plan)
-//   nbvp_octomap  the same VSEP iteration with the gains computed the per-voxel way on one
-//                 thread, as NBVP runs it, on an OcTree of the map: exploration gain by
-//                 NbvpOctomapGain (NBVP's gain(), tests/support/nbvp_octomap.hpp, lean variant),
-//                 saliency gain by its saliency_gain() (NBVP has none; the same loop over the
-//                 frustum's voxels, a line of sight per salient voxel only). Its gains differ
-//                 from the kernels' in a few voxels, so its trees may differ slightly; the
-//                 counters say how many nodes each iteration evaluated.
+//   vsep_1thread  the same on one thread: the per-core comparison with nbvp_octomap
+//   nbvp_octomap  the released implementation's iteration on OctoMap: the same two-layer VSEP
+//                 iteration with the gains computed the per-voxel way on one thread, as the
+//                 authors' vseplanner (built on NBVP) runs it, on an OcTree of the map:
+//                 exploration gain by NbvpOctomapGain (NBVP's gain(),
+//                 tests/support/nbvp_octomap.hpp, lean variant), saliency gain by its
+//                 saliency_gain() (NBVP has none; the same loop over the frustum's voxels, a
+//                 line of sight per salient voxel only). Not "NBVP": NBVP has no second layer
+//                 (that is nbvp_mode_octomap). Its gains differ from the kernels' in a few
+//                 voxels, so its trees may differ slightly; the counters say how many nodes
+//                 each iteration evaluated.
 //   nbvp_octomap_gridsal  the same with the saliency gain by the exhaustive reference on our
 //                 hashed grid instead of the OcTree (the baseline of record until 2026-12-20,
 //                 kept for comparison: a hash probe per frustum voxel instead of an octree
 //                 search).
-//   vsep_nbvp_mode  NBVP mode (first layer only) with the kernels, 2 threads: for reference.
-// BM_PlanIterationRatio prints nbvp_octomap / vsep of the medians (wall time).
+//   nbvp_mode_octomap  NBVP's own iteration: NBVP mode (the first layer only) with the
+//                 NBVP-style gains on the OcTree, one thread
+//   nbvp_mode_vsep, nbvp_mode_vsep_1thread  the same NBVP-mode iteration with the kernels,
+//                 2 threads and 1 (was vsep_nbvp_mode until 2026-12-25)
+// BM_PlanIterationRatio prints the ratios of the medians (wall time): per core first (both on
+// one thread), then vsep on 2 threads against the same 1-thread baselines.
 
 #include <benchmark/benchmark.h>
 #include <tbb/task_arena.h>
@@ -111,17 +120,20 @@ void run_plan(benchmark::State& state, const std::string& key, PlannerMode mode,
               MakeGains&& make_gains, int threads, int yaw_candidates = 1) {
   const PlanFixture& f = plan_fixture();
   tbb::task_arena arena(threads);
-  PlanResult last;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (auto _ : state) {
+  auto once = [&] {
     PlannerConfig config = test::env_planner_config(mode);
     config.saliency.yaw_candidates = yaw_candidates;
     config.saliency_driven.yaw_candidates = yaw_candidates;
     Planner planner(config);
-    last = arena.execute([&] {
+    return arena.execute([&] {
       const auto gains = make_gains();
       return planner.plan(*f.grid, gains, f.start, test::kEnvMissionTimeS, no_deadline());
     });
+  };
+  PlanResult last = once();  // untimed: every implementation is timed warm
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    last = once();
     benchmark::DoNotOptimize(last.path.data());
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -154,8 +166,22 @@ void BM_PlanIteration_vsep_yaw8(benchmark::State& state) {
   run_plan(state, "vsep_yaw8", PlannerMode::kVsep, kernel_gains, kThreads, 8);
 }
 
-void BM_PlanIteration_vsep_nbvp_mode(benchmark::State& state) {
-  run_plan(state, "vsep_nbvp_mode", PlannerMode::kNbvp, kernel_gains, kThreads);
+void BM_PlanIteration_vsep_1thread(benchmark::State& state) {
+  run_plan(state, "vsep_1thread", PlannerMode::kVsep, kernel_gains, 1);
+}
+
+void BM_PlanIteration_nbvp_mode_vsep(benchmark::State& state) {
+  run_plan(state, "nbvp_mode_vsep", PlannerMode::kNbvp, kernel_gains, kThreads);
+}
+
+void BM_PlanIteration_nbvp_mode_vsep_1thread(benchmark::State& state) {
+  run_plan(state, "nbvp_mode_vsep_1thread", PlannerMode::kNbvp, kernel_gains, 1);
+}
+
+void BM_PlanIteration_nbvp_mode_octomap(benchmark::State& state) {
+  run_plan(
+      state, "nbvp_mode_octomap", PlannerMode::kNbvp,
+      [] { return nbvp_gains(SaliencyBaseline::kOctree); }, 1);
 }
 
 void BM_PlanIteration_nbvp_octomap(benchmark::State& state) {
@@ -174,25 +200,27 @@ void BM_PlanIterationRatio(benchmark::State& state) {
   for (auto _ : state)
     benchmark::ClobberMemory();
   const auto& t = plan_timings();
-  if (!t.contains("vsep") || !t.contains("nbvp_octomap")) return;
-  const double fast = t.median("vsep"), slow = t.median("nbvp_octomap");
-  if (t.contains("vsep_yaw8")) {
-    const double yaw8 = t.median("vsep_yaw8");
-    state.counters["vsep_yaw8_over_vsep"] = yaw8 / fast;
-    std::printf("PlanIteration vsep_yaw8 / vsep %5.2fx (medians %.4g s / %.4g s)\n", yaw8 / fast,
-                yaw8, fast);
-  }
-  state.counters["nbvp_octomap_over_vsep"] = slow / fast;
-  std::printf(
-      "PlanIteration nbvp_octomap / vsep %7.1fx  target 100x (medians %.4g s / %.4g s); "
-      "vsep %s 50 ms\n",
-      slow / fast, slow, fast, fast < 0.050 ? "under" : "NOT under");
-  if (t.contains("nbvp_octomap_gridsal")) {
-    const double gridsal = t.median("nbvp_octomap_gridsal");
-    state.counters["nbvp_octomap_gridsal_over_vsep"] = gridsal / fast;
-    std::printf("PlanIteration nbvp_octomap_gridsal / vsep %7.1fx (medians %.4g s / %.4g s)\n",
-                gridsal / fast, gridsal, fast);
-  }
+  auto ratio = [&](const char* label, const char* slow, const char* fast) {
+    if (!t.contains(slow) || !t.contains(fast)) return;
+    const double r = t.median(slow) / t.median(fast);
+    state.counters[label] = r;
+    std::printf("PlanIteration %-44s %7.1fx (medians %.4g s / %.4g s)\n", label, r, t.median(slow),
+                t.median(fast));
+  };
+  std::printf("per core (every implementation on one thread):\n");
+  ratio("nbvp_octomap / vsep_1thread", "nbvp_octomap", "vsep_1thread");
+  ratio("nbvp_mode_octomap / nbvp_mode_vsep_1thread", "nbvp_mode_octomap",
+        "nbvp_mode_vsep_1thread");
+  ratio("nbvp_octomap_gridsal / vsep_1thread", "nbvp_octomap_gridsal", "vsep_1thread");
+  std::printf("vsep on %d threads against the same 1-thread baselines:\n", kThreads);
+  ratio("nbvp_octomap / vsep", "nbvp_octomap", "vsep");
+  ratio("nbvp_mode_octomap / nbvp_mode_vsep", "nbvp_mode_octomap", "nbvp_mode_vsep");
+  ratio("nbvp_octomap_gridsal / vsep", "nbvp_octomap_gridsal", "vsep");
+  ratio("vsep_1thread / vsep", "vsep_1thread", "vsep");
+  ratio("vsep_yaw8 / vsep", "vsep_yaw8", "vsep");
+  if (t.contains("vsep"))
+    std::printf("PlanIteration vsep %s 50 ms (median %.4g s)\n",
+                t.median("vsep") < 0.050 ? "under" : "NOT under", t.median("vsep"));
 }
 
 BENCHMARK(BM_PlanIteration_vsep)
@@ -203,8 +231,16 @@ BENCHMARK(BM_PlanIteration_vsep_yaw8)
     ->Name("BM_PlanIteration/vsep_yaw8")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_PlanIteration_vsep_nbvp_mode)
-    ->Name("BM_PlanIteration/vsep_nbvp_mode")
+BENCHMARK(BM_PlanIteration_vsep_1thread)
+    ->Name("BM_PlanIteration/vsep_1thread")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanIteration_nbvp_mode_vsep)
+    ->Name("BM_PlanIteration/nbvp_mode_vsep")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanIteration_nbvp_mode_vsep_1thread)
+    ->Name("BM_PlanIteration/nbvp_mode_vsep_1thread")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlanIteration_nbvp_octomap)
@@ -214,6 +250,11 @@ BENCHMARK(BM_PlanIteration_nbvp_octomap)
     ->Iterations(1);
 BENCHMARK(BM_PlanIteration_nbvp_octomap_gridsal)
     ->Name("BM_PlanIteration/nbvp_octomap_gridsal")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_PlanIteration_nbvp_mode_octomap)
+    ->Name("BM_PlanIteration/nbvp_mode_octomap")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);

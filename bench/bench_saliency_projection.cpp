@@ -69,6 +69,7 @@ BENCHMARK(BM_SaliencyProjection)
     ->Args({25, 1})
     ->Args({25, 2})
     ->Args({100, 1})
+    ->UseRealTime()  // threads:2 works on two threads; CPU time would count the caller's only
     ->Unit(benchmark::kMicrosecond);
 
 // The IOR pass over the salient voxels after one projection (beta 0: none is inhibited,
