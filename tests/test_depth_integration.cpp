@@ -241,10 +241,10 @@ TEST(Integration, DepthImageAndPointCloudPathsGiveTheSameMap) {
 }
 
 // The fast kernel (slab walks, rays of a pixel tile sharing their walk) against the slow
-// reference (per-ray traverse() into a std::map). They may differ only where a ray passes
-// within rounding of a cell face or edge.
+// reference (per-ray traverse() into a std::map): equal voxel for voxel, as the exhaustive
+// test (test_integration_exhaustive.cpp) shows the kernel is exact. Was "at most 1e-4 of the
+// voxels differ" (2 of 25218); 0 is measured (issue 28).
 TEST(Integration, FastKernelMatchesThePerRayDdaReference) {
-  constexpr double kMaxDifferentFraction = 1e-4;
   uint64_t compared = 0, differ = 0;
   for (const bool stride2 : {false, true}) {
     VoxelGrid fast(demo().grid_config()), ref(demo().grid_config());
@@ -266,7 +266,8 @@ TEST(Integration, FastKernelMatchesThePerRayDdaReference) {
   }
   std::printf("[ reference] fast kernel vs per-ray DDA: %llu of %llu voxels differ\n",
               static_cast<unsigned long long>(differ), static_cast<unsigned long long>(compared));
-  EXPECT_LE(static_cast<double>(differ), kMaxDifferentFraction * static_cast<double>(compared));
+  EXPECT_EQ(differ, 0u);
+  EXPECT_GT(compared, 20000u);
 }
 
 TEST(Integration, MapIsBitIdenticalForOneAndTwoThreads) {

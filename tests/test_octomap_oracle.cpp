@@ -24,7 +24,10 @@
 namespace vsep {
 namespace {
 
-constexpr double kMinAgreement = 0.995;  // issue #2
+// What the code achieves, measured (issue 28; was "agreement >= 99.5 %", i.e. 62 voxels of
+// 12532): one voxel known to OctoMap only, the corner tie explained above, and the same
+// log-odds, bit for bit, in every voxel both maps know.
+constexpr uint64_t kMaxDifferentVoxels = 1;
 
 GridConfig config_of(const io::ScanDataset& d) {
   GridConfig c;
@@ -61,7 +64,8 @@ TEST(OctoMapOracle, DemoScansAgreeVoxelByVoxel) {
   std::printf("[ oracle   ] %zu scans, %zu rays (%zu beyond the 5 m range): %s\n", d.scans.size(),
               rays, cut, m.summary().c_str());
   EXPECT_GT(cut, 1000u) << "the scans must include max-range rays";
-  EXPECT_GE(m.fraction(), kMinAgreement) << m.summary();
+  EXPECT_LE(m.compared - m.agree, kMaxDifferentVoxels) << m.summary();
+  EXPECT_EQ(m.log_odds_differ, 0u) << m.summary();
   EXPECT_GT(m.compared, 10000u);
 }
 
@@ -81,7 +85,9 @@ TEST(OctoMapOracle, IdenticalFloatPointsAgreeVoxelByVoxel) {
   }
   const test::MapAgreement m = test::compare_in_bounds(grid, *tree);
   std::printf("[ oracle   ] exact float points: %s\n", m.summary().c_str());
-  EXPECT_GE(m.fraction(), kMinAgreement) << m.summary();
+  EXPECT_LE(m.compared - m.agree, kMaxDifferentVoxels) << m.summary();
+  EXPECT_EQ(m.log_odds_differ, 0u) << m.summary();
+  EXPECT_GT(m.compared, 10000u);
 }
 
 // The analytic single-ray cases agree with OctoMap exactly (no ties involved).

@@ -24,6 +24,7 @@ using test::kept_fraction;
 using test::kept_iou;
 using test::kMinKeptIoU;
 using test::kMinPearson;
+using test::kMinPearsonSl;
 using test::pearson;
 
 // A conspicuity map counts as silent below this (constant opponent planes give exactly
@@ -98,13 +99,14 @@ void expect_agreement(const std::string& name, const cv::Mat& img, const Salienc
   const double r_u8 = pearson(fast.u8, ref.u8);
   const double iou = kept_iou(fast.u8, ref.u8);
   std::printf(
-      "[agreement] %-24s pearson %.5f, on S_l %.4f (>= %.2f)  kept IoU %.4f (>= %.2f)  kept %.2f%% "
+      "[agreement] %-24s pearson %.5f (>= %.4f), on S_l %.4f (>= %.2f)  kept IoU %.4f (>= %.2f)  "
+      "kept %.2f%% "
       "/ "
       "%.2f%%\n",
-      name.c_str(), r, r_u8, kMinPearson, iou, kMinKeptIoU, 100.0 * kept_fraction(fast.u8),
-      100.0 * kept_fraction(ref.u8));
+      name.c_str(), r, kMinPearson, r_u8, kMinPearsonSl, iou, kMinKeptIoU,
+      100.0 * kept_fraction(fast.u8), 100.0 * kept_fraction(ref.u8));
   EXPECT_GE(r, kMinPearson) << name;
-  EXPECT_GE(r_u8, kMinPearson) << name;
+  EXPECT_GE(r_u8, kMinPearsonSl) << name;
   EXPECT_GE(iou, kMinKeptIoU) << name;
 }
 

@@ -6,10 +6,17 @@
 
 namespace vsep::test {
 
-// Targets of issue #3 for the fast path against the reference, on every test image.
-// Pearson is checked on the normalised map before equalisation and on S_l itself.
-inline constexpr double kMinPearson = 0.97;
-inline constexpr double kMinKeptIoU = 0.90;  // of the kept (non-zero) pixels of S_l
+// The fast path against the reference, on every test image, at what the code achieves
+// (issue 28; issue 3's targets were Pearson >= 0.97 everywhere and IoU >= 0.90).
+// - On the normalised map before equalisation (and on the conspicuity maps): the paths
+//   differ by float rounding and the fast path's separable blurs; measured >= 0.99989 over the
+//   19 cases of test_saliency and test_saliency_photos (2026-12-25), so 1 - r may grow 4x.
+inline constexpr double kMinPearson = 0.9995;
+// - On S_l itself: histogram equalisation and the threshold to zero turn a tiny difference at
+//   the threshold into a whole kept pixel; measured >= 0.9741 (small surround).
+inline constexpr double kMinPearsonSl = 0.97;
+// - Kept (non-zero) pixels of S_l: measured >= 0.9495 (small surround).
+inline constexpr double kMinKeptIoU = 0.94;
 
 /// Pearson correlation of two single-channel maps of the same size (any depth).
 [[nodiscard]] inline double pearson(const cv::Mat& a, const cv::Mat& b) {

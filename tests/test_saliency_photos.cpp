@@ -27,6 +27,7 @@ using test::kept_fraction;
 using test::kept_iou;
 using test::kMinKeptIoU;
 using test::kMinPearson;
+using test::kMinPearsonSl;
 using test::pearson;
 
 cv::Mat load(const std::string& name) {
@@ -72,12 +73,13 @@ TEST(SaliencyPhotos, FastAgreesWithReferenceOnEveryPhotograph) {
       const double r_u8 = pearson(fast, ref);
       const double iou = kept_iou(fast, ref);
       std::printf(
-          "[agreement] %-18s scale %.2f  pearson %.5f, on S_l %.4f (>= %.2f)  kept IoU %.4f "
+          "[agreement] %-18s scale %.2f  pearson %.5f (>= %.4f), on S_l %.4f (>= %.2f)  kept IoU "
+          "%.4f "
           "(>= %.2f)  kept %.2f%% / %.2f%%\n",
-          name, scale, r, r_u8, kMinPearson, iou, kMinKeptIoU, 100.0 * kept_fraction(fast),
-          100.0 * kept_fraction(ref));
+          name, scale, r, kMinPearson, r_u8, kMinPearsonSl, iou, kMinKeptIoU,
+          100.0 * kept_fraction(fast), 100.0 * kept_fraction(ref));
       EXPECT_GE(r, kMinPearson) << name << " scale " << scale;
-      EXPECT_GE(r_u8, kMinPearson) << name << " scale " << scale;
+      EXPECT_GE(r_u8, kMinPearsonSl) << name << " scale " << scale;
       EXPECT_GE(iou, kMinKeptIoU) << name << " scale " << scale;
       for (int ch = 0; ch < kSaliencyChannels; ++ch) {
         const auto channel = static_cast<SaliencyChannel>(ch);

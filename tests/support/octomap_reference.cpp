@@ -1,5 +1,7 @@
 #include "support/octomap_reference.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace vsep::test {
@@ -53,6 +55,11 @@ MapAgreement compare_in_bounds(const VoxelGrid& grid, const octomap::OcTree& tre
           ++m.only_vsep;
         } else {
           const bool ours_occ = is_occupied(ours), theirs_occ = tree.isNodeOccupied(node);
+          const VoxelBlock* b = grid.find_block(block_of(k));
+          const double d = std::abs(static_cast<double>(b->log_odds[local_index(k)]) -
+                                    static_cast<double>(node->getLogOdds()));
+          m.max_log_odds_difference = std::max(m.max_log_odds_difference, d);
+          m.log_odds_differ += d > 0.0 ? 1 : 0;
           if (ours_occ == theirs_occ)
             ++m.agree;
           else
@@ -70,7 +77,8 @@ std::string MapAgreement::summary() const {
   os << "agreement " << 100.0 * fraction() << " % of " << compared
      << " voxels known to either map (only vsep " << only_vsep << ", only OctoMap " << only_octomap
      << ", vsep free / OctoMap occupied " << free_vs_occupied << ", vsep occupied / OctoMap free "
-     << occupied_vs_free << ")";
+     << occupied_vs_free << "); log-odds differ in " << log_odds_differ
+     << " of the voxels both know (max |difference| " << max_log_odds_difference << ")";
   for (const VoxelKey& k : first_differences)
     os << "\n    differs: voxel " << k.x << " " << k.y << " " << k.z;
   return os.str();

@@ -31,6 +31,10 @@ struct MapAgreement {
   uint64_t only_vsep = 0, only_octomap = 0;             // known in one map only
   uint64_t free_vs_occupied = 0, occupied_vs_free = 0;  // vsep state vs OctoMap state
   std::vector<VoxelKey> first_differences;              // up to 10, for the log
+  // Over the voxels both maps know: the largest |log-odds(vsep) - log-odds(OctoMap)|, and how
+  // many differ at all (both accumulate the same float hit/miss updates and clamp alike).
+  double max_log_odds_difference = 0.0;
+  uint64_t log_odds_differ = 0;
   [[nodiscard]] double fraction() const {
     return compared == 0 ? 1.0 : static_cast<double>(agree) / static_cast<double>(compared);
   }
