@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <span>
 #include <string>
@@ -250,10 +251,33 @@ TEST(MissionCompare, SummaryHoldsEveryRunAndLeavesOutPhasesARunDidNotHave) {
   const json nbvp = io::read_json(dir / "e_x" / "nbvp_seed1" / "metrics.json");
   const MissionConfig vsep = io::load_mission_config(dir / "e_x" / "vsep_seed1" / "config.yaml");
   EXPECT_DOUBLE_EQ(s["vsep_time_ratio"].get<double>(), 4.0 / 3.0);
-  EXPECT_NEAR(vsep.engine.planner.endurance_s,
-              4.0 / 3.0 * nbvp["mission_time_s"].get<double>(), 1e-9);
+  EXPECT_NEAR(vsep.engine.planner.endurance_s, 4.0 / 3.0 * nbvp["mission_time_s"].get<double>(),
+              1e-9);
   EXPECT_LE(s["runs"][0]["mission_time_s"].get<double>(),
             vsep.engine.planner.endurance_s + kTimeSlack_s);
+  // summary.md: the per-run table and the ratio table, with this scene's rows; the figures.
+  const std::string md = slurp(dir / "summary.md");
+  EXPECT_NE(md.find("| scene | planner | nv_mean |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| e_x | vsep | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| e_x | nbvp | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| scene | nv_mean VSEP / NBVP |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("failed mission"), std::string::npos) << md;
+  ASSERT_EQ(s["vsep_over_nbvp"].size(), 1u);
+  const json& ratio = s["vsep_over_nbvp"][0];
+  EXPECT_DOUBLE_EQ(
+      ratio["mission_time_ratio"].get<double>(),
+      s["runs"][0]["mission_time_s"].get<double>() / nbvp["mission_time_s"].get<double>());
+  EXPECT_DOUBLE_EQ(ratio["nv_mean_ratio"].get<double>(),
+                   s["runs"][0]["nv_mean"].get<double>() / nbvp["nv_mean"].get<double>());
+  for (const char* name : {"fig4.png", "explored_over_time.png"}) {
+    const cv::Mat img = cv::imread((dir / name).string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(img.empty()) << name;
+    EXPECT_GE(img.cols, 400) << name;
+    EXPECT_GE(img.rows, 200) << name;
+    cv::Scalar mean, stdev;
+    cv::meanStdDev(img, mean, stdev);
+    EXPECT_GT(stdev[0] + stdev[1] + stdev[2], 10.0) << name << " is blank";
+  }
   // compare.json and missions.txt: the vsep run line of each mission, VSEP's paired with NBVP's.
   const json plan = io::read_json(dir / "compare.json");
   ASSERT_EQ(plan["missions"].size(), 2u);

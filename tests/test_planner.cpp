@@ -604,5 +604,161 @@ TEST(Planner, ADeadlineInThePastReturnsPromptly) {
       << to_string(r.status);
 }
 
+// --- the chosen branches are the argmax of scores recomputed from the returned trees -------
+// (issue 28: the regression goldens are the planner's own output; this recomputes every
+// node's gain, length and score from its definition, with the analytic gains, and checks
+// the selection rule of each tree.)
+
+/// gains(view) of one state.
+double one_gain(const GainSource& gains, const State4& s, bool exploration) {
+  double out = 0.0;
+  if (exploration)
+    gains.exploration_gains(std::span<const State4>(&s, 1), std::span<double>(&out, 1));
+  else
+    gains.saliency_gains(std::span<const State4>(&s, 1), std::span<double>(&out, 1));
+  return out;
+}
+
+/// Checks node i's length (parent's + the edge) and gain against their definitions.
+void expect_node_defined(const Tree& t, std::size_t i, const GainSource& gains, bool exploration) {
+  const TreeNode& n = t[i];
+  ASSERT_GE(n.parent, 0) << i;
+  const TreeNode& parent = t[static_cast<std::size_t>(n.parent)];
+  EXPECT_NEAR(n.length_m, parent.length_m + (n.state.position - parent.state.position).norm(),
+              kLengthSlack_m)
+      << "node " << i;
+  EXPECT_NEAR(n.gain, one_gain(gains, n.state, exploration),
+              kGainRelTolerance * std::max(1.0, n.gain))
+      << "node " << i;
+}
+
+TEST(Planner, TheExplorationBranchIsTheArgmaxOfTheDiscountedGainsRecomputed) {
+  const VoxelGrid g = half_known(4.0);
+  const AnalyticGains gains(g);
+  for (const PlannerMode mode : {PlannerMode::kNbvp, PlannerMode::kVsep})
+    for (uint64_t seed = 1; seed <= 5; ++seed) {
+      const PlannerConfig cfg = config(mode, seed);
+      Planner p(cfg);
+      const State4 s{Vec3d(1.0, 3.0, 1.0), 0.2};
+      const PlanResult r = p.plan(g, gains, s, 0.0, no_deadline());
+      ASSERT_EQ(r.status, PlanStatus::kPathFound) << r.message;
+      const Tree& t = r.exploration_tree;
+      ASSERT_GT(t.size(), 10u);
+      // Alg. 1 l. 8-11: score = parent's + gain e^(-lambda c(sigma)); the best is the first
+      // node of the highest score among those within the endurance (here all: t_r = 300 s).
+      int32_t best = -1;
+      double best_score = 0.0;
+      for (std::size_t i = 1; i < t.size(); ++i) {
+        expect_node_defined(t, i, gains, true);
+        const TreeNode& n = t[i];
+        const double score = t[static_cast<std::size_t>(n.parent)].score +
+                             n.gain * std::exp(-cfg.exploration.lambda * n.length_m);
+        EXPECT_NEAR(n.score, score, kGainRelTolerance * std::max(1.0, score)) << "node " << i;
+        if (n.time_s <= cfg.endurance_s && n.score > best_score) {
+          best_score = n.score;
+          best = static_cast<int32_t>(i);
+        }
+      }
+      ASSERT_GT(best, 0);
+      EXPECT_EQ(r.best_exploration_node, best) << "seed " << seed;
+      EXPECT_EQ(r.exploration_gain, best_score);
+      // ξ_RH is the first node of that branch (the receding horizon).
+      const std::vector<int32_t> branch = t.path_to(best);
+      ASSERT_GE(branch.size(), 2u);
+      EXPECT_EQ(r.path.back().position, t[static_cast<std::size_t>(branch[1])].state.position);
+    }
+}
+
+TEST(Planner, TheSecondLayerBranchIsTheArgmaxOfEquationElevenOverTheAdmissibleBranches) {
+  const VoxelGrid g = with_poster();
+  const AnalyticGains gains(g);
+  int bent = 0;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    PlannerConfig cfg = config(PlannerMode::kVsep, seed);
+    cfg.saliency.gain_sample_period_s = 0.0;  // vertex gains: eq. (11) as the paper sums it
+    Planner p(cfg);
+    const State4 s{Vec3d(1.0, 2.0, 1.0), 0.0};
+    const PlanResult r = p.plan(g, gains, s, 0.0, no_deadline());
+    ASSERT_TRUE(r.has_path()) << r.message;
+    const Tree& t = r.saliency_tree;
+    if (t.size() < 2) continue;  // no room for a detour this seed
+    const State4 xi_RH = r.path.back();
+    const double straight = (xi_RH.position - s.position).norm();
+    const double d_S_max = std::max(straight, cfg.motion.v_t_m_s * r.t_S_max_s);
+    const double gain_RH = one_gain(gains, xi_RH, false);
+    EXPECT_NEAR(r.straight_saliency_gain, gain_RH, kGainRelTolerance * std::max(1.0, gain_RH));
+    const CollisionChecker cc(g, cfg.collision, s.position);
+    // Alg. 1 l. 25-32: admissible = in S_xiRH, the exact connection to xi_RH free and within
+    // d_S^max; SaliencyGain = the branch's vertex gains + xi_RH's; the first highest wins,
+    // and only if it beats the straight edge.
+    int32_t best = -1;
+    double best_score = gain_RH;
+    int admissible = 1;
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      expect_node_defined(t, i, gains, false);
+      const TreeNode& n = t[i];
+      const double score = t[static_cast<std::size_t>(n.parent)].score + n.gain;
+      EXPECT_NEAR(n.score, score, kGainRelTolerance * std::max(1.0, score)) << "node " << i;
+      if ((n.state.position - xi_RH.position).norm() > cfg.saliency.local_set_radius_m) continue;
+      if (n.length_m + (xi_RH.position - n.state.position).norm() > d_S_max + 1e-9) continue;
+      if (!cc.segment_free(n.state.position, xi_RH.position)) continue;
+      ++admissible;
+      if (n.score + gain_RH > best_score) {
+        best_score = n.score + gain_RH;
+        best = static_cast<int32_t>(i);
+      }
+    }
+    EXPECT_EQ(r.admissible_branches, admissible) << "seed " << seed;
+    EXPECT_NEAR(r.saliency_gain, best_score, kGainRelTolerance * std::max(1.0, best_score));
+    if (best < 0) {
+      EXPECT_EQ(r.path.size(), 2u) << "seed " << seed;  // the straight edge stays
+      continue;
+    }
+    ++bent;
+    const std::vector<int32_t> branch = t.path_to(best);
+    ASSERT_EQ(r.path.size(), branch.size() + 1) << "seed " << seed;  // root ... n, then xi_RH
+    for (std::size_t k = 0; k < branch.size(); ++k)
+      EXPECT_EQ(r.path[k].position, t[static_cast<std::size_t>(branch[k])].state.position);
+  }
+  EXPECT_GT(bent, 0) << "no seed chose a detour: the test checked only the straight edge";
+}
+
+TEST(Planner, TheSaliencyDrivenBranchIsTheArgmaxOfEquationElevenWithinTheEndurance) {
+  VoxelGrid g = half_known(100.0);  // everything known: the saliency-driven phase at once
+  make_salient(g, {20, 15, 5});
+  const AnalyticGains gains(g);
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    PlannerConfig cfg = config(PlannerMode::kVsep, seed);
+    cfg.saliency.gain_sample_period_s = 0.0;
+    Planner p(cfg);
+    const State4 s{Vec3d(1.0, 1.0, 1.0), 0.0};
+    const double now_s = 250.0;  // t_r = 50 s: some nodes lie beyond it
+    const PlanResult r = p.plan(g, gains, s, now_s, no_deadline());
+    ASSERT_EQ(r.phase, PlanPhase::kSaliencyDriven);
+    ASSERT_EQ(r.status, PlanStatus::kPathFound) << r.message;
+    const Tree& t = r.saliency_tree;
+    int32_t best = -1;
+    double best_score = 0.0;
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      expect_node_defined(t, i, gains, false);
+      const TreeNode& n = t[i];
+      const double score = t[static_cast<std::size_t>(n.parent)].score + n.gain;
+      EXPECT_NEAR(n.score, score, kGainRelTolerance * std::max(1.0, score)) << "node " << i;
+      if (n.time_s <= cfg.endurance_s - now_s && n.score > best_score) {
+        best_score = n.score;
+        best = static_cast<int32_t>(i);
+      }
+    }
+    ASSERT_GT(best, 0);
+    EXPECT_EQ(r.saliency_gain, best_score) << "seed " << seed;
+    // The path heads along that branch: its waypoints are the branch's first nodes.
+    const std::vector<int32_t> branch = t.path_to(best);
+    ASSERT_GE(r.path.size(), 2u);
+    ASSERT_LE(r.path.size(), branch.size());
+    for (std::size_t k = 0; k < r.path.size(); ++k)
+      EXPECT_EQ(r.path[k].position, t[static_cast<std::size_t>(branch[k])].state.position);
+  }
+}
+
 }  // namespace
 }  // namespace vsep
