@@ -16,3 +16,5 @@ target_sources(vsep_bench PRIVATE
 )
 target_link_libraries(vsep_bench PRIVATE vsep_test_support benchmark::benchmark benchmark::benchmark_main)
 vsep_set_warnings(vsep_bench)
+
+# Its smoke test (every benchmark once, in CI) is bench.smoke in tests/CMakeLists.txt.

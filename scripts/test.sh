@@ -4,11 +4,13 @@
 #   2. Release build with -Werror, then every ctest test (labels: unit, oracle, regression,
 #      slow, python (pytest on the Python module); see tests/CMakeLists.txt)
 #   3. AddressSanitizer + UndefinedBehaviorSanitizer build (without the Python module, which
-#      a non-instrumented interpreter cannot load), unit tests under it (except the
-#      wall-clock contract tests, label timing)
+#      a non-instrumented interpreter cannot load), unit, oracle and regression tests under it
+#      (except the wall-clock contract tests, label timing)
 #   4. vsep compare on a one-node Slurm cluster that the test starts on 127.0.0.1 and stops
 #      (label slurm; needs root, as CI runs)
 #   5. ThreadSanitizer build, tests labelled "tsan" under it
+# Every stage fails when it selects fewer tests than it should (stage() below), so that a
+# label with no tests cannot pass by running nothing.
 # Usage: scripts/test.sh [--skip-install] [--fast]   (--fast: step 2 only, without "slow")
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,6 +27,20 @@ done
 
 jobs=$(nproc)
 step() { printf '\n==== %s (%s)\n' "$1" "$(date +%T)"; }
+# stage MIN CTEST_ARGS...: ctest that fails when its selection holds fewer than MIN tests (a
+# label that lost its tests, a test that is no longer built) as well as when a test fails.
+# The minimums are a little under today's counts; raise them as tests are added.
+stage() {
+  local min=$1 n
+  shift
+  n=$(ctest "$@" -N | sed -n 's/^Total Tests: //p')
+  if [ "${n:-0}" -lt "$min" ]; then
+    echo "test.sh: ctest $* selects ${n:-0} tests; this stage needs at least $min" >&2
+    exit 1
+  fi
+  echo "test.sh: $n tests"
+  ctest "$@" --output-on-failure --no-tests=error
+}
 
 if [ "$skip_install" -eq 0 ]; then
   step "install dependencies"
@@ -37,28 +53,26 @@ cmake --build build -j"$jobs"
 
 step "tests (Release)"
 if [ "$fast" -eq 1 ]; then
-  ctest --test-dir build --output-on-failure -j"$jobs" -LE "slow|known_failure|slurm"
+  stage 340 --test-dir build -j"$jobs" -LE "slow|known_failure|slurm"
   exit 0
 fi
-ctest --test-dir build --output-on-failure -j"$jobs" -LE "known_failure|slurm"
+stage 350 --test-dir build -j"$jobs" -LE "known_failure|slurm"
 step "vsep compare on a one-node Slurm cluster (label slurm)"
-ctest --test-dir build --output-on-failure --no-tests=error -L slurm
+stage 1 --test-dir build -L slurm
 step "known failures (reported, not counted; see tests/CMakeLists.txt)"
 ctest --test-dir build --output-on-failure -L known_failure || true
 
 step "AddressSanitizer + UBSan build"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_SANITIZE=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF
 cmake --build build-asan -j"$jobs"
-step "unit tests under ASan + UBSan"
+step "unit, oracle and regression tests under ASan + UBSan"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-asan --output-on-failure -j"$jobs" -L unit -LE timing
+  stage 335 --test-dir build-asan -j"$jobs" -L "unit|oracle|regression" -LE timing
 
-if ctest --test-dir build -N -L tsan 2>/dev/null | grep -q "Total Tests: [1-9]"; then
-  step "ThreadSanitizer build"
-  cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_TSAN=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF
-  cmake --build build-tsan -j"$jobs" --target tsan_tests
-  step "tests labelled tsan under ThreadSanitizer"
-  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --test-dir build-tsan --output-on-failure -L tsan
-fi
+step "ThreadSanitizer build"
+cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_TSAN=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF
+cmake --build build-tsan -j"$jobs" --target tsan_tests
+step "tests labelled tsan under ThreadSanitizer"
+TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 stage 1 --test-dir build-tsan -L tsan
 
 step "all test stages passed"

@@ -109,6 +109,9 @@ add_executable(generate_room_scans tools/generate_room_scans.cpp)
 target_link_libraries(generate_room_scans PRIVATE vsep_test_support)
 vsep_set_warnings(generate_room_scans)
 
+# The saliency stages both paths share, against their definitions (the internal header).
+vsep_add_test(test_saliency_stages SOURCES test_saliency_stages.cpp LABELS unit)
+target_include_directories(test_saliency_stages PRIVATE ${PROJECT_SOURCE_DIR}/kernels/src)
 vsep_add_test(test_dda SOURCES test_dda.cpp LABELS unit)
 vsep_add_test(test_depth_integration SOURCES test_depth_integration.cpp LABELS unit)
 vsep_add_test(test_integration_exhaustive SOURCES test_integration_exhaustive.cpp LABELS unit)
@@ -150,21 +153,24 @@ set_tests_properties(mission.compare_e_x PROPERTIES LABELS mission FIXTURES_SETU
 vsep_add_test(test_mission_e2e SOURCES test_mission_e2e.cpp LABELS mission)
 target_compile_definitions(test_mission_e2e PRIVATE VSEP_MISSION_E2E_DIR="${VSEP_MISSION_E2E_DIR}")
 vsep_test_properties(test_mission_e2e FIXTURES_REQUIRED mission_e2e)
-# vsep labels on that mission: the painting, e_x's one salient object, is listed as such.
+# vsep labels on that mission: the painting, e_x's one salient object, is listed as such. In sh,
+# so that the exit code counts (PASS_REGULAR_EXPRESSION would ignore it).
 add_test(NAME mission.labels_e_x
-         COMMAND vsep labels ${VSEP_MISSION_E2E_DIR}/threads1 --every 4
-                 --json ${VSEP_MISSION_E2E_DIR}/labels.json)
-set_tests_properties(mission.labels_e_x PROPERTIES LABELS mission FIXTURES_REQUIRED mission_e2e
-                     PASS_REGULAR_EXPRESSION "painting +yes +[0-9.]+% +[0-9.]+% +[0-9.]+%.*kept pixels on ground-truth salient objects: [0-9.]+ %.*wrote .*labels.json")
+         COMMAND sh -c "set -e; d=${VSEP_MISSION_E2E_DIR}; rm -f $d/labels.json; \
+$<TARGET_FILE:vsep> labels $d/threads1 --every 4 --json $d/labels.json > $d/labels.txt; \
+grep -Eq 'painting +yes +[0-9.]+% +[0-9.]+% +[0-9.]+%' $d/labels.txt; \
+grep -Eq 'kept pixels on ground-truth salient objects: [0-9.]+ %' $d/labels.txt; \
+grep -q 'wrote .*labels.json' $d/labels.txt; test -s $d/labels.json")
+set_tests_properties(mission.labels_e_x PROPERTIES LABELS mission FIXTURES_REQUIRED mission_e2e)
 # vsep run's output directory is complete or absent: a directory that is not a mission's is
 # refused before the flight (its files stay), and a VSEP mission paired with an NBVP mission
 # that has no outputs fails naming it, with nothing written.
 add_test(NAME cli.run_out_and_pairing
          COMMAND sh -c "d=${CMAKE_CURRENT_BINARY_DIR}/cli_run_out; rm -rf $d; mkdir -p $d/mine; echo keep > $d/mine/notes.txt; \
 if $<TARGET_FILE:vsep> run --scene ${PROJECT_SOURCE_DIR}/data/scenes/e_x.yaml --duration 5 --quiet --out $d/mine 2> $d/err1.txt; then exit 1; fi; \
-grep -q 'is not a mission.s output directory' $d/err1.txt && test \"$(cat $d/mine/notes.txt)\" = keep || exit 1; \
+grep -q 'holds notes.txt, which is not a mission.s output' $d/err1.txt && test \"$(cat $d/mine/notes.txt)\" = keep || exit 1; \
 if $<TARGET_FILE:vsep> run --scene ${PROJECT_SOURCE_DIR}/data/scenes/e_x.yaml --quiet --out $d/vsep --endurance-of $d/nbvp --endurance-ratio 1.5 2> $d/err2.txt; then exit 1; fi; \
-grep -q 'paired with (.*/nbvp) has no metrics.json' $d/err2.txt && test ! -e $d/vsep && test ! -e $d/vsep.vsep-partial")
+grep -q 'paired with (.*/nbvp) has no metrics.json' $d/err2.txt && test ! -e $d/vsep && test -z \"$(ls $d | grep partial)\"")
 set_tests_properties(cli.run_out_and_pairing PROPERTIES LABELS unit)
 # The same comparison by hand (issue 27): --backend list writes the mission list, any tool runs
 # the lines (here xargs, NBVP lines before VSEP lines), --collect summarises; summary.json
@@ -194,10 +200,19 @@ if(VSEP_SLURMCTLD AND VSEP_MUNGED)
 endif()
 # vsep map: counts per state and a small render + PLY of a stored map.
 add_test(NAME cli.map_render_ply
-         COMMAND vsep map ${PROJECT_SOURCE_DIR}/data/maps/box_room_half.vsepmap --size 160x100
-                 --render ${CMAKE_CURRENT_BINARY_DIR}/cli_map.png --ply ${CMAKE_CURRENT_BINARY_DIR}/cli_map.ply)
-set_tests_properties(cli.map_render_ply PROPERTIES LABELS unit
-                     PASS_REGULAR_EXPRESSION "occupied-salient +113 +238.*wrote .*cli_map.ply: 2304 occupied voxels.*wrote .*cli_map.png: 160x100")
+         COMMAND sh -c "set -e; d=${CMAKE_CURRENT_BINARY_DIR}; rm -f $d/cli_map.png $d/cli_map.ply; \
+$<TARGET_FILE:vsep> map ${PROJECT_SOURCE_DIR}/data/maps/box_room_half.vsepmap --size 160x100 \
+ --render $d/cli_map.png --ply $d/cli_map.ply > $d/cli_map.txt; \
+grep -Eq 'occupied-salient +113 +238' $d/cli_map.txt; \
+grep -q 'wrote .*cli_map.ply: 2304 occupied voxels' $d/cli_map.txt; \
+grep -q 'wrote .*cli_map.png: 160x100' $d/cli_map.txt; test -s $d/cli_map.png; test -s $d/cli_map.ply")
+set_tests_properties(cli.map_render_ply PROPERTIES LABELS unit)
+# Every other subcommand through the command line, and bad arguments: non-zero, a message
+# naming the problem, nothing written (tests/cli/cli_commands.sh).
+add_test(NAME cli.commands
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_commands.sh $<TARGET_FILE:vsep>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_commands)
+set_tests_properties(cli.commands PROPERTIES LABELS unit)
 # vsep map --bt / --ot, then --from-bt of the .bt: the counts OctoMap's leaves carry are the
 # stored ones (arena_half: 3746 occupied, 7209 free), and a wrong resolution is refused with
 # nothing written. In sh, so that every step's exit code counts (no PASS_REGULAR_EXPRESSION).
@@ -220,4 +235,21 @@ if(VSEP_BUILD_PYTHON)
            COMMAND ${VSEP_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
   set_tests_properties(python.pytest PROPERTIES LABELS python
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;VSEP_BIN=$<TARGET_FILE:vsep>")
+endif()
+
+# A smoke run of every benchmark, one iteration each (issue 28): each must run without an
+# error (SkipWithError prints "ERROR OCCURRED" and exits 0, so the output is checked), all of
+# them must be there, and the ratio benchmarks must print their per-core lines. Not a
+# measurement: the numbers of this run mean nothing.
+if(TARGET vsep_bench)
+  add_test(NAME bench.smoke
+           COMMAND sh -c "set -e; out=${PROJECT_BINARY_DIR}/bench/bench_smoke.txt; \
+$<TARGET_FILE:vsep_bench> --benchmark_min_time=0.000001 > $out 2>&1; \
+if grep -q 'ERROR OCCURRED' $out; then grep 'ERROR OCCURRED' $out; exit 1; fi; \
+n=$(grep -c '^BM_' $out); echo \"$n benchmarks ran\"; test $n -ge 100; \
+grep -q '^explo_octomap_nbvp_over_vsep_1thread ' $out; \
+grep -q '^PlanIteration nbvp_octomap / vsep_1thread ' $out; \
+grep -q '^PlanIteration nbvp_mode_octomap / nbvp_mode_vsep_1thread ' $out; \
+grep -q '^BM_Perception/vsep_moving/' $out")
+  set_tests_properties(bench.smoke PROPERTIES LABELS bench TIMEOUT 600 RUN_SERIAL TRUE)
 endif()

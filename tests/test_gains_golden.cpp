@@ -7,6 +7,7 @@
 
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "support/gain_maps.hpp"
@@ -35,7 +36,14 @@ class GainMaps : public ::testing::TestWithParam<std::filesystem::path> {
 TEST_P(GainMaps, GoldenGainsAreUnchanged) {
   std::filesystem::path golden = GetParam();
   golden.replace_extension(".gains.csv");
-  if (!std::filesystem::exists(golden)) GTEST_SKIP() << "no golden file " << golden;
+  if (!std::filesystem::exists(golden)) {
+    // A map of the user's own (VSEP_GAIN_TEST_MAP) has no golden values; the repository's
+    // maps must have theirs, or this check would pass having checked nothing.
+    const char* extra = std::getenv("VSEP_GAIN_TEST_MAP");
+    if (extra != nullptr && GetParam() == std::filesystem::path(extra))
+      GTEST_SKIP() << "no golden file for the extra map " << golden;
+    FAIL() << "no golden file " << golden << " (written by gen_env_maps / gen_gain_maps)";
+  }
   const GainEvaluator eval(config_);
   const std::vector<test::GoldenGain> rows = test::load_golden(golden);
   ASSERT_FALSE(rows.empty());

@@ -2,7 +2,9 @@
 
 #include <CLI/CLI.hpp>
 #include <exception>
+#include <functional>
 #include <iostream>
+#include <string>
 
 #include "commands.hpp"
 #include "vsep/engine/version.hpp"
@@ -23,6 +25,21 @@ int main(int argc, char** argv) {
   vsep::cli::add_map(app, run);
   vsep::cli::add_labels(app, run);
 
+  // CLI11 would say only "A subcommand is required" for a misspelt one.
+  if (argc > 1 && argv[1][0] != '-') {
+    const CLI::App& all = app;
+    bool known = false;
+    std::string names;
+    for (const CLI::App* sub : all.get_subcommands(std::function<bool(const CLI::App*)>{})) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "vsep: unknown command '" << argv[1] << "' (the commands: " << names
+                << "; vsep --help)\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
