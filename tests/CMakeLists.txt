@@ -150,6 +150,8 @@ add_test(NAME mission.compare_e_x
                  --planners vsep nbvp --seeds 1 --config ${PROJECT_SOURCE_DIR}/data/configs/sim.yaml
                  --set mission.endurance_s=60 --jobs 2 --out ${VSEP_MISSION_E2E_DIR}/compare)
 set_tests_properties(mission.compare_e_x PROPERTIES LABELS mission FIXTURES_SETUP mission_e2e)
+# The evaluation metrics on analytic scenes counted by hand (N_V, reachable, observable).
+vsep_add_test(test_metrics_analytic SOURCES test_metrics_analytic.cpp LABELS unit)
 vsep_add_test(test_mission_e2e SOURCES test_mission_e2e.cpp LABELS mission)
 target_compile_definitions(test_mission_e2e PRIVATE VSEP_MISSION_E2E_DIR="${VSEP_MISSION_E2E_DIR}")
 vsep_test_properties(test_mission_e2e FIXTURES_REQUIRED mission_e2e)
