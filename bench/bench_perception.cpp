@@ -1,7 +1,8 @@
 // BM_Perception/vsep: one camera frame through the whole perception pipeline
 // (Perception::integrate: saliency image, depth integration, map-scene update, saliency
 // projection, IOR) on the arena map, at render scale 0.25 (320 x 180) and at the full
-// 1280 x 720, on one thread (the target of issue #5 is for one core).
+// 1280 x 720, on one thread (the target of issue #5 is for one core): a TBB arena of one
+// thread and cv::setNumThreads(1); wall time.
 //
 // Frozen inputs (do not change, or results stop being comparable): data/scenes/arena.yaml
 // with the Table I camera (noiseless), r = 0.2 m; the map is built by the frames of a full
@@ -17,6 +18,8 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <opencv2/core/utility.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,9 +54,18 @@ const Fixture& fixture(double scale) {
   return cache.emplace(scale, std::move(f)).first->second;
 }
 
+/// OpenCV's own worker threads limited to the benchmark's thread count while it lives, as the
+/// TBB arena limits vsep's (bench_saliency.cpp does the same).
+struct OpenCvThreads {
+  explicit OpenCvThreads(int n) : saved(cv::getNumThreads()) { cv::setNumThreads(n); }
+  ~OpenCvThreads() { cv::setNumThreads(saved); }
+  int saved;
+};
+
 void BM_Perception(benchmark::State& state) {
   const double scale = static_cast<double>(state.range(0)) / 100.0;
   tbb::task_arena arena(static_cast<int>(state.range(1)));
+  const OpenCvThreads cv_threads(static_cast<int>(state.range(1)));
   const Fixture& fx = fixture(scale);
   PerceptionConfig pc;
   pc.map.bounds = fx.world->bounds();
@@ -100,21 +112,28 @@ void BM_Perception(benchmark::State& state) {
 void BM_PerceptionMoving(benchmark::State& state) {
   const double scale = static_cast<double>(state.range(0)) / 100.0;
   tbb::task_arena arena(static_cast<int>(state.range(1)));
+  const OpenCvThreads cv_threads(static_cast<int>(state.range(1)));
   const Fixture& fx = fixture(scale);
   PerceptionConfig pc;
   pc.map.bounds = fx.world->bounds();
   pc.map.resolution_m = 0.2;
   pc.render_scale = scale;
+  std::optional<Perception> p;
+  {  // one untimed flight first, as every comparing benchmark warms up
+    p.emplace(pc);
+    for (const CameraFrame& frame : fx.frames)
+      arena.execute([&] { (void)p->integrate(frame); });
+  }
   PerceptionTimings sum;
   double seconds = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
-    Perception p(pc);
+    p.emplace(pc);  // the last flight's map is freed here, outside the timing
     state.ResumeTiming();
     const auto t0 = std::chrono::steady_clock::now();
     for (const CameraFrame& frame : fx.frames) {
       FrameResult r;
-      arena.execute([&] { r = p.integrate(frame); });
+      arena.execute([&] { r = p->integrate(frame); });
       if (!r.ok()) {
         state.SkipWithError(r.message.c_str());
         return;
@@ -151,6 +170,7 @@ BENCHMARK(BM_Perception)
     ->ArgNames({"scale", "threads"})
     ->Args({25, 1})
     ->Args({100, 1})
+    ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

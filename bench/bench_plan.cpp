@@ -11,9 +11,10 @@
 //   vsep          VSEP mode, KernelGainSource (GainEvaluator) in a tbb::task_arena of 2 threads,
 //                 built per iteration (its PreparedGrid, as Engine::plan builds one per plan)
 //   vsep_1thread  the same on one thread: the per-core comparison with nbvp_octomap
-//   nbvp_octomap  the released implementation's iteration on OctoMap: the same two-layer VSEP
-//                 iteration with the gains computed the per-voxel way on one thread, as the
-//                 authors' vseplanner (built on NBVP) runs it, on an OcTree of the map:
+//   nbvp_octomap  the released implementation's iteration on OctoMap, as modelled here: vsep's
+//                 planner (the same two-layer VSEP iteration, its trees and collision checks on
+//                 the vsep grid) with the gains computed the per-voxel way on one thread, as
+//                 the authors' vseplanner (built on NBVP) computes them, on an OcTree of the map:
 //                 exploration gain by NbvpOctomapGain (NBVP's gain(),
 //                 tests/support/nbvp_octomap.hpp, lean variant), saliency gain by its
 //                 saliency_gain() (NBVP has none; the same loop over the frustum's voxels, a
@@ -25,8 +26,8 @@
 //                 hashed grid instead of the OcTree (the baseline of record until 2026-12-20,
 //                 kept for comparison: a hash probe per frustum voxel instead of an octree
 //                 search).
-//   nbvp_mode_octomap  NBVP's own iteration: NBVP mode (the first layer only) with the
-//                 NBVP-style gains on the OcTree, one thread
+//   nbvp_mode_octomap  an NBVP iteration as modelled here: vsep's planner in NBVP mode (the
+//                 first layer only) with NBVP's per-voxel gain on the OcTree, one thread
 //   nbvp_mode_vsep, nbvp_mode_vsep_1thread  the same NBVP-mode iteration with the kernels,
 //                 2 threads and 1 (was vsep_nbvp_mode until 2026-12-25)
 // BM_PlanIterationRatio prints the ratios of the medians (wall time): per core first (both on
@@ -203,7 +204,7 @@ void BM_PlanIterationRatio(benchmark::State& state) {
   auto ratio = [&](const char* label, const char* slow, const char* fast) {
     if (!t.contains(slow) || !t.contains(fast)) return;
     const double r = t.median(slow) / t.median(fast);
-    state.counters[label] = r;
+    state.counters[std::string(slow) + "_over_" + fast] = r;  // a name=value without spaces
     std::printf("PlanIteration %-44s %7.1fx (medians %.4g s / %.4g s)\n", label, r, t.median(slow),
                 t.median(fast));
   };

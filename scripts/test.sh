@@ -9,8 +9,8 @@
 #   4. vsep compare on a one-node Slurm cluster that the test starts on 127.0.0.1 and stops
 #      (label slurm; needs root, as CI runs)
 #   5. ThreadSanitizer build, tests labelled "tsan" under it
-# Every stage fails when it selects fewer tests than it should (stage() below), so that a
-# label with no tests cannot pass by running nothing.
+# Every counted stage fails when it selects fewer tests than it should (stage() below), and
+# every label has a floor (labels() below), so that nothing passes by running nothing.
 # Usage: scripts/test.sh [--skip-install] [--fast]   (--fast: step 2 only, without "slow")
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -47,16 +47,34 @@ if [ "$skip_install" -eq 0 ]; then
   ./scripts/install-deps.sh --slurm
 fi
 
+# labels MIN_SPEC... (label:min): fails when a label selects fewer tests than today, so that
+# no test file or label can vanish unnoticed behind a stage's total. Today's counts
+# (2026-12-25); raise them as tests are added.
+labels() {
+  local dir=$1 spec label min n
+  shift
+  for spec in "$@"; do
+    label=${spec%%:*} min=${spec##*:}
+    n=$(ctest --test-dir "$dir" -N -L "^$label\$" | sed -n 's/^Total Tests: //p')
+    if [ "${n:-0}" -lt "$min" ]; then
+      echo "test.sh: label $label selects ${n:-0} tests in $dir, at least $min expected" >&2
+      exit 1
+    fi
+  done
+}
+
 step "Release build with -Werror"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DVSEP_WERROR=ON
 cmake --build build -j"$jobs"
 
 step "tests (Release)"
 if [ "$fast" -eq 1 ]; then
-  stage 340 --test-dir build -j"$jobs" -LE "slow|known_failure|slurm"
+  stage 350 --test-dir build -j"$jobs" -LE "slow|known_failure|slurm|bench"
   exit 0
 fi
-stage 350 --test-dir build -j"$jobs" -LE "known_failure|slurm"
+labels build unit:316 oracle:53 regression:17 mission:11 python:1 package:1 bench:1 tsan:1 \
+  timing:1 slurm:1
+stage 370 --test-dir build -j"$jobs" -LE "known_failure|slurm"
 step "vsep compare on a one-node Slurm cluster (label slurm)"
 stage 1 --test-dir build -L slurm
 step "known failures (reported, not counted; see tests/CMakeLists.txt)"
@@ -66,8 +84,9 @@ step "AddressSanitizer + UBSan build"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_SANITIZE=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF
 cmake --build build-asan -j"$jobs"
 step "unit, oracle and regression tests under ASan + UBSan"
+labels build-asan unit:316 oracle:53 regression:17
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  stage 335 --test-dir build-asan -j"$jobs" -L "unit|oracle|regression" -LE timing
+  stage 355 --test-dir build-asan -j"$jobs" -L "unit|oracle|regression" -LE timing
 
 step "ThreadSanitizer build"
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_TSAN=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF

@@ -47,7 +47,9 @@ function(vsep_add_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE vsep_test_support GTest::gtest GTest::gtest_main GTest::gmock)
   vsep_set_warnings(${name})
-  gtest_discover_tests(${name} TEST_PREFIX "${T_PREFIX}" TEST_LIST ${name}_TESTS DISCOVERY_TIMEOUT 60)
+  # A GTEST_SKIP (e.g. "this CPU has no AVX2") is reported by ctest as skipped, not passed.
+  gtest_discover_tests(${name} TEST_PREFIX "${T_PREFIX}" TEST_LIST ${name}_TESTS DISCOVERY_TIMEOUT 60
+                       PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
   vsep_test_properties(${name} LABELS ${T_LABELS})
 endfunction()
 
@@ -239,16 +241,17 @@ if(VSEP_BUILD_PYTHON)
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;VSEP_BIN=$<TARGET_FILE:vsep>")
 endif()
 
-# A smoke run of every benchmark, one iteration each (issue 28): each must run without an
+# A smoke run of every benchmark (issue 28), as short as Google Benchmark allows (one timed
+# iteration, after the warm call of the comparing benchmarks): each must run without an
 # error (SkipWithError prints "ERROR OCCURRED" and exits 0, so the output is checked), all of
 # them must be there, and the ratio benchmarks must print their per-core lines. Not a
 # measurement: the numbers of this run mean nothing.
 if(TARGET vsep_bench)
   add_test(NAME bench.smoke
-           COMMAND sh -c "set -e; out=${PROJECT_BINARY_DIR}/bench/bench_smoke.txt; \
+           COMMAND sh -c "set -e; out=${PROJECT_BINARY_DIR}/bench/bench_smoke.txt; rm -f $out; \
 $<TARGET_FILE:vsep_bench> --benchmark_min_time=0.000001 > $out 2>&1; \
 if grep -q 'ERROR OCCURRED' $out; then grep 'ERROR OCCURRED' $out; exit 1; fi; \
-n=$(grep -c '^BM_' $out); echo \"$n benchmarks ran\"; test $n -ge 100; \
+n=$(grep -c '^BM_' $out); echo \"$n benchmarks ran\"; test $n -ge 111; \
 grep -q '^explo_octomap_nbvp_over_vsep_1thread ' $out; \
 grep -q '^PlanIteration nbvp_octomap / vsep_1thread ' $out; \
 grep -q '^PlanIteration nbvp_mode_octomap / nbvp_mode_vsep_1thread ' $out; \

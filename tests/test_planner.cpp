@@ -751,6 +751,11 @@ TEST(Planner, TheSaliencyDrivenBranchIsTheArgmaxOfEquationElevenWithinTheEnduran
     }
     ASSERT_GT(best, 0);
     EXPECT_EQ(r.saliency_gain, best_score) << "seed " << seed;
+    // The endurance rule decides: some node beyond t_r scores higher than the chosen one.
+    bool beyond = false;
+    for (std::size_t i = 1; i < t.size(); ++i)
+      beyond = beyond || (t[i].time_s > cfg.endurance_s - now_s && t[i].score > best_score);
+    EXPECT_TRUE(beyond) << "seed " << seed << ": t_r never mattered";
     // The path heads along that branch: its waypoints are the branch's first nodes.
     const std::vector<int32_t> branch = t.path_to(best);
     ASSERT_GE(r.path.size(), 2u);

@@ -15,8 +15,9 @@ inline constexpr double kMinPearson = 0.9995;
 // - On S_l itself: histogram equalisation and the threshold to zero turn a tiny difference at
 //   the threshold into a whole kept pixel; measured >= 0.9741 (small surround).
 inline constexpr double kMinPearsonSl = 0.97;
-// - Kept (non-zero) pixels of S_l: measured >= 0.9495 (small surround).
-inline constexpr double kMinKeptIoU = 0.94;
+// - Kept (non-zero) pixels of S_l: measured >= 0.9495 (small surround); 0.93 leaves 1 - IoU
+//   room to grow by 40 % on another CPU (OpenCV picks its SIMD code at run time).
+inline constexpr double kMinKeptIoU = 0.93;
 
 /// Pearson correlation of two single-channel maps of the same size (any depth).
 [[nodiscard]] inline double pearson(const cv::Mat& a, const cv::Mat& b) {

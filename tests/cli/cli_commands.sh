@@ -32,6 +32,11 @@ refused() {
   mkdir "r_$name"
   (cd "r_$name" && "$@" > "../$name.out" 2> "../$name.err") || rc=$?
   [ "$rc" -ne 0 ] || fail "$name: exited 0"
+  [ "$rc" -lt 128 ] || { cat "$name.err" >&2; fail "$name: killed by a signal (exit $rc), not refused"; }
+  # vsep's own refusal ("vsep: error: ...", "vsep: unknown command") or CLI11's ("... Run with
+  # --help for more information."), not a sanitizer report.
+  grep -Eq -- '^vsep: |Run with --help' "$name.err" || { cat "$name.err" >&2; fail "$name: no refusal message"; }
+  ! grep -q 'Sanitizer' "$name.err" || { cat "$name.err" >&2; fail "$name: a sanitizer report"; }
   grep -Eq -- "$pattern" "$name.err" || { cat "$name.err" >&2; fail "$name: stderr does not say: $pattern"; }
   [ -z "$(ls -A "r_$name")" ] || fail "$name: wrote $(ls -A "r_$name")"
   ok
@@ -74,9 +79,11 @@ ok
 "$vsep" saliency ex_rgb.png -o s_ref.png --reference > sal_ref.txt
 expect_text sal_fast.txt 'fast path at scale 0.25'
 expect_text sal_ref.txt 'reference path at scale 0.25'
-kept_fast=$(grep -Eo '[0-9.]+ % kept' sal_fast.txt)
-kept_ref=$(grep -Eo '[0-9.]+ % kept' sal_ref.txt)
-[ "$kept_fast" = "$kept_ref" ] || fail "kept share: fast $kept_fast, reference $kept_ref"
+kept_fast=$(grep -Eo '[0-9.]+ % kept' sal_fast.txt | cut -d' ' -f1)
+kept_ref=$(grep -Eo '[0-9.]+ % kept' sal_ref.txt | cut -d' ' -f1)
+# The paths agree to a kept-pixel IoU of about 0.95: the shares within half a point.
+python3 -c "import sys; sys.exit(abs($kept_fast - $kept_ref) > 0.5)" ||
+  fail "kept share: fast $kept_fast %, reference $kept_ref %"
 ok
 expect_png s_fast.png "320x180 8"
 "$vsep" saliency ex_rgb.png -o s_overlay.png --overlay > /dev/null
@@ -102,6 +109,16 @@ ok
 "$vsep" compare --collect "$odd/cmp" > collect.txt
 expect_text collect.txt '^\| e_x \| nbvp \|'
 
+# --help and --version answer and exit 0.
+"$vsep" --help > help.txt
+expect_text help.txt 'compare'
+"$vsep" --version > version.txt
+expect_text version.txt '^vsep [0-9]'
+for sub in run compare integrate render scene saliency map labels; do
+  "$vsep" "$sub" --help > "help_$sub.txt" || fail "vsep $sub --help exited non-zero"
+  expect_text "help_$sub.txt" '^Usage: '
+done
+
 # Bad arguments: non-zero, a message naming the problem, nothing written.
 refused no_subcommand 'subcommand' "$vsep"
 refused unknown_subcommand 'fly' "$vsep" fly
@@ -120,10 +137,14 @@ refused run_set 'no_such_key' "$vsep" run --scene "$data/scenes/e_x.yaml" --set 
 refused run_duration 'duration' "$vsep" run --scene "$data/scenes/e_x.yaml" --duration -5 --out bad_run
 refused compare_nothing 'scenes' "$vsep" compare --out bad_compare
 refused compare_collect_missing 'compare.json' "$vsep" compare --collect "$work/no_such_dir"
+odd_sum=$(find "$odd/cmp" -type f -exec md5sum {} + | sort | md5sum)
 refused compare_collect_args 'compare.json' "$vsep" compare --collect "$odd/cmp" --seeds 3
 refused compare_slurm_opt_local 'backend slurm' "$vsep" compare --scenes "$data/scenes/e_x.yaml" --slurm-opt=--time=1 --out c
 refused compare_slurm_opt_managed 'sets --array' "$vsep" compare --scenes "$data/scenes/e_x.yaml" --backend slurm --slurm-opt=--array=0-3 --out c
 refused compare_other_args 'other arguments' "$vsep" compare --scenes "$odd/e x.yaml" --planners nbvp --seeds 2 --backend list --out "$odd/cmp"
+[ "$(find "$odd/cmp" -type f -exec md5sum {} + | sort | md5sum)" = "$odd_sum" ] ||
+  fail "a refused compare changed $odd/cmp"
+ok
 refused map_missing 'no_such.vsepmap' "$vsep" map "$work/no_such.vsepmap"
 refused labels_missing 'no_such_run' "$vsep" labels "$work/no_such_run"
 echo "PASS: $checks checks"

@@ -112,6 +112,18 @@ args=(--scenes "$src/data/scenes/e_x.yaml" "$src/data/scenes/e_low.yaml" --plann
 
 echo "== local"
 "$vsep" compare "${args[@]}" --jobs 2 --out local > local.txt 2>&1 || { cat local.txt; exit 1; }
+# The pairing rule on every scene and seed: VSEP's endurance (its config.yaml) is 4/3 of the
+# mission time of the NBVP mission of the same scene and seed.
+python3 - << 'EOF'
+import json, re
+for scene in ("e_x", "e_low"):
+    for seed in (1, 2):
+        nbvp = json.load(open(f"local/{scene}/nbvp_seed{seed}/metrics.json"))["mission_time_s"]
+        cfg = open(f"local/{scene}/vsep_seed{seed}/config.yaml").read()
+        endurance = float(re.search(r"^\s*endurance_s:\s*([0-9.eE+-]+)", cfg, re.M).group(1))
+        assert abs(endurance - 4.0 / 3.0 * nbvp) <= 1e-6 * endurance, (scene, seed, endurance, nbvp)
+print("pairing: every VSEP endurance is 4/3 of its NBVP mission time")
+EOF
 
 echo "== on Slurm, one array task killed while it runs"
 set +e

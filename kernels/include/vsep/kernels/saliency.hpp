@@ -24,7 +24,7 @@
 // Two implementations: reference_saliency(), the definitions literally (slow; tests and the
 // benchmark baseline), and SaliencyModel::compute(), the camera path, tested against it
 // (tests/test_saliency*.cpp: Pearson >= 0.9995 before equalisation, >= 0.97 on S_l, kept-pixel
-// IoU >= 0.94; the stages both share: tests/test_saliency_stages.cpp).
+// IoU >= 0.93; the stages both share: tests/test_saliency_stages.cpp).
 //
 // Input: CV_8UC3 in OpenCV's BGR order (see engine/frame.hpp); also CV_16U (scaled by 1/65535),
 // CV_32F (taken as [0,1], must be finite) and 1-channel grey images; ROIs are read in place.
