@@ -144,32 +144,39 @@ void timed(benchmark::State& state, const std::string& key, std::size_t items, B
   state.counters["us_per_viewpoint"] = 1e6 * s / static_cast<double>(state.iterations() * items);
 }
 
-/// The batch call of one of the fixture's evaluators, timed under `key`.
-void exploration_batch(benchmark::State& state, const GainEvaluator& eval, const char* key) {
+/// The batch call of one of the fixture's evaluators in `threads` (arena() or one_thread()),
+/// timed under `key`.
+void exploration_batch(benchmark::State& state, const GainEvaluator& eval, const char* key,
+                       tbb::task_arena& threads) {
   const Fixture& f = fixture();
   std::vector<double> out(f.xi.size());
   timed(state, key, f.xi.size(), [&] {
-    arena().execute([&] { eval.exploration_gains(*f.grid, f.xi, out); });
+    threads.execute([&] { eval.exploration_gains(*f.grid, f.xi, out); });
+    benchmark::DoNotOptimize(out.data());
+  });
+}
+
+/// The same for the saliency gain.
+void saliency_batch(benchmark::State& state, const char* key, tbb::task_arena& threads) {
+  const Fixture& f = fixture();
+  std::vector<double> out(f.xi.size());
+  timed(state, key, f.xi.size(), [&] {
+    threads.execute([&] { f.eval->saliency_gains(*f.grid, f.xi, out); });
     benchmark::DoNotOptimize(out.data());
   });
 }
 
 void BM_ExplorationGain_vsep(benchmark::State& state) {
-  exploration_batch(state, *fixture().eval, "explo_vsep");
+  exploration_batch(state, *fixture().eval, "explo_vsep", arena());
 }
 
 // The same batch call on one thread: the per-core comparison with the 1-thread baselines.
 void BM_ExplorationGain_vsep_1thread(benchmark::State& state) {
-  const Fixture& f = fixture();
-  std::vector<double> out(f.xi.size());
-  timed(state, "explo_vsep_1thread", f.xi.size(), [&] {
-    one_thread().execute([&] { f.eval->exploration_gains(*f.grid, f.xi, out); });
-    benchmark::DoNotOptimize(out.data());
-  });
+  exploration_batch(state, *fixture().eval, "explo_vsep_1thread", one_thread());
 }
 
 void BM_ExplorationGain_vsep_rays(benchmark::State& state) {
-  exploration_batch(state, *fixture().eval_rays, "explo_vsep_rays");
+  exploration_batch(state, *fixture().eval_rays, "explo_vsep_rays", arena());
 }
 
 void BM_ExplorationGain_reference(benchmark::State& state) {
@@ -203,21 +210,11 @@ void BM_ExplorationGain_octomap_nbvp_released(benchmark::State& state) {
 }
 
 void BM_SaliencyGain_vsep(benchmark::State& state) {
-  const Fixture& f = fixture();
-  std::vector<double> out(f.xi.size());
-  timed(state, "sal_vsep", f.xi.size(), [&] {
-    arena().execute([&] { f.eval->saliency_gains(*f.grid, f.xi, out); });
-    benchmark::DoNotOptimize(out.data());
-  });
+  saliency_batch(state, "sal_vsep", arena());
 }
 
 void BM_SaliencyGain_vsep_1thread(benchmark::State& state) {
-  const Fixture& f = fixture();
-  std::vector<double> out(f.xi.size());
-  timed(state, "sal_vsep_1thread", f.xi.size(), [&] {
-    one_thread().execute([&] { f.eval->saliency_gains(*f.grid, f.xi, out); });
-    benchmark::DoNotOptimize(out.data());
-  });
+  saliency_batch(state, "sal_vsep_1thread", one_thread());
 }
 
 void BM_SaliencyGain_reference(benchmark::State& state) {

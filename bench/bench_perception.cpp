@@ -62,6 +62,24 @@ struct OpenCvThreads {
   int saved;
 };
 
+/// Adds a frame's per-step timings to `sum`.
+void add(PerceptionTimings& sum, const PerceptionTimings& t) {
+  sum.saliency_ms += t.saliency_ms;
+  sum.integration_ms += t.integration_ms;
+  sum.scene_ms += t.scene_ms;
+  sum.projection_ms += t.projection_ms;
+  sum.ior_ms += t.ior_ms;
+}
+
+/// The per-step counters, ms per frame: `sum` over `frames` frames.
+void report_steps(benchmark::State& state, const PerceptionTimings& sum, double frames) {
+  state.counters["saliency_ms"] = sum.saliency_ms / frames;
+  state.counters["integration_ms"] = sum.integration_ms / frames;
+  state.counters["scene_ms"] = sum.scene_ms / frames;
+  state.counters["projection_ms"] = sum.projection_ms / frames;
+  state.counters["ior_ms"] = sum.ior_ms / frames;
+}
+
 void BM_Perception(benchmark::State& state) {
   const double scale = static_cast<double>(state.range(0)) / 100.0;
   tbb::task_arena arena(static_cast<int>(state.range(1)));
@@ -86,21 +104,10 @@ void BM_Perception(benchmark::State& state) {
       state.SkipWithError(r.message.c_str());
       break;
     }
-    sum.saliency_ms += r.timings.saliency_ms;
-    sum.integration_ms += r.timings.integration_ms;
-    sum.scene_ms += r.timings.scene_ms;
-    sum.projection_ms += r.timings.projection_ms;
-    sum.ior_ms += r.timings.ior_ms;
+    add(sum, r.timings);
     benchmark::DoNotOptimize(r);
   }
-  const auto avg = [&](double ms) {
-    return benchmark::Counter(ms, benchmark::Counter::kAvgIterations);
-  };
-  state.counters["saliency_ms"] = avg(sum.saliency_ms);
-  state.counters["integration_ms"] = avg(sum.integration_ms);
-  state.counters["scene_ms"] = avg(sum.scene_ms);
-  state.counters["projection_ms"] = avg(sum.projection_ms);
-  state.counters["ior_ms"] = avg(sum.ior_ms);
+  report_steps(state, sum, static_cast<double>(state.iterations()));
   state.counters["salient_voxels"] = static_cast<double>(p.map().salient_voxels().size());
   state.SetLabel(std::to_string(frame.K.width) + "x" + std::to_string(frame.K.height));
 }
@@ -138,22 +145,14 @@ void BM_PerceptionMoving(benchmark::State& state) {
         state.SkipWithError(r.message.c_str());
         return;
       }
-      sum.saliency_ms += r.timings.saliency_ms;
-      sum.integration_ms += r.timings.integration_ms;
-      sum.scene_ms += r.timings.scene_ms;
-      sum.projection_ms += r.timings.projection_ms;
-      sum.ior_ms += r.timings.ior_ms;
+      add(sum, r.timings);
       benchmark::DoNotOptimize(r);
     }
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   const double frames = static_cast<double>(fx.frames.size() * state.iterations());
   state.counters["ms_per_frame"] = 1e3 * seconds / frames;
-  state.counters["saliency_ms"] = sum.saliency_ms / frames;
-  state.counters["integration_ms"] = sum.integration_ms / frames;
-  state.counters["scene_ms"] = sum.scene_ms / frames;
-  state.counters["projection_ms"] = sum.projection_ms / frames;
-  state.counters["ior_ms"] = sum.ior_ms / frames;
+  report_steps(state, sum, frames);
   state.counters["flight_frames"] = static_cast<double>(fx.frames.size());
   state.SetItemsProcessed(static_cast<int64_t>(frames));
 }

@@ -160,6 +160,7 @@ int collect(const Plan& p, const KnownErrors& known, std::chrono::steady_clock::
       std::fprintf(stderr, "  (cannot ask Slurm which missions are still queued: %s)\n", e.what());
     }
   }
+  const std::vector<std::string> task_of = latest_tasks(subs, p.missions.size());
   std::vector<json> results(p.missions.size());  // metrics.json, or {"error": ...}
   bool failed = false;
   for (std::size_t i = 0; i < p.missions.size(); ++i) {
@@ -176,7 +177,7 @@ int collect(const Plan& p, const KnownErrors& known, std::chrono::steady_clock::
     r["seed"] = m.seed;
     if (known_error != known.end()) {
       r["error"] = known_error->second;
-    } else if (const std::string task = task_of(subs, i); !task.empty()) {
+    } else if (const std::string& task = task_of[i]; !task.empty()) {
       r["slurm_task"] = task;
       r["log"] = log_of(p, task).lexically_relative(p.out).string();  // as "dir" is
       r["error"] = queued.count(task) ? "still queued or running"
@@ -424,12 +425,17 @@ int run_local(const Plan& p, const CompareOptions& o, std::chrono::steady_clock:
       if (m.phase == 2) {
         // Its NBVP mission flew in phase 1 of this run; if that failed, an earlier run's
         // outputs may still be in its directory, and they are not this comparison's.
-        const std::string nbvp = p.scene_names[m.scene] + "/nbvp_seed" + std::to_string(m.seed);
-        for (std::size_t k = 0; k < p.missions.size(); ++k)
-          if (p.missions[k].dir == nbvp && errors.count(k))
-            throw std::runtime_error("the NBVP mission it is paired with (" + nbvp +
-                                     ") failed: " + errors.at(k));
-        r.config.engine.planner.endurance_s = paired_endurance_s(p.out / nbvp, p.vsep_time_ratio);
+        const MissionSpec& nbvp = p.missions[m.pair];
+        std::string nbvp_error;
+        {
+          const std::lock_guard lock(mutex);  // phase 2's failures are written meanwhile
+          if (const auto e = errors.find(m.pair); e != errors.end()) nbvp_error = e->second;
+        }
+        if (!nbvp_error.empty())
+          throw std::runtime_error("the NBVP mission it is paired with (" + nbvp.dir +
+                                   ") failed: " + nbvp_error);
+        r.config.engine.planner.endurance_s =
+            paired_endurance_s(p.mission_dir(nbvp), p.vsep_time_ratio);
       }
       const RunOutcome out = run_and_write(r, observable[m.scene]);
       char buf[256];
@@ -466,20 +472,21 @@ int run_slurm(const Plan& p, bool no_wait, std::chrono::steady_clock::time_point
   const DirLock lock(p.out / "slurm" / "lock");  // one submitter per comparison at a time
   const std::vector<Submission> subs = read_submissions(p);
   const std::set<std::string> queued = queued_tasks(subs);
-  std::vector<std::size_t> todo;
-  std::size_t complete = 0, still_queued = 0;
+  const std::vector<std::string> task_of = latest_tasks(subs, p.missions.size());
+  std::vector<std::size_t> todo, still_queued;
+  std::size_t complete = 0;
   for (std::size_t i = 0; i < p.missions.size(); ++i) {
     if (p.complete(p.missions[i]))
       ++complete;
-    else if (const std::string t = task_of(subs, i); !t.empty() && queued.count(t))
-      ++still_queued;
+    else if (!task_of[i].empty() && queued.count(task_of[i]))
+      still_queued.push_back(i);
     else
       todo.push_back(i);
   }
   std::fprintf(stderr,
                "vsep compare on Slurm: %zu missions, %zu complete (not run again), %zu still "
                "queued, %zu to submit\n",
-               p.missions.size(), complete, still_queued, todo.size());
+               p.missions.size(), complete, still_queued.size(), todo.size());
   std::vector<std::string> jobs;
   if (!todo.empty()) jobs = submit(p, todo);
   if (no_wait) {
@@ -487,13 +494,12 @@ int run_slurm(const Plan& p, bool no_wait, std::chrono::steady_clock::time_point
                 p.out.string().c_str());
     return 0;
   }
-  if (!jobs.empty() || still_queued > 0) {
+  if (!jobs.empty() || !still_queued.empty()) {
     std::vector<std::string> all = jobs;
     for (const Submission& s : subs)
       all.push_back(s.job);
     std::vector<std::size_t> watch = todo;
-    for (std::size_t i = 0; i < p.missions.size(); ++i)
-      if (const std::string t = task_of(subs, i); !t.empty() && queued.count(t)) watch.push_back(i);
+    watch.insert(watch.end(), still_queued.begin(), still_queued.end());
     wait_for(p, all, watch);
   }
   return collect(p, {}, wall0);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
 #include <stdexcept>
 
 #include "slurm.hpp"
@@ -26,6 +27,21 @@ fs::path self_executable() {
   const fs::path p = fs::read_symlink("/proc/self/exe", ec);
   if (ec) throw std::runtime_error("cannot find the vsep executable (/proc/self/exe)");
   return p;
+}
+
+/// Sets each paired VSEP mission's `pair`: the NBVP mission of the same scene and seed.
+/// Throws when a plan lacks it.
+void pair_missions(Plan& p) {
+  std::map<std::pair<std::size_t, uint64_t>, std::size_t> nbvp;
+  for (std::size_t i = 0; i < p.missions.size(); ++i)
+    if (p.missions[i].planner == "nbvp") nbvp[{p.missions[i].scene, p.missions[i].seed}] = i;
+  for (MissionSpec& m : p.missions)
+    if (m.phase == 2) {
+      const auto it = nbvp.find({m.scene, m.seed});
+      if (it == nbvp.end())
+        throw std::runtime_error(m.dir + ": a paired mission without its NBVP mission");
+      m.pair = it->second;
+    }
 }
 
 }  // namespace
@@ -88,6 +104,7 @@ Plan Plan::from_json(const json& j, const fs::path& file) {
       if (s.scene >= p.scene_names.size()) throw std::runtime_error("a mission's scene index");
       p.missions.push_back(std::move(s));
     }
+    pair_missions(p);
   } catch (const std::exception& e) {
     throw std::runtime_error(file.string() + ": malformed plan: " + e.what());
   }
@@ -96,10 +113,6 @@ Plan Plan::from_json(const json& j, const fs::path& file) {
 
 void add_missions(Plan& p) {
   p.missions.clear();
-  const std::string vsep = self_executable().string();
-  auto dir_of = [&](std::size_t s, const std::string& planner, uint64_t seed) {
-    return p.scene_names[s] + "/" + planner + "_seed" + std::to_string(seed);
-  };
   for (std::size_t s = 0; s < p.scenes.size(); ++s)
     for (const std::string& planner : p.planners)
       for (int k = 0; k < p.seeds; ++k) {
@@ -107,36 +120,40 @@ void add_missions(Plan& p) {
         m.scene = s;
         m.planner = planner;
         m.seed = p.first_seed + static_cast<uint64_t>(k);
-        m.dir = dir_of(s, planner, m.seed);
+        m.dir = p.scene_names[s] + "/" + planner + "_seed" + std::to_string(m.seed);
         m.phase = p.paired && planner != "nbvp" ? 2 : 1;
-        m.command = {vsep,
-                     "run",
-                     "--scene",
-                     p.scenes[s],
-                     "--planner",
-                     planner,
-                     "--seed",
-                     std::to_string(m.seed),
-                     "--out",
-                     (p.written_out / m.dir).string(),
-                     "--saliency-frames",
-                     std::to_string(p.saliency_frames),
-                     "--threads",
-                     "1",
-                     "--quiet"};
-        for (const std::string& c : p.configs)
-          m.command.insert(m.command.end(), {"--config", c});
-        for (const std::string& set : p.sets)
-          m.command.insert(m.command.end(), {"--set", set});
-        if (m.phase == 2)
-          m.command.insert(m.command.end(),
-                           {"--endurance-of", (p.written_out / dir_of(s, "nbvp", m.seed)).string(),
-                            "--endurance-ratio", exact(p.vsep_time_ratio)});
         p.missions.push_back(std::move(m));
       }
   // Phase 1 first, so that running the lines in order respects the pairing.
   std::stable_sort(p.missions.begin(), p.missions.end(),
                    [](const MissionSpec& a, const MissionSpec& b) { return a.phase < b.phase; });
+  pair_missions(p);
+  const std::string vsep = self_executable().string();
+  for (MissionSpec& m : p.missions) {
+    m.command = {vsep,
+                 "run",
+                 "--scene",
+                 p.scenes[m.scene],
+                 "--planner",
+                 m.planner,
+                 "--seed",
+                 std::to_string(m.seed),
+                 "--out",
+                 (p.written_out / m.dir).string(),
+                 "--saliency-frames",
+                 std::to_string(p.saliency_frames),
+                 "--threads",
+                 "1",
+                 "--quiet"};
+    for (const std::string& c : p.configs)
+      m.command.insert(m.command.end(), {"--config", c});
+    for (const std::string& set : p.sets)
+      m.command.insert(m.command.end(), {"--set", set});
+    if (m.phase == 2)
+      m.command.insert(m.command.end(),
+                       {"--endurance-of", (p.written_out / p.missions[m.pair].dir).string(),
+                        "--endurance-ratio", exact(p.vsep_time_ratio)});
+  }
 }
 
 std::string command_line(const std::vector<std::string>& argv) {

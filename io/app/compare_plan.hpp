@@ -16,8 +16,10 @@ struct MissionSpec {
   std::size_t scene = 0;
   std::string planner;
   uint64_t seed = 0;
-  std::string dir;  // relative to the comparison's directory: <scene>/<planner>_seed<N>
-  int phase = 1;    // 2: a paired VSEP mission, which needs its NBVP mission's metrics
+  std::string dir;       // relative to the comparison's directory: <scene>/<planner>_seed<N>
+  int phase = 1;         // 2: a paired VSEP mission, which needs its NBVP mission's metrics
+  std::size_t pair = 0;  // phase 2: the index in Plan::missions of its NBVP mission (derived:
+                         // the same scene and seed; not stored in compare.json)
   std::vector<std::string> command;  // the `vsep run` that flies it
 };
 

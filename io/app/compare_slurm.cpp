@@ -42,11 +42,12 @@ std::vector<Submission> read_submissions(const Plan& p) {
   return subs;
 }
 
-std::string task_of(const std::vector<Submission>& subs, std::size_t m) {
-  for (auto s = subs.rbegin(); s != subs.rend(); ++s)
-    for (std::size_t i = 0; i < s->missions.size(); ++i)
-      if (s->missions[i] == m) return s->job + "_" + std::to_string(i);
-  return {};
+std::vector<std::string> latest_tasks(const std::vector<Submission>& subs, std::size_t missions) {
+  std::vector<std::string> task(missions);
+  for (const Submission& s : subs)  // oldest first: a later submission overrides
+    for (std::size_t i = 0; i < s.missions.size(); ++i)
+      if (s.missions[i] < missions) task[s.missions[i]] = s.job + "_" + std::to_string(i);
+  return task;
 }
 
 fs::path log_of(const Plan& p, const std::string& task) {
@@ -139,7 +140,7 @@ void wait_for(const Plan& p, const std::vector<std::string>& jobs,
                "--collect %s)\n",
                join(jobs).c_str(), p.out.string().c_str());
   using Clock = std::chrono::steady_clock;
-  const std::vector<Submission> subs = read_submissions(p);
+  const std::vector<std::string> task_of = latest_tasks(read_submissions(p), p.missions.size());
   std::set<std::size_t> reported;
   std::map<std::size_t, Clock::time_point> missing_since;  // out of the queue, no outputs yet
   std::size_t last_done = SIZE_MAX, last_queued = SIZE_MAX;
@@ -165,7 +166,7 @@ void wait_for(const Plan& p, const std::vector<std::string>& jobs,
         ++done;
         continue;
       }
-      const std::string task = task_of(subs, m);
+      const std::string& task = task_of[m];
       if (queued.count(task) || reported.count(m)) continue;
       // A task that left the queue without outputs failed if its log says so. Otherwise the
       // shared filesystem may not show the directory yet (NFS caches lookups): wait a while.

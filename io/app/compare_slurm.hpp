@@ -22,9 +22,10 @@ struct Submission {
 
 /// The submissions recorded in DIR/slurm/submissions.json, oldest first (none: empty).
 [[nodiscard]] std::vector<Submission> read_submissions(const Plan& p);
-/// The latest Slurm task that flew mission `m` (an index into p.missions): "<job>_<task>", or
-/// empty.
-[[nodiscard]] std::string task_of(const std::vector<Submission>& subs, std::size_t m);
+/// For each of the plan's `missions` (by index), the latest Slurm task that flew it:
+/// "<job>_<task>", or empty. One pass over the submissions.
+[[nodiscard]] std::vector<std::string> latest_tasks(const std::vector<Submission>& subs,
+                                                    std::size_t missions);
 /// DIR/slurm/logs/<task>.log.
 [[nodiscard]] std::filesystem::path log_of(const Plan& p, const std::string& task);
 /// What a task's log says about why it left no outputs.
