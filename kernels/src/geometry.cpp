@@ -24,25 +24,34 @@ double PinholeIntrinsics::fov_v_rad() const {
   return std::atan((cy + 0.5) / fy) + std::atan((height - 0.5 - cy) / fy);
 }
 
-Pose body_pose(const State4& s) {
+Eigen::Quaterniond yaw_rotation(double yaw_rad) {
+  return {std::cos(0.5 * yaw_rad), 0.0, 0.0, std::sin(0.5 * yaw_rad)};
+}
+
+Eigen::Quaterniond camera_mount_rotation(double pitch_down_rad) {
+  // Optical axes expressed in the body frame for a level camera looking along +x: optical
+  // z = body x, optical x = -body y, optical y = -body z. That matrix's quaternion is exact
+  // (w = x = -y = z = 0.5; Eigen's (w, x, y, z) below).
+  const Eigen::Quaterniond level(0.5, -0.5, 0.5, -0.5);
+  // Pitch down is a positive rotation about the body y axis (nose down).
+  const Eigen::Quaterniond pitch(std::cos(0.5 * pitch_down_rad), 0.0,
+                                 std::sin(0.5 * pitch_down_rad), 0.0);
+  return pitch * level;
+}
+
+Pose pose_from(const Vec3d& translation, const Eigen::Quaterniond& rotation) {
   Pose T = Pose::Identity();
-  T.linear() = Eigen::AngleAxisd(s.yaw_rad, Vec3d::UnitZ()).toRotationMatrix();
-  T.translation() = s.position;
+  T.linear() = rotation.normalized().toRotationMatrix();
+  T.translation() = translation;
   return T;
 }
 
+Pose body_pose(const State4& s) {
+  return pose_from(s.position, yaw_rotation(s.yaw_rad));
+}
+
 Pose camera_mount(double pitch_down_rad) {
-  // Optical axes expressed in the body frame for a level camera looking along +x:
-  // optical z = body x, optical x = -body y, optical y = -body z.
-  Eigen::Matrix3d R_B_level;
-  R_B_level.col(0) = -Vec3d::UnitY();
-  R_B_level.col(1) = -Vec3d::UnitZ();
-  R_B_level.col(2) = Vec3d::UnitX();
-  // Pitch down is a positive rotation about the body y axis (nose down).
-  const Eigen::Matrix3d R_pitch = Eigen::AngleAxisd(pitch_down_rad, Vec3d::UnitY()).toRotationMatrix();
-  Pose T = Pose::Identity();
-  T.linear() = R_pitch * R_B_level;
-  return T;
+  return pose_from(Vec3d::Zero(), camera_mount_rotation(pitch_down_rad));
 }
 
 double wrap_angle(double a) {

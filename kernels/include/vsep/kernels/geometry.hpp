@@ -67,14 +67,28 @@ struct State4 {
   double yaw_rad = 0.0;
 };
 
-/// Body pose of a yaw-only robot: x forward, y left, z up.
+/// Body pose of a yaw-only robot: x forward, y left, z up. Equal, bit for bit, to
+/// pose_from(s.position, yaw_rotation(s.yaw_rad)): a transform that went through a ROS
+/// message (translation and quaternion in doubles) composes to the same pose.
 [[nodiscard]] Pose body_pose(const State4& s);
 
 /// Optical camera frame of a camera on the body pitched down by `pitch_down_rad`
-/// (η^m), looking along the body x axis: T_B_C.
+/// (η^m), looking along the body x axis: T_B_C = pose_from(0, camera_mount_rotation(η^m)).
 [[nodiscard]] Pose camera_mount(double pitch_down_rad);
 
-[[nodiscard]] inline bool is_finite(const Pose& T) { return T.matrix().allFinite(); }
+/// The rotations of body_pose and camera_mount as unit quaternions, as TF messages carry them.
+[[nodiscard]] Eigen::Quaterniond yaw_rotation(double yaw_rad);
+[[nodiscard]] Eigen::Quaterniond camera_mount_rotation(double pitch_down_rad);
+
+/// The pose with this translation and the rotation of `rotation` normalised (a quaternion
+/// read from a message need not be exactly unit). Every pose vsep builds from a quaternion,
+/// in the simulator and from TF, goes through this one function, so the same doubles give the
+/// same pose.
+[[nodiscard]] Pose pose_from(const Vec3d& translation, const Eigen::Quaterniond& rotation);
+
+[[nodiscard]] inline bool is_finite(const Pose& T) {
+  return T.matrix().allFinite();
+}
 
 /// Wraps an angle to (-pi, pi].
 [[nodiscard]] double wrap_angle(double a);
