@@ -107,6 +107,25 @@ TEST(CameraMount, OpticalAxisFollowsYawAndPitchesDown) {
   }
 }
 
+TEST(CameraMount, QuaternionFormIsTheRotationMatricesItReplaced) {
+  // body_pose and camera_mount are built from quaternions (pose_from, so that a pose sent
+  // through TF comes back bit for bit; issue 23). Against the rotation matrices they replaced:
+  // equal to rounding, so the geometry is the same.
+  for (double yaw = -3.2; yaw < 3.2; yaw += 0.01) {
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Vec3d::UnitZ()).toRotationMatrix();
+    EXPECT_LT((body_pose({Vec3d::Zero(), yaw}).linear() - R).cwiseAbs().maxCoeff(), 1e-15);
+  }
+  for (double eta = -1.2; eta < 1.2; eta += 0.01) {
+    Eigen::Matrix3d level;
+    level.col(0) = -Vec3d::UnitY();
+    level.col(1) = -Vec3d::UnitZ();
+    level.col(2) = Vec3d::UnitX();
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(eta, Vec3d::UnitY()).toRotationMatrix() * level;
+    EXPECT_LT((camera_mount(eta).linear() - R).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_EQ(camera_mount(eta).translation(), Vec3d::Zero());
+  }
+}
+
 TEST(CameraIntrinsics, TableOneFieldOfViewSurvivesTheRenderScale) {
   const PinholeIntrinsics full = table_one_intrinsics();
   EXPECT_NEAR(full.fov_h_rad() / kDeg, 84.5, kFovTolerance_deg);  // "FoV about 85 x 55 degrees"
@@ -150,7 +169,12 @@ TEST(SimRobot, TakesFramesAtTheRateWithExactStampsAndPoses) {
 
   const std::vector<State4> path = {state(2, 1, 1, 0), state(2, 1, 1, 90)};  // 8 s, then 6 s
   std::vector<CameraFrame> frames;
-  const auto result = robot.follow(path, [&](const CameraFrame& f) { frames.push_back(f); });
+  std::vector<State4> states;  // the StateFrameSink's: the state each frame was taken from
+  const auto result =
+      robot.follow(path, sim::SimRobot::StateFrameSink{[&](const CameraFrame& f, const State4& xi) {
+                     frames.push_back(f);
+                     states.push_back(xi);
+                   }});
   ASSERT_TRUE(result.ok());
   EXPECT_NEAR(result.duration_s, 14.0, kTimeTolerance_s);
   ASSERT_EQ(frames.size(), 57u);  // t = 10.00, 10.25, ..., 24.00
@@ -162,6 +186,7 @@ TEST(SimRobot, TakesFramesAtTheRateWithExactStampsAndPoses) {
     const State4 xi = t <= 18.0 ? state_at(world.start(), path[0], rc.limits, t - 10.0)
                                 : state_at(path[0], path[1], rc.limits, t - 18.0);
     EXPECT_TRUE(frames[k].T_W_C.isApprox(camera.T_W_C(xi), kPoseTolerance_m)) << "frame " << k;
+    EXPECT_EQ(frames[k].T_W_C.matrix(), camera.T_W_C(states[k]).matrix()) << "frame " << k;
     EXPECT_EQ(frames[k].bgr.type(), CV_8UC3);
     EXPECT_EQ(frames[k].depth_m.type(), CV_32FC1);
     EXPECT_EQ(frames[k].bgr.cols, camera.intrinsics().width);
@@ -264,7 +289,8 @@ TEST(SimRobot, RejectsInvalidWaypointsWithoutMoving) {
   EXPECT_EQ(r.status, sim::FollowStatus::kInvalidWaypoint);
   EXPECT_EQ(n, 0);
   EXPECT_EQ(robot.time_s(), 0.0);
-  EXPECT_EQ(robot.hover(-1.0, {}).status, sim::FollowStatus::kInvalidDuration);
+  EXPECT_EQ(robot.hover(-1.0, sim::SimRobot::FrameSink{}).status,
+            sim::FollowStatus::kInvalidDuration);
   sim::RobotConfig rc;
   rc.frame_rate_hz = 0.0;
   EXPECT_THROW(sim::SimRobot(camera, world.start(), rc), std::invalid_argument);

@@ -71,7 +71,7 @@ std::vector<State4> truncate(const std::vector<State4>& path, double budget_s,
 
 }  // namespace
 
-MissionResult Mission::run(const MissionProgress& progress) {
+MissionResult Mission::run(const MissionProgress& progress, const MissionObserver& observer) {
   const auto wall0 = std::chrono::steady_clock::now();
   const double endurance = config_.engine.planner.endurance_s;
   Engine engine(config_.engine);
@@ -83,9 +83,34 @@ MissionResult Mission::run(const MissionProgress& progress) {
 
   MissionResult out;
   State4 last = world_.start();
-  auto sink = [&](const CameraFrame& f) {
+  // Odometry for the observer: the states at k / rate along each flown stretch.
+  uint64_t next_odometry = 0;
+  auto odometry = [&](const std::vector<State4>& from_here, double t0, double t1) {
+    if (!observer.on_odometry || !(observer.odometry_rate_hz > 0.0)) return;
+    const MotionLimits& m = robot_config.limits;
+    for (;;) {
+      const double t = static_cast<double>(next_odometry) / observer.odometry_rate_hz;
+      if (t > t1 + 1e-12) return;
+      ++next_odometry;
+      if (t < t0 - 1e-12) continue;
+      // The state at t: along the segments of from_here, flown from t0 (or hovering).
+      double begin = t0;
+      State4 at = from_here.back();
+      for (std::size_t i = 1; i < from_here.size(); ++i) {
+        const double dt = travel_time_s(from_here[i - 1], from_here[i], m);
+        if (t <= begin + dt) {
+          at = state_at(from_here[i - 1], from_here[i], m, t - begin);
+          break;
+        }
+        begin += dt;
+      }
+      observer.on_odometry(t, at);
+    }
+  };
+  auto sink = [&](const CameraFrame& f, const State4& body) {
     if (f.stamp_s > endurance + 1e-9) return;  // the mission is over
     const FrameResult r = engine.integrate(f);
+    if (observer.on_frame) observer.on_frame(f, body, r);
     FrameRecord rec;
     rec.stamp_s = f.stamp_s;
     rec.T_W_C = f.T_W_C;
@@ -114,7 +139,16 @@ MissionResult Mission::run(const MissionProgress& progress) {
       out.path_length_m += (w.position - last.position).norm();
       last = w;
     }
-    (void)robot.follow(cut, sink);
+    std::vector<State4> flown{robot.state()};
+    flown.insert(flown.end(), cut.begin(), cut.end());
+    const double t0 = robot.time_s();
+    (void)robot.follow(cut, sim::SimRobot::StateFrameSink{sink});
+    odometry(flown, t0, robot.time_s());
+  };
+  auto hover = [&](double duration_s) {
+    const double t0 = robot.time_s();
+    (void)robot.hover(duration_s, sim::SimRobot::StateFrameSink{sink});
+    odometry({robot.state()}, t0, robot.time_s());
   };
 
   if (config_.initial_turn) {
@@ -124,7 +158,7 @@ MissionResult Mission::run(const MissionProgress& progress) {
                       wrap_angle(world_.start().yaw_rad + q * 0.5 * std::numbers::pi)});
     fly(turn);
   } else {
-    (void)robot.hover(1e-9, sink);  // the frame at t = 0
+    hover(1e-9);  // the frame at t = 0
   }
 
   int stalls = 0;
@@ -148,6 +182,7 @@ MissionResult Mission::run(const MissionProgress& progress) {
     it.zeta = r.zeta;
     it.timings = r.timings;
     out.iterations.push_back(std::move(it));
+    if (observer.on_iteration) observer.on_iteration(out.iterations.back(), engine);
     if (!exploration_over && r.phase == PlanPhase::kSaliencyDriven) {
       exploration_over = true;
       out.exploration_phase_s = robot.time_s();
@@ -170,7 +205,7 @@ MissionResult Mission::run(const MissionProgress& progress) {
         out.end = MissionEnd::kStalled;
         break;
       }
-      (void)robot.hover(std::min(config_.stall_hover_s, endurance - robot.time_s()), sink);
+      hover(std::min(config_.stall_hover_s, endurance - robot.time_s()));
       continue;
     }
     stalls = 0;
@@ -181,6 +216,7 @@ MissionResult Mission::run(const MissionProgress& progress) {
     out.exploration_phase_s = out.mission_time_s;
   out.saliency_driven_phase_s = out.mission_time_s - out.exploration_phase_s;
   out.map = engine.map_snapshot();
+  if (observer.on_end) observer.on_end(engine, out.mission_time_s);
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return out;
 }

@@ -55,7 +55,7 @@ std::size_t SimRobot::schedule_frames(const State4& a, const State4& b, double t
   return n;
 }
 
-void SimRobot::deliver(std::span<const Shot> shots, const FrameSink& sink) const {
+void SimRobot::deliver(std::span<const Shot> shots, const StateFrameSink& sink) const {
   if (!sink || shots.empty()) return;
   auto capture = [&](const Shot& s) { return camera_.capture(s.state, s.stamp_s, s.index); };
   CameraFrame current = capture(shots[0]);
@@ -67,7 +67,7 @@ void SimRobot::deliver(std::span<const Shot> shots, const FrameSink& sink) const
     const bool more = i + 1 < shots.size();
     if (more) renders.run([&, i] { next = capture(shots[i + 1]); });
     try {
-      sink(current);
+      sink(current, shots[i].state);
     } catch (...) {
       renders.cancel();  // the frame ahead is not wanted any more
       try {
@@ -83,6 +83,16 @@ void SimRobot::deliver(std::span<const Shot> shots, const FrameSink& sink) const
 }
 
 FollowResult SimRobot::follow(std::span<const State4> waypoints, const FrameSink& sink) {
+  if (!sink) return follow(waypoints, StateFrameSink{});
+  return follow(waypoints, StateFrameSink{[&](const CameraFrame& f, const State4&) { sink(f); }});
+}
+
+FollowResult SimRobot::hover(double duration_s, const FrameSink& sink) {
+  if (!sink) return hover(duration_s, StateFrameSink{});
+  return hover(duration_s, StateFrameSink{[&](const CameraFrame& f, const State4&) { sink(f); }});
+}
+
+FollowResult SimRobot::follow(std::span<const State4> waypoints, const StateFrameSink& sink) {
   FollowResult result;
   for (const State4& w : waypoints)
     if (!finite(w)) {
@@ -104,7 +114,7 @@ FollowResult SimRobot::follow(std::span<const State4> waypoints, const FrameSink
   return result;
 }
 
-FollowResult SimRobot::hover(double duration_s, const FrameSink& sink) {
+FollowResult SimRobot::hover(double duration_s, const StateFrameSink& sink) {
   FollowResult result;
   if (!std::isfinite(duration_s) || duration_s < 0.0) {
     result.status = FollowStatus::kInvalidDuration;

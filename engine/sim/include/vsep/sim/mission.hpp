@@ -97,10 +97,32 @@ struct MissionResult {
 /// Progress callback: (simulated time, explored fraction, phase), called once per iteration.
 using MissionProgress = std::function<void(double t_s, double explored, PlanPhase phase)>;
 
+/// What a recorder of the mission sees (e.g. a ROS bag writer). Every member is optional and
+/// is called on the thread of Mission::run. Order: each flown stretch (a path, a hover) gives
+/// its frames in time order, then its odometry ticks in time order; iterations come between
+/// stretches. An exception ends the mission and propagates out of run(). Observing does not
+/// change the mission.
+struct MissionObserver {
+  /// Each frame given to the engine (after it was integrated), with the robot's exact state
+  /// at its stamp (frame.T_W_C = body_pose(body) * camera_mount(pitch)) and the engine's result.
+  std::function<void(const CameraFrame& frame, const State4& body, const FrameResult& result)>
+      on_frame;
+  /// Each planning iteration, as recorded in MissionResult::iterations, with the engine
+  /// (its map as the iteration saw it).
+  std::function<void(const IterationRecord& iteration, const Engine& engine)> on_iteration;
+  /// The robot's state at t_k = k / odometry_rate_hz over the flight (hovers included), each
+  /// k once, up to the mission's end.
+  std::function<void(double t_s, const State4& state)> on_odometry;
+  double odometry_rate_hz = 20.0;
+  /// The engine after the mission (e.g. its final map), before run() returns.
+  std::function<void(const Engine& engine, double t_s)> on_end;
+};
+
 class Mission {
  public:
   Mission(const sim::World& world, const MissionConfig& config);
-  [[nodiscard]] MissionResult run(const MissionProgress& progress = {});
+  [[nodiscard]] MissionResult run(const MissionProgress& progress = {},
+                                  const MissionObserver& observer = {});
 
  private:
   const sim::World& world_;

@@ -51,6 +51,9 @@ struct FollowResult {
 class SimRobot {
  public:
   using FrameSink = std::function<void(const CameraFrame&)>;
+  /// A sink that also gets the robot's exact state at the frame's stamp (frame.T_W_C is
+  /// camera().T_W_C(state)), e.g. to record the body pose beside the frame.
+  using StateFrameSink = std::function<void(const CameraFrame&, const State4&)>;
 
   /// Validates the config and the start state (std::invalid_argument naming the field).
   SimRobot(const SimCamera& camera, const State4& start, const RobotConfig& config,
@@ -59,8 +62,10 @@ class SimRobot {
   /// Flies straight segments from the current state through each waypoint in turn and
   /// passes every frame due on the way to `sink`.
   FollowResult follow(std::span<const State4> waypoints, const FrameSink& sink);
+  FollowResult follow(std::span<const State4> waypoints, const StateFrameSink& sink);
   /// Stays in place for duration_s, taking the frames due.
   FollowResult hover(double duration_s, const FrameSink& sink);
+  FollowResult hover(double duration_s, const StateFrameSink& sink);
 
   [[nodiscard]] const State4& state() const { return state_; }
   [[nodiscard]] double time_s() const { return time_s_; }
@@ -80,7 +85,7 @@ class SimRobot {
   std::size_t schedule_frames(const State4& a, const State4& b, double t_begin, double t_end,
                               std::vector<Shot>& shots);
   /// Renders the shots and passes them to the sink in order (nothing rendered without one).
-  void deliver(std::span<const Shot> shots, const FrameSink& sink) const;
+  void deliver(std::span<const Shot> shots, const StateFrameSink& sink) const;
 
   const SimCamera& camera_;
   RobotConfig config_;
