@@ -1,4 +1,5 @@
-// vsep map MAPFILE [--render OUT.png] [--ply OUT.ply] [--view AZ,EL | --eye X,Y,Z --look-at X,Y,Z]
+// vsep map MAPFILE [--diff OTHER.vsepmap [--occupancy]] [--render OUT.png] [--ply OUT.ply] [--view
+// AZ,EL | --eye X,Y,Z --look-at X,Y,Z]
 //          [--bt OUT.bt] [--ot OUT.ot]
 // vsep map --from-bt IN.bt|IN.ot --bounds MINX,MINY,MINZ,MAXX,MAXY,MAXZ --out MAP.vsepmap
 //          [--resolution R] [--margin M] [the exports above]
@@ -44,10 +45,54 @@ struct MapOptions {
   std::string out;             // with --from-bt: the .vsepmap written
   double resolution = 0.0;     // with --from-bt: expected resolution (0: the tree's)
   double margin = GridConfig{}.margin_m;
+  std::string diff;        // another map to compare with
+  bool occupancy = false;  // with --diff: compare unknown / free / occupied only
 };
 
 unsigned long long ull(uint64_t v) {
   return static_cast<unsigned long long>(v);
+}
+
+/// The voxels whose state differs between `a` and `b` (the known voxels of either), by state
+/// pair; with `occupancy`, the three occupied states count as one. Returns the differing count.
+uint64_t print_diff(const VoxelGrid& a, const VoxelGrid& b, const std::string& name_b,
+                    bool occupancy) {
+  if (a.resolution() != b.resolution() || a.bounds().min != b.bounds().min ||
+      a.bounds().max != b.bounds().max) {
+    std::printf("diff %s: a different grid (resolution or bounds); every voxel differs\n",
+                name_b.c_str());
+    return 1;
+  }
+  auto cls = [&](VoxelState s) {
+    return occupancy && is_occupied(s) ? VoxelState::kOccupiedNormal : s;
+  };
+  std::array<std::array<uint64_t, 5>, 5> pairs{};
+  uint64_t compared = 0;
+  auto visit = [&](const VoxelGrid& g, const VoxelGrid& other, bool second) {
+    g.for_each_known_voxel([&](const VoxelKey& k, VoxelState s) {
+      const VoxelState t = other.state(k);
+      if (second && t != VoxelState::kUnknown) return;  // counted from the first map
+      ++compared;
+      const VoxelState x = second ? t : s, y = second ? s : t;
+      ++pairs[static_cast<int>(cls(x))][static_cast<int>(cls(y))];
+    });
+  };
+  visit(a, b, false);
+  visit(b, a, true);
+  uint64_t differ = 0;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j)
+      if (i != j && pairs[i][j] > 0) {
+        differ += pairs[i][j];
+        std::printf("  %llu voxels %s here, %s in %s\n", ull(pairs[i][j]),
+                    occupancy && i == 2 ? "occupied" : to_string(static_cast<VoxelState>(i)),
+                    occupancy && j == 2 ? "occupied" : to_string(static_cast<VoxelState>(j)),
+                    name_b.c_str());
+      }
+  std::printf("diff %s%s: %llu of %llu known voxels differ%s\n", name_b.c_str(),
+              occupancy ? " (occupancy)" : "", ull(differ), ull(compared),
+              differ == 0 ? " (identical)" : "");
+  return differ;
 }
 
 void print_counts(const std::string& name, const VoxelGrid& grid) {
@@ -92,6 +137,8 @@ int run_map(const MapOptions& opt) {
     throw std::invalid_argument("--from-bt needs --bounds and --out");
   const VoxelGrid grid = opt.from_bt.empty() ? io::load_map(opt.map) : import_octomap(opt);
   print_counts(opt.from_bt.empty() ? opt.map : opt.out, grid);
+  uint64_t differ = 0;
+  if (!opt.diff.empty()) differ = print_diff(grid, io::load_map(opt.diff), opt.diff, opt.occupancy);
 
   if (!opt.bt.empty()) {
     const io::OctomapExportStats s = io::write_octomap_bt(grid, opt.bt);
@@ -138,7 +185,7 @@ int run_map(const MapOptions& opt) {
     std::printf("wrote %s: %dx%d, camera at [%.2f %.2f %.2f] m%s\n", opt.render.c_str(), w, h,
                 e.x(), e.y(), e.z(), ro.T_W_C ? "" : " (automatic view)");
   }
-  return 0;
+  return differ == 0 ? 0 : 1;
 }
 
 }  // namespace
@@ -150,6 +197,11 @@ void add_map(CLI::App& app, Runner& run) {
       "Print the voxel counts of a map file; render it (PNG) or export it (PLY, OctoMap); "
       "or build one from an OctoMap file");
   cmd->add_option("map", opt->map, "Map file (.vsepmap)")->check(CLI::ExistingFile);
+  cmd->add_option("--diff", opt->diff,
+                  "Compare with this map voxel by voxel; exit 1 when they differ")
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--occupancy", opt->occupancy,
+                "With --diff: compare unknown / free / occupied only (not the saliency labels)");
   cmd->add_option("--bt", opt->bt, "Write an OctoMap OcTree (.bt) of every known voxel");
   cmd->add_option("--ot", opt->ot,
                   "Write an OctoMap ColorOcTree (.ot) with log-odds and the Fig. 6 colours");

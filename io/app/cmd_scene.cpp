@@ -1,14 +1,22 @@
 // vsep scene SCENE [-o FILE.png]: prints a summary of a scene and writes a top-down image.
+// vsep scene SCENE --check-path PATH.csv [--box X,Y,Z]: checks a path against the scene's
+// ground truth: the collision box at every waypoint and every 2 cm between them must lie
+// inside the bounds and touch no object (sim::World::is_free). PATH.csv has a header naming
+// x, y and z columns (metres, world frame; other columns are ignored, e.g. plans.csv of
+// vsep replay); with a `plan` column, only rows of the same plan are joined. Exit 1 on a
+// collision.
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -25,7 +33,75 @@ struct SceneOptions {
   std::string scene;
   std::string output;
   double px_per_m = 60.0;
+  std::string check_path;
+  std::vector<double> box{sim::kCollisionBoxSize_m.x(), sim::kCollisionBoxSize_m.y(),
+                          sim::kCollisionBoxSize_m.z()};
 };
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  for (std::string cell; std::getline(ss, cell, ',');)
+    out.push_back(cell);
+  return out;
+}
+
+/// The --check-path check; returns the exit code.
+int check_path(const sim::World& world, const SceneOptions& o) {
+  std::ifstream in(o.check_path);
+  if (!in) throw std::runtime_error(o.check_path + ": cannot open");
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(o.check_path + ": empty");
+  const std::vector<std::string> head = split_csv(line);
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    return it == head.end() ? -1 : static_cast<int>(it - head.begin());
+  };
+  const int cx = column("x"), cy = column("y"), cz = column("z"), cp = column("plan");
+  if (cx < 0 || cy < 0 || cz < 0)
+    throw std::runtime_error(o.check_path + ": the header must name x, y and z columns");
+  const Vec3d box(o.box[0], o.box[1], o.box[2]);
+  std::size_t rows = 0, samples = 0;
+  std::optional<Vec3d> prev;
+  std::string prev_plan;
+  for (int row = 2; std::getline(in, line); ++row) {
+    if (line.empty()) continue;
+    const std::vector<std::string> c = split_csv(line);
+    const int need = std::max({cx, cy, cz, cp});
+    if (static_cast<int>(c.size()) <= need)
+      throw std::runtime_error(o.check_path + ":" + std::to_string(row) + ": too few columns");
+    Vec3d p;
+    try {
+      p = {std::stod(c[static_cast<std::size_t>(cx)]), std::stod(c[static_cast<std::size_t>(cy)]),
+           std::stod(c[static_cast<std::size_t>(cz)])};
+    } catch (const std::exception&) {
+      throw std::runtime_error(o.check_path + ":" + std::to_string(row) + ": not a number");
+    }
+    const std::string plan = cp >= 0 ? c[static_cast<std::size_t>(cp)] : "";
+    if (prev && plan != prev_plan) prev.reset();
+    const int steps =
+        prev ? std::max(1, static_cast<int>(std::ceil((p - *prev).norm() / 0.02))) : 0;
+    for (int k = prev ? 1 : 0; k <= steps; ++k) {
+      const Vec3d q = prev ? Vec3d(*prev + (p - *prev) * (static_cast<double>(k) / steps)) : p;
+      ++samples;
+      if (!world.is_free(q, box)) {
+        std::printf(
+            "collision: %s row %d: the %.2f x %.2f x %.2f m box at [%.3f %.3f %.3f] "
+            "leaves the bounds or touches an object of %s\n",
+            o.check_path.c_str(), row, box.x(), box.y(), box.z(), q.x(), q.y(), q.z(),
+            o.scene.c_str());
+        return 1;
+      }
+    }
+    prev = p;
+    prev_plan = plan;
+    ++rows;
+  }
+  if (rows == 0) throw std::runtime_error(o.check_path + ": no waypoints");
+  std::printf("collision-free: %zu waypoints, %zu box positions checked in %s\n", rows, samples,
+              o.scene.c_str());
+  return 0;
+}
 
 std::string v3(const Vec3d& v) {
   std::ostringstream s;
@@ -129,6 +205,7 @@ cv::Mat top_down(const sim::World& world, double ppm) {
 
 int run_scene(const SceneOptions& o) {
   const sim::World world(io::load_scene(o.scene));
+  if (!o.check_path.empty()) return check_path(world, o);
   const Aabb& b = world.bounds();
   const State4& s = world.start();
   std::size_t parts = 0;
@@ -175,6 +252,14 @@ void add_scene(CLI::App& app, Runner& run) {
   cmd->add_option("--px-per-m", o->px_per_m, "Image resolution, pixels per metre")
       ->capture_default_str()
       ->check(CLI::Range(5.0, 400.0));
+  cmd->add_option("--check-path", o->check_path,
+                  "Check a path (CSV with x,y,z columns) against the scene instead; exit 1 on "
+                  "a collision")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--box", o->box, "With --check-path: the collision box X,Y,Z in metres")
+      ->expected(3)
+      ->delimiter(',')
+      ->capture_default_str();
   cmd->callback([o, &run] { run = [o] { return run_scene(*o); }; });
 }
 

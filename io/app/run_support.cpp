@@ -74,6 +74,19 @@ void print_metrics(const MissionMetrics& m, std::size_t observable_voxels) {
 std::vector<fs::path> write_mission_pictures(const fs::path& dir, const sim::World& world,
                                              const MissionConfig& config, const MissionResult& r) {
   (void)config;
+  MapPictures p;
+  p.map = r.map.get();
+  for (const FrameRecord& f : r.frames)
+    p.path.push_back(f.state.position);
+  for (const IterationRecord& it : r.iterations)
+    p.iterations.push_back(it.state.position);
+  p.start = world.start().position;
+  p.saliency_images = r.saliency_images;
+  p.saliency_frame_index = r.saliency_frame_index;
+  return write_map_pictures(dir, p);
+}
+
+std::vector<fs::path> write_map_pictures(const fs::path& dir, const MapPictures& r) {
   std::vector<fs::path> written;
   const VoxelGrid& map = *r.map;
   const VoxelKey lo = map.bounds_min_key(), hi = map.bounds_max_key();
@@ -123,14 +136,23 @@ std::vector<fs::path> write_mission_pictures(const fs::path& dir, const sim::Wor
     return cv::Point(static_cast<int>(std::lround(fx * px)),
                      static_cast<int>(std::lround((ny - fy) * px)));
   };
-  for (std::size_t i = 1; i < r.frames.size(); ++i)
-    cv::line(img, to_px(r.frames[i - 1].state.position), to_px(r.frames[i].state.position),
-             cv::Scalar(20, 20, 20), std::max(2, px / 4), cv::LINE_AA);
-  for (const IterationRecord& it : r.iterations)
-    cv::circle(img, to_px(it.state.position), std::max(2, px / 3), cv::Scalar(255, 255, 255),
-               cv::FILLED, cv::LINE_AA);
-  cv::drawMarker(img, to_px(world.start().position), cv::Scalar(0, 0, 230), cv::MARKER_STAR,
-                 std::clamp(4 * px, 12, 40), 2);
+  for (std::size_t i = 1; i < r.path.size(); ++i)
+    cv::line(img, to_px(r.path[i - 1]), to_px(r.path[i]), cv::Scalar(20, 20, 20),
+             std::max(2, px / 4), cv::LINE_AA);
+  for (const Vec3d& it : r.iterations)
+    cv::circle(img, to_px(it), std::max(2, px / 3), cv::Scalar(255, 255, 255), cv::FILLED,
+               cv::LINE_AA);
+  for (const std::vector<Vec3d>& plan : r.plans) {
+    for (std::size_t i = 1; i < plan.size(); ++i)
+      cv::line(img, to_px(plan[i - 1]), to_px(plan[i]), cv::Scalar(200, 0, 200),
+               std::max(2, px / 4), cv::LINE_AA);
+    if (!plan.empty())
+      cv::circle(img, to_px(plan.back()), std::max(3, px / 2), cv::Scalar(200, 0, 200), cv::FILLED,
+                 cv::LINE_AA);
+  }
+  if (r.start)
+    cv::drawMarker(img, to_px(*r.start), cv::Scalar(0, 0, 230), cv::MARKER_STAR,
+                   std::clamp(4 * px, 12, 40), 2);
   // Legend.
   const int lh = 22;
   cv::Mat legend(lh * 6, img.cols, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -147,8 +169,10 @@ std::vector<fs::path> write_mission_pictures(const fs::path& dir, const sim::Wor
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   cv::putText(legend,
-              "top-down, north up, floor and ceiling left out; path black, planning iterations "
-              "white, start red",
+              r.plans.empty() ? "top-down, north up, floor and ceiling left out; path black, "
+                                "planning iterations white, start red"
+                              : "top-down, north up, floor and ceiling left out; path black, "
+                                "planned paths (--plan-at) magenta, start red",
               cv::Point(8, 5 * lh + 16), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);
   cv::Mat out;
@@ -158,12 +182,14 @@ std::vector<fs::path> write_mission_pictures(const fs::path& dir, const sim::Wor
 
   // The 3D view (Embree render of the occupied voxels) with the flown path, and the PLY.
   io::MapRenderOptions view;
-  for (const FrameRecord& f : r.frames)
-    if (view.path_W.empty() || (f.state.position - view.path_W.back()).norm() > 0.02)
-      view.path_W.push_back(f.state.position);
+  for (const Vec3d& p : r.path)
+    if (view.path_W.empty() || (p - view.path_W.back()).norm() > 0.02) view.path_W.push_back(p);
   view.path_thickness_px = 3;
-  view.markers.push_back({world.start().position, {220, 20, 20}, 8});
-  if (!r.frames.empty()) view.markers.push_back({r.frames.back().state.position, {20, 20, 20}, 6});
+  if (r.start) view.markers.push_back({*r.start, {220, 20, 20}, 8});
+  if (!r.path.empty()) view.markers.push_back({r.path.back(), {20, 20, 20}, 6});
+  for (const std::vector<Vec3d>& plan : r.plans)
+    for (const Vec3d& p : plan)
+      view.markers.push_back({p, {200, 0, 200}, 4});
   (void)io::render_map_png(map, dir / "map.png", view);
   written.push_back(dir / "map.png");
   (void)io::write_map_ply(map, dir / "map.ply");
@@ -218,11 +244,12 @@ bool mission_output(const std::string& name) {
          name.find_first_not_of("0123456789", 9) == name.size() - 4;
 }
 
-/// Refuses a `dir` that a new mission's outputs may not replace. Replaceable: absent, or a
-/// directory that holds only what a mission writes (a user's own file in it, or a directory
-/// that is not a mission's, is never deleted), and neither the working directory nor one of
-/// its parents.
-void check_replaceable(const fs::path& dir) {
+/// Refuses a `dir` that new outputs may not replace. Replaceable: absent, or a directory that
+/// holds only files `is_output` accepts (a user's own file in it, or a directory that is not
+/// ours, is never deleted), and neither the working directory nor one of its parents.
+void check_replaceable(const fs::path& dir,
+                       const std::function<bool(const std::string&)>& is_output,
+                       const std::string& what) {
   if (!fs::exists(dir)) return;
   if (!fs::is_directory(dir))
     throw std::runtime_error(dir.string() + " exists and is not a directory");
@@ -230,16 +257,16 @@ void check_replaceable(const fs::path& dir) {
   for (fs::path p = here; !p.empty(); p = p.parent_path()) {
     if (p == it)
       throw std::runtime_error("--out " + dir.string() +
-                               " is the working directory or one of its parents; a mission "
-                               "needs a directory of its own (e.g. --out run1)");
+                               " is the working directory or one of its parents; the outputs "
+                               "need a directory of their own (e.g. --out run1)");
     if (p == p.root_path()) break;
   }
   for (const fs::directory_entry& e : fs::directory_iterator(dir))
-    if (!e.is_regular_file() || !mission_output(e.path().filename().string()))
-      throw std::runtime_error(
-          dir.string() + " exists and holds " + e.path().filename().string() +
-          ", which is not a mission's output; vsep replaces a mission directory as a whole, so "
-          "choose another --out (or move that file away)");
+    if (!e.is_regular_file() || !is_output(e.path().filename().string()))
+      throw std::runtime_error(dir.string() + " exists and holds " + e.path().filename().string() +
+                               ", which is not " + what +
+                               "; vsep replaces its output directory as a whole, so "
+                               "choose another --out (or move that file away)");
 }
 
 /// "<host>-<pid>", unique among the processes that may write next to each other on a shared
@@ -252,9 +279,61 @@ std::string process_tag() {
 
 }  // namespace
 
+StagedDirectory::StagedDirectory(const fs::path& out,
+                                 std::function<bool(const std::string& name)> is_output,
+                                 std::string what)
+    : final_(clean(out)),
+      is_output_(std::move(is_output)),
+      what_(std::move(what)),
+      tag_(process_tag()) {
+  check_replaceable(final_, is_output_, what_);  // before the work, not after it
+  // A name of this process's own, so that two runs with the same --out cannot mix their
+  // files. A run killed while it writes leaves its staging directory, which nothing reads.
+  staging_ = final_.string() + ".vsep-partial-" + tag_;
+}
+
+const fs::path& StagedDirectory::staging() {
+  if (!created_) {
+    fs::remove_all(staging_);
+    fs::create_directories(staging_);
+    created_ = true;
+  }
+  return staging_;
+}
+
+StagedDirectory::~StagedDirectory() {
+  if (published_ || !created_) return;
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+}
+
+std::vector<fs::path> StagedDirectory::publish(const std::vector<fs::path>& paths) {
+  check_replaceable(final_, is_output_, what_);
+  const fs::path old = final_.string() + ".vsep-old-" + tag_;
+  (void)staging();  // an empty output is still an output
+  const bool had_old = fs::exists(final_);
+  if (had_old) {
+    fs::remove_all(old);
+    fs::rename(final_, old);
+  }
+  try {
+    fs::rename(staging_, final_);
+  } catch (...) {
+    std::error_code ec;
+    if (had_old) fs::rename(old, final_, ec);  // the previous outputs stay where they were
+    throw;
+  }
+  published_ = true;
+  fs::remove_all(old);
+  std::vector<fs::path> out;
+  for (const fs::path& p : paths)
+    out.push_back(final_ / p.lexically_relative(staging_));
+  return out;
+}
+
 RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observable) {
-  const fs::path final_dir = clean(spec.out);
-  check_replaceable(final_dir);  // before the mission, not after it
+  StagedDirectory dir(spec.out, mission_output,
+                      "a mission's output");  // refuses a bad --out before the mission
   MissionConfig c = spec.config;
   const double frames_expected = c.engine.planner.endurance_s * c.frame_rate_hz;
   c.keep_saliency_every =
@@ -263,39 +342,25 @@ RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observab
           : 0;
   Mission mission(*spec.world, c);
   const double endurance = c.engine.planner.endurance_s;
-  const MissionResult r = mission.run([&](double t, double eps, PlanPhase phase) {
-    if (spec.progress)
-      std::fprintf(stderr, "\r  t %6.1f / %.0f s   explored %5.1f %%   %-15s", t, endurance,
-                   100.0 * eps, to_string(phase));
-  });
+  const MissionResult r = mission.run(
+      [&](double t, double eps, PlanPhase phase) {
+        if (spec.progress)
+          std::fprintf(stderr, "\r  t %6.1f / %.0f s   explored %5.1f %%   %-15s", t, endurance,
+                       100.0 * eps, to_string(phase));
+      },
+      spec.observer);
   if (spec.progress) std::fprintf(stderr, "\n");
   RunOutcome out;
   out.metrics = compute_metrics(*spec.world, r, planner_camera(c.engine.camera), observable);
   const io::RunIdentity id{spec.scene_name, spec.scene_file, spec.planner, c.engine.planner.seed};
   out.json = io::metrics_to_json(id, r, out.metrics);
 
-  // Everything goes into <out>.vsep-partial-<host>-<pid> (a name of this process's own, so
-  // that two runs of the same mission cannot mix their files), which then takes the place of
-  // <out>: the directory is complete or absent, never half written. A run killed while it
-  // writes leaves its staging directory, which nothing reads.
-  const std::string tag = process_tag();
-  const fs::path staging = final_dir.string() + ".vsep-partial-" + tag;
-  fs::remove_all(staging);
-  std::vector<fs::path> written = io::write_mission_report(staging, id, c, r, out.metrics);
-  io::save_map(*r.map, staging / "map.vsepmap");
-  written.push_back(staging / "map.vsepmap");
-  for (const fs::path& p : write_mission_pictures(staging, *spec.world, c, r))
+  std::vector<fs::path> written = io::write_mission_report(dir.staging(), id, c, r, out.metrics);
+  io::save_map(*r.map, dir.staging() / "map.vsepmap");
+  written.push_back(dir.staging() / "map.vsepmap");
+  for (const fs::path& p : write_mission_pictures(dir.staging(), *spec.world, c, r))
     written.push_back(p);
-  check_replaceable(final_dir);
-  const fs::path old = final_dir.string() + ".vsep-old-" + tag;
-  if (fs::exists(final_dir)) {
-    fs::remove_all(old);
-    fs::rename(final_dir, old);
-  }
-  fs::rename(staging, final_dir);
-  fs::remove_all(old);
-  for (const fs::path& p : written)
-    out.written.push_back(final_dir / p.lexically_relative(staging));
+  out.written = dir.publish(written);
   out.mission_wall_s = r.wall_time_s;
   return out;
 }

@@ -3,7 +3,10 @@
 // one mission.
 
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/mat.hpp>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -29,6 +32,52 @@ std::vector<std::filesystem::path> write_mission_pictures(const std::filesystem:
                                                           const MissionConfig& config,
                                                           const MissionResult& result);
 
+/// What write_map_pictures draws: the map, the path flown (or the camera's, for a replay),
+/// the planning iterations, the start, planned paths (`vsep replay --plan-at`, magenta), and
+/// the saliency images with their frame index.
+struct MapPictures {
+  const VoxelGrid* map = nullptr;
+  std::vector<Vec3d> path;
+  std::vector<Vec3d> iterations;
+  std::optional<Vec3d> start;
+  std::vector<std::vector<Vec3d>> plans;
+  std::vector<cv::Mat> saliency_images;
+  std::vector<std::size_t> saliency_frame_index;
+};
+/// map_top.png, map.png, map.ply and saliency_NNNN.png as write_mission_pictures describes.
+std::vector<std::filesystem::path> write_map_pictures(const std::filesystem::path& dir,
+                                                      const MapPictures& pictures);
+
+/// An output directory that is complete or absent: files are written into
+/// `<out>.vsep-partial-<host>-<pid>` (staging()), which publish() then puts in the place of
+/// `out` as a whole. An existing `out` may be replaced only if every file in it passes
+/// `is_output` (an earlier run's); anything else, and the working directory or a parent of
+/// it, is refused by the constructor (before the work) and again by publish(). Work that
+/// fails (an exception before publish()) leaves neither a staging directory nor a change.
+class StagedDirectory {
+ public:
+  /// `what` names the outputs in the refusal ("a mission's output", "a replay's output").
+  StagedDirectory(const std::filesystem::path& out,
+                  std::function<bool(const std::string& name)> is_output, std::string what);
+  /// Removes the staging directory unless it was published (the work failed: nothing stays).
+  ~StagedDirectory();
+  StagedDirectory(const StagedDirectory&) = delete;
+  StagedDirectory& operator=(const StagedDirectory&) = delete;
+  /// The staging directory, created on the first call (so that a run killed before it writes
+  /// leaves nothing).
+  [[nodiscard]] const std::filesystem::path& staging();
+  [[nodiscard]] const std::filesystem::path& final_dir() const { return final_; }
+  /// Moves the staging directory into place; returns `paths` (in staging) as they are now.
+  /// When the move fails, the previous `out` is put back and the error propagates.
+  std::vector<std::filesystem::path> publish(const std::vector<std::filesystem::path>& paths);
+
+ private:
+  std::filesystem::path final_, staging_;
+  std::function<bool(const std::string&)> is_output_;
+  std::string what_, tag_;
+  bool created_ = false, published_ = false;
+};
+
 /// One mission of `vsep run` or `vsep compare`: fly it, evaluate it, write everything into
 /// `out` (metrics.json, trajectory.csv, iterations.csv, config.yaml, map.vsepmap, pictures).
 /// The directory is complete or absent: the outputs are written into
@@ -41,8 +90,9 @@ struct RunSpec {
   MissionConfig config;  // planner mode, seed and endurance already set
   std::string planner;   // "vsep" / "nbvp", for the record
   std::filesystem::path out;
-  int saliency_frames = 4;  // saliency images to keep and write
-  bool progress = false;    // a live progress line on stderr
+  int saliency_frames = 4;   // saliency images to keep and write
+  bool progress = false;     // a live progress line on stderr
+  MissionObserver observer;  // e.g. a bag recorder (vsep run --record-bag)
 };
 struct RunOutcome {
   MissionMetrics metrics;

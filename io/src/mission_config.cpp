@@ -325,6 +325,18 @@ MissionConfig load_mission_config(const std::filesystem::path& file, const Missi
   return read(root, file, base, true);
 }
 
+MissionConfig parse_mission_config(const std::string& text, const std::string& source,
+                                   const MissionConfig& base) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigFileError(source + ":" + std::to_string(e.mark.line + 1) + ":" +
+                          std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
+  }
+  return read(root, source, base, true);
+}
+
 MissionConfig load_mission_configs(const std::vector<std::string>& files,
                                    const std::vector<std::string>& sets,
                                    const MissionConfig& base) {

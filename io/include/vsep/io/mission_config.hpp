@@ -55,6 +55,11 @@ class ConfigFileError : public std::runtime_error {
 [[nodiscard]] MissionConfig load_mission_config(const std::filesystem::path& file,
                                                 const MissionConfig& base = {});
 
+/// A configuration document held in memory (e.g. the one a recorded bag carries), read as
+/// load_mission_config reads a file; `source` names it in errors. Throws ConfigFileError.
+[[nodiscard]] MissionConfig parse_mission_config(const std::string& text, const std::string& source,
+                                                 const MissionConfig& base = {});
+
 /// `files` in order over `base`, each read over the result of those before it (later files
 /// override earlier ones: a preset and the deltas over it, as `--config` takes them), then
 /// `sets` over that (apply_overrides). Throws ConfigFileError naming the file or the --set.
