@@ -17,6 +17,9 @@ option(VSEP_BUILD_BENCH "Build the Google Benchmark suite (build/bench/vsep_benc
 option(VSEP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VSEP_TSAN "Build with ThreadSanitizer (exclusive with VSEP_SANITIZE)" OFF)
 option(VSEP_BUILD_PYTHON "Build the Python module (build/python/vsep*.so; pybind11)" ON)
+set(VSEP_ROS "AUTO" CACHE STRING
+    "ROS 1 parts (vsep replay, vsep run --record-bag, the vsep_ros node): AUTO (when Debian's ROS 1 packages are installed), ON, OFF")
+set_property(CACHE VSEP_ROS PROPERTY STRINGS AUTO ON OFF)
 if(VSEP_SANITIZE OR VSEP_TSAN)
   # An instrumented module does not load into an uninstrumented interpreter.
   set(VSEP_BUILD_PYTHON OFF CACHE BOOL "" FORCE)
@@ -69,6 +72,12 @@ add_subdirectory(kernels)
 add_subdirectory(engine)
 add_subdirectory(engine/sim)
 add_subdirectory(io)
+include(VsepRos1)  # sets VSEP_WITH_ROS1
+if(VSEP_WITH_ROS1)
+  add_subdirectory(ros)
+else()
+  target_sources(vsep PRIVATE io/app/cmd_replay_unavailable.cpp)
+endif()
 if(VSEP_BUILD_PYTHON)
   add_subdirectory(python)
 endif()

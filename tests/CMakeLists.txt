@@ -258,3 +258,31 @@ grep -q '^PlanIteration nbvp_mode_octomap / nbvp_mode_vsep_1thread ' $out; \
 grep -q '^BM_Perception/vsep_moving/' $out")
   set_tests_properties(bench.smoke PROPERTIES LABELS bench TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+
+# The ROS 1 parts (issue 23; built when Debian's ROS 1 packages are there, VSEP_ROS): the
+# message and TF layer (with tf2's BufferCore as the oracle), the mission -> bag -> replay
+# round trip (bit-identical), bags written by python3-rosbag against `vsep integrate`, broken
+# bags, and the node for real on a ROS master it starts on 127.0.0.1.
+if(VSEP_WITH_ROS1)
+  vsep_add_test(test_ros1 SOURCES ros/test_ros1.cpp LABELS unit ros)
+  target_link_libraries(test_ros1 PRIVATE vsep_ros1)
+  # tf2's headers are ROS 1 messages: C++17, without vsep's C++20 test support.
+  add_executable(test_tf_oracle ros/test_tf_oracle.cpp)
+  set_target_properties(test_tf_oracle PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  target_include_directories(test_tf_oracle SYSTEM PRIVATE ${VSEP_ROS1_INCLUDE_DIRS})
+  target_link_libraries(test_tf_oracle PRIVATE vsep_ros1 ${VSEP_LIB_tf2} ${VSEP_ROSBAG_LIBRARIES}
+                                               GTest::gtest GTest::gtest_main)
+  vsep_set_warnings(test_tf_oracle)
+  gtest_discover_tests(test_tf_oracle TEST_LIST test_tf_oracle_TESTS DISCOVERY_TIMEOUT 60)
+  vsep_test_properties(test_tf_oracle LABELS oracle ros)
+  foreach(t record_replay scan_bag)
+    add_test(NAME ros.${t}
+             COMMAND sh ${PROJECT_SOURCE_DIR}/tests/ros/${t}.sh $<TARGET_FILE:vsep>
+                     ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/ros_${t})
+    set_tests_properties(ros.${t} PROPERTIES LABELS "ros;regression" TIMEOUT 600)
+  endforeach()
+  add_test(NAME ros.node
+           COMMAND sh ${PROJECT_SOURCE_DIR}/tests/ros/node_test.sh $<TARGET_FILE:vsep>
+                   $<TARGET_FILE:vsep_ros> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/ros_node)
+  set_tests_properties(ros.node PROPERTIES LABELS ros TIMEOUT 600 RUN_SERIAL TRUE)
+endif()

@@ -15,6 +15,9 @@
 #include "vsep/io/scene_file.hpp"
 #include "vsep/sim/metrics.hpp"
 #include "vsep/sim/mission.hpp"
+#ifdef VSEP_HAVE_ROS1
+#include "vsep/ros1/bag_recorder.hpp"
+#endif
 
 namespace vsep::cli {
 namespace {
@@ -34,6 +37,7 @@ struct RunOptions {
   int threads = 0;
   int saliency_frames = 4;
   bool quiet = false;
+  std::string record_bag;  // write the mission as a ROS 1 bag (ros1/bag_recorder.hpp)
 };
 
 int run_mission(const RunOptions& o) {
@@ -64,8 +68,43 @@ int run_mission(const RunOptions& o) {
   for (const std::string& set : o.sets)
     std::fprintf(stderr, "  --set %s\n", set.c_str());
   std::fprintf(stderr, "  the observable volume of the scene (for the explored share)...\n");
+#ifdef VSEP_HAVE_ROS1
+  std::unique_ptr<ros1::BagRecorder> recorder;
+  if (!o.record_bag.empty()) {
+    const fs::path parent = fs::absolute(o.record_bag).parent_path();
+    if (!fs::is_directory(parent))
+      throw std::runtime_error("--record-bag " + o.record_bag + ": " + parent.string() +
+                               " is not a directory");
+    if (fs::is_directory(o.record_bag))
+      throw std::runtime_error("--record-bag " + o.record_bag + " is a directory");
+    const fs::path out_dir = fs::absolute(o.out).lexically_normal();
+    const fs::path bag = fs::absolute(o.record_bag).lexically_normal();
+    if (bag.string().rfind(out_dir.string() + "/", 0) == 0)
+      throw std::runtime_error("--record-bag " + o.record_bag + " is inside --out " + o.out +
+                               ", which the mission replaces as a whole; put the bag elsewhere");
+    ros1::RecorderOptions ro;
+    ro.file = o.record_bag;
+    MissionConfig recorded = c;
+    recorded.engine.map.bounds = world.bounds();
+    recorder =
+        std::make_unique<ros1::BagRecorder>(ro, recorded, io::to_yaml(recorded), world.bounds());
+    run.observer = recorder->observer();
+  }
+#else
+  if (!o.record_bag.empty())
+    throw std::runtime_error(
+        "--record-bag: this vsep was built without the ROS 1 parts; install them with "
+        "scripts/install-deps.sh --ros and rebuild");
+#endif
   const std::vector<VoxelKey> observable = observable_voxels(world, c);
   const RunOutcome r = run_and_write(run, observable);
+#ifdef VSEP_HAVE_ROS1
+  if (recorder) {
+    const std::size_t n = recorder->finish();
+    std::printf("recorded the mission as a ROS 1 bag: %s (%zu messages)\n", o.record_bag.c_str(),
+                n);
+  }
+#endif
   std::printf("%s after %.1f s (simulated in %.1f s wall)\n",
               r.json["end"].get<std::string>().c_str(), r.metrics.mission_time_s, r.mission_wall_s);
   print_metrics(r.metrics, observable.size());
@@ -117,6 +156,9 @@ void add_run(CLI::App& app, Runner& run) {
   cmd->add_option("--saliency-frames", o->saliency_frames, "saliency images to write")
       ->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "no progress line");
+  cmd->add_option("--record-bag", o->record_bag,
+                  "also write the mission as a ROS 1 bag (depth, colour, camera info, /tf, "
+                  "paths, map markers; vsep replay rebuilds the same map from it)");
   cmd->callback([o, &run] { run = [o] { return run_mission(*o); }; });
 }
 
