@@ -9,6 +9,8 @@
 #   4. vsep compare on a one-node Slurm cluster that the test starts on 127.0.0.1 and stops
 #      (label slurm; needs root, as CI runs)
 #   5. ThreadSanitizer build, tests labelled "tsan" under it
+# The ROS 1 parts (label ros: replay, recording, the node on a ROS master the test starts on
+# 127.0.0.1) are built and tested in steps 2 and 3: install-deps.sh --ros installs them.
 # Every counted stage fails when it selects fewer tests than it should (stage() below), and
 # every label has a floor (labels() below), so that nothing passes by running nothing.
 # Usage: scripts/test.sh [--skip-install] [--fast]   (--fast: step 2 only, without "slow")
@@ -44,7 +46,7 @@ stage() {
 
 if [ "$skip_install" -eq 0 ]; then
   step "install dependencies"
-  ./scripts/install-deps.sh --slurm
+  ./scripts/install-deps.sh --slurm --ros
 fi
 
 # labels MIN_SPEC... (label:min): fails when a label selects fewer tests than today, so that
@@ -64,29 +66,29 @@ labels() {
 }
 
 step "Release build with -Werror"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DVSEP_WERROR=ON
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DVSEP_WERROR=ON -DVSEP_ROS=ON
 cmake --build build -j"$jobs"
 
 step "tests (Release)"
 if [ "$fast" -eq 1 ]; then
-  stage 350 --test-dir build -j"$jobs" -LE "slow|known_failure|slurm|bench"
+  stage 380 --test-dir build -j"$jobs" -LE "slow|known_failure|slurm|bench"
   exit 0
 fi
-labels build unit:316 oracle:53 regression:17 mission:11 python:1 package:1 bench:1 tsan:1 \
-  timing:1 slurm:1
-stage 370 --test-dir build -j"$jobs" -LE "known_failure|slurm"
+labels build unit:325 oracle:54 regression:19 mission:11 python:1 package:1 bench:1 tsan:1 \
+  timing:1 slurm:1 ros:14
+stage 383 --test-dir build -j"$jobs" -LE "known_failure|slurm"
 step "vsep compare on a one-node Slurm cluster (label slurm)"
 stage 1 --test-dir build -L slurm
 step "known failures (reported, not counted; see tests/CMakeLists.txt)"
 ctest --test-dir build --output-on-failure -L known_failure || true
 
 step "AddressSanitizer + UBSan build"
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_SANITIZE=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_SANITIZE=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF -DVSEP_ROS=ON
 cmake --build build-asan -j"$jobs"
 step "unit, oracle and regression tests under ASan + UBSan"
-labels build-asan unit:316 oracle:53 regression:17
+labels build-asan unit:325 oracle:54 regression:19 ros:14
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  stage 355 --test-dir build-asan -j"$jobs" -L "unit|oracle|regression" -LE timing
+  stage 366 --test-dir build-asan -j"$jobs" -L "unit|oracle|regression" -LE timing
 
 step "ThreadSanitizer build"
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_TSAN=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF
