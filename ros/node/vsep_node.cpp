@@ -111,6 +111,7 @@ class Node {
       status(std::string("camera info refused: ") + e.what());
       return;
     }
+    camera_frame_ = m.header.frame_id;
     MissionConfig c = base_;
     if (std::optional<std::string> note = adopt_camera(c, K_)) status(*note);
     engine_ = std::make_unique<Engine>(c.engine);
@@ -155,10 +156,11 @@ class Node {
         continue;
       }
       std::string why;
-      const std::optional<Pose> T = io_.lookup(o_.world_frame, d.header.frame_id, t, &why);
+      // A depth image without a frame id is in its camera info's frame.
+      const std::string& frame = d.header.frame_id.empty() ? camera_frame_ : d.header.frame_id;
+      const std::optional<Pose> T = io_.lookup(o_.world_frame, frame, t, &why);
       if (!T) {
-        const std::optional<int64_t> tf_latest =
-            io_.latest_common_ns(o_.world_frame, d.header.frame_id);
+        const std::optional<int64_t> tf_latest = io_.latest_common_ns(o_.world_frame, frame);
         const bool may_come = !tf_latest || (*tf_latest != 0 && *tf_latest < t);
         if (may_come && depth_.size() <= 10) return;  // TF may catch up
         skip("no pose: " + why);
@@ -271,6 +273,7 @@ class Node {
   NodeOptions o_;
   MissionConfig base_, config_;
   PinholeIntrinsics K_;
+  std::string camera_frame_;  // the camera info's frame id
   std::unique_ptr<Engine> engine_;
   std::deque<ImageMsg> depth_, colour_;
   uint64_t frames_ = 0, skipped_ = 0;

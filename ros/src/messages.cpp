@@ -12,6 +12,7 @@ namespace {
 
 namespace enc {  // sensor_msgs/image_encodings.h's names
 const std::string RGB8 = "rgb8", BGR8 = "bgr8", MONO8 = "mono8", MONO16 = "mono16";
+const std::string RGBA8 = "rgba8", BGRA8 = "bgra8";
 const std::string TYPE_8UC1 = "8UC1", TYPE_16UC1 = "16UC1", TYPE_32FC1 = "32FC1";
 }  // namespace enc
 
@@ -91,8 +92,13 @@ cv::Mat colour_bgr(const ImageMsg& msg) {
     cv::cvtColor(view(msg, CV_8UC1), out, cv::COLOR_GRAY2BGR);
     return out;
   }
+  if (msg.encoding == enc::RGBA8 || msg.encoding == enc::BGRA8) {  // the alpha is dropped
+    cv::cvtColor(view(msg, CV_8UC4), out,
+                 msg.encoding == enc::RGBA8 ? cv::COLOR_RGBA2BGR : cv::COLOR_BGRA2BGR);
+    return out;
+  }
   throw MessageError("colour encoding '" + msg.encoding +
-                     "' is not one vsep reads (rgb8, bgr8, mono8)");
+                     "' is not one vsep reads (rgb8, bgr8, mono8, rgba8, bgra8)");
 }
 
 cv::Mat mono8(const ImageMsg& msg) {

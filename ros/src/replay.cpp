@@ -217,6 +217,10 @@ ReplayResult replay(const ReplayOptions& o) {
     } catch (const MessageError& e) {
       throw ReplayError(where(o.topics.camera_info, info->header.stamp_ns) + ": " + e.what());
     }
+    // A depth image without a frame id is in its camera info's frame (some drivers leave the
+    // image's empty).
+    for (DepthRef& d : depth)
+      if (d.frame_id.empty()) d.frame_id = info->header.frame_id;
     if (tf.conflicts() > 0)
       out.notes.push_back(std::to_string(tf.conflicts()) +
                           " transforms gave a frame a second parent and were ignored");

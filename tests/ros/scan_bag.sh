@@ -3,8 +3,9 @@
 #  - the frames of data/scans/e_x_flight (16UC1 depth in mm, rgb8 colour 5 ms after it, the
 #    camera posed by /tf) replay into the map `vsep integrate` builds from the same frames:
 #    the same occupancy in every voxel;
-#  - other encodings and a TF chain (bgr8, 32FC1 big-endian, 16UC1 big-endian, world ->
-#    base_link -> camera) give the same map byte for byte, saliency labels included;
+#  - other encodings and a TF chain (bgr8, rgba8, 32FC1 big-endian, 16UC1 big-endian, world ->
+#    base_link -> camera, lz4 and bz2 chunks, images without a frame id) give the same map byte
+#    for byte, saliency labels included;
 #  - broken bags (depth encoding, no camera info, no transforms, colour of another size,
 #    cut short) fail with an error naming the topic (and stamp), and write nothing.
 #   scan_bag.sh VSEP SOURCE_DIR WORK_DIR
@@ -29,7 +30,8 @@ grep -E "^replayed|^map:" base.log
 "$vsep" map base/map.vsepmap --diff integrate.vsepmap --occupancy > /dev/null ||
   fail "the replay's occupancy differs from vsep integrate's"
 
-for v in "--colour bgr8 --depth 32FC1 --big-endian" "--big-endian --chain" "--depth 32FC1 --chain"; do
+for v in "--colour bgr8 --depth 32FC1 --big-endian" "--big-endian --chain" "--depth 32FC1 --chain" \
+  "--colour rgba8 --compression lz4 --no-image-frame" "--compression bz2"; do
   # shellcheck disable=SC2086
   /usr/bin/python3 "$writer" "$data" v.bag $v > /dev/null
   rm -rf v v.log

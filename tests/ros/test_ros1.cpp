@@ -63,7 +63,7 @@ TEST(Ros1Messages, DepthInMillimetresAndMetresInEitherByteOrder) {
 
 TEST(Ros1Messages, ColourEncodingsGiveTheSameBgr) {
   ImageMsg rgb = raw("rgb8", 2, 2, 3, false, 2), bgr = raw("bgr8", 2, 2, 3, false);
-  ImageMsg mono = raw("mono8", 2, 2, 1, false, 1);
+  ImageMsg mono = raw("mono8", 2, 2, 1, false, 1), rgba = raw("rgba8", 2, 2, 4, false);
   for (int y = 0; y < 2; ++y)
     for (int x = 0; x < 2; ++x) {
       const uint8_t r = static_cast<uint8_t>(10 + x), g = static_cast<uint8_t>(100 + y),
@@ -73,9 +73,12 @@ TEST(Ros1Messages, ColourEncodingsGiveTheSameBgr) {
       uint8_t* q = bgr.data.data() + bgr.step * y + 3 * x;
       q[0] = b, q[1] = g, q[2] = r;
       mono.data[mono.step * y + x] = g;
+      uint8_t* a = rgba.data.data() + rgba.step * y + 4 * x;
+      a[0] = r, a[1] = g, a[2] = b, a[3] = 7;
     }
   const cv::Mat a = colour_bgr(rgb), c = colour_bgr(bgr), m = colour_bgr(mono);
   EXPECT_EQ(cv::norm(a, c, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a, colour_bgr(rgba), cv::NORM_INF), 0.0);
   EXPECT_EQ(a.at<cv::Vec3b>(1, 1), cv::Vec3b(202, 101, 11));
   EXPECT_EQ(m.at<cv::Vec3b>(1, 0), cv::Vec3b(101, 101, 101));
 }

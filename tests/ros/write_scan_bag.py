@@ -3,8 +3,9 @@
 in the conventions `vsep replay` reads (README, "Use it on your robot"): the test of
 `vsep replay` against `vsep integrate` on the same frames, with a writer that is not vsep's.
 
-  write_scan_bag.py DATASET OUT.bag [--colour rgb8|bgr8|mono8] [--depth 16UC1|32FC1]
-                    [--big-endian] [--colour-delay S] [--chain] [--break WHAT]
+  write_scan_bag.py DATASET OUT.bag [--colour rgb8|bgr8|mono8|rgba8] [--depth 16UC1|32FC1]
+                    [--big-endian] [--colour-delay S] [--chain] [--compression none|bz2|lz4]
+                    [--no-image-frame] [--break WHAT]
 
 --colour-delay stamps the colour images S seconds after their depth images (pairing within
 the replay's tolerance). --chain poses the camera through world -> base_link (/tf) ->
@@ -70,11 +71,14 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("dataset")
     ap.add_argument("out")
-    ap.add_argument("--colour", default="rgb8", choices=["rgb8", "bgr8", "mono8"])
+    ap.add_argument("--colour", default="rgb8", choices=["rgb8", "bgr8", "mono8", "rgba8"])
     ap.add_argument("--depth", default="16UC1", choices=["16UC1", "32FC1"])
     ap.add_argument("--big-endian", action="store_true")
     ap.add_argument("--colour-delay", type=float, default=0.0)
     ap.add_argument("--chain", action="store_true")
+    ap.add_argument("--compression", default="none", choices=["none", "bz2", "lz4"])
+    ap.add_argument("--no-image-frame", action="store_true",
+                    help="leave the images' header.frame_id empty (the camera info has it)")
     ap.add_argument("--break", dest="fault", default="",
                     choices=["", "depth-encoding", "no-info", "no-tf", "colour-size"])
     a = ap.parse_args()
@@ -84,7 +88,8 @@ def main():
     scale = float(d.get("depth_scale_m", 0.001))
     cam = "camera_optical_frame"
     offset = 1000.0  # ROS 1 stamps are > 0; any epoch works
-    with rosbag.Bag(a.out, "w") as bag:
+    img_frame = "" if a.no_image_frame else cam
+    with rosbag.Bag(a.out, "w", compression=a.compression) as bag:
         if a.chain and a.fault != "no-tf":
             st = rospy.Time.from_sec(offset)
             bag.write("/tf_static", TFMessage([transform(st, "base_link", cam, (0, 0, 0),
@@ -101,20 +106,23 @@ def main():
             if a.fault == "depth-encoding":
                 depth = image(t, cam, np.zeros(mm.shape + (3,), np.uint8), "rgb8")
             elif a.depth == "16UC1":
-                depth = image(t, cam, mm, "16UC1", a.big_endian)
+                depth = image(t, img_frame, mm, "16UC1", a.big_endian)
             else:  # what vsep integrate makes of the PNG: float32(mm * scale)
                 metres = (mm.astype(np.float32) * np.float32(scale)).astype(np.float32)
-                depth = image(t, cam, metres, "32FC1", a.big_endian)
+                depth = image(t, img_frame, metres, "32FC1", a.big_endian)
             bag.write("/camera/depth/image_raw", depth, t)
             rgb = np.array(PilImage.open(os.path.join(a.dataset, s["colour"])).convert("RGB"))
             if a.fault == "colour-size":
                 rgb = rgb[::2, ::2].copy()
-            if a.colour == "bgr8":
-                col = image(tc, cam, rgb[:, :, ::-1].copy(), "bgr8")
+            if a.colour == "rgba8":
+                rgba = np.concatenate([rgb, np.full(rgb.shape[:2] + (1,), 255, np.uint8)], axis=2)
+                col = image(tc, img_frame, rgba, "rgba8")
+            elif a.colour == "bgr8":
+                col = image(tc, img_frame, rgb[:, :, ::-1].copy(), "bgr8")
             elif a.colour == "mono8":
-                col = image(tc, cam, rgb[:, :, 1].copy(), "mono8")
+                col = image(tc, img_frame, rgb[:, :, 1].copy(), "mono8")
             else:
-                col = image(tc, cam, rgb, "rgb8")
+                col = image(tc, img_frame, rgb, "rgb8")
             bag.write("/camera/color/image_raw", col, tc)
             if a.fault != "no-info":
                 ci = CameraInfo()

@@ -7,7 +7,7 @@
 //   depth   sensor_msgs/Image "16UC1" (millimetres) or "32FC1" (metres), either byte order;
 //           0 (or NaN) is no return. Becomes CV_32FC1 metres, 16UC1 through
 //           cv::Mat::convertTo(.., 0.001) as vsep integrate reads 16-bit PNGs in millimetres.
-//   colour  "rgb8", "bgr8" or "mono8", registered to the depth image (same size and
+//   colour  "rgb8", "bgr8" or "mono8" (rgba8, bgra8 too), registered to the depth image (same size and
 //           intrinsics). Becomes CV_8UC3 BGR.
 //   info    sensor_msgs/CameraInfo: K = [fx 0 cx; 0 fy cy; 0 0 1] of the rectified image;
 //           a non-zero distortion is refused (the images must be rectified).
@@ -41,7 +41,7 @@ class MessageError : public std::runtime_error {
 
 /// Depth in metres (CV_32FC1) from a 16UC1 (mm) or 32FC1 (m) image of either byte order.
 [[nodiscard]] cv::Mat depth_metres(const ImageMsg& msg);
-/// Colour as CV_8UC3 BGR from rgb8, bgr8 or mono8.
+/// Colour as CV_8UC3 BGR from rgb8, bgr8 or mono8 (or rgba8, bgra8: the alpha is dropped).
 [[nodiscard]] cv::Mat colour_bgr(const ImageMsg& msg);
 /// A mono8 image (a saliency image) as CV_8UC1.
 [[nodiscard]] cv::Mat mono8(const ImageMsg& msg);
