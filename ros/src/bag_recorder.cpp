@@ -47,22 +47,29 @@ BagRecorder::BagRecorder(const RecorderOptions& options, const MissionConfig& co
   } catch (const BagError& e) {
     throw std::runtime_error("--record-bag " + options.file.string() + ": " + e.what());
   }
-  nlohmann::json j;
-  j["format"] = kMissionFormat;
-  j["config_yaml"] = config_yaml;
-  j["bounds"] = {{"min", {bounds.min.x(), bounds.min.y(), bounds.min.z()}},
-                 {"max", {bounds.max.x(), bounds.max.y(), bounds.max.z()}}};
-  j["stamp_offset_s"] = options.stamp_offset_s;
-  j["saliency_topic"] = r.saliency_labels ? "/vsep/saliency_labels" : "";
-  j["frames"] = {{"world", options.world_frame},
-                 {"base", options.base_frame},
-                 {"camera", options.camera_frame}};
-  r.bag->text(kMissionTopic, to_ns(options.stamp_offset_s), j.dump(2));
-  TransformMsg mount;
-  mount.header = r.header(0.0, options.base_frame);
-  mount.child_frame_id = options.camera_frame;
-  mount.rotation = camera_mount_rotation(r.pitch_down_rad);
-  r.bag->transforms("/tf_static", {mount});
+  try {  // a constructor that throws runs no destructor: remove the partial file here
+    nlohmann::json j;
+    j["format"] = kMissionFormat;
+    j["config_yaml"] = config_yaml;
+    j["bounds"] = {{"min", {bounds.min.x(), bounds.min.y(), bounds.min.z()}},
+                   {"max", {bounds.max.x(), bounds.max.y(), bounds.max.z()}}};
+    j["stamp_offset_s"] = options.stamp_offset_s;
+    j["saliency_topic"] = r.saliency_labels ? "/vsep/saliency_labels" : "";
+    j["frames"] = {{"world", options.world_frame},
+                   {"base", options.base_frame},
+                   {"camera", options.camera_frame}};
+    r.bag->text(kMissionTopic, to_ns(options.stamp_offset_s), j.dump(2));
+    TransformMsg mount;
+    mount.header = r.header(0.0, options.base_frame);
+    mount.child_frame_id = options.camera_frame;
+    mount.rotation = camera_mount_rotation(r.pitch_down_rad);
+    r.bag->transforms("/tf_static", {mount});
+  } catch (...) {
+    r.bag.reset();
+    std::error_code ec;
+    std::filesystem::remove(r.partial, ec);
+    throw;
+  }
 }
 
 BagRecorder::~BagRecorder() {
