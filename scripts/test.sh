@@ -75,7 +75,7 @@ if [ "$fast" -eq 1 ]; then
   exit 0
 fi
 labels build unit:325 oracle:54 regression:19 mission:11 python:1 package:1 bench:1 tsan:1 \
-  timing:1 slurm:1 ros:14
+  timing:1 slurm:1 ros:13
 stage 383 --test-dir build -j"$jobs" -LE "known_failure|slurm"
 step "vsep compare on a one-node Slurm cluster (label slurm)"
 stage 1 --test-dir build -L slurm
@@ -86,7 +86,7 @@ step "AddressSanitizer + UBSan build"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_SANITIZE=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF -DVSEP_ROS=ON
 cmake --build build-asan -j"$jobs"
 step "unit, oracle and regression tests under ASan + UBSan"
-labels build-asan unit:325 oracle:54 regression:19 ros:14
+labels build-asan unit:325 oracle:54 regression:19 ros:13
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   stage 366 --test-dir build-asan -j"$jobs" -L "unit|oracle|regression" -LE timing
 
