@@ -86,6 +86,14 @@ std::vector<fs::path> write_mission_pictures(const fs::path& dir, const sim::Wor
   return write_map_pictures(dir, p);
 }
 
+bool map_pictures_output(const std::string& name) {
+  if (name == "map_top.png" || name == "map.png" || name == "map.ply") return true;
+  // saliency_NNNN.png
+  return name.size() > 13 && name.rfind("saliency_", 0) == 0 &&
+         name.compare(name.size() - 4, 4, ".png") == 0 &&
+         name.find_first_not_of("0123456789", 9) == name.size() - 4;
+}
+
 std::vector<fs::path> write_map_pictures(const fs::path& dir, const MapPictures& r) {
   std::vector<fs::path> written;
   const VoxelGrid& map = *r.map;
@@ -235,13 +243,8 @@ fs::path clean(const fs::path& dir) {
 /// Whether `name` is a file that run_and_write() writes into a mission directory.
 bool mission_output(const std::string& name) {
   static const std::set<std::string> kNames{"metrics.json", "trajectory.csv", "iterations.csv",
-                                            "config.yaml",  "map.vsepmap",    "map.png",
-                                            "map_top.png",  "map.ply"};
-  if (kNames.count(name) > 0) return true;
-  // saliency_NNNN.png
-  return name.size() > 13 && name.rfind("saliency_", 0) == 0 &&
-         name.compare(name.size() - 4, 4, ".png") == 0 &&
-         name.find_first_not_of("0123456789", 9) == name.size() - 4;
+                                            "config.yaml", "map.vsepmap"};
+  return kNames.count(name) > 0 || map_pictures_output(name);
 }
 
 /// Refuses a `dir` that new outputs may not replace. Replaceable: absent, or a directory that

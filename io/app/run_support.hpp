@@ -47,6 +47,8 @@ struct MapPictures {
 /// map_top.png, map.png, map.ply and saliency_NNNN.png as write_mission_pictures describes.
 std::vector<std::filesystem::path> write_map_pictures(const std::filesystem::path& dir,
                                                       const MapPictures& pictures);
+/// Whether `name` is a file write_map_pictures writes (for StagedDirectory's is_output).
+[[nodiscard]] bool map_pictures_output(const std::string& name);
 
 /// An output directory that is complete or absent: files are written into
 /// `<out>.vsep-partial-<host>-<pid>` (staging()), which publish() then puts in the place of

@@ -38,12 +38,8 @@ struct ReplayCommand {
 
 bool replay_output(const std::string& name) {
   static const std::set<std::string> kNames{"replay.json", "plans.csv", "config.yaml",
-                                            "map.vsepmap", "map.png",   "map_top.png",
-                                            "map.ply"};
-  if (kNames.count(name) > 0) return true;
-  return name.size() > 13 && name.rfind("saliency_", 0) == 0 &&
-         name.compare(name.size() - 4, 4, ".png") == 0 &&
-         name.find_first_not_of("0123456789", 9) == name.size() - 4;
+                                            "map.vsepmap"};
+  return kNames.count(name) > 0 || map_pictures_output(name);
 }
 
 nlohmann::json counts_json(const ros1::ReplayCounts& c) {

@@ -144,32 +144,8 @@ void RosIo::publish_map(const std::vector<CubeListMsg>& m) {
 
 void RosIo::publish_trees(const std::vector<LineListMsg>& m) {
   visualization_msgs::MarkerArray a;
-  for (const LineListMsg& l : m) {
-    visualization_msgs::Marker k;
-    k.header = to_ros(l.header);
-    k.ns = l.ns;
-    k.id = l.id;
-    k.type = visualization_msgs::Marker::LINE_LIST;
-    k.action = visualization_msgs::Marker::ADD;
-    k.pose.orientation.w = 1.0;
-    k.scale.x = l.width;
-    k.color.r = l.rgba[0];
-    k.color.g = l.rgba[1];
-    k.color.b = l.rgba[2];
-    k.color.a = l.rgba[3];
-    for (const auto& [a0, b0] : l.segments) {
-      geometry_msgs::Point p, q;
-      p.x = a0.x();
-      p.y = a0.y();
-      p.z = a0.z();
-      q.x = b0.x();
-      q.y = b0.y();
-      q.z = b0.z();
-      k.points.push_back(p);
-      k.points.push_back(q);
-    }
-    a.markers.push_back(k);
-  }
+  for (const LineListMsg& l : m)
+    a.markers.push_back(to_ros(l));
   impl_->trees.publish(a);
 }
 

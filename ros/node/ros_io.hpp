@@ -23,15 +23,6 @@ struct NodeTopics {
   std::string camera_info = "/camera/depth/camera_info";
 };
 
-struct LineListMsg {  // a visualization_msgs/Marker of type LINE_LIST
-  Header header;
-  std::string ns;
-  int32_t id = 0;
-  double width = 0.02;
-  std::array<float, 4> rgba{};
-  std::vector<std::pair<Vec3d, Vec3d>> segments;
-};
-
 class RosIo {
  public:
   /// ros::init with argv (removes the remapping arguments, name:=value, from argc/argv). Does

@@ -43,7 +43,9 @@ class Message final : public BagMessage {
     ros::serialization::deserialize(in, h);
     return plain(h);
   }
-  ImageMsg image() const override { return plain(*get<sensor_msgs::Image>(kImageType)); }
+  ImageMsg image() const override {  // the instance is ours: its pixels move, not copy
+    return plain(std::move(*get<sensor_msgs::Image>(kImageType)));
+  }
   CameraInfoMsg camera_info() const override {
     return plain(*get<sensor_msgs::CameraInfo>(kCameraInfoType));
   }

@@ -43,10 +43,9 @@ bool host_is_big_endian() {
   return first == 0;
 }
 
-/// A copy of `m` with the bytes of each element reversed when `swap`.
-cv::Mat native(const cv::Mat& m, bool swap) {
+/// A copy of `m` with the bytes of each element reversed (the other byte order).
+cv::Mat swapped(const cv::Mat& m) {
   cv::Mat out = m.clone();
-  if (!swap) return out;
   const int n = static_cast<int>(out.elemSize());
   for (int r = 0; r < out.rows; ++r) {
     uint8_t* p = out.ptr<uint8_t>(r);
@@ -71,12 +70,15 @@ int64_t to_ns(double s) {
 cv::Mat depth_metres(const ImageMsg& msg) {
   const bool swap = (msg.is_bigendian != 0) != host_is_big_endian();
   if (msg.encoding == enc::TYPE_16UC1 || msg.encoding == enc::MONO16) {
-    const cv::Mat mm = native(view(msg, CV_16UC1), swap);
-    cv::Mat m;
-    mm.convertTo(m, CV_32FC1, 0.001);
+    const cv::Mat mm = view(msg, CV_16UC1);
+    cv::Mat m;  // one pass over the pixels unless the byte order must be swapped first
+    (swap ? swapped(mm) : mm).convertTo(m, CV_32FC1, 0.001);
     return m;
   }
-  if (msg.encoding == enc::TYPE_32FC1) return native(view(msg, CV_32FC1), swap);
+  if (msg.encoding == enc::TYPE_32FC1) {
+    const cv::Mat m = view(msg, CV_32FC1);
+    return swap ? swapped(m) : m.clone();
+  }
   throw MessageError("depth encoding '" + msg.encoding +
                      "' is not one vsep reads (16UC1 in millimetres, 32FC1 in metres)");
 }

@@ -36,14 +36,19 @@ std_msgs::Header to_ros(const Header& h) {
 }
 
 ImageMsg plain(const sensor_msgs::Image& p) {
+  sensor_msgs::Image copy = p;
+  return plain(std::move(copy));
+}
+
+ImageMsg plain(sensor_msgs::Image&& p) {
   ImageMsg m;
   m.header = plain(p.header);
   m.width = p.width;
   m.height = p.height;
   m.step = p.step;
-  m.encoding = p.encoding;
+  m.encoding = std::move(p.encoding);
   m.is_bigendian = p.is_bigendian;
-  m.data = p.data;
+  m.data = std::move(p.data);
   return m;
 }
 
@@ -109,21 +114,45 @@ geometry_msgs::TransformStamped to_ros(const TransformMsg& m) {
   return t;
 }
 
-visualization_msgs::Marker to_ros(const CubeListMsg& c) {
+namespace {
+
+/// A marker of `type` with its header, name, colour and an identity pose; scale and points
+/// are the caller's.
+visualization_msgs::Marker marker(const Header& h, const std::string& ns, int32_t id, int32_t type,
+                                  const std::array<float, 4>& rgba) {
   visualization_msgs::Marker k;
-  k.header = to_ros(c.header);
-  k.ns = c.ns;
-  k.id = c.id;
-  k.type = visualization_msgs::Marker::CUBE_LIST;
+  k.header = to_ros(h);
+  k.ns = ns;
+  k.id = id;
+  k.type = type;
   k.action = visualization_msgs::Marker::ADD;
   k.pose.orientation.w = 1.0;
+  k.color.r = rgba[0];
+  k.color.g = rgba[1];
+  k.color.b = rgba[2];
+  k.color.a = rgba[3];
+  return k;
+}
+
+}  // namespace
+
+visualization_msgs::Marker to_ros(const CubeListMsg& c) {
+  visualization_msgs::Marker k =
+      marker(c.header, c.ns, c.id, visualization_msgs::Marker::CUBE_LIST, c.rgba);
   k.scale.x = k.scale.y = k.scale.z = c.scale;
-  k.color.r = c.rgba[0];
-  k.color.g = c.rgba[1];
-  k.color.b = c.rgba[2];
-  k.color.a = c.rgba[3];
   for (const Vec3d& v : c.points)
     k.points.push_back(point(v));
+  return k;
+}
+
+visualization_msgs::Marker to_ros(const LineListMsg& l) {
+  visualization_msgs::Marker k =
+      marker(l.header, l.ns, l.id, visualization_msgs::Marker::LINE_LIST, l.rgba);
+  k.scale.x = l.width;
+  for (const auto& [a, b] : l.segments) {
+    k.points.push_back(point(a));
+    k.points.push_back(point(b));
+  }
   return k;
 }
 

@@ -16,6 +16,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vsep/kernels/geometry.hpp"
@@ -63,6 +64,15 @@ struct CubeListMsg {  // a visualization_msgs/Marker of type CUBE_LIST
   double scale = 0.0;
   std::array<float, 4> rgba{};
   std::vector<Vec3d> points;
+};
+
+struct LineListMsg {  // a visualization_msgs/Marker of type LINE_LIST
+  Header header;
+  std::string ns;
+  int32_t id = 0;
+  double width = 0.02;
+  std::array<float, 4> rgba{};
+  std::vector<std::pair<Vec3d, Vec3d>> segments;
 };
 
 /// "sensor_msgs/Image" and the others, as bags name them.

@@ -7,7 +7,8 @@
 //   depth   sensor_msgs/Image "16UC1" (millimetres) or "32FC1" (metres), either byte order;
 //           0 (or NaN) is no return. Becomes CV_32FC1 metres, 16UC1 through
 //           cv::Mat::convertTo(.., 0.001) as vsep integrate reads 16-bit PNGs in millimetres.
-//   colour  "rgb8", "bgr8" or "mono8" (rgba8, bgra8 too), registered to the depth image (same size and
+//   colour  "rgb8", "bgr8" or "mono8" (rgba8, bgra8 too), registered to the depth image (same size
+//   and
 //           intrinsics). Becomes CV_8UC3 BGR.
 //   info    sensor_msgs/CameraInfo: K = [fx 0 cx; 0 fy cy; 0 0 1] of the rectified image;
 //           a non-zero distortion is refused (the images must be rectified).

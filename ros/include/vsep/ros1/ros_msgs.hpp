@@ -24,6 +24,7 @@ namespace vsep::ros1 {
 [[nodiscard]] std_msgs::Header to_ros(const Header& h);
 
 [[nodiscard]] ImageMsg plain(const sensor_msgs::Image& m);
+[[nodiscard]] ImageMsg plain(sensor_msgs::Image&& m);  // takes the pixels, no copy
 [[nodiscard]] sensor_msgs::Image to_ros(const ImageMsg& m);
 [[nodiscard]] CameraInfoMsg plain(const sensor_msgs::CameraInfo& m);
 /// R = I and P = [K | 0]: the camera of a rectified image.
@@ -31,6 +32,7 @@ namespace vsep::ros1 {
 [[nodiscard]] TransformMsg plain(const geometry_msgs::TransformStamped& m);
 [[nodiscard]] geometry_msgs::TransformStamped to_ros(const TransformMsg& m);
 [[nodiscard]] visualization_msgs::Marker to_ros(const CubeListMsg& m);
+[[nodiscard]] visualization_msgs::Marker to_ros(const LineListMsg& m);
 
 /// A robot state as a pose (the yaw as yaw_rotation's quaternion), and a path of them.
 [[nodiscard]] geometry_msgs::Pose pose_msg(const State4& s);
