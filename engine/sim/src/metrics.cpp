@@ -110,9 +110,12 @@ std::vector<VoxelKey> observable_voxels(const sim::World& world, const MissionCo
     return std::pair<int, int>{static_cast<int>(std::ceil((lo - origin[a]) / oc.spacing_m)),
                                static_cast<int>(std::floor((hi - origin[a]) / oc.spacing_m))};
   };
-  const auto [x0, x1] = lattice(0, b.min.x(), b.max.x());
-  const auto [y0, y1] = lattice(1, b.min.y(), b.max.y());
-  const auto [z0, z1] = lattice(2, b.min.z(), b.max.z());
+  // (Plain ints, not structured bindings, which clang 14 cannot capture in the lambdas below.)
+  const std::pair<int, int> xs = lattice(0, b.min.x(), b.max.x());
+  const std::pair<int, int> ys = lattice(1, b.min.y(), b.max.y());
+  const std::pair<int, int> zs = lattice(2, b.min.z(), b.max.z());
+  const int x0 = xs.first, x1 = xs.second, y0 = ys.first, y1 = ys.second, z0 = zs.first,
+            z1 = zs.second;
   const int nx = x1 - x0 + 1, ny = y1 - y0 + 1, nz = z1 - z0 + 1;
   auto pos = [&](int i, int j, int k) -> Vec3d {
     return {origin.x() + oc.spacing_m * i, origin.y() + oc.spacing_m * j,

@@ -36,12 +36,15 @@ double GainEvaluator::Impl::saliency(const VoxelGrid& grid, Classes& classes, co
   // A voxel's index in what the walks read: the dense copy, or the stamp cube around k0.
   // (The strides are constants, not an array the index lambda captures: that cost 4 % of the
   // kernel's instructions in reloads.)
-  const auto [row, slice] = [&]() -> std::pair<int64_t, int64_t> {
+  // (Plain variables, not a structured binding: clang 14, the fuzz build's compiler, cannot
+  // capture a binding in a lambda.)
+  const std::pair<int64_t, int64_t> strides = [&]() -> std::pair<int64_t, int64_t> {
     if constexpr (kDense)
       return {classes.nx, int64_t{classes.nx} * classes.ny};
     else
       return {side, int64_t{side} * side};
   }();
+  const int64_t row = strides.first, slice = strides.second;
   const int64_t stride[3] = {1, row, slice};
   auto index_of = [&classes, k0, row, slice, h = half](const VoxelKey& k) -> int64_t {
     if constexpr (kDense)
