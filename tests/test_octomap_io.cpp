@@ -239,5 +239,33 @@ TEST(OctomapIo, BadFilesAndAnotherResolutionFailNamingTheFile) {
   }
 }
 
+// The files the fuzzer found (tests/fuzz/regressions/octomap): before the reader checked
+// the node data itself, OctoMap recursed below 16 levels until the memory ran out
+// (bt_deep_recursion_oom), a resolution larger than the bounds escaped as
+// std::invalid_argument, and a `data` line at the very end of the file was read at offset -1.
+TEST(OctomapIo, TheFuzzersFindingsFailCleanlyOrReadAsEmpty) {
+  GridConfig c;
+  c.resolution_m = 0.0;  // the tree's, as the fuzz target reads them
+  c.bounds = {{-2.0, -2.0, -1.0}, {2.0, 2.0, 1.0}};
+  const auto dir = test::temp_dir("octomap_fuzz");
+  int n = 0;
+  for (const auto& e :
+       std::filesystem::directory_iterator(test::source_dir() / "tests/fuzz/regressions/octomap")) {
+    // The fuzz target's input: the first byte picks the extension.
+    std::ifstream in(e.path(), std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    ASSERT_FALSE(bytes.empty());
+    const auto p = dir / (e.path().filename().string() + ((bytes[0] & 1) ? ".ot" : ".bt"));
+    std::ofstream(p, std::ios::binary) << bytes.substr(1);
+    // An OctomapError, or (bt_data_line_at_end_of_file: a header and no nodes) an empty tree.
+    try {
+      EXPECT_EQ(io::read_octomap(p, c).imported, 0u) << e.path();
+    } catch (const io::OctomapError&) {
+    }
+    ++n;
+  }
+  EXPECT_GE(n, 3);
+}
+
 }  // namespace
 }  // namespace vsep

@@ -12,6 +12,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "vsep/io/atomic_file.hpp"
 #include "vsep/io/map_export.hpp"
@@ -67,67 +68,154 @@ std::string metres(double v) {
   return buf;
 }
 
-std::string first_line(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw OctomapError(path.string() + ": cannot open");
-  std::string line;
-  std::getline(in, line);
-  return line;
+/// An OctoMap file checked before OctoMap reads it. OctoMap's readers follow the child bits
+/// of each node into the stream without a bound: a truncated file makes them recurse on
+/// uninitialised bytes, and a crafted one recurses and allocates children far below the
+/// tree's 16 levels (until the stack or the memory runs out). So vsep walks the data itself
+/// (iteratively, at most 16 levels, every byte present) and hands OctoMap a canonical copy:
+/// its own header and the bytes of the nodes it walked, nothing else.
+///
+/// The formats, as OctoMap 1.9 writes them. Header: a first line naming the format, then
+/// lines `id NAME`, `size N` (nodes), `res R` (metres), `# comment`, ending with `data`.
+/// - .bt (OcTree::writeBinary): per node, depth first from the root, two bytes holding two
+///   bits per child (children 0-3, then 4-7; bit 2i set and 2i+1 clear: a free leaf, the
+///   reverse: an occupied leaf, both: an inner node, whose own two bytes follow in child
+///   order; neither: no child).
+/// - .ot (AbstractOcTree::write): per node, depth first, its value (a float log-odds), for a
+///   ColorOcTree three colour bytes, then one byte with a bit per existing child.
+struct TreeFile {
+  bool binary = false;
+  std::string id;
+  double resolution_m = 0.0;
+  uint64_t nodes = 0;     // nodes walked
+  std::string canonical;  // header + the nodes' bytes, what OctoMap is given
+};
+
+constexpr int kTreeDepth = 16;
+constexpr const char* kBinaryFirstLine = "# Octomap OcTree binary file";
+constexpr const char* kFullFirstLine = "# Octomap OcTree file";
+
+/// Walks the node data from `at`; returns the bytes used. Throws OctomapError.
+std::size_t walk_nodes(const std::string& b, std::size_t at, bool binary, std::size_t value_bytes,
+                       uint64_t& nodes, const std::string& name) {
+  auto corrupt = [&](const std::string& why) {
+    return OctomapError(name + ": truncated or corrupt " + (binary ? ".bt" : ".ot") + " file (" +
+                        why + ", in the node data at byte " + std::to_string(at) + ")");
+  };
+  const std::size_t node_bytes = binary ? 2 : value_bytes + 1;
+  std::vector<int> stack{0};  // depths of the nodes still to read (the root first)
+  std::size_t pos = at;
+  while (!stack.empty()) {
+    const int depth = stack.back();
+    stack.pop_back();
+    if (b.size() - pos < node_bytes)
+      throw corrupt("node " + std::to_string(nodes) + " is cut short");
+    ++nodes;
+    int n_inner = 0;  // children that are inner nodes (their bytes follow)
+    if (binary) {
+      for (int half = 0; half < 2; ++half) {
+        const auto bits = static_cast<unsigned char>(b[pos + static_cast<std::size_t>(half)]);
+        for (int i = 0; i < 4; ++i) {
+          const unsigned pair = (bits >> (2 * i)) & 3u;
+          if (pair == 3u)
+            ++n_inner;
+          else if (pair != 0u)
+            ++nodes;  // a leaf child, counted in OctoMap's size like every node
+        }
+      }
+    } else {
+      const auto bits = static_cast<unsigned char>(b[pos + value_bytes]);
+      for (int i = 0; i < 8; ++i)
+        if ((bits >> i) & 1u) ++n_inner;
+    }
+    pos += node_bytes;
+    // .bt: an inner child of a node at depth d is itself at d + 1 and describes children at
+    // d + 2, so d + 1 < 16; .ot: a child is at d + 1 <= 16.
+    if (n_inner > 0 && (binary ? depth + 1 >= kTreeDepth : depth + 1 > kTreeDepth))
+      throw corrupt("a node below the tree's " + std::to_string(kTreeDepth) + " levels");
+    for (int i = n_inner - 1; i >= 0; --i)
+      stack.push_back(depth + 1);
+  }
+  return pos - at;
 }
 
-/// What kind of OctoMap file `path` is, from its first line (OctoMap's own headers).
-bool is_binary_tree(const std::filesystem::path& path) {
-  const std::string line = first_line(path);
-  if (line.rfind("# Octomap OcTree binary file", 0) == 0) return true;
-  if (line.rfind("# Octomap OcTree file", 0) == 0) return false;
-  throw OctomapError(path.string() + ": not an OctoMap file (expected a .bt or .ot header, got '" +
-                     line.substr(0, 60) + "')");
+TreeFile check_tree_file(const std::filesystem::path& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw OctomapError(path.string() + ": cannot open");
+  const std::string bytes((std::istreambuf_iterator<char>(file)), {});
+  if (file.bad()) throw OctomapError(path.string() + ": cannot read");
+  TreeFile t;
+  const std::string first = bytes.substr(0, bytes.find('\n'));
+  if (first.rfind(kBinaryFirstLine, 0) == 0)
+    t.binary = true;
+  else if (first.rfind(kFullFirstLine, 0) != 0)
+    throw OctomapError(path.string() +
+                       ": not an OctoMap file (expected a .bt or .ot header, got '" +
+                       first.substr(0, 60) + "')");
+  const std::string what = t.binary ? ".bt" : ".ot";
+  // The header, token by token as OctoMap reads it, up to the line that starts the data.
+  std::istringstream h(bytes);
+  std::string line, token;
+  std::getline(h, line);
+  bool have_res = false, have_data = false;
+  while (!have_data && h >> token) {
+    if (token == "data") {
+      std::getline(h, line);
+      have_data = true;
+    } else if (token == "id") {
+      h >> t.id;
+    } else if (token == "res") {
+      have_res = static_cast<bool>(h >> t.resolution_m);
+    } else {  // `size` (recounted below), comments and keys OctoMap skips
+      std::getline(h, line);
+    }
+  }
+  if (!have_data || !h)
+    throw OctomapError(path.string() + ": truncated or corrupt " + what +
+                       " file (no data section)");
+  if (!have_res || !std::isfinite(t.resolution_m) || t.resolution_m <= 0.0 ||
+      t.resolution_m > 1000.0)
+    throw OctomapError(path.string() + ": the header gives no resolution in (0, 1000] m");
+  if (t.binary && t.id.empty()) t.id = "OcTree";
+  std::size_t value_bytes = 0;
+  if (t.id == "OcTree")
+    value_bytes = 4;
+  else if (t.id == "ColorOcTree" && !t.binary)
+    value_bytes = 7;
+  else
+    throw OctomapError(path.string() + ": tree type '" + t.id.substr(0, 40) +
+                       "' is not an OcTree or a ColorOcTree");
+  // Where the node data start (at the end when the `data` line is the file's last; tellg()
+  // reports -1 once the stream has reached the end).
+  const std::streamoff at = h.eof() ? -1 : static_cast<std::streamoff>(h.tellg());
+  const std::size_t data =
+      at < 0 ? bytes.size() : std::min(static_cast<std::size_t>(at), bytes.size());
+  // An empty tree has no node data.
+  const std::size_t used =
+      data == bytes.size() ? 0
+                           : walk_nodes(bytes, data, t.binary, value_bytes, t.nodes, path.string());
+  char res[40];
+  std::snprintf(res, sizeof res, "%.17g", t.resolution_m);
+  t.canonical = std::string(t.binary ? kBinaryFirstLine : kFullFirstLine) + "\nid " + t.id +
+                "\nsize " + std::to_string(t.nodes) + "\nres " + res + "\ndata\n" +
+                bytes.substr(data, used);
+  return t;
 }
 
 std::unique_ptr<octomap::AbstractOccupancyOcTree> read_tree(const std::filesystem::path& path) {
-  if (is_binary_tree(path)) {
-    auto tree = std::make_unique<octomap::OcTree>(0.1);
-    std::ifstream in(path, std::ios::binary);
+  const TreeFile t = check_tree_file(path);
+  std::istringstream in(t.canonical, std::ios::binary);
+  if (t.binary) {
+    auto tree = std::make_unique<octomap::OcTree>(t.resolution_m);
     if (!tree->readBinary(in) || in.fail())
-      throw OctomapError(path.string() + ": truncated or corrupt .bt file");
+      throw OctomapError(path.string() + ": OctoMap could not read the .bt file");
     return tree;
   }
-  // OctoMap's .ot reader follows each node's child bits without checking the stream, so a
-  // truncated file makes it recurse on uninitialised bytes (a stack overflow under ASan).
-  // Check first that the data holds the `size` nodes the header announces (value, [colour,]
-  // child bits per node).
-  std::ifstream file(path, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(file)), {});
-  const std::size_t data = bytes.find("\ndata\n");
-  auto header_value = [&](const std::string& key) -> std::string {
-    const std::size_t at = bytes.find("\n" + key + " ");
-    if (at == std::string::npos || at > data) return {};
-    const std::size_t from = at + key.size() + 2;
-    return bytes.substr(from, bytes.find('\n', from) - from);
-  };
-  if (data == std::string::npos)
-    throw OctomapError(path.string() + ": truncated or corrupt .ot file (no data section)");
-  const std::string id = header_value("id");
-  const std::size_t node_bytes = id == "ColorOcTree" ? 8 : (id == "OcTree" ? 5 : 0);
-  if (node_bytes == 0)
-    throw OctomapError(path.string() + ": tree type '" + id +
-                       "' is not an OcTree or a ColorOcTree");
-  std::size_t nodes = 0;
-  try {
-    nodes = std::stoull(header_value("size"));
-  } catch (const std::exception&) {
-    throw OctomapError(path.string() + ": truncated or corrupt .ot file (no node count)");
-  }
-  if (bytes.size() - (data + 6) < nodes * node_bytes)
-    throw OctomapError(path.string() + ": truncated or corrupt .ot file (" +
-                       std::to_string(bytes.size() - (data + 6)) + " bytes of data for " +
-                       std::to_string(nodes) + " nodes)");
-  std::istringstream in(bytes, std::ios::binary);
-  std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(in));
-  auto* occ = dynamic_cast<octomap::AbstractOccupancyOcTree*>(t.get());
+  std::unique_ptr<octomap::AbstractOcTree> a(octomap::AbstractOcTree::read(in));
+  auto* occ = dynamic_cast<octomap::AbstractOccupancyOcTree*>(a.get());
   if (occ == nullptr || in.fail())
-    throw OctomapError(path.string() + ": truncated or corrupt .ot file, or not an occupancy tree");
-  t.release();
+    throw OctomapError(path.string() + ": OctoMap could not read the .ot file");
+  a.release();
   return std::unique_ptr<octomap::AbstractOccupancyOcTree>(occ);
 }
 
@@ -204,7 +292,19 @@ OctomapExportStats write_octomap_ot(const VoxelGrid& grid, const std::filesystem
 OctomapImport read_octomap(const std::filesystem::path& path, GridConfig config) {
   const std::unique_ptr<octomap::AbstractOccupancyOcTree> tree = read_tree(path);
   const double res = tree->getResolution();
-  if (config.resolution_m <= 0.0) config.resolution_m = res;
+  const bool from_tree = config.resolution_m <= 0.0;
+  if (from_tree) {
+    // The tree's resolution with the caller's bounds: a file whose resolution does not fit
+    // them is the file's fault, said as such (a bad config of the caller's stays
+    // std::invalid_argument).
+    config.resolution_m = res;
+    try {
+      validate(config);
+    } catch (const std::invalid_argument& e) {
+      throw OctomapError(path.string() + ": the tree's resolution (" + metres(res) +
+                         " m) does not fit the map: " + e.what());
+    }
+  }
   if (!(std::abs(res - config.resolution_m) <= 1e-9 * config.resolution_m))
     throw OctomapError(path.string() + ": the tree's resolution is " + metres(res) +
                        " m, the map's " + metres(config.resolution_m) +
