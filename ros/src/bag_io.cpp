@@ -12,7 +12,12 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <map>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "vsep/ros1/ros_msgs.hpp"
 
@@ -71,6 +76,124 @@ class Message final : public BagMessage {
   std::string topic_, type_;
 };
 
+/// The record structure of a bag file (format 2.0), checked before rosbag opens it. rosbag
+/// trusts the lengths it reads: a record that claims 4 GB makes it allocate 4 GB, and an index
+/// position inside a record makes it read lengths out of message data. So every record must
+/// lie inside the file (rosbag then allocates at most the file's size for one), the bag
+/// header's index position and each chunk-info's chunk position must start a record (of the
+/// right kind), and a chunk's uncompressed size must be within kMaxChunkBytes (and equal its
+/// stored size when it is not compressed). Facts of the format (ROS wiki, Bags/Format/2.0):
+/// "#ROSBAG V2.0\n", then records of a header (uint32 length, then fields each of a uint32
+/// length and "name=value") and data (uint32 length, bytes); the field "op" gives the kind.
+/// Throws BagError naming the byte offset.
+constexpr uint64_t kMaxChunkBytes = uint64_t{512} << 20;  // rosbag writes 768 KiB chunks
+
+void check_bag_structure(const std::string& path) {
+  // Headers are read, data are skipped: a bag of many GB costs one pass over its records.
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  const uint64_t file_size = std::filesystem::file_size(path, ec);
+  if (!in || ec) throw BagError(path + ": cannot open the bag");
+  auto read_at = [&](uint64_t at, std::size_t n) {
+    std::string b(n, '\0');
+    in.seekg(static_cast<std::streamoff>(at));
+    in.read(b.data(), static_cast<std::streamsize>(n));
+    if (!in) throw BagError(path + ": cannot read the bag at byte " + std::to_string(at));
+    return b;
+  };
+  const std::string magic = "#ROSBAG V2.0\n";
+  if (file_size < magic.size() || read_at(0, magic.size()) != magic)
+    throw BagError(path +
+                   ": not a ROS 1 bag of format 2.0 (it does not start with '#ROSBAG V2.0')");
+  auto u32 = [](const std::string& b, std::size_t at) {
+    uint32_t v = 0;
+    for (int i = 3; i >= 0; --i)
+      v = (v << 8) | static_cast<unsigned char>(b[at + static_cast<std::size_t>(i)]);
+    return v;
+  };
+  auto corrupt = [&](uint64_t at, const std::string& why) {
+    return BagError(path + ": corrupt bag at byte " + std::to_string(at) + ": " + why +
+                    " (a bag cut short, e.g. by a crash while recording, has no index; "
+                    "`rosbag reindex` rebuilds it)");
+  };
+  struct Fields {
+    std::map<std::string, std::string> f;
+    uint64_t integer(const std::string& k) const {  // little-endian, 1 to 8 bytes
+      const auto it = f.find(k);
+      if (it == f.end() || it->second.empty() || it->second.size() > 8) return ~uint64_t{0};
+      uint64_t v = 0;
+      for (std::size_t i = it->second.size(); i-- > 0;)
+        v = (v << 8) | static_cast<unsigned char>(it->second[i]);
+      return v;
+    }
+  };
+  std::map<uint64_t, int> records;  // offset -> op
+  uint64_t index_pos = 0;
+  std::vector<std::pair<uint64_t, uint64_t>> chunk_refs;  // (where named, chunk_pos)
+  uint64_t pos = magic.size();
+  while (pos < file_size) {
+    const uint64_t left = file_size - pos;
+    if (left < 4) throw corrupt(pos, "a record cut short");
+    const uint64_t header_len = u32(read_at(pos, 4), 0);
+    if (header_len > left - 4)
+      throw corrupt(pos, "a record header of " + std::to_string(header_len) + " bytes, " +
+                             std::to_string(left - 4) + " left in the file");
+    if (left - 4 - header_len < 4) throw corrupt(pos, "a record without its data length");
+    // The header and the data length after it.
+    const std::string hb = read_at(pos + 4, static_cast<std::size_t>(header_len) + 4);
+    Fields h;
+    for (std::size_t at = 0; at < header_len;) {
+      if (header_len - at < 4) throw corrupt(pos + 4 + at, "a header field cut short");
+      const uint64_t len = u32(hb, at);
+      if (len > header_len - at - 4)
+        throw corrupt(pos + 4 + at, "a header field longer than its header");
+      const std::string field = hb.substr(at + 4, static_cast<std::size_t>(len));
+      const std::size_t eq = field.find('=');
+      if (eq == std::string::npos) throw corrupt(pos + 4 + at, "a header field without '='");
+      h.f[field.substr(0, eq)] = field.substr(eq + 1);
+      at += 4 + static_cast<std::size_t>(len);
+    }
+    const uint64_t data_at = pos + 4 + header_len;
+    const uint64_t data_len = u32(hb, static_cast<std::size_t>(header_len));
+    if (data_len > file_size - data_at - 4)
+      throw corrupt(data_at, "record data of " + std::to_string(data_len) + " bytes, " +
+                                 std::to_string(file_size - data_at - 4) + " left in the file");
+    const uint64_t op = h.integer("op");
+    if (op > 0xff) throw corrupt(pos, "a record without its 'op' field");
+    records[pos] = static_cast<int>(op);
+    if (op == 0x03) {  // the bag header
+      index_pos = h.integer("index_pos");
+    } else if (op == 0x05) {  // a chunk
+      const uint64_t size = h.integer("size");
+      const auto c = h.f.find("compression");
+      if (c == h.f.end()) throw corrupt(pos, "a chunk without its compression");
+      if (size > kMaxChunkBytes)
+        throw corrupt(pos, "a chunk of " + std::to_string(size) +
+                               " bytes uncompressed (vsep "
+                               "reads chunks of up to " +
+                               std::to_string(kMaxChunkBytes) + ")");
+      if (c->second == "none" && size != data_len)
+        throw corrupt(pos, "an uncompressed chunk whose size (" + std::to_string(size) +
+                               ") is not its length (" + std::to_string(data_len) + ")");
+    } else if (op == 0x06) {  // a chunk info
+      chunk_refs.emplace_back(pos, h.integer("chunk_pos"));
+    }
+    pos = data_at + 4 + data_len;
+  }
+  if (records.empty() || records.begin()->second != 0x03)
+    throw corrupt(magic.size(), "the bag header record is missing");
+  if (index_pos != 0) {  // 0: not indexed, which rosbag reports itself
+    const auto it = records.find(index_pos);
+    if (it == records.end()) throw corrupt(index_pos, "the index does not start a record");
+  }
+  for (const auto& [at, chunk_pos] : chunk_refs) {
+    const auto it = records.find(chunk_pos);
+    if (it == records.end() || it->second != 0x05)
+      throw corrupt(
+          at, "a chunk index names byte " + std::to_string(chunk_pos) + ", which is not a chunk");
+  }
+}
+
 }  // namespace
 
 struct BagReader::Impl {
@@ -80,6 +203,7 @@ struct BagReader::Impl {
 
 BagReader::BagReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
+  check_bag_structure(path);
   try {
     impl_->bag.open(path, rosbag::bagmode::Read);
   } catch (const rosbag::BagException& e) {

@@ -7,10 +7,12 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <random>
 
+#include "support/test_paths.hpp"
 #include "vsep/ros1/bag_io.hpp"
 #include "vsep/ros1/messages.hpp"
 #include "vsep/ros1/tf_tree.hpp"
@@ -244,6 +246,49 @@ TEST(Ros1Bag, EveryMessageTypeRoundTrips) {
   EXPECT_EQ(seen, 5);
   EXPECT_THROW(BagReader((dir / "absent.bag").string()), BagError);
   std::filesystem::remove_all(dir);
+}
+
+std::string bag_error(const std::string& file) {
+  try {
+    BagReader r(file);
+    (void)r.topics();
+  } catch (const BagError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// rosbag trusts the lengths it reads; the reader checks the record structure first. The
+// fuzzer's finding (tests/fuzz/regressions/bag): a connection record whose header claims
+// 2.3 GB made rosbag allocate it. Also a bag cut short and a record length patched to 4 GB.
+TEST(Ros1Bag, RecordsThatClaimMoreThanTheFileHoldsAreRefusedBeforeRosbagReadsThem) {
+  const auto dir = test::temp_dir("ros1_bag_structure");
+  for (const auto& e :
+       std::filesystem::directory_iterator(test::source_dir() / "tests/fuzz/regressions/bag"))
+    EXPECT_NE(bag_error(e.path().string()).find("corrupt bag at byte"), std::string::npos)
+        << e.path();
+  const std::string file = (dir / "good.bag").string();
+  {
+    BagWriter w(file);
+    w.image("/depth", image(cv::Mat(4, 6, CV_32FC1, cv::Scalar(1.5f)), {1, 2'000'000'000, "c"}));
+    w.close();
+  }
+  EXPECT_EQ(bag_error(file), "no error");
+  std::ifstream in(file, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  auto write = [&](const std::string& name, const std::string& b) {
+    const std::string p = (dir / name).string();
+    std::ofstream(p, std::ios::binary) << b;
+    return p;
+  };
+  const std::string cut = bag_error(write("cut.bag", bytes.substr(0, bytes.size() - 100)));
+  EXPECT_NE(cut.find("left in the file"), std::string::npos) << cut;
+  EXPECT_NE(cut.find("rosbag reindex"), std::string::npos) << cut;
+  std::string huge = bytes;
+  const std::size_t first_record = 13;  // after "#ROSBAG V2.0\n"
+  huge.replace(first_record, 4, std::string("\xf0\xff\xff\xff", 4));
+  EXPECT_NE(bag_error(write("huge.bag", huge)).find("corrupt bag at byte 13"), std::string::npos);
+  EXPECT_NE(bag_error(write("text.bag", "not a bag")).find("not a ROS 1 bag"), std::string::npos);
 }
 
 }  // namespace
