@@ -9,6 +9,8 @@
 #   4. vsep compare on a one-node Slurm cluster that the test starts on 127.0.0.1 and stops
 #      (label slurm; needs root, as CI runs)
 #   5. ThreadSanitizer build, tests labelled "tsan" under it
+#   6. libFuzzer build (clang 14, ASan + UBSan; tests/fuzz): each fuzz target replays its
+#      stored crash inputs, then fuzzes for 30 s from its seed corpus (label fuzz)
 # The ROS 1 parts (label ros: replay, recording, the node on a ROS master the test starts on
 # 127.0.0.1) are built and tested in steps 2 and 3: install-deps.sh --ros installs them.
 # Every counted stage fails when it selects fewer tests than it should (stage() below), and
@@ -46,7 +48,7 @@ stage() {
 
 if [ "$skip_install" -eq 0 ]; then
   step "install dependencies"
-  ./scripts/install-deps.sh --slurm --ros
+  ./scripts/install-deps.sh --slurm --ros --fuzz
 fi
 
 # labels MIN_SPEC... (label:min): fails when a label selects fewer tests than today, so that
@@ -95,5 +97,12 @@ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVS
 cmake --build build-tsan -j"$jobs" --target tsan_tests
 step "tests labelled tsan under ThreadSanitizer"
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 stage 1 --test-dir build-tsan -L tsan
+
+step "libFuzzer build (clang 14, ASan + UBSan)"
+cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_FUZZ=ON -DVSEP_WERROR=ON -DVSEP_ROS=ON
+cmake --build build-fuzz -j"$jobs" --target fuzz_targets
+step "fuzz targets, 30 s each (label fuzz)"
+labels build-fuzz fuzz:9
+stage 9 --test-dir build-fuzz -j"$jobs" -L fuzz
 
 step "all test stages passed"
