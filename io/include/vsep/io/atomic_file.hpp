@@ -2,11 +2,17 @@
 // Crash-safe file replacement: the data goes to a unique temporary file next to the target,
 // is flushed to disk, and is renamed over the target, so readers see the old file or the
 // new one, never a torn one. Used by every writer in vsep::io.
+//
+// The temporary is PATH.tmp.HOST.PID.XXXXXX (HOST: 8 hex digits of this machine's name). A
+// writer killed mid-write leaves it behind; the next write of PATH on the same host removes
+// every such temporary whose process no longer runs (tests/test_fault.cpp kills saves at
+// random points to check both). Readers never look at temporaries.
 
 #include <cstdint>
 #include <filesystem>
 #include <span>
 #include <stdexcept>
+#include <string>
 #include <string_view>
 
 namespace vsep::io {
@@ -15,6 +21,15 @@ class AtomicWriteError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// The whole of a file, for the readers of vsep::io: throws FileReadError naming the path
+/// when it is missing, a directory, or cannot be read (libstdc++'s streams throw, fail or read
+/// nothing there, depending on the call; this says which).
+class FileReadError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+[[nodiscard]] std::string read_whole_file(const std::filesystem::path& path);
 
 /// Throws AtomicWriteError naming the file and the failing step (the previous file, if any,
 /// is left intact and the temporary is removed).
