@@ -268,11 +268,13 @@ void save_map(const VoxelGrid& grid, const std::filesystem::path& path) {
 }
 
 VoxelGrid load_map(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw MapFileError(path.string() + ": cannot open for reading");
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                             std::istreambuf_iterator<char>());
-  if (in.bad()) throw MapFileError(path.string() + ": read error");
+  std::string text;
+  try {
+    text = read_whole_file(path);
+  } catch (const FileReadError& e) {
+    throw MapFileError(e.what());
+  }
+  const std::span<const uint8_t> bytes(reinterpret_cast<const uint8_t*>(text.data()), text.size());
   return decode_map(bytes, path.string());
 }
 

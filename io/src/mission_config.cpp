@@ -6,6 +6,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "vsep/io/atomic_file.hpp"
 #include "yaml_reader.hpp"
 
 namespace vsep::io {
@@ -313,11 +314,15 @@ MissionConfig read(const YAML::Node& root, const std::filesystem::path& source,
 }  // namespace
 
 MissionConfig load_mission_config(const std::filesystem::path& file, const MissionConfig& base) {
-  std::ifstream in(file);
-  if (!in) throw ConfigFileError(file.string() + ": cannot open the config file");
+  std::string text;
+  try {
+    text = read_whole_file(file);
+  } catch (const FileReadError& e) {
+    throw ConfigFileError(std::string(e.what()) + " (the config file)");
+  }
   YAML::Node root;
   try {
-    root = YAML::Load(in);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigFileError(file.string() + ":" + std::to_string(e.mark.line + 1) + ":" +
                           std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);

@@ -159,10 +159,14 @@ std::vector<fs::path> write_mission_report(const fs::path& dir, const RunIdentit
 }
 
 json read_json(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw ReportFileError(path.string() + ": cannot open");
+  std::string text;
   try {
-    return json::parse(in);
+    text = read_whole_file(path);
+  } catch (const FileReadError& e) {
+    throw ReportFileError(e.what());
+  }
+  try {
+    return json::parse(text);
   } catch (const json::parse_error& e) {
     throw ReportFileError(path.string() + ": not valid JSON (byte " + std::to_string(e.byte) +
                           "): " + e.what());

@@ -140,10 +140,12 @@ std::size_t walk_nodes(const std::string& b, std::size_t at, bool binary, std::s
 }
 
 TreeFile check_tree_file(const std::filesystem::path& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw OctomapError(path.string() + ": cannot open");
-  const std::string bytes((std::istreambuf_iterator<char>(file)), {});
-  if (file.bad()) throw OctomapError(path.string() + ": cannot read");
+  std::string bytes;
+  try {
+    bytes = read_whole_file(path);
+  } catch (const FileReadError& e) {
+    throw OctomapError(e.what());
+  }
   TreeFile t;
   const std::string first = bytes.substr(0, bytes.find('\n'));
   if (first.rfind(kBinaryFirstLine, 0) == 0)

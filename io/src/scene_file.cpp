@@ -14,6 +14,7 @@
 #include <sstream>
 #include <vector>
 
+#include "vsep/io/atomic_file.hpp"
 #include "vsep/sim/texture.hpp"
 #include "vsep/sim/world.hpp"
 #include "yaml_reader.hpp"
@@ -432,12 +433,13 @@ sim::SceneSpec parse_scene(const std::string& yaml_text, const std::filesystem::
 }
 
 sim::SceneSpec load_scene(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw SceneFileError(file.string() + ": cannot open the scene file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw SceneFileError(file.string() + ": error reading the scene file");
-  return parse_scene(text.str(), file);
+  std::string text;
+  try {
+    text = read_whole_file(file);
+  } catch (const FileReadError& e) {
+    throw SceneFileError(std::string(e.what()) + " (the scene file)");
+  }
+  return parse_scene(text, file);
 }
 
 }  // namespace vsep::io
