@@ -4,7 +4,8 @@
 #   2. Release build with -Werror, then every ctest test (labels: unit, oracle, regression,
 #      slow, python (pytest on the Python module); see tests/CMakeLists.txt)
 #   3. AddressSanitizer + UndefinedBehaviorSanitizer build (without the Python module, which
-#      a non-instrumented interpreter cannot load), unit, oracle and regression tests under it
+#      a non-instrumented interpreter cannot load), unit, oracle, regression and fault tests
+#      under it
 #      (except the wall-clock contract tests, label timing)
 #   4. vsep compare on a one-node Slurm cluster that the test starts on 127.0.0.1 and stops
 #      (label slurm; needs root, as CI runs)
@@ -73,12 +74,12 @@ cmake --build build -j"$jobs"
 
 step "tests (Release)"
 if [ "$fast" -eq 1 ]; then
-  stage 380 --test-dir build -j"$jobs" -LE "slow|known_failure|slurm|bench"
+  stage 388 --test-dir build -j"$jobs" -LE "slow|known_failure|slurm|bench"
   exit 0
 fi
-labels build unit:325 oracle:54 regression:19 mission:11 python:1 package:1 bench:1 tsan:1 \
-  timing:1 slurm:1 ros:13
-stage 383 --test-dir build -j"$jobs" -LE "known_failure|slurm"
+labels build unit:326 oracle:55 regression:19 mission:11 python:1 package:1 bench:1 tsan:1 \
+  timing:1 slurm:1 ros:14 fault:6
+stage 391 --test-dir build -j"$jobs" -LE "known_failure|slurm"
 step "vsep compare on a one-node Slurm cluster (label slurm)"
 stage 1 --test-dir build -L slurm
 step "known failures (reported, not counted; see tests/CMakeLists.txt)"
@@ -87,10 +88,10 @@ ctest --test-dir build --output-on-failure -L known_failure || true
 step "AddressSanitizer + UBSan build"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_SANITIZE=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF -DVSEP_ROS=ON
 cmake --build build-asan -j"$jobs"
-step "unit, oracle and regression tests under ASan + UBSan"
-labels build-asan unit:325 oracle:54 regression:19 ros:13
+step "unit, oracle, regression and fault tests under ASan + UBSan"
+labels build-asan unit:326 oracle:55 regression:19 ros:14 fault:6
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  stage 366 --test-dir build-asan -j"$jobs" -L "unit|oracle|regression" -LE timing
+  stage 374 --test-dir build-asan -j"$jobs" -L "unit|oracle|regression|fault" -LE timing
 
 step "ThreadSanitizer build"
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_TSAN=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF

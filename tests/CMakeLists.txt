@@ -103,6 +103,16 @@ vsep_add_test(test_engine_threads_tsan SOURCES test_engine_threads.cpp PREFIX "t
 # libtbb, so TSan reports TBB's own hand-over as races; test_robot checks it without TSan.)
 add_custom_target(tsan_tests DEPENDS test_engine_threads_tsan)
 vsep_add_test(test_planner_behaviour SOURCES test_planner_behaviour.cpp LABELS unit)
+# Fault injection on the file layer (label fault): saves killed by SIGKILL (the child is
+# tools/fault_save_loop), write failures on a tmpfs the test mounts (root), reads of files
+# replaced or truncated while read.
+add_executable(fault_save_loop tools/fault_save_loop.cpp)
+target_link_libraries(fault_save_loop PRIVATE vsep::io)
+vsep_set_warnings(fault_save_loop)
+vsep_add_test(test_fault SOURCES test_fault.cpp LABELS fault)
+target_link_libraries(test_fault PRIVATE vsep::octomap_io)
+target_compile_definitions(test_fault PRIVATE VSEP_TEST_TOOLS_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+add_dependencies(test_fault fault_save_loop)
 # Stored map + seed -> stored first path (data/maps/*.plan_*.csv, written by gen_env_maps).
 vsep_add_test(test_planner_regression SOURCES test_planner_regression.cpp LABELS regression)
 
