@@ -181,6 +181,13 @@ TEST_F(PerceptionEx, RejectedFramesChangeNothing) {
   bad = f;
   bad.K.fx = 0.0;
   expect_rejected(bad, FrameStatus::kInvalidIntrinsics);
+  // Found by fuzzing: rays the ray caster (floats, Embree) cannot cast made Embree assert.
+  bad = f;
+  bad.K.fx = 1e-300;  // positive and finite, but every ray off the axis is infinite
+  expect_rejected(bad, FrameStatus::kInvalidIntrinsics);
+  bad = f;
+  bad.T_W_C.translation().x() = 1e30;  // finite in double, infinite as a float
+  expect_rejected(bad, FrameStatus::kInvalidPose);
   bad = f;
   bad.depth_m = cv::Mat(f.depth_m.size(), CV_16UC1, cv::Scalar(1000));
   expect_rejected(bad, FrameStatus::kInvalidImage);

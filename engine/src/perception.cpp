@@ -143,6 +143,11 @@ void Perception::reset_map(VoxelGrid grid, const IorClockState& clock) {
   saliency_ = cv::Mat();
 }
 
+namespace {
+constexpr double kMaxCameraDistanceM = 1e6;
+constexpr double kMaxRaySlope = 1e4;
+}  // namespace
+
 FrameResult Perception::integrate(const CameraFrame& f) {
   const auto t0 = Clock::now();
   // Validate everything first: a rejected frame changes nothing.
@@ -153,8 +158,21 @@ FrameResult Perception::integrate(const CameraFrame& f) {
     return rejected(FrameStatus::kInvalidStamp, "stamp " + std::to_string(f.stamp_s) +
                                                     " s is not later than the previous frame's " +
                                                     std::to_string(c.last_stamp_s) + " s");
+  // The ray caster works in floats: a camera beyond ±1e6 m, or a pixel whose ray leaves the
+  // optical axis by more than 1e4 (a field of view within 0.01 deg of 180), has no ray it
+  // can cast (Embree asserts on them).
+  if (f.T_W_C.translation().cwiseAbs().maxCoeff() > kMaxCameraDistanceM)
+    return rejected(FrameStatus::kInvalidPose, "the camera is more than 1e6 m from the origin");
   if (!f.K.valid())
     return rejected(FrameStatus::kInvalidIntrinsics, "intrinsics are not finite or not positive");
+  {
+    const double sx = std::max(std::abs(f.K.cx), std::abs(f.K.width - 1 - f.K.cx)) / f.K.fx;
+    const double sy = std::max(std::abs(f.K.cy), std::abs(f.K.height - 1 - f.K.cy)) / f.K.fy;
+    if (!(sx <= kMaxRaySlope && sy <= kMaxRaySlope))
+      return rejected(FrameStatus::kInvalidIntrinsics,
+                      "a pixel's ray is more than 1e4 times as far off the optical axis as along "
+                      "it (focal lengths too small for the image)");
+  }
   const cv::Size size(f.K.width, f.K.height);
   if (f.bgr.empty() || f.bgr.type() != CV_8UC3 || f.bgr.size() != size)
     return rejected(FrameStatus::kInvalidImage,

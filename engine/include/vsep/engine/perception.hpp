@@ -70,9 +70,10 @@ void validate(const PerceptionConfig& c);
 
 enum class FrameStatus : uint8_t {
   kOk = 0,
-  kInvalidPose,        // T_W_C not finite, or not rigid
+  kInvalidPose,        // T_W_C not finite, not rigid, or the camera beyond ±1e6 m
   kInvalidStamp,       // not finite, or not later than the previous frame
-  kInvalidIntrinsics,  // not finite, non-positive focal lengths or size
+  kInvalidIntrinsics,  // not finite, non-positive focal lengths or size, or a pixel's ray
+                       // more than 1e4 times as far off the optical axis as along it
   kInvalidImage,       // colour not CV_8UC3, depth not CV_32FC1, or sizes differ from K
   kMemoryCapExceeded,  // the grid would exceed GridConfig::max_memory_bytes
   kInternalError,      // a step failed unexpectedly: a bug (the message says which step and
