@@ -244,6 +244,9 @@ TEST(Planner, SampledGainScoresTheStatesAlongThePath) {
   PlannerConfig bad = config(PlannerMode::kVsep, 1);
   bad.saliency.gain_sample_period_s = -1.0;
   EXPECT_THROW(Planner{bad}, std::invalid_argument);
+  // Found by fuzzing: a denormal period asked for more views per edge than an int holds.
+  bad.saliency.gain_sample_period_s = 1e-300;
+  EXPECT_THROW(Planner{bad}, std::invalid_argument);
 }
 
 /// Saliency gain that depends on the heading: Σ over salient voxels of max(0, cos(ψ − β)),

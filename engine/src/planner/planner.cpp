@@ -137,16 +137,21 @@ void validate(const PlannerConfig& c) {
   if (!(s.local_set_radius_m > 0.0)) bad("saliency.local_set_radius_m must be > 0");
   if (!(s.min_edge_length_m > 0.0)) bad("saliency.min_edge_length_m must be > 0");
   if (s.batch < 1) bad("saliency.batch must be >= 1");
-  if (s.yaw_candidates < 1) bad("saliency.yaw_candidates must be >= 1");
-  if (!(s.gain_sample_period_s >= 0.0) || !std::isfinite(s.gain_sample_period_s))
-    bad("saliency.gain_sample_period_s must be >= 0");
+  if (s.yaw_candidates < 1 || s.yaw_candidates > 360)
+    bad("saliency.yaw_candidates must be in [1, 360]");
+  // 0, or a period that keeps the views per edge bounded (a period of 1e-300 s asked for more
+  // views than an int holds: found by fuzzing).
+  if (!(s.gain_sample_period_s == 0.0 ||
+        (s.gain_sample_period_s >= 0.05 && std::isfinite(s.gain_sample_period_s))))
+    bad("saliency.gain_sample_period_s must be 0 or finite and >= 0.05 s");
   validate(s.budget);
   const auto& d = c.saliency_driven;
   if (!(d.start_explored_fraction > 0.0 && d.start_explored_fraction <= 1.0))
     bad("saliency_driven.start_explored_fraction must be in (0, 1]");
   if (d.n_max < 1 || d.batch < 1 || !(d.edge_length_m > 0.0))
     bad("saliency_driven: n_max, batch, edge_length_m must be positive");
-  if (d.yaw_candidates < 1) bad("saliency_driven.yaw_candidates must be >= 1");
+  if (d.yaw_candidates < 1 || d.yaw_candidates > 360)
+    bad("saliency_driven.yaw_candidates must be in [1, 360]");
   validate(c.gaze);
   if (!(c.endurance_s > 0.0) || !std::isfinite(c.endurance_s)) bad("endurance_s must be > 0");
   validate(c.collision);

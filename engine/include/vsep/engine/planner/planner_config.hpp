@@ -38,7 +38,8 @@ struct SaliencyLayerConfig {
   TimeBudgetConfig budget;
   /// Where eq. (11) is evaluated along a path, here and in the saliency-driven phase.
   /// 0 (the paper): at the vertices. > 0: at the states the robot passes through every
-  /// `gain_sample_period_s` seconds of travel along each edge (the edge's end included), so
+  /// `gain_sample_period_s` seconds of travel (0, or >= 0.05 s) along each edge (the
+  /// edge's end included), so
   /// that a path scores what the camera sees while flying it rather than at its vertices.
   double gain_sample_period_s = 0.0;
   /// The yaw of a new vertex, within the turn ψ̇_max allows over its edge: 1 (the default),
