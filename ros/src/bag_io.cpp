@@ -85,6 +85,9 @@ class Message final : public BagMessage {
 /// stored size when it is not compressed). Facts of the format (ROS wiki, Bags/Format/2.0):
 /// "#ROSBAG V2.0\n", then records of a header (uint32 length, then fields each of a uint32
 /// length and "name=value") and data (uint32 length, bytes); the field "op" gives the kind.
+/// The records inside an uncompressed chunk are checked the same way; inside a bz2 or lz4
+/// chunk they are not (that would mean decompressing every chunk twice), so a crafted
+/// compressed chunk still reaches rosbag's own parser, which does not check its field lengths.
 /// Throws BagError naming the byte offset.
 constexpr uint64_t kMaxChunkBytes = uint64_t{512} << 20;  // rosbag writes 768 KiB chunks
 
@@ -127,6 +130,39 @@ void check_bag_structure(const std::string& path) {
       return v;
     }
   };
+  // A list of fields (a record header, or a connection record's data): each a uint32 length
+  // and "name=value", all inside b[begin, end); `at0` is b's offset in the file.
+  auto fields = [&](const std::string& b, std::size_t begin, std::size_t end, uint64_t at0) {
+    Fields h;
+    for (std::size_t at = begin; at < end;) {
+      if (end - at < 4) throw corrupt(at0 + at, "a header field cut short");
+      const uint64_t len = u32(b, at);
+      if (len > end - at - 4) throw corrupt(at0 + at, "a header field longer than its header");
+      const std::string field = b.substr(at + 4, static_cast<std::size_t>(len));
+      const std::size_t eq = field.find('=');
+      if (eq == std::string::npos) throw corrupt(at0 + at, "a header field without '='");
+      h.f[field.substr(0, eq)] = field.substr(eq + 1);
+      at += 4 + static_cast<std::size_t>(len);
+    }
+    return h;
+  };
+  // The records of an uncompressed chunk's data (messages and connections, which rosbag
+  // parses from its buffer as it parses the file's): each inside the chunk.
+  auto check_chunk_records = [&](const std::string& b, uint64_t at0) {
+    for (std::size_t at = 0; at < b.size();) {
+      const std::size_t left = b.size() - at;
+      if (left < 8) throw corrupt(at0 + at, "a record cut short inside its chunk");
+      const uint64_t hl = u32(b, at);
+      if (hl > left - 8) throw corrupt(at0 + at, "a record header longer than its chunk");
+      const Fields h = fields(b, at + 4, at + 4 + static_cast<std::size_t>(hl), at0);
+      const std::size_t d = at + 4 + static_cast<std::size_t>(hl);
+      const uint64_t dl = u32(b, d);
+      if (dl > b.size() - d - 4) throw corrupt(at0 + d, "record data longer than its chunk");
+      if (h.integer("op") == 0x07)
+        (void)fields(b, d + 4, d + 4 + static_cast<std::size_t>(dl), at0);
+      at = d + 4 + static_cast<std::size_t>(dl);
+    }
+  };
   std::map<uint64_t, int> records;  // offset -> op
   uint64_t index_pos = 0;
   std::vector<std::pair<uint64_t, uint64_t>> chunk_refs;  // (where named, chunk_pos)
@@ -141,18 +177,7 @@ void check_bag_structure(const std::string& path) {
     if (left - 4 - header_len < 4) throw corrupt(pos, "a record without its data length");
     // The header and the data length after it.
     const std::string hb = read_at(pos + 4, static_cast<std::size_t>(header_len) + 4);
-    Fields h;
-    for (std::size_t at = 0; at < header_len;) {
-      if (header_len - at < 4) throw corrupt(pos + 4 + at, "a header field cut short");
-      const uint64_t len = u32(hb, at);
-      if (len > header_len - at - 4)
-        throw corrupt(pos + 4 + at, "a header field longer than its header");
-      const std::string field = hb.substr(at + 4, static_cast<std::size_t>(len));
-      const std::size_t eq = field.find('=');
-      if (eq == std::string::npos) throw corrupt(pos + 4 + at, "a header field without '='");
-      h.f[field.substr(0, eq)] = field.substr(eq + 1);
-      at += 4 + static_cast<std::size_t>(len);
-    }
+    const Fields h = fields(hb, 0, static_cast<std::size_t>(header_len), pos + 4);
     const uint64_t data_at = pos + 4 + header_len;
     const uint64_t data_len = u32(hb, static_cast<std::size_t>(header_len));
     if (data_len > file_size - data_at - 4)
@@ -175,6 +200,12 @@ void check_bag_structure(const std::string& path) {
       if (c->second == "none" && size != data_len)
         throw corrupt(pos, "an uncompressed chunk whose size (" + std::to_string(size) +
                                ") is not its length (" + std::to_string(data_len) + ")");
+      // Inside a compressed chunk rosbag's own parsing is trusted (see check_bag_structure).
+      if (c->second == "none")
+        check_chunk_records(read_at(data_at + 4, static_cast<std::size_t>(data_len)), data_at + 4);
+    } else if (op == 0x07) {  // a connection: its data are a field list too
+      (void)fields(read_at(data_at + 4, static_cast<std::size_t>(data_len)), 0,
+                   static_cast<std::size_t>(data_len), data_at + 4);
     } else if (op == 0x06) {  // a chunk info
       chunk_refs.emplace_back(pos, h.integer("chunk_pos"));
     }
