@@ -41,8 +41,20 @@ void validate(const GazeConfig& c) {
 }
 
 GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const GazeConfig& c,
-                     const GainSource& gains) {
+                     const GainSource& gains, std::chrono::steady_clock::time_point deadline) {
   GazeResult out;
+  // f(first, count) over [0, n) in chunks, the deadline checked before each; false (and
+  // out.deadline_hit) when it passed first.
+  auto in_chunks = [&](std::size_t n, auto&& f) {
+    for (std::size_t i = 0; i < n; i += kGazeChunk) {
+      if (std::chrono::steady_clock::now() >= deadline) {
+        out.deadline_hit = true;
+        return false;
+      }
+      f(i, std::min(kGazeChunk, n - i));
+    }
+    return true;
+  };
   out.path.assign(path.begin(), path.end());
   if (!c.enabled || path.size() < 2 || !gains.any_salient()) return out;
 
@@ -103,7 +115,15 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
     for (int k = 1; k < K; ++k)
       views.push_back(state_at_time(stage_time(k)));
   std::vector<double> gain_s(n_free, 0.0), gain_e(views.size(), 0.0);
-  gains.saliency_gains(std::span<const State4>(views.data(), n_free), gain_s);
+  const GazeResult unchanged = out;  // what a deadline leaves: the path's own headings
+  if (!in_chunks(n_free, [&](std::size_t i, std::size_t n) {
+        gains.saliency_gains(std::span<const State4>(views.data() + i, n),
+                             std::span<double>(gain_s.data() + i, n));
+      })) {
+    GazeResult late = unchanged;
+    late.deadline_hit = true;
+    return late;
+  }
   out.views = static_cast<int>(n_free);
   // G_E is evaluated lazily: the reference now, the most salient schedule's views next, and
   // every view only when that schedule does not keep the floor.
@@ -113,10 +133,19 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
     for (const std::size_t i : which)
       v.push_back(views[i]);
     std::vector<double> e(v.size(), 0.0);
-    gains.exploration_gains(v, e);
+    const bool in_time = in_chunks(v.size(), [&](std::size_t i, std::size_t n) {
+      gains.exploration_gains(std::span<const State4>(v.data() + i, n),
+                              std::span<double>(e.data() + i, n));
+    });
     for (std::size_t i = 0; i < which.size(); ++i)
       gain_e[which[i]] = e[i];
     out.views += static_cast<int>(which.size());
+    return in_time;
+  };
+  auto late = [&] {
+    GazeResult r = unchanged;
+    r.deadline_hit = true;
+    return r;
   };
   // One dynamic programme: the schedule of the largest Σ (w_s G_S + w_e G_E) over stages
   // 1..K-1 that ends within the last stage's turn of the goal's yaw.
@@ -186,7 +215,7 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
     std::vector<std::size_t> reference(views.size() - n_free);
     for (std::size_t i = 0; i < reference.size(); ++i)
       reference[i] = n_free + i;
-    evaluate_e(reference);
+    if (!evaluate_e(reference)) return late();
   }
   double reference_e = 0.0;
   for (std::size_t v = n_free; v < views.size(); ++v)
@@ -203,7 +232,7 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
     for (int k = 1; k < K; ++k)
       own.push_back(
           static_cast<std::size_t>(view_of[cell(k, chosen.bins[static_cast<std::size_t>(k)])]));
-    evaluate_e(own);
+    if (!evaluate_e(own)) return late();
     chosen.e = 0.0;
     for (const std::size_t u : own)
       chosen.e += gain_e[u];
@@ -212,7 +241,7 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
     std::vector<std::size_t> all(n_free);
     for (std::size_t i = 0; i < n_free; ++i)
       all[i] = i;
-    evaluate_e(all);                       // (the schedule's own views again: 1/B of the work)
+    if (!evaluate_e(all)) return late();   // (the schedule's own views again: 1/B of the work)
     Schedule hi = solve(kTieWeight, 1.0);  // the most exploring one, saliency breaking ties
     if (!keeps(hi)) return out;            // none keeps it on these bins: the path's own headings
     double t_lo = 0.0, t_hi = 1.0;

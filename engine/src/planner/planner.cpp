@@ -315,7 +315,8 @@ void Planner::plan_saliency_layer(PlanIteration& it, PlanResult& out) {
 void Planner::look_along_path(PlanIteration& it, PlanResult& out) const {
   if (!config_.gaze.enabled || it.out_of_time()) return;  // no schedule after the deadline
   const auto t0 = SteadyClock::now();
-  GazeResult g = plan_gaze(out.path, config_.motion, config_.gaze, it.gains);
+  GazeResult g = plan_gaze(out.path, config_.motion, config_.gaze, it.gains, it.deadline);
+  if (g.deadline_hit) it.deadline_hit = true;  // the path keeps its own headings
   out.gaze_gain = g.gain;
   if (g.changed) out.path = std::move(g.path);
   out.timings.gaze_ms = ms_since(t0);

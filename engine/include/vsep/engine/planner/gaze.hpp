@@ -53,6 +53,7 @@
 // than 20000 views is not made. Deterministic: the
 // gains are, and the dynamic programme is sequential.
 
+#include <chrono>
 #include <span>
 #include <vector>
 
@@ -69,10 +70,19 @@ struct GazeResult {
   double exploration_gain = 0.0;  // Σ_k G_E of the schedule, m³ (0: floor off)
   double reference_exploration_gain = 0.0;  // Σ_k G_E of the path's own headings, m³
   int views = 0;  // gain evaluations (G_S and G_E each count, the reference's included)
+  /// The deadline passed before the schedule was decided: the path keeps its own headings.
+  bool deadline_hit = false;
 };
 
 /// The heading schedule along `path` (see the header comment). `path` needs two states.
-[[nodiscard]] GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& motion,
-                                   const GazeConfig& config, const GainSource& gains);
+/// The gains are evaluated in chunks of kGazeChunk views with the deadline checked before
+/// each: past it, the schedule is abandoned (deadline_hit, the path unchanged), so the
+/// schedule overruns a deadline by at most one chunk's evaluation. Without a deadline the
+/// result does not depend on the chunking (each view's gain is its own).
+inline constexpr std::size_t kGazeChunk = 32;
+[[nodiscard]] GazeResult plan_gaze(
+    std::span<const State4> path, const MotionLimits& motion, const GazeConfig& config,
+    const GainSource& gains,
+    std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
 
 }  // namespace vsep
