@@ -27,9 +27,10 @@ struct Engine::Impl {
   uint64_t map_version = 0;
   GainEvaluator evaluator;
   Planner planner;
-  std::shared_ptr<const VoxelGrid> snapshot;
-  uint64_t snapshot_version = ~uint64_t{0};
-  std::optional<double> mission_start;  // guarded by map_mutex
+  std::shared_ptr<const VoxelGrid> snapshot;  // guarded by plan_mutex
+  uint64_t snapshot_version = ~uint64_t{0};   // guarded by plan_mutex
+  std::optional<double> mission_start;        // guarded by map_mutex
+  std::optional<double> plan_mission_start;   // mission_start as plan() last saw it (plan_mutex)
 };
 
 Engine::Engine(const EngineConfig& config) : config_(config) {
@@ -66,17 +67,24 @@ FrameResult Engine::integrate(const CameraFrame& frame) noexcept {
 PlanResult Engine::plan(const PlanRequest& request, Deadline deadline) noexcept {
   try {
     std::lock_guard plan_lock(impl_->plan_mutex);
-    double mission_time = 0.0;
     {
-      std::lock_guard lock(impl_->map_mutex);
-      if (impl_->snapshot_version != impl_->map_version || !impl_->snapshot) {
-        impl_->snapshot = std::make_shared<const VoxelGrid>(impl_->perception.map());
-        impl_->snapshot_version = impl_->map_version;
+      // While a frame is being integrated (the map mutex held for the whole pipeline, tens of
+      // milliseconds on large frames), plan on the snapshot of the last frame boundary rather
+      // than wait: waiting made plans return that much after their deadline (the soak test
+      // found 15 ms at p99.9). Only the first plan, with no snapshot yet, waits.
+      std::unique_lock lock(impl_->map_mutex, std::defer_lock);
+      if (impl_->snapshot ? lock.try_lock() : (lock.lock(), true)) {
+        if (impl_->snapshot_version != impl_->map_version || !impl_->snapshot) {
+          impl_->snapshot = std::make_shared<const VoxelGrid>(impl_->perception.map());
+          impl_->snapshot_version = impl_->map_version;
+        }
+        if (!impl_->mission_start && std::isfinite(request.stamp_s))
+          impl_->mission_start = request.stamp_s;
+        impl_->plan_mission_start = impl_->mission_start;
       }
-      if (!impl_->mission_start && std::isfinite(request.stamp_s))
-        impl_->mission_start = request.stamp_s;
-      mission_time = request.stamp_s - impl_->mission_start.value_or(request.stamp_s);
     }
+    const double mission_time =
+        request.stamp_s - impl_->plan_mission_start.value_or(request.stamp_s);
     const std::shared_ptr<const VoxelGrid> map = impl_->snapshot;
     const KernelGainSource gains(impl_->evaluator, *map);
     return impl_->plan_arena.execute(

@@ -15,8 +15,11 @@
 // guarded by a mutex that integrate() holds while it changes the map; plan() holds it only
 // to copy the map into its snapshot (a plain copy of the block storage, a fraction of a
 // millisecond for room-sized maps, and skipped when no frame arrived since the last plan),
-// then plans on the snapshot without the lock. So plan() sees the map as of a frame
-// boundary, never half a frame, and integrate() never waits for planning. Calls of the same
+// then plans on the snapshot without the lock. When a frame is being integrated at that
+// moment, plan() does not wait for it: it plans on the snapshot it already has (the map of
+// an earlier frame boundary; only the first plan() waits, having none). So plan() sees the
+// map as of a frame boundary, never half a frame, its deadline does not stretch by a frame's
+// integration, and integrate() waits for planning only for the length of a copy. Calls of the same
 // method from two threads are serialised. Each runs inside its own tbb::task_arena of
 // `threads` threads (one for integrate(), one for plan()); results do not depend on that
 // number.
