@@ -117,10 +117,13 @@ std::string num(double v) {
 }  // namespace
 
 ScanDataset load_scan_dataset(const std::filesystem::path& dir_or_yaml) {
-  const bool is_dir = std::filesystem::is_directory(dir_or_yaml);
+  // The error_code overloads: the throwing ones throw filesystem_error for a name too long
+  // or a component that is not a directory (found by fuzzing), not only report "no".
+  std::error_code ec;
+  const bool is_dir = std::filesystem::is_directory(dir_or_yaml, ec);
   const std::filesystem::path yaml_path = is_dir ? dir_or_yaml / "scans.yaml" : dir_or_yaml;
   const std::string file = yaml_path.string();
-  if (!std::filesystem::exists(yaml_path))
+  if (!std::filesystem::exists(yaml_path, ec))
     throw ScanDatasetError(file + ": no such file (a scan dataset is a directory with scans.yaml)");
   YAML::Node root;
   try {
@@ -176,7 +179,7 @@ ScanDataset load_scan_dataset(const std::filesystem::path& dir_or_yaml) {
     if (!depth.IsScalar() || depth.Scalar().empty())
       y.fail(key + ".depth", depth, "expected a file name");
     rec.depth_file = depth.Scalar();
-    if (!std::filesystem::is_regular_file(d.dir / rec.depth_file))
+    if (!std::filesystem::is_regular_file(d.dir / rec.depth_file, ec))
       y.fail(key + ".depth", depth,
              "file " + (d.dir / rec.depth_file).string() + " does not exist");
     rec.T_W_C = y.pose(y.child(s, key, "T_W_C"), key + ".T_W_C");
@@ -188,7 +191,7 @@ ScanDataset load_scan_dataset(const std::filesystem::path& dir_or_yaml) {
       if (!colour.IsScalar() || colour.Scalar().empty())
         y.fail(key + ".colour", colour, "expected a file name");
       rec.colour_file = colour.Scalar();
-      if (!std::filesystem::is_regular_file(d.dir / rec.colour_file))
+      if (!std::filesystem::is_regular_file(d.dir / rec.colour_file, ec))
         y.fail(key + ".colour", colour,
                "file " + (d.dir / rec.colour_file).string() + " does not exist");
     }
