@@ -77,8 +77,8 @@ if [ "$fast" -eq 1 ]; then
   stage 388 --test-dir build -j"$jobs" -LE "slow|known_failure|slurm|bench"
   exit 0
 fi
-labels build unit:326 oracle:55 regression:19 mission:11 python:1 package:1 bench:1 tsan:1 \
-  timing:1 slurm:1 ros:14 fault:6
+labels build unit:326 oracle:55 regression:19 mission:11 python:1 package:1 bench:1 tsan:2 \
+  timing:3 slurm:1 ros:14 fault:6 soak:1
 stage 391 --test-dir build -j"$jobs" -LE "known_failure|slurm"
 step "vsep compare on a one-node Slurm cluster (label slurm)"
 stage 1 --test-dir build -L slurm
@@ -97,7 +97,7 @@ step "ThreadSanitizer build"
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_TSAN=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF
 cmake --build build-tsan -j"$jobs" --target tsan_tests
 step "tests labelled tsan under ThreadSanitizer"
-TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 stage 1 --test-dir build-tsan -L tsan
+TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 stage 2 --test-dir build-tsan -L tsan
 
 step "libFuzzer build (clang 14, ASan + UBSan)"
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_FUZZ=ON -DVSEP_WERROR=ON -DVSEP_ROS=ON

@@ -101,7 +101,13 @@ vsep_add_test(test_engine_threads_tsan SOURCES test_engine_threads.cpp PREFIX "t
 # What the ThreadSanitizer stage of scripts/test.sh builds: every test labelled tsan.
 # (SimRobot's render-ahead is a tbb::task_group, synchronised inside the uninstrumented
 # libtbb, so TSan reports TBB's own hand-over as races; test_robot checks it without TSan.)
-add_custom_target(tsan_tests DEPENDS test_engine_threads_tsan)
+# The concurrency soak (label soak; a wall-clock contract too, so run alone): 20 s here,
+# VSEP_SOAK_SECONDS for a longer run; 40 s under ThreadSanitizer, without the lateness check.
+vsep_add_test(test_soak SOURCES test_soak.cpp LABELS soak timing)
+vsep_test_properties(test_soak LABELS soak timing RUN_SERIAL)
+vsep_add_test(test_soak_tsan SOURCES test_soak.cpp PREFIX "tsan." LABELS tsan)
+vsep_test_properties(test_soak_tsan LABELS tsan timing RUN_SERIAL)  # in the Release run too
+add_custom_target(tsan_tests DEPENDS test_engine_threads_tsan test_soak_tsan)
 vsep_add_test(test_planner_behaviour SOURCES test_planner_behaviour.cpp LABELS unit)
 # Fault injection on the file layer (label fault): saves killed by SIGKILL (the child is
 # tools/fault_save_loop), write failures on a tmpfs the test mounts (root), reads of files
