@@ -98,13 +98,13 @@ constexpr const char* kFullFirstLine = "# Octomap OcTree file";
 /// Walks the node data from `at`; returns the bytes used. Throws OctomapError.
 std::size_t walk_nodes(const std::string& b, std::size_t at, bool binary, std::size_t value_bytes,
                        uint64_t& nodes, const std::string& name) {
+  std::size_t pos = at;
   auto corrupt = [&](const std::string& why) {
     return OctomapError(name + ": truncated or corrupt " + (binary ? ".bt" : ".ot") + " file (" +
-                        why + ", in the node data at byte " + std::to_string(at) + ")");
+                        why + ", at byte " + std::to_string(pos) + ")");
   };
   const std::size_t node_bytes = binary ? 2 : value_bytes + 1;
   std::vector<int> stack{0};  // depths of the nodes still to read (the root first)
-  std::size_t pos = at;
   while (!stack.empty()) {
     const int depth = stack.back();
     stack.pop_back();
@@ -159,7 +159,8 @@ TreeFile check_tree_file(const std::filesystem::path& path) {
   std::istringstream h(bytes);
   std::string line, token;
   std::getline(h, line);
-  bool have_res = false, have_data = false;
+  bool have_res = false, have_data = false, have_size = false;
+  uint64_t size = 0;
   while (!have_data && h >> token) {
     if (token == "data") {
       std::getline(h, line);
@@ -168,7 +169,9 @@ TreeFile check_tree_file(const std::filesystem::path& path) {
       h >> t.id;
     } else if (token == "res") {
       have_res = static_cast<bool>(h >> t.resolution_m);
-    } else {  // `size` (recounted below), comments and keys OctoMap skips
+    } else if (token == "size") {
+      have_size = static_cast<bool>(h >> size);
+    } else {  // comments and keys OctoMap skips
       std::getline(h, line);
     }
   }
@@ -178,7 +181,9 @@ TreeFile check_tree_file(const std::filesystem::path& path) {
   if (!have_res || !std::isfinite(t.resolution_m) || t.resolution_m <= 0.0 ||
       t.resolution_m > 1000.0)
     throw OctomapError(path.string() + ": the header gives no resolution in (0, 1000] m");
-  if (t.binary && t.id.empty()) t.id = "OcTree";
+  // A .bt holds occupancy only, whatever tree wrote it (OctoMap's readBinary does not look at
+  // the id: a ColorOcTree's or an OcTreeStamped's .bt reads as an OcTree).
+  if (t.binary) t.id = "OcTree";
   std::size_t value_bytes = 0;
   if (t.id == "OcTree")
     value_bytes = 4;
@@ -196,6 +201,12 @@ TreeFile check_tree_file(const std::filesystem::path& path) {
   const std::size_t used =
       data == bytes.size() ? 0
                            : walk_nodes(bytes, data, t.binary, value_bytes, t.nodes, path.string());
+  // The header's node count is the file's own integrity check (OctoMap's readBinary fails
+  // without it): a file cut after its header, or whose bytes form a smaller tree, is refused.
+  if (have_size && size != t.nodes)
+    throw OctomapError(path.string() + ": truncated or corrupt " + what +
+                       " file (the header says " + std::to_string(size) + " nodes, the data hold " +
+                       std::to_string(t.nodes) + ")");
   char res[40];
   std::snprintf(res, sizeof res, "%.17g", t.resolution_m);
   t.canonical = std::string(t.binary ? kBinaryFirstLine : kFullFirstLine) + "\nid " + t.id +

@@ -1,7 +1,7 @@
 // Fuzz target: OctoMap files (io::read_octomap, what `vsep map FILE.bt|.ot` reads).
 // Input: the first byte picks the extension (.bt or .ot), the rest is the file.
-// Contract (octomap_io.hpp): a missing, unreadable or non-OctoMap file throws
-// io::OctomapError; a tree it reads gives a grid of the config's bounds.
+// Contract (octomap_io.hpp): a missing, unreadable, corrupt or non-OctoMap file throws
+// io::OctomapError, nothing else escapes.
 
 #include <cstdint>
 
