@@ -92,7 +92,9 @@ class Message final : public BagMessage {
 constexpr uint64_t kMaxChunkBytes = uint64_t{512} << 20;  // rosbag writes 768 KiB chunks
 
 void check_bag_structure(const std::string& path) {
-  // Headers are read, data are skipped: a bag of many GB costs one pass over its records.
+  // Record headers are read and data skipped, except connection records and uncompressed
+  // chunks (whose records are checked too): a bag as `rosbag record` writes it by default
+  // (uncompressed) is read once here before rosbag reads it.
   std::ifstream in(path, std::ios::binary);
   std::error_code ec;
   const uint64_t file_size = std::filesystem::file_size(path, ec);
@@ -165,6 +167,7 @@ void check_bag_structure(const std::string& path) {
   };
   std::map<uint64_t, int> records;  // offset -> op
   uint64_t index_pos = 0;
+  bool encrypted = false;
   std::vector<std::pair<uint64_t, uint64_t>> chunk_refs;  // (where named, chunk_pos)
   uint64_t pos = magic.size();
   while (pos < file_size) {
@@ -188,7 +191,12 @@ void check_bag_structure(const std::string& path) {
     records[pos] = static_cast<int>(op);
     if (op == 0x03) {  // the bag header
       index_pos = h.integer("index_pos");
-    } else if (op == 0x05) {  // a chunk
+      // Not indexed (a recording cut short): rosbag reads nothing further and says so
+      // itself. Encrypted (rosbag's encryptor plugins): the chunks and connection records
+      // hold ciphertext, so only the outer records are checked.
+      if (index_pos == 0) return;
+      encrypted = h.f.count("encryptor") > 0;
+    } else if (op == 0x05 && !encrypted) {  // a chunk
       const uint64_t size = h.integer("size");
       const auto c = h.f.find("compression");
       if (c == h.f.end()) throw corrupt(pos, "a chunk without its compression");
@@ -203,7 +211,7 @@ void check_bag_structure(const std::string& path) {
       // Inside a compressed chunk rosbag's own parsing is trusted (see check_bag_structure).
       if (c->second == "none")
         check_chunk_records(read_at(data_at + 4, static_cast<std::size_t>(data_len)), data_at + 4);
-    } else if (op == 0x07) {  // a connection: its data are a field list too
+    } else if (op == 0x07 && !encrypted) {  // a connection: its data are a field list too
       (void)fields(read_at(data_at + 4, static_cast<std::size_t>(data_len)), 0,
                    static_cast<std::size_t>(data_len), data_at + 4);
     } else if (op == 0x06) {  // a chunk info
@@ -213,10 +221,9 @@ void check_bag_structure(const std::string& path) {
   }
   if (records.empty() || records.begin()->second != 0x03)
     throw corrupt(magic.size(), "the bag header record is missing");
-  if (index_pos != 0) {  // 0: not indexed, which rosbag reports itself
-    const auto it = records.find(index_pos);
-    if (it == records.end()) throw corrupt(index_pos, "the index does not start a record");
-  }
+  // (index_pos 0 returned above; at the end of the file: an empty bag, no index records.)
+  if (index_pos != file_size && records.find(index_pos) == records.end())
+    throw corrupt(index_pos, "the index does not start a record");
   for (const auto& [at, chunk_pos] : chunk_refs) {
     const auto it = records.find(chunk_pos);
     if (it == records.end() || it->second != 0x05)

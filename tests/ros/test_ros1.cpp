@@ -274,6 +274,11 @@ TEST(Ros1Bag, RecordsThatClaimMoreThanTheFileHoldsAreRefusedBeforeRosbagReadsThe
     w.close();
   }
   EXPECT_EQ(bag_error(file), "no error");
+  {
+    const std::string empty = (dir / "empty.bag").string();  // no connection, no chunk
+    BagWriter(empty).close();
+    EXPECT_EQ(bag_error(empty), "no error");
+  }
   std::ifstream in(file, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), {});
   auto write = [&](const std::string& name, const std::string& b) {
