@@ -20,17 +20,16 @@
 #include <atomic>
 #include <chrono>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
 
 #include "support/test_paths.hpp"
-#include <nlohmann/json.hpp>
-
 #include "vsep/io/atomic_file.hpp"
 #include "vsep/io/map_export.hpp"
 #include "vsep/io/map_file.hpp"
-#include "vsep/io/mission_report.hpp"
 #include "vsep/io/mission_config.hpp"
+#include "vsep/io/mission_report.hpp"
 #include "vsep/io/octomap_io.hpp"
 #include "vsep/io/scene_file.hpp"
 
@@ -73,7 +72,7 @@ TEST(Fault, ASaveKilledAtRandomPointsLeavesTheOldOrTheNewCompleteFile) {
   ASSERT_NE(bytes_a, bytes_b);
   std::string helper = (fs::path(VSEP_TEST_TOOLS_DIR) / "fault_save_loop").string();
   std::mt19937 rng(25);
-  std::uniform_int_distribution<int> delay_us(0, 40000);
+  std::uniform_int_distribution<int> delay_us(0, 8000);
   int saw_a = 0, saw_b = 0, saw_none = 0;
   constexpr int kKills = 300;
   for (int i = 0; i < kKills; ++i) {
@@ -91,12 +90,16 @@ TEST(Fault, ASaveKilledAtRandomPointsLeavesTheOldOrTheNewCompleteFile) {
     ::close(pipe_fd[1]);
     char ready[6] = {};
     ASSERT_EQ(::read(pipe_fd[0], ready, 6), 6) << "the helper did not start";
-    ::close(pipe_fd[0]);
-    // Anywhere in the loop: each save of these maps takes a few milliseconds.
+    // After 0-2 completed saves (however long a save takes here), then anywhere in the next.
+    for (int k = std::uniform_int_distribution<int>(0, 2)(rng); k > 0; --k) {
+      char line[2] = {};
+      ASSERT_EQ(::read(pipe_fd[0], line, 2), 2) << "the helper stopped saving";
+    }
     std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
     ASSERT_EQ(::kill(pid, SIGKILL), 0);
     int status = 0;
     ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ::close(pipe_fd[0]);
     ASSERT_TRUE(WIFSIGNALED(status)) << "the helper ended by itself (status " << status << ")";
     if (!fs::exists(out)) {
       ++saw_none;  // killed before its first save completed
@@ -108,15 +111,16 @@ TEST(Fault, ASaveKilledAtRandomPointsLeavesTheOldOrTheNewCompleteFile) {
     EXPECT_NO_THROW((void)io::load_map(out));
     ++(now == bytes_a ? saw_a : saw_b);
   }
-  // Each killed save may leave its temporary; the next save of the same file removes those
-  // of dead processes, so at most the last one is left, and one more save clears it.
+  // Each killed save may leave its temporary; a later save of the same file removes those
+  // no process holds (older than a second), so one more save after a second clears them.
   const std::size_t stale = count_temporaries(dir);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
   io::save_map(map_a(), out);
   std::printf(
       "[ kills    ] %d: the old map %d times, the new %d, none yet %d; %zu temporaries "
       "of killed saves left after the last kill, %zu after one more save\n",
       kKills, saw_a, saw_b, saw_none, stale, count_temporaries(dir));
-  EXPECT_LE(stale, 1u);
+  EXPECT_LT(stale, static_cast<std::size_t>(kKills) / 4) << "killed saves' temporaries pile up";
   EXPECT_EQ(count_temporaries(dir), 0u);
   EXPECT_GT(saw_a, 0);
   EXPECT_GT(saw_b, 0);
@@ -151,12 +155,14 @@ class SmallFileSystem {
   std::string error_;
 };
 
-#define REQUIRE_MOUNT(fs_)                                                                   \
-  do {                                                                                       \
-    if (!(fs_).mounted()) {                                                                  \
-      if (::geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root (CI runs as root)"; \
-      FAIL() << "cannot mount a tmpfs as root: " << (fs_).error();                           \
-    }                                                                                        \
+#define REQUIRE_MOUNT(fs_)                                                             \
+  do {                                                                                 \
+    if (!(fs_).mounted()) {                                                            \
+      if (::geteuid() != 0 || (fs_).error() == std::strerror(EPERM))                   \
+        GTEST_SKIP() << "mounting a tmpfs needs root with CAP_SYS_ADMIN (CI has it): " \
+                     << (fs_).error();                                                 \
+      FAIL() << "cannot mount a tmpfs as root: " << (fs_).error();                     \
+    }                                                                                  \
   } while (0)
 
 /// Every writer of vsep::io that replaces a file, on `path` with `grid`.

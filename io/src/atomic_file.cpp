@@ -1,11 +1,12 @@
 #include "vsep/io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
-#include <csignal>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -14,38 +15,30 @@
 namespace vsep::io {
 namespace {
 
-/// This machine, as 8 hex digits (FNV-1a of the host name): temporaries are named after their
-/// writer's host and process, so that only this host's dead writers' files are removed.
-const std::string& host_tag() {
-  static const std::string tag = [] {
-    char name[256] = {};
-    (void)::gethostname(name, sizeof name - 1);
-    uint32_t h = 2166136261u;
-    for (const char* c = name; *c != '\0'; ++c)
-      h = (h ^ static_cast<unsigned char>(*c)) * 16777619u;
-    char hex[9];
-    std::snprintf(hex, sizeof hex, "%08x", h);
-    return std::string(hex);
-  }();
-  return tag;
-}
-
-/// Removes what writers of `path` on this host left when they died mid-write (SIGKILL, a
-/// power cut): NAME.tmp.HOST.PID.XXXXXX whose PID no longer runs. A live writer's temporary
-/// (its PID runs) is left alone, and so is a reused PID's: at worst a stale file stays.
+/// Removes what writers of `path` left when they died mid-write (SIGKILL, a power cut): the
+/// temporaries PATH.tmp.XXXXXX that no process holds. A writer holds an exclusive flock on
+/// its temporary from creating it to renaming it, and the kernel drops the lock when the
+/// writer dies, so a temporary whose lock can be taken has no writer, on any host or PID
+/// namespace that shares the file system's locks. Younger than a second is left alone too
+/// (the instant between a writer's mkstemp and its flock).
 void remove_dead_temporaries(const std::filesystem::path& path) {
   const std::filesystem::path dir = path.parent_path().empty() ? "." : path.parent_path();
-  const std::string prefix = path.filename().string() + ".tmp." + host_tag() + ".";
+  const std::string prefix = path.filename().string() + ".tmp.";
+  const auto now = std::filesystem::file_time_type::clock::now();
   std::error_code ec;
   for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    if (name.compare(0, prefix.size(), prefix) != 0) continue;
-    char* after = nullptr;
-    const long pid = std::strtol(name.c_str() + prefix.size(), &after, 10);
-    if (pid <= 0 || after == nullptr || *after != '.') continue;
-    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive (or not ours)
-    std::error_code ignored;
-    std::filesystem::remove(it->path(), ignored);
+    if (name.size() != prefix.size() + 6 || name.compare(0, prefix.size(), prefix) != 0) continue;
+    std::error_code tec;
+    const auto written = std::filesystem::last_write_time(it->path(), tec);
+    if (tec || now - written < std::chrono::seconds(1)) continue;
+    const int fd = ::open(it->path().c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {  // no writer holds it
+      std::error_code ignored;
+      std::filesystem::remove(it->path(), ignored);
+    }
+    ::close(fd);
   }
 }
 
@@ -60,14 +53,14 @@ void fsync_directory(const std::filesystem::path& dir) {
 
 void write_file_atomic(const std::filesystem::path& path, std::span<const uint8_t> data) {
   // A unique temporary next to the target (same file system, so the rename is atomic),
-  // named after this host and process; those of dead writers go first.
+  // locked while it is written; those of dead writers go first.
   remove_dead_temporaries(path);
-  std::string tmpl =
-      path.string() + ".tmp." + host_tag() + "." + std::to_string(::getpid()) + ".XXXXXX";
+  std::string tmpl = path.string() + ".tmp.XXXXXX";
   const int fd = ::mkstemp(tmpl.data());
   if (fd < 0)
     throw AtomicWriteError(path.string() +
                            ": cannot create a temporary file: " + std::strerror(errno));
+  (void)::flock(fd, LOCK_EX);  // released by close(), or by the kernel if this process dies
   const std::filesystem::path tmp = tmpl;
   auto give_up = [&](const std::string& what, int err) {
     ::close(fd);
@@ -90,20 +83,18 @@ void write_file_atomic(const std::filesystem::path& path, std::span<const uint8_
     done += static_cast<std::size_t>(n);
   }
   if (::fsync(fd) != 0) give_up("cannot flush", errno);
-  if (::close(fd) != 0) {
-    const int err = errno;
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw AtomicWriteError(path.string() + ": cannot close: " + std::strerror(err));
-  }
+  // Renamed while still open and locked, so that no cleaner can take it in between; then
+  // closed (a close error after a successful fsync loses nothing the rename depends on).
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
+    ::close(fd);
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
     throw AtomicWriteError(path.string() +
                            ": cannot rename the temporary file into place: " + ec.message());
   }
+  ::close(fd);
   fsync_directory(path.parent_path());
 }
 

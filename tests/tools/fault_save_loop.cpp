@@ -1,5 +1,5 @@
 // The child process of test_fault's kill test: loads two maps, says "ready" on stdout, then
-// saves them alternately to OUT until it is killed.
+// saves them alternately to OUT until it is killed, writing "s" after each completed save.
 // Usage: fault_save_loop A.vsepmap B.vsepmap OUT.vsepmap
 
 #include <cstdio>
@@ -16,6 +16,10 @@ int main(int argc, char** argv) {
   std::fflush(stdout);
   for (;;) {
     vsep::io::save_map(a, argv[3]);
+    std::printf("s\n");
+    std::fflush(stdout);
     vsep::io::save_map(b, argv[3]);
+    std::printf("s\n");
+    std::fflush(stdout);
   }
 }

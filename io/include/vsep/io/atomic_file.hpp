@@ -3,9 +3,9 @@
 // is flushed to disk, and is renamed over the target, so readers see the old file or the
 // new one, never a torn one. Used by every writer in vsep::io.
 //
-// The temporary is PATH.tmp.HOST.PID.XXXXXX (HOST: 8 hex digits of this machine's name). A
-// writer killed mid-write leaves it behind; the next write of PATH on the same host removes
-// every such temporary whose process no longer runs (tests/test_fault.cpp kills saves at
+// The temporary is PATH.tmp.XXXXXX, flock'ed by its writer until the rename. A writer killed
+// mid-write leaves it behind; the next write of PATH removes every such temporary older than
+// a second whose lock it can take (no process holds it: tests/test_fault.cpp kills saves at
 // random points to check both). Readers never look at temporaries.
 
 #include <cstdint>
