@@ -8,6 +8,10 @@
 
 namespace vsep {
 
+namespace {
+constexpr int kMaxStaleSnapshots = 3;
+}  // namespace
+
 struct Engine::Impl {
   Impl(const EngineConfig& c, const ModuleConfigs& m)
       : integrate_arena(c.threads == 0 ? tbb::task_arena::automatic : c.threads),
@@ -30,7 +34,9 @@ struct Engine::Impl {
   std::shared_ptr<const VoxelGrid> snapshot;  // guarded by plan_mutex
   uint64_t snapshot_version = ~uint64_t{0};   // guarded by plan_mutex
   std::optional<double> mission_start;        // guarded by map_mutex
-  std::optional<double> plan_mission_start;   // mission_start as plan() last saw it (plan_mutex)
+  std::optional<double> plan_mission_start;
+  int stale_plans = 0;  // plans in a row that found the map busy (plan_mutex)   // mission_start as
+                        // plan() last saw it (plan_mutex)
 };
 
 Engine::Engine(const EngineConfig& config) : config_(config) {
@@ -72,8 +78,12 @@ PlanResult Engine::plan(const PlanRequest& request, Deadline deadline) noexcept 
       // milliseconds on large frames), plan on the snapshot of the last frame boundary rather
       // than wait: waiting made plans return that much after their deadline (the soak test
       // found 15 ms at p99.9). Only the first plan, with no snapshot yet, waits.
+      // Waits after kMaxStaleSnapshots plans in a row found it busy, so that a frame rate
+      // whose integration takes the whole period cannot keep the planner on an old map.
       std::unique_lock lock(impl_->map_mutex, std::defer_lock);
-      if (impl_->snapshot ? lock.try_lock() : (lock.lock(), true)) {
+      const bool wait = !impl_->snapshot || impl_->stale_plans >= kMaxStaleSnapshots;
+      if (wait ? (lock.lock(), true) : lock.try_lock()) {
+        impl_->stale_plans = 0;
         if (impl_->snapshot_version != impl_->map_version || !impl_->snapshot) {
           impl_->snapshot = std::make_shared<const VoxelGrid>(impl_->perception.map());
           impl_->snapshot_version = impl_->map_version;
@@ -81,6 +91,8 @@ PlanResult Engine::plan(const PlanRequest& request, Deadline deadline) noexcept 
         if (!impl_->mission_start && std::isfinite(request.stamp_s))
           impl_->mission_start = request.stamp_s;
         impl_->plan_mission_start = impl_->mission_start;
+      } else {
+        ++impl_->stale_plans;
       }
     }
     const double mission_time =

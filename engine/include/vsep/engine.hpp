@@ -17,7 +17,8 @@
 // millisecond for room-sized maps, and skipped when no frame arrived since the last plan),
 // then plans on the snapshot without the lock. When a frame is being integrated at that
 // moment, plan() does not wait for it: it plans on the snapshot it already has (the map of
-// an earlier frame boundary; only the first plan() waits, having none). So plan() sees the
+// an earlier frame boundary; the first plan() waits, having none, and so does a plan after
+// three in a row found the map busy, so the snapshot cannot fall behind indefinitely). So plan() sees the
 // map as of a frame boundary, never half a frame, its deadline does not stretch by a frame's
 // integration, and integrate() waits for planning only for the length of a copy. Calls of the same
 // method from two threads are serialised. Each runs inside its own tbb::task_arena of
