@@ -160,7 +160,8 @@ FrameResult Perception::integrate(const CameraFrame& f) {
                                                     std::to_string(c.last_stamp_s) + " s");
   // The ray caster works in floats: a camera beyond ±1e6 m, or a pixel whose ray leaves the
   // optical axis by more than 1e4 (a field of view within 0.01 deg of 180), has no ray it
-  // can cast (Embree asserts on them).
+  // can cast (Embree asserts on them). Poses in a global frame (UTM northings reach 1e7 m,
+  // where a float resolves 1 m) must be given in a local frame near the map.
   if (f.T_W_C.translation().cwiseAbs().maxCoeff() > kMaxCameraDistanceM)
     return rejected(FrameStatus::kInvalidPose, "the camera is more than 1e6 m from the origin");
   if (!f.K.valid())

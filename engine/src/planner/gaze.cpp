@@ -45,13 +45,16 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
   GazeResult out;
   // f(first, count) over [0, n) in chunks, the deadline checked before each; false (and
   // out.deadline_hit) when it passed first.
+  // Without a deadline: one batch (the chunks would only cost fork-joins).
+  const bool timed = deadline != std::chrono::steady_clock::time_point::max();
   auto in_chunks = [&](std::size_t n, auto&& f) {
-    for (std::size_t i = 0; i < n; i += kGazeChunk) {
-      if (std::chrono::steady_clock::now() >= deadline) {
+    const std::size_t chunk = timed ? kGazeChunk : std::max<std::size_t>(n, 1);
+    for (std::size_t i = 0; i < n; i += chunk) {
+      if (timed && std::chrono::steady_clock::now() >= deadline) {
         out.deadline_hit = true;
         return false;
       }
-      f(i, std::min(kGazeChunk, n - i));
+      f(i, std::min(chunk, n - i));
     }
     return true;
   };
@@ -94,7 +97,8 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
            to_goal <= m.yaw_rate_max_rad_s * (T - stage_time(k)) + delta + 1e-12;
   };
 
-  // The views of the free stages 1 .. K-1, evaluated in one batch.
+  // The views of the free stages 1 .. K-1 (their gains evaluated together, in chunks when
+  // there is a deadline).
   const auto cell = [&](int k, int j) { return static_cast<std::size_t>(k) * B + j; };
   std::vector<int> view_of(static_cast<std::size_t>(K) * B, -1);
   std::vector<State4> views;
@@ -116,14 +120,16 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
       views.push_back(state_at_time(stage_time(k)));
   std::vector<double> gain_s(n_free, 0.0), gain_e(views.size(), 0.0);
   const GazeResult unchanged = out;  // what a deadline leaves: the path's own headings
+  auto late = [&] {
+    GazeResult r = unchanged;
+    r.deadline_hit = true;
+    return r;
+  };
   if (!in_chunks(n_free, [&](std::size_t i, std::size_t n) {
         gains.saliency_gains(std::span<const State4>(views.data() + i, n),
                              std::span<double>(gain_s.data() + i, n));
-      })) {
-    GazeResult late = unchanged;
-    late.deadline_hit = true;
-    return late;
-  }
+      }))
+    return late();
   out.views = static_cast<int>(n_free);
   // G_E is evaluated lazily: the reference now, the most salient schedule's views next, and
   // every view only when that schedule does not keep the floor.
@@ -141,11 +147,6 @@ GazeResult plan_gaze(std::span<const State4> path, const MotionLimits& m, const 
       gain_e[which[i]] = e[i];
     out.views += static_cast<int>(which.size());
     return in_time;
-  };
-  auto late = [&] {
-    GazeResult r = unchanged;
-    r.deadline_hit = true;
-    return r;
   };
   // One dynamic programme: the schedule of the largest Σ (w_s G_S + w_e G_E) over stages
   // 1..K-1 that ends within the last stage's turn of the goal's yaw.

@@ -79,7 +79,7 @@ struct GazeResult {
 /// each: past it, the schedule is abandoned (deadline_hit, the path unchanged), so the
 /// schedule overruns a deadline by at most one chunk's evaluation. Without a deadline the
 /// result does not depend on the chunking (each view's gain is its own).
-inline constexpr std::size_t kGazeChunk = 32;
+inline constexpr std::size_t kGazeChunk = 8;
 [[nodiscard]] GazeResult plan_gaze(
     std::span<const State4> path, const MotionLimits& motion, const GazeConfig& config,
     const GainSource& gains,

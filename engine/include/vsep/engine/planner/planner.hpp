@@ -48,7 +48,8 @@ using Deadline = SteadyClock::time_point;
 
 enum class PlanStatus : uint8_t {
   kPathFound = 0,      // a path for this iteration
-  kDeadlineBestSoFar,  // the deadline stopped the trees; path is the best found so far
+  kDeadlineBestSoFar,  // the deadline stopped the trees or the heading schedule (the path
+                       // then keeps its own headings); path is the best found so far
   kNoAdmissiblePath,   // no collision-free node fits the remaining endurance
   kExplorationDone,    // no positive exploration gain (NBVP mode: the mission is complete)
   kMissionOver,        // endurance spent, or (VSEP) no salient voxel left after exploration
