@@ -17,8 +17,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <mutex>
 #include <random>
 #include <thread>
 
@@ -55,7 +57,8 @@ EngineConfig soak_config(const sim::World& world) {
   EngineConfig c;
   c.map.bounds = world.bounds();
   c.camera.frame_scale = 0.25;
-  c.threads = 1;  // one core per entry point
+  c.threads = 1;                // one core per entry point
+  c.planner.endurance_s = 1e6;  // the planner explores for the whole soak, never "mission over"
   return c;
 }
 
@@ -78,9 +81,14 @@ TEST(Soak, IntegrateAt30HzWhilePlanningWithDeadlines) {
   const double seconds = soak_seconds();
   const auto period = std::chrono::microseconds(33333);  // 30 Hz
   std::vector<CameraFrame> fed;                          // what was integrated, in order
+  fed.reserve(static_cast<std::size_t>(seconds * 30.0) + 64);
   std::atomic<bool> done{false};
   std::atomic<int> bad_plans{0};
-  std::vector<double> lateness_ms;
+  std::vector<double> lateness_ms;  // reserved: the test's own growth is not the engine's
+  lateness_ms.reserve(static_cast<std::size_t>(seconds * 2000.0) + 1024);
+  // The robot as of the last frame integrated: the planner plans from there, as on board.
+  std::mutex now_mutex;
+  PlanRequest now{start, 1.0};
   std::thread planner([&] {
     tbb::task_arena one(1);
     one.execute([&] {
@@ -88,9 +96,14 @@ TEST(Soak, IntegrateAt30HzWhilePlanningWithDeadlines) {
       std::uniform_int_distribution<int> deadline_ms(5, 50);
       while (!done.load()) {
         const auto deadline = SteadyClock::now() + std::chrono::milliseconds(deadline_ms(rng));
-        const PlanResult r = engine.plan({start, 0.0}, deadline);
+        const PlanRequest q = [&] {
+          std::lock_guard lock(now_mutex);
+          return now;
+        }();
+        const PlanResult r = engine.plan(q, deadline);
         const auto back = SteadyClock::now();
-        lateness_ms.push_back(std::chrono::duration<double, std::milli>(back - deadline).count());
+        if (lateness_ms.size() < lateness_ms.capacity())
+          lateness_ms.push_back(std::chrono::duration<double, std::milli>(back - deadline).count());
         if (r.status == PlanStatus::kInternalError) ++bad_plans;
       }
     });
@@ -100,10 +113,21 @@ TEST(Soak, IntegrateAt30HzWhilePlanningWithDeadlines) {
   const auto t0 = SteadyClock::now();
   auto next = t0;
   tbb::task_arena one(1);
-  for (std::size_t i = 0; SteadyClock::now() - t0 < std::chrono::duration<double>(seconds); ++i) {
+  // For the soak's time, and at least one pass over the flight and a bit (a sanitized
+  // build integrates slower than 30 Hz).
+  for (std::size_t i = 0;
+       SteadyClock::now() - t0 < std::chrono::duration<double>(seconds) || i < flight.size() + 30;
+       ++i) {
     CameraFrame f = flight[i % flight.size()];
     f.stamp_s = 1.0 + static_cast<double>(i) / 30.0;  // the replayed flight, later each time
     rejected += one.execute([&] { return engine.integrate(f).ok(); }) ? 0 : 1;
+    {
+      // The body state of the frame: the camera sits at the body's origin, its optical axis
+      // (third column) along the body's x axis pitched down.
+      const Eigen::Matrix3d R = f.T_W_C.rotation();
+      std::lock_guard lock(now_mutex);
+      now = {{f.T_W_C.translation(), std::atan2(R(1, 2), R(0, 2))}, f.stamp_s};
+    }
     fed.push_back(std::move(f));
     if (i + 1 == flight.size()) rss_after_warmup = resident_mb();
     if (i >= flight.size()) rss_max = std::max(rss_max, resident_mb());
@@ -130,7 +154,9 @@ TEST(Soak, IntegrateAt30HzWhilePlanningWithDeadlines) {
   if (!kSanitized) {
     EXPECT_LE(p999, 5.0) << "plans return within 5 ms of their deadline at p99.9";
   }
-  EXPECT_LE(growth, 16.0) << "resident memory grew after the warm-up";
+  if (!kSanitized) {  // the sanitizers' own shadow memory and histories grow
+    EXPECT_LE(growth, 16.0) << "resident memory grew after the warm-up";
+  }
 
   // The same frames, no planner: the same map.
   Engine alone(soak_config(*sim.world));
