@@ -62,7 +62,7 @@ EngineConfig soak_config(const sim::World& world) {
   return c;
 }
 
-TEST(Soak, IntegrateAt30HzWhilePlanningWithDeadlines) {
+void soak() {
   test::SimSetup sim;
   sim.world = std::make_unique<sim::World>(io::load_scene(test::data_path("scenes/arena.yaml")));
   sim.camera = std::make_unique<sim::SimCamera>(*sim.world, sim::CameraConfig{});
@@ -166,6 +166,14 @@ TEST(Soak, IntegrateAt30HzWhilePlanningWithDeadlines) {
   });
   EXPECT_EQ(io::encode_map(*engine.map_snapshot()), io::encode_map(*alone.map_snapshot()))
       << "the map depends on the planning that ran beside it";
+}
+
+// As in test_engine_threads: everything in single-thread arenas (the engine's threads = 1
+// too), so that no TBB worker runs, whose hand-overs inside the uninstrumented libtbb and
+// libembree ThreadSanitizer would report as races (it did, in the world's scene build).
+TEST(Soak, IntegrateAt30HzWhilePlanningWithDeadlines) {
+  tbb::task_arena serial(1);
+  serial.execute([] { soak(); });
 }
 
 }  // namespace
