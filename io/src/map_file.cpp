@@ -268,12 +268,7 @@ void save_map(const VoxelGrid& grid, const std::filesystem::path& path) {
 }
 
 VoxelGrid load_map(const std::filesystem::path& path) {
-  std::string text;
-  try {
-    text = read_whole_file(path);
-  } catch (const FileReadError& e) {
-    throw MapFileError(e.what());
-  }
+  const std::string text = read_whole_file_as<MapFileError>(path);
   const std::span<const uint8_t> bytes(reinterpret_cast<const uint8_t*>(text.data()), text.size());
   return decode_map(bytes, path.string());
 }

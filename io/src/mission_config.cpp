@@ -314,12 +314,7 @@ MissionConfig read(const YAML::Node& root, const std::filesystem::path& source,
 }  // namespace
 
 MissionConfig load_mission_config(const std::filesystem::path& file, const MissionConfig& base) {
-  std::string text;
-  try {
-    text = read_whole_file(file);
-  } catch (const FileReadError& e) {
-    throw ConfigFileError(std::string(e.what()) + " (the config file)");
-  }
+  const std::string text = read_whole_file_as<ConfigFileError>(file, " (the config file)");
   YAML::Node root;
   try {
     root = YAML::Load(text);

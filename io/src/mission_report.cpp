@@ -159,12 +159,7 @@ std::vector<fs::path> write_mission_report(const fs::path& dir, const RunIdentit
 }
 
 json read_json(const fs::path& path) {
-  std::string text;
-  try {
-    text = read_whole_file(path);
-  } catch (const FileReadError& e) {
-    throw ReportFileError(e.what());
-  }
+  const std::string text = read_whole_file_as<ReportFileError>(path);
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {

@@ -140,12 +140,7 @@ std::size_t walk_nodes(const std::string& b, std::size_t at, bool binary, std::s
 }
 
 TreeFile check_tree_file(const std::filesystem::path& path) {
-  std::string bytes;
-  try {
-    bytes = read_whole_file(path);
-  } catch (const FileReadError& e) {
-    throw OctomapError(e.what());
-  }
+  const std::string bytes = read_whole_file_as<OctomapError>(path);
   TreeFile t;
   const std::string first = bytes.substr(0, bytes.find('\n'));
   if (first.rfind(kBinaryFirstLine, 0) == 0)
@@ -216,8 +211,8 @@ TreeFile check_tree_file(const std::filesystem::path& path) {
 }
 
 std::unique_ptr<octomap::AbstractOccupancyOcTree> read_tree(const std::filesystem::path& path) {
-  const TreeFile t = check_tree_file(path);
-  std::istringstream in(t.canonical, std::ios::binary);
+  TreeFile t = check_tree_file(path);
+  std::istringstream in(std::move(t.canonical), std::ios::binary);  // no third copy of the file
   if (t.binary) {
     auto tree = std::make_unique<octomap::OcTree>(t.resolution_m);
     if (!tree->readBinary(in) || in.fail())

@@ -433,13 +433,7 @@ sim::SceneSpec parse_scene(const std::string& yaml_text, const std::filesystem::
 }
 
 sim::SceneSpec load_scene(const std::filesystem::path& file) {
-  std::string text;
-  try {
-    text = read_whole_file(file);
-  } catch (const FileReadError& e) {
-    throw SceneFileError(std::string(e.what()) + " (the scene file)");
-  }
-  return parse_scene(text, file);
+  return parse_scene(read_whole_file_as<SceneFileError>(file, " (the scene file)"), file);
 }
 
 }  // namespace vsep::io

@@ -30,6 +30,17 @@ class FileReadError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 [[nodiscard]] std::string read_whole_file(const std::filesystem::path& path);
+/// read_whole_file for a loader with its own error type: a FileReadError is rethrown as
+/// Error(message + suffix).
+template <class Error>
+[[nodiscard]] std::string read_whole_file_as(const std::filesystem::path& path,
+                                             const std::string& suffix = {}) {
+  try {
+    return read_whole_file(path);
+  } catch (const FileReadError& e) {
+    throw Error(e.what() + suffix);
+  }
+}
 
 /// Throws AtomicWriteError naming the file and the failing step (the previous file, if any,
 /// is left intact and the temporary is removed).
