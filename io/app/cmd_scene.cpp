@@ -1,10 +1,10 @@
 // vsep scene SCENE [-o FILE.png]: prints a summary of a scene and writes a top-down image.
 // vsep scene SCENE --check-path PATH.csv [--box X,Y,Z]: checks a path against the scene's
 // ground truth: the collision box at every waypoint and every 2 cm between them must lie
-// inside the bounds and touch no object (sim::World::is_free). PATH.csv has a header naming
-// x, y and z columns (metres, world frame; other columns are ignored, e.g. plans.csv of
-// vsep replay); with a `plan` column, only rows of the same plan are joined. Exit 1 on a
-// collision.
+// inside the bounds and touch no object (sim::World::first_collision). PATH.csv has a header
+// naming x, y and z (or x_m, y_m, z_m: paths.csv of vsep run) columns (metres, world frame; other
+// columns are ignored, e.g. plans.csv of vsep replay); with a `plan` column, only rows of the same
+// plan are joined. Exit 1 on a collision.
 
 #include <algorithm>
 #include <cmath>
@@ -57,9 +57,14 @@ int check_path(const sim::World& world, const SceneOptions& o) {
     const auto it = std::find(head.begin(), head.end(), name);
     return it == head.end() ? -1 : static_cast<int>(it - head.begin());
   };
-  const int cx = column("x"), cy = column("y"), cz = column("z"), cp = column("plan");
+  auto coordinate = [&](const std::string& axis) {  // x, or x_m as vsep run writes it
+    const int c = column(axis);
+    return c >= 0 ? c : column(axis + "_m");
+  };
+  const int cx = coordinate("x"), cy = coordinate("y"), cz = coordinate("z"), cp = column("plan");
   if (cx < 0 || cy < 0 || cz < 0)
-    throw std::runtime_error(o.check_path + ": the header must name x, y and z columns");
+    throw std::runtime_error(o.check_path +
+                             ": the header must name x, y and z (or x_m, y_m and z_m) columns");
   const Vec3d box(o.box[0], o.box[1], o.box[2]);
   std::size_t rows = 0, samples = 0;
   std::optional<Vec3d> prev;
@@ -79,19 +84,18 @@ int check_path(const sim::World& world, const SceneOptions& o) {
     }
     const std::string plan = cp >= 0 ? c[static_cast<std::size_t>(cp)] : "";
     if (prev && plan != prev_plan) prev.reset();
-    const int steps =
-        prev ? std::max(1, static_cast<int>(std::ceil((p - *prev).norm() / 0.02))) : 0;
-    for (int k = prev ? 1 : 0; k <= steps; ++k) {
-      const Vec3d q = prev ? Vec3d(*prev + (p - *prev) * (static_cast<double>(k) / steps)) : p;
-      ++samples;
-      if (!world.is_free(q, box)) {
-        std::printf(
-            "collision: %s row %d: the %.2f x %.2f x %.2f m box at [%.3f %.3f %.3f] "
-            "leaves the bounds or touches an object of %s\n",
-            o.check_path.c_str(), row, box.x(), box.y(), box.z(), q.x(), q.y(), q.z(),
-            o.scene.c_str());
-        return 1;
-      }
+    const Vec3d from = prev ? *prev : p;
+    samples += prev ? static_cast<std::size_t>(
+                          std::max(1, static_cast<int>(std::ceil((p - from).norm() / 0.02))))
+                    : 1;
+    if (const std::optional<Vec3d> q =
+            world.first_collision(from, p, box, 0.02, prev.has_value())) {
+      std::printf(
+          "collision: %s row %d: the %.2f x %.2f x %.2f m box at [%.3f %.3f %.3f] "
+          "leaves the bounds or touches an object of %s\n",
+          o.check_path.c_str(), row, box.x(), box.y(), box.z(), q->x(), q->y(), q->z(),
+          o.scene.c_str());
+      return 1;
     }
     prev = p;
     prev_plan = plan;

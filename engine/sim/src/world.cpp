@@ -391,4 +391,14 @@ bool World::is_free(const Vec3d& p, const Vec3d& box_size) const {
   return !colliding_object(box).has_value();
 }
 
+std::optional<Vec3d> World::first_collision(const Vec3d& a, const Vec3d& b, const Vec3d& box_size,
+                                            double step_m, bool skip_a) const {
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step_m)));
+  for (int k = skip_a ? 1 : 0; k <= n; ++k) {
+    const Vec3d q = a + (b - a) * (static_cast<double>(k) / n);
+    if (!is_free(q, box_size)) return q;
+  }
+  return std::nullopt;
+}
+
 }  // namespace vsep::sim

@@ -81,6 +81,13 @@ class World {
   [[nodiscard]] std::optional<std::size_t> colliding_object(const Aabb& box_W) const;
   /// True if the robot's collision box at p lies inside the bounds and touches nothing.
   [[nodiscard]] bool is_free(const Vec3d& p, const Vec3d& box_size = kCollisionBoxSize_m) const;
+  /// The first of the points a + (b - a) k / n, k = 0..n, n = ceil(|b - a| / step_m) (at
+  /// least 1), at which is_free(·, box_size) is false, or nullopt: the check of a straight
+  /// flight from a to b. With `skip_a`, k starts at 1 (a was checked as the previous
+  /// segment's end). step_m > 0.
+  [[nodiscard]] std::optional<Vec3d> first_collision(const Vec3d& a, const Vec3d& b,
+                                                     const Vec3d& box_size, double step_m,
+                                                     bool skip_a = false) const;
 
  private:
   SceneSpec spec_;
