@@ -1,5 +1,6 @@
 // vsep run --scene FILE --planner vsep|nbvp --seed N --out DIR [--config FILE ...]
 //          [--set key.path=value ...] [--duration S | --endurance-of NBVP_DIR --endurance-ratio R]
+//          [--cache DIR] [--threads N] [--quiet] [--record-bag FILE]
 //
 // Flies one simulated mission and writes DIR/metrics.json, trajectory.csv, iterations.csv,
 // config.yaml, map.vsepmap, and pictures (see io/mission_report.hpp and print_outputs()).
@@ -38,6 +39,7 @@ struct RunOptions {
   int saliency_frames = 4;
   bool quiet = false;
   std::string record_bag;  // write the mission as a ROS 1 bag (ros1/bag_recorder.hpp)
+  std::string cache;       // where the observable-volume estimate is kept (empty: nowhere)
 };
 
 int run_mission(const RunOptions& o) {
@@ -96,7 +98,7 @@ int run_mission(const RunOptions& o) {
         "--record-bag: this vsep was built without the ROS 1 parts; install them with "
         "scripts/install-deps.sh --ros and rebuild");
 #endif
-  const std::vector<VoxelKey> observable = observable_voxels(world, c);
+  const std::vector<VoxelKey> observable = observable_voxels_cached(world, c, o.cache);
   const RunOutcome r = run_and_write(run, observable);
 #ifdef VSEP_HAVE_ROS1
   if (recorder) {
@@ -156,6 +158,9 @@ void add_run(CLI::App& app, Runner& run) {
   cmd->add_option("--saliency-frames", o->saliency_frames, "saliency images to write")
       ->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "no progress line");
+  cmd->add_option("--cache", o->cache,
+                  "keep the scene's observable-volume estimate (for the explored share) in this "
+                  "directory and reuse it when the scene's geometry and the config match");
   cmd->add_option("--record-bag", o->record_bag,
                   "also write the mission as a ROS 1 bag (depth, colour, camera info, /tf, "
                   "paths, map markers; vsep replay rebuilds the same map from it)");

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -12,8 +13,10 @@
 #include <string>
 
 #include "images.hpp"
+#include "vsep/io/atomic_file.hpp"
 #include "vsep/io/map_export.hpp"
 #include "vsep/io/map_file.hpp"
+#include "vsep/io/mission_config.hpp"
 #include "vsep/io/mission_report.hpp"
 
 namespace vsep::cli {
@@ -28,7 +31,95 @@ const cv::Vec3b kNormal(200, 110, 40);    // blue
 const cv::Vec3b kFree(225, 225, 225);
 const cv::Vec3b kUnknown(70, 70, 70);
 
+/// Two FNV-1a 64-bit hashes with different offsets: a cache key, not a defence.
+struct Hash128 {
+  uint64_t a = 0xcbf29ce484222325ull, b = 0x84222325cbf29ce4ull;
+  void bytes(const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) {
+      a = (a ^ c[i]) * 0x100000001b3ull;
+      b = (b ^ c[i]) * 0x100000001b3ull + 0x9e37ull;
+    }
+  }
+  template <typename T>
+  void add(const T& v) {
+    bytes(&v, sizeof v);
+  }
+  [[nodiscard]] std::string hex() const {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(a),
+                  static_cast<unsigned long long>(b));
+    return buf;
+  }
+};
+
+constexpr char kObservableMagic[8] = {'V', 'S', 'E', 'P', 'O', 'B', 'S', '1'};
+
 }  // namespace
+
+std::vector<VoxelKey> observable_voxels_cached(const sim::World& world, const MissionConfig& config,
+                                               const fs::path& cache_dir) {
+  if (cache_dir.empty()) return observable_voxels(world, config);
+  Hash128 h;
+  const sim::SceneSpec& s = world.spec();
+  for (const Vec3d& v : {s.bounds.min, s.bounds.max, s.start.position})
+    h.add(v);
+  h.add(s.start.yaw_rad);
+  for (const sim::ObjectSpec& o : s.objects) {
+    h.add(o.parts.size());
+    for (const sim::PartSpec& p : o.parts) {
+      h.add(p.kind);
+      const Eigen::Matrix4d T = p.T_W_P.matrix();
+      h.bytes(T.data(), sizeof(double) * 16);
+      h.add(p.size);
+      h.add(p.radius_m);
+      h.add(p.height_m);
+      h.add(p.segments);
+      h.add(p.mesh_vertices.size());
+      h.bytes(p.mesh_vertices.data(), sizeof(Vec3f) * p.mesh_vertices.size());
+      h.add(p.mesh_triangles.size());
+      h.bytes(p.mesh_triangles.data(), sizeof(p.mesh_triangles[0]) * p.mesh_triangles.size());
+    }
+  }
+  MissionConfig normal = config;
+  normal.engine.planner.mode = PlannerMode::kVsep;
+  normal.engine.planner.seed = 0;
+  normal.engine.planner.endurance_s = MissionConfig{}.engine.planner.endurance_s;
+  normal.engine.threads = 0;
+  const std::string yaml = io::to_yaml(normal);
+  h.bytes(yaml.data(), yaml.size());
+  const fs::path file = cache_dir / ("observable-" + h.hex() + ".bin");
+
+  std::error_code ec;
+  if (fs::exists(file, ec)) {
+    try {
+      const std::string data = io::read_whole_file(file);
+      uint64_t n = 0;
+      if (data.size() >= 16 && std::equal(kObservableMagic, kObservableMagic + 8, data.data())) {
+        std::memcpy(&n, data.data() + 8, 8);
+        if (data.size() == 16 + n * sizeof(VoxelKey)) {
+          std::vector<VoxelKey> keys(n);
+          std::memcpy(keys.data(), data.data() + 16, n * sizeof(VoxelKey));
+          if (std::is_sorted(keys.begin(), keys.end())) return keys;
+        }
+      }
+    } catch (const std::exception&) {  // unreadable: computed again below
+    }
+    std::fprintf(stderr, "warning: %s is not an observable-volume file; computing it again\n",
+                 file.c_str());
+  }
+  std::vector<VoxelKey> keys = observable_voxels(world, config);
+  std::string data(kObservableMagic, 8);
+  const uint64_t n = keys.size();
+  data.append(reinterpret_cast<const char*>(&n), 8);
+  data.append(reinterpret_cast<const char*>(keys.data()), n * sizeof(VoxelKey));
+  fs::create_directories(cache_dir, ec);
+  if (ec)
+    throw std::runtime_error("--cache " + cache_dir.string() +
+                             ": cannot create it: " + ec.message());
+  io::write_file_atomic(file, std::string_view(data));
+  return keys;
+}
 
 std::string join(const std::vector<std::string>& parts) {
   std::string out;
@@ -243,7 +334,7 @@ fs::path clean(const fs::path& dir) {
 /// Whether `name` is a file that run_and_write() writes into a mission directory.
 bool mission_output(const std::string& name) {
   static const std::set<std::string> kNames{"metrics.json", "trajectory.csv", "iterations.csv",
-                                            "config.yaml", "map.vsepmap"};
+                                            "paths.csv",    "config.yaml",    "map.vsepmap"};
   return kNames.count(name) > 0 || map_pictures_output(name);
 }
 

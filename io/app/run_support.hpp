@@ -105,6 +105,15 @@ struct RunOutcome {
 /// `observable`: observable_voxels() of the scene for this config.
 [[nodiscard]] RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observable);
 
+/// observable_voxels(world, config), kept in `cache_dir` unless it is empty: the file
+/// observable-<key>.bin there, <key> a 128-bit hash of the world's geometry (bounds, start,
+/// every part's kind, pose, size and mesh) and of the configuration (io::to_yaml without the
+/// planner mode, seed, endurance and thread count, which do not change the estimate). A
+/// missing file is computed and written (atomically, so concurrent runs may share a cache); a
+/// malformed one is computed again and replaced, with a warning on stderr.
+[[nodiscard]] std::vector<VoxelKey> observable_voxels_cached(
+    const sim::World& world, const MissionConfig& config, const std::filesystem::path& cache_dir);
+
 /// The paired protocol of `vsep compare` (the paper's 300 s versus 400 s): VSEP's endurance is
 /// `ratio` x the mission time (s) of the NBVP mission in `nbvp_run_dir` (its metrics.json), the
 /// same scene and seed. Throws, naming the directory, when that mission has no metrics.json.

@@ -61,6 +61,18 @@ std::string iterations_csv(const MissionResult& m) {
   return s.str();
 }
 
+std::string paths_csv(const MissionResult& m) {
+  std::ostringstream s;
+  s << "plan,waypoint,x_m,y_m,z_m,yaw_rad\n";
+  for (std::size_t i = 0; i < m.iterations.size(); ++i) {
+    const std::vector<State4>& path = m.iterations[i].path;
+    for (std::size_t k = 0; k < path.size(); ++k)
+      s << i << ',' << k << ',' << fmt17(path[k].position.x()) << ',' << fmt17(path[k].position.y())
+        << ',' << fmt17(path[k].position.z()) << ',' << fmt17(path[k].yaw_rad) << "\n";
+  }
+  return s.str();
+}
+
 }  // namespace
 
 json metrics_to_json(const RunIdentity& id, const MissionResult& r, const MissionMetrics& m) {
@@ -154,6 +166,7 @@ std::vector<fs::path> write_mission_report(const fs::path& dir, const RunIdentit
   put("metrics.json", metrics_to_json(id, mission, metrics).dump(2) + "\n");
   put("trajectory.csv", trajectory_csv(mission));
   put("iterations.csv", iterations_csv(mission));
+  put("paths.csv", paths_csv(mission));
   put("config.yaml", to_yaml(config));
   return written;
 }

@@ -11,6 +11,10 @@
 //                    frame status — everything the N_V recount needs
 //   iterations.csv   one row per planning iteration: stamp, state, status, phase, gains,
 //                    time budget, planning times, path length
+//   paths.csv        the path of every iteration that returned one, one row per waypoint:
+//                    plan (the iteration), waypoint, x_m, y_m, z_m, yaw_rad. The robot
+//                    flies each path whole along straight segments, so these polylines are
+//                    the flown path (`vsep scene SCENE --check-path paths.csv` checks it)
 //   config.yaml      the effective configuration (io/mission_config.hpp format)
 //
 // Files are written to a temporary name and renamed, so a reader never sees a torn file.
@@ -42,8 +46,8 @@ struct RunIdentity {
 [[nodiscard]] nlohmann::json metrics_to_json(const RunIdentity& id, const MissionResult& mission,
                                              const MissionMetrics& metrics);
 
-/// Writes metrics.json, trajectory.csv, iterations.csv and config.yaml into `dir` (created if
-/// needed). Returns the paths written.
+/// Writes metrics.json, trajectory.csv, iterations.csv, paths.csv and config.yaml into `dir`
+/// (created if needed). Returns the paths written.
 std::vector<std::filesystem::path> write_mission_report(const std::filesystem::path& dir,
                                                         const RunIdentity& id,
                                                         const MissionConfig& config,
