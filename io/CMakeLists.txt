@@ -7,6 +7,7 @@ target_sources(vsep_io PRIVATE
   src/map_file.cpp
   src/scan_dataset.cpp
   src/scene_file.cpp
+  src/scene_generator.cpp
 )
 target_sources(vsep_io PRIVATE src/atomic_file.cpp src/mission_config.cpp src/mission_report.cpp)
 target_include_directories(vsep_io PUBLIC
@@ -36,6 +37,7 @@ target_sources(vsep PRIVATE app/cmd_run.cpp app/cmd_compare.cpp app/plots.cpp)
 target_sources(vsep PRIVATE app/compare_plan.cpp app/compare_slurm.cpp app/slurm.cpp)
 target_sources(vsep PRIVATE app/cmd_integrate.cpp)
 target_sources(vsep PRIVATE app/cmd_map.cpp app/cmd_labels.cpp)
+target_sources(vsep PRIVATE app/cmd_generate.cpp)
 target_link_libraries(vsep PRIVATE vsep_run_support vsep::io vsep::sim CLI11::CLI11)
 set_target_properties(vsep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 vsep_set_warnings(vsep)

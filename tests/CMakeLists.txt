@@ -67,6 +67,7 @@ vsep_add_test(test_sim_world SOURCES test_sim_world.cpp LABELS unit)
 vsep_add_test(test_robot SOURCES test_robot.cpp LABELS unit)
 vsep_add_test(test_scene_file SOURCES test_scene_file.cpp LABELS unit)
 vsep_add_test(test_scenes SOURCES test_scenes.cpp LABELS unit)
+vsep_add_test(test_scene_generator SOURCES test_scene_generator.cpp LABELS unit)
 vsep_add_test(test_mission_config SOURCES test_mission_config.cpp LABELS unit)
 
 # Gain kernels (issue 6). gen_gain_maps regenerates data/maps/box_room_* (see data/README.md).

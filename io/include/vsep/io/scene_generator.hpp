@@ -1,0 +1,59 @@
+#pragma once
+// A seeded generator of indoor scenes for campaigns and tests: rooms along a corridor, doors,
+// clutter, salient objects at random places and a start pose in free space. The result is a
+// scene file (data/scenes/README.md), so a generated scene can be read, flown, shown and
+// kept like any other; `vsep generate-scene` writes one and `vsep campaign` flies many.
+//
+// Layout, in a frame whose u axis runs along the corridor (mapped to x or y at random):
+//   - the shell: floor, ceiling and four walls just outside the bounds [0, W] x [0, D] x
+//     [0, H], as in the repository's rooms;
+//   - a corridor across the whole length, with rooms on one or both sides. Each side is split
+//     into 1-3 rooms by partition walls; every room has a door to the corridor, and a
+//     partition has a door to its neighbour with probability 1/2. One side may be an open hall
+//     (no corridor wall). Doors are openings from floor to ceiling;
+//   - clutter (tables, cabinets against walls, crates, pillars) in the rooms, never in the
+//     corridor or within door_clearance_m of a door, at least clutter_gap_m from each other;
+//   - salient objects: posters (painting, landscape, portrait, warning, prohibition and fire
+//     signs) on wall faces, and coloured furniture, people and fire extinguishers on the
+//     floor, placed as the clutter is;
+//   - the start: a position whose collision box (grown by start_margin_m) touches nothing,
+//     and a random yaw.
+// Doors and the corridor are wider than the collision box plus two voxels of the coarsest
+// map the presets use (0.85 + 2 x 0.4 m), so the planner's occupancy checks can pass them.
+//
+// Everything follows from the options, the seed included: the same options give the same
+// text on every machine (a private 64-bit generator, no std::*_distribution). The text is
+// checked with io::parse_scene before it is returned.
+//
+// Threading: reentrant.
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+namespace vsep::io {
+
+struct SceneGeneratorOptions {
+  uint64_t seed = 1;
+  std::array<double, 2> length_m{9.0, 14.0};  // along the corridor (u), range
+  std::array<double, 2> width_m{6.5, 10.0};   // across it (v), range
+  std::array<double, 2> height_m{2.4, 3.0};
+  std::array<double, 2> corridor_width_m{2.1, 2.7};
+  std::array<double, 2> door_width_m{1.9, 2.4};
+  double door_clearance_m = 1.3;  // nothing on the floor this close to a door's gap
+  double clutter_gap_m = 1.1;     // between floor objects (footprints)
+  std::array<int, 2> clutter_per_room{0, 3};
+  std::array<int, 2> salient_objects{3, 10};
+  double start_margin_m = 0.3;
+
+  /// Throws std::invalid_argument naming the field (ranges reversed or outside what the
+  /// layout can hold, e.g. a door wider than a room can be).
+  void validate() const;
+};
+
+/// The scene file's text ("vsep_scene: 1", name "gen_<seed>", the options in its header
+/// comment). Throws std::invalid_argument for invalid options, and std::logic_error if the
+/// result does not load (a defect of the generator).
+[[nodiscard]] std::string generate_scene_yaml(const SceneGeneratorOptions& options);
+
+}  // namespace vsep::io
