@@ -2,7 +2,8 @@
 # The whole test suite, as CI runs it (.ci/run calls this and nothing else):
 #   1. install the Debian packages (scripts/install-deps.sh)
 #   2. Release build with -Werror, then every ctest test (labels: unit, oracle, regression,
-#      slow, python (pytest on the Python module); see tests/CMakeLists.txt)
+#      slow, python (pytest on the Python module), fault, soak, campaign (a small vsep
+#      campaign); see tests/CMakeLists.txt)
 #   3. AddressSanitizer + UndefinedBehaviorSanitizer build (without the Python module, which
 #      a non-instrumented interpreter cannot load), unit, oracle, regression and fault tests
 #      under it
@@ -74,12 +75,12 @@ cmake --build build -j"$jobs"
 
 step "tests (Release)"
 if [ "$fast" -eq 1 ]; then
-  stage 388 --test-dir build -j"$jobs" -LE "slow|known_failure|slurm|bench"
+  stage 431 --test-dir build -j"$jobs" -LE "slow|known_failure|slurm|bench"
   exit 0
 fi
-labels build unit:326 oracle:55 regression:19 mission:11 python:1 package:1 bench:1 tsan:2 \
-  timing:3 slurm:1 ros:14 fault:6 soak:1
-stage 391 --test-dir build -j"$jobs" -LE "known_failure|slurm"
+labels build unit:368 oracle:55 regression:19 mission:11 python:1 package:1 bench:1 tsan:2 \
+  timing:3 slurm:1 ros:14 fault:6 soak:1 campaign:1
+stage 434 --test-dir build -j"$jobs" -LE "known_failure|slurm"
 step "vsep compare on a one-node Slurm cluster (label slurm)"
 stage 1 --test-dir build -L slurm
 step "known failures (reported, not counted; see tests/CMakeLists.txt)"
@@ -89,9 +90,9 @@ step "AddressSanitizer + UBSan build"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_SANITIZE=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF -DVSEP_ROS=ON
 cmake --build build-asan -j"$jobs"
 step "unit, oracle, regression and fault tests under ASan + UBSan"
-labels build-asan unit:326 oracle:55 regression:19 ros:14 fault:6
+labels build-asan unit:368 oracle:55 regression:19 ros:14 fault:6
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  stage 374 --test-dir build-asan -j"$jobs" -L "unit|oracle|regression|fault" -LE timing
+  stage 416 --test-dir build-asan -j"$jobs" -L "unit|oracle|regression|fault" -LE timing
 
 step "ThreadSanitizer build"
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_TSAN=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF

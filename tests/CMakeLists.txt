@@ -169,6 +169,12 @@ add_test(NAME mission.compare_e_x
                  --planners vsep nbvp --seeds 1 --config ${PROJECT_SOURCE_DIR}/data/configs/sim.yaml
                  --set mission.endurance_s=60 --jobs 2 --out ${VSEP_MISSION_E2E_DIR}/compare)
 set_tests_properties(mission.compare_e_x PROPERTIES LABELS mission FIXTURES_SETUP mission_e2e)
+# vsep campaign end to end (issue 25): a small campaign on generated scenes, resuming, and a
+# hang and a collision reported as findings (tests/campaign/campaign_test.sh; about 2 min).
+add_test(NAME campaign.end_to_end
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign/campaign_test.sh $<TARGET_FILE:vsep>
+                 ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/campaign)
+set_tests_properties(campaign.end_to_end PROPERTIES LABELS campaign TIMEOUT 1200)
 # The evaluation metrics on analytic scenes counted by hand (N_V, reachable, observable).
 vsep_add_test(test_metrics_analytic SOURCES test_metrics_analytic.cpp LABELS unit)
 vsep_add_test(test_mission_e2e SOURCES test_mission_e2e.cpp LABELS mission)

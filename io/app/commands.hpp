@@ -20,6 +20,7 @@ void add_integrate(CLI::App& app, Runner& run);  // cmd_integrate.cpp
 void add_map(CLI::App& app, Runner& run);        // cmd_map.cpp
 void add_labels(CLI::App& app, Runner& run);     // cmd_labels.cpp
 void add_generate(CLI::App& app, Runner& run);   // cmd_generate.cpp
+void add_campaign(CLI::App& app, Runner& run);   // cmd_campaign.cpp
 void add_replay(CLI::App& app, Runner& run);     // ros/app/cmd_replay.cpp (or _unavailable)
 
 }  // namespace vsep::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   vsep::cli::add_map(app, run);
   vsep::cli::add_labels(app, run);
   vsep::cli::add_generate(app, run);
+  vsep::cli::add_campaign(app, run);
   vsep::cli::add_replay(app, run);
 
   // CLI11 would say only "A subcommand is required" for a misspelt one.
