@@ -547,7 +547,7 @@ TEST(Planner, ASaliencyDrivenPhaseWithNothingInViewIsDoneUnlessExplorationIsOutO
             kMaxMeanResultantLength);
 }
 
-TEST(Planner, UnexploredSpaceOutOfReachOfTheEnduranceStartsTheSaliencyDrivenPhase) {
+TEST(Planner, UnexploredSpaceOutOfReachOfTheEnduranceStartsTheSaliencyDrivenPhaseOrEndsNbvp) {
   // Unknown space only beyond x = 7 m (seen from x > 5 m), the robot at x = 0.6 m with 30 s
   // of endurance left (3.75 m of travel at 0.125 m/s): gain remains, but no branch that sees
   // it fits t_r.
@@ -562,7 +562,10 @@ TEST(Planner, UnexploredSpaceOutOfReachOfTheEnduranceStartsTheSaliencyDrivenPhas
   const double now = c.endurance_s - 30.0;
   Planner nbvp(c);
   const PlanResult n = nbvp.plan(g, gains, s, now, no_deadline());
-  EXPECT_EQ(n.status, PlanStatus::kNoAdmissiblePath) << n.message;
+  // NBVP has no second phase: the endurance ends its mission.
+  EXPECT_EQ(n.status, PlanStatus::kMissionOver) << n.message;
+  EXPECT_TRUE(n.endurance_limited);
+  EXPECT_FALSE(n.has_path());
   EXPECT_EQ(nbvp.phase(), PlanPhase::kExploration);
 
   Planner vsep(config(PlannerMode::kVsep, 1));

@@ -242,6 +242,12 @@ void Planner::plan_exploration_phase(PlanIteration& it, PlanResult& out) {
   if (done && vsep) {
     phase_ = PlanPhase::kSaliencyDriven;
     out.path.clear();
+  } else if (!vsep && it.gain_out_of_reach) {
+    // NBVP has nothing else to do: the mission is over, ended by the endurance (found by
+    // vsep campaign: missions hovered until they counted as stalled instead).
+    out.status = PlanStatus::kMissionOver;
+    out.endurance_limited = true;
+    out.message = "the unexplored space left is beyond the endurance left";
   } else if (vsep && out.has_path()) {
     const auto ts = SteadyClock::now();
     plan_saliency_layer(it, out);  // Alg. 1 l. 18–36

@@ -52,7 +52,8 @@ enum class PlanStatus : uint8_t {
                        // then keeps its own headings); path is the best found so far
   kNoAdmissiblePath,   // no collision-free node fits the remaining endurance
   kExplorationDone,    // no positive exploration gain (NBVP mode: the mission is complete)
-  kMissionOver,        // endurance spent, or (VSEP) no salient voxel left after exploration
+  kMissionOver,        // endurance spent or (NBVP) the space left to explore beyond it, or
+                       // (VSEP) no salient voxel left after exploration
                        // (PlanResult::endurance_limited says which)
   kInvalidInput,       // non-finite state or a state outside the bounds
   kInternalError,      // an exception inside the planner (message says which)
