@@ -16,16 +16,17 @@
 //                the bounds and off every object of the true world, checked every 2 cm
 //                (sim::World::first_collision);
 //   exploration  explored_observable >= --min-explored;
-//   determinism  every R-th mission is flown again with another thread count, and its
+//   determinism  one mission in R is flown again with another thread count, and its
 //                trajectory.csv, paths.csv and map.vsepmap must be byte-identical and its
 //                metrics.json equal except in its wall-clock fields.
 //
-// DIR holds scenes/ (the scene files), missions/<scene>/<planner>_seed<k>/ (each run's
-// outputs, logs in logs/), repeats/, verdicts/<mission>.json, campaign.json (the arguments)
-// summary.md (failure rates per invariant and planner, and each violation with the command
-// that repeats it) and summary.png (each scene's map from above, marked by its verdicts). Rerunning
-// the same command resumes: missions with a verdict are not flown again. Exit code 1 when any
-// invariant was violated.
+// DIR holds scenes/ (the scene files), cache/ (their observable volumes), missions/<scene>/
+// <planner>_seed<k>/ (each run's outputs; logs in logs/), repeats/, verdicts/<mission>.json,
+// campaign.json (the arguments), summary.md (failure rates per invariant and planner, and each
+// violation with the command that repeats it) and summary.png (each scene's map from above,
+// marked by its verdicts). Rerunning the same command resumes: missions with a verdict are not
+// flown again (--recheck judges their outputs again). Exit code 1 when any invariant was
+// violated.
 
 #include <fcntl.h>
 #include <signal.h>
@@ -82,6 +83,7 @@ struct CampaignOptions {
   double timeout_s = 900.0;
   int repeat_every = 10;
   double min_explored = 0.95;
+  bool recheck = false;           // judge the flown missions' outputs again
   std::vector<double> check_box;  // X, Y, Z, m; empty: the planner's collision box
 };
 
@@ -165,6 +167,18 @@ json strip_wall_clock(const json& j) {
   return out;
 }
 
+/// How deep the box at p reaches into objects or out of the bounds: the least d (to 0.1 mm)
+/// for which the box shrunk by d on each side is free.
+double penetration_m(const sim::World& world, const Vec3d& p, const Vec3d& box) {
+  double lo = 0.0, hi = 0.5 * box.minCoeff();
+  if (!world.is_free(p, box - Vec3d::Constant(2 * hi))) return hi;
+  while (hi - lo > 1e-4) {
+    const double mid = 0.5 * (lo + hi);
+    (world.is_free(p, box - Vec3d::Constant(2 * mid)) ? hi : lo) = mid;
+  }
+  return hi;
+}
+
 /// Checks the flown path of a finished mission against the true world; returns the
 /// violation's description, or "".
 std::string check_collisions(const sim::World& world, const fs::path& dir, const Vec3d& box) {
@@ -188,8 +202,8 @@ std::string check_collisions(const sim::World& world, const fs::path& dir, const
       char buf[200];
       std::snprintf(buf, sizeof buf,
                     "plan %ld, waypoint %ld: the collision box at [%.3f %.3f %.3f] leaves the "
-                    "bounds or touches an object",
-                    plan, waypoint, q->x(), q->y(), q->z());
+                    "bounds or touches an object, %.1f mm deep",
+                    plan, waypoint, q->x(), q->y(), q->z(), 1e3 * penetration_m(world, *q, box));
       return buf;
     }
     prev = p;
@@ -201,8 +215,9 @@ std::string check_collisions(const sim::World& world, const fs::path& dir, const
       char buf[200];
       std::snprintf(buf, sizeof buf,
                     "frame %zu: the robot's collision box at [%.3f %.3f %.3f] leaves the bounds "
-                    "or touches an object",
-                    f.frame, f.state.position.x(), f.state.position.y(), f.state.position.z());
+                    "or touches an object, %.1f mm deep",
+                    f.frame, f.state.position.x(), f.state.position.y(), f.state.position.z(),
+                    1e3 * penetration_m(world, f.state.position, box));
       return buf;
     }
   return "";
@@ -248,31 +263,55 @@ struct Campaign {
     return c;
   }
 
+  /// The verdict's identity fields, no violation yet.
+  [[nodiscard]] json verdict(const Mission& m) const {
+    return json{{"mission", m.id},
+                {"scene", scene_names[m.scene]},
+                {"planner", m.planner},
+                {"seed", m.seed},
+                {"command", command_line(command(m, dir / "missions" / m.id, 1))},
+                {"violations", json::object()}};
+  }
+
   /// Flies one mission (and its repeat) and checks every invariant.
   [[nodiscard]] json fly(const Mission& m) const {
     const fs::path out = dir / "missions" / m.id;
     const fs::path log = dir / "logs" / (m.id + ".log");
     fs::create_directories(log.parent_path());
     fs::create_directories(out.parent_path());
-    const std::vector<std::string> cmd = command(m, out, 1);
-    json v{{"mission", m.id}, {"scene", scene_names[m.scene]}, {"planner", m.planner},
-           {"seed", m.seed},  {"command", command_line(cmd)},  {"violations", json::object()}};
-    auto violate = [&](const std::string& invariant, const std::string& what) {
-      v["violations"][invariant] = what;
-    };
-    const ChildResult r = run_child(cmd, log, o.timeout_s);
+    json v = verdict(m);
+    const ChildResult r = run_child(command(m, out, 1), log, o.timeout_s);
     v["wall_s"] = r.wall_s;
     if (r.timed_out) {
-      violate("hang", "no result after " + std::to_string(static_cast<int>(o.timeout_s)) +
-                          " s of wall time (killed)");
+      v["violations"]["hang"] = "no result after " + std::to_string(static_cast<int>(o.timeout_s)) +
+                                " s of wall time (killed)";
       return v;
     }
     if (r.exit_code != 0) {
-      violate("exit", (r.exit_code > 128 ? "killed by signal " + std::to_string(r.exit_code - 128)
-                                         : "exit code " + std::to_string(r.exit_code)) +
-                          ": " + last_line(log));
+      v["violations"]["exit"] =
+          (r.exit_code > 128 ? "killed by signal " + std::to_string(r.exit_code - 128)
+                             : "exit code " + std::to_string(r.exit_code)) +
+          ": " + last_line(log);
       return v;
     }
+    if (m.repeat) {
+      const fs::path again = dir / "repeats" / m.id;
+      fs::create_directories(again.parent_path());
+      const ChildResult r2 =
+          run_child(command(m, again, 2), dir / "logs" / (m.id + ".repeat.log"), o.timeout_s);
+      v["repeat_exit_code"] = r2.timed_out ? -1 : r2.exit_code;
+    }
+    judge(m, v);
+    return v;
+  }
+
+  /// The invariants that the outputs of a mission that ran to its end show (all but exit and
+  /// hang), into v["violations"]; with --recheck, of missions flown before.
+  void judge(const Mission& m, json& v) const {
+    const fs::path out = dir / "missions" / m.id;
+    auto violate = [&](const std::string& invariant, const std::string& what) {
+      v["violations"][invariant] = what;
+    };
     const json metrics = io::read_json(out / "metrics.json");
     const std::string end = metrics.at("end").get<std::string>();
     const double explored = metrics.at("explored_observable").get<double>();
@@ -284,28 +323,28 @@ struct Campaign {
     static const std::set<std::string> kStated{to_string(MissionEnd::kEnduranceSpent),
                                                to_string(MissionEnd::kExplorationDone),
                                                to_string(MissionEnd::kSaliencyDone)};
-    if (end == to_string(MissionEnd::kStalled))
-      violate("end", "stalled: no path in " + std::to_string(config.max_stalls) +
-                         " iterations in a row (hovering " + std::to_string(config.stall_hover_s) +
-                         " s between them)");
-    else if (kStated.count(end) == 0)
+    char buf[200];
+    if (end == to_string(MissionEnd::kStalled)) {
+      std::snprintf(buf, sizeof buf,
+                    "stalled: no path in %d iterations in a row (hovering %.1f s between them)",
+                    config.max_stalls, config.stall_hover_s);
+      violate("end", buf);
+    } else if (kStated.count(end) == 0) {
       violate("end", "an end vsep does not state: '" + end + "'");
+    }
     const std::string collision = check_collisions(*worlds[m.scene], out, check_box);
     if (!collision.empty()) violate("collision", collision);
     if (explored < o.min_explored) {
-      char buf[160];
       std::snprintf(buf, sizeof buf, "explored %.1f %% of the observable volume (< %.1f %%), %s",
                     100.0 * explored, 100.0 * o.min_explored, end.c_str());
       violate("exploration", buf);
     }
     if (m.repeat) {
       const fs::path again = dir / "repeats" / m.id;
-      fs::create_directories(again.parent_path());
-      const ChildResult r2 =
-          run_child(command(m, again, 2), dir / "logs" / (m.id + ".repeat.log"), o.timeout_s);
       std::string diff;
-      if (r2.timed_out || r2.exit_code != 0) {
-        diff = "the repeat did not finish (exit code " + std::to_string(r2.exit_code) + ")";
+      if (v.value("repeat_exit_code", -1) != 0 || !fs::exists(again / "metrics.json")) {
+        diff = "the repeat did not finish (exit code " +
+               std::to_string(v.value("repeat_exit_code", -1)) + ", -1: killed)";
       } else {
         for (const char* f : {"trajectory.csv", "paths.csv", "map.vsepmap"})
           if (diff.empty() && slurp(out / f) != slurp(again / f))
@@ -317,7 +356,6 @@ struct Campaign {
       v["repeated"] = true;
       if (!diff.empty()) violate("determinism", diff);
     }
-    return v;
   }
 };
 
@@ -509,8 +547,10 @@ int run_campaign(const CampaignOptions& o) {
       for (int k = 0; k < o.seeds; ++k) {
         Mission m{s, p, static_cast<uint64_t>(k + 1),
                   c.scene_names[s] + "/" + p + "_seed" + std::to_string(k + 1), false};
-        m.repeat =
-            o.repeat_every > 0 && missions.size() % static_cast<std::size_t>(o.repeat_every) == 0;
+        // One mission of each block of R, at an offset that moves on from block to block, so
+        // that both planners and every seed get repeats.
+        const std::size_t R = static_cast<std::size_t>(std::max(o.repeat_every, 0));
+        m.repeat = R > 0 && missions.size() % R == (missions.size() / R) % R;
         missions.push_back(m);
       }
 
@@ -520,12 +560,31 @@ int run_campaign(const CampaignOptions& o) {
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex print;
   auto verdict_file = [&](const Mission& m) { return c.dir / "verdicts" / (m.id + ".json"); };
-  std::size_t resumed = 0;
+  std::size_t resumed = 0, rechecked = 0;
   for (std::size_t i = 0; i < missions.size(); ++i)
     if (fs::exists(verdict_file(missions[i]))) {
       verdicts[i] = io::read_json(verdict_file(missions[i]));
       ++resumed;
+      // --recheck: the invariants again, from the outputs (a mission killed or failed keeps
+      // its verdict: it has nothing to judge).
+      if (o.recheck && verdicts[i].contains("end")) {
+        json v = c.verdict(missions[i]);
+        for (const char* k : {"wall_s", "repeat_exit_code"})
+          if (verdicts[i].contains(k)) v[k] = verdicts[i][k];
+        Mission judged = missions[i];  // determinism wherever a repeat was flown
+        judged.repeat = fs::exists(c.dir / "repeats" / judged.id / "metrics.json");
+        // A repeat's outputs are complete or absent (vsep run stages them): one that is there
+        // finished, also for verdicts written before repeat_exit_code was recorded.
+        if (judged.repeat && !v.contains("repeat_exit_code")) v["repeat_exit_code"] = 0;
+        c.judge(judged, v);
+        io::write_file_atomic(verdict_file(missions[i]), std::string_view(v.dump(2) + "\n"));
+        verdicts[i] = v;
+        ++rechecked;
+      }
     }
+  if (o.recheck)
+    std::fprintf(stderr, "  rechecked the invariants of %zu missions from their outputs\n",
+                 rechecked);
   if (resumed > 0)
     std::fprintf(stderr, "  resuming: %zu of %zu missions have their verdict\n", resumed,
                  missions.size());
@@ -538,12 +597,8 @@ int run_campaign(const CampaignOptions& o) {
       try {
         v = c.fly(m);
       } catch (const std::exception& e) {  // the outputs could not be read: an exit violation
-        v = json{{"mission", m.id},
-                 {"scene", c.scene_names[m.scene]},
-                 {"planner", m.planner},
-                 {"seed", m.seed},
-                 {"command", command_line(c.command(m, c.dir / "missions" / m.id, 1))},
-                 {"violations", {{"exit", std::string("unreadable outputs: ") + e.what()}}}};
+        v = c.verdict(m);
+        v["violations"]["exit"] = std::string("unreadable outputs: ") + e.what();
       }
       fs::create_directories(verdict_file(m).parent_path());
       io::write_file_atomic(verdict_file(m), std::string_view(v.dump(2) + "\n"));
@@ -604,13 +659,16 @@ void add_campaign(CLI::App& app, Runner& run) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--repeat-every", o->repeat_every,
-                  "fly every R-th mission again with another thread count (0: none)")
+                  "fly one mission in R again with another thread count (0: none)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--min-explored", o->min_explored,
                   "the exploration invariant: explored_observable at least this")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  cmd->add_flag("--recheck", o->recheck,
+                "check the invariants of the missions already flown again, from their outputs "
+                "(after a change of the checks), then fly the rest");
   cmd->add_option("--check-box", o->check_box,
                   "the box the collision invariant checks, X,Y,Z m (default: the planner's "
                   "collision box)")

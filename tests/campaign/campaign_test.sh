@@ -1,7 +1,7 @@
 #!/bin/sh
 # vsep campaign end to end (ctest label campaign; README "Reliability"):
-#   1. a small campaign (2 generated scenes x 2 planners x 1 seed, every third mission flown
-#      again on another thread count) finds no violation and writes its summary;
+#   1. a small campaign (2 generated scenes x 2 planners x 1 seed, one mission of each planner
+#      flown again on another thread count) finds no violation and writes its summary;
 #   2. the same command again resumes: every verdict is reused, nothing is flown;
 #   3. a directory of another campaign is refused;
 #   4. a hang is a finding: with --timeout 1 every mission is killed, reported, exit code 1;
@@ -17,7 +17,7 @@ cfg="--config $data/configs/sim.yaml --config $data/configs/campaign.yaml"
 fail() { echo "campaign_test: $*" >&2; exit 1; }
 
 # 1.
-small="$vsep campaign --scenes 2 --first-scene 101 --seeds 1 $cfg --repeat-every 3 --jobs 2 --out $work/small"
+small="$vsep campaign --scenes 2 --first-scene 101 --seeds 1 $cfg --repeat-every 2 --jobs 2 --out $work/small"
 $small > "$work/small.txt" 2>&1 || { cat "$work/small.txt"; fail "the small campaign found a violation"; }
 cat "$work/small.txt"
 grep -q "^4 missions, 0 with a violation" "$work/small.txt" || fail "no clean result line"
