@@ -1,6 +1,6 @@
 // vsep campaign --scenes N --seeds K --out DIR [--first-scene S] [--planners vsep,nbvp]
 //               [--config FILE ...] [--set key=value ...] [--jobs J] [--timeout S]
-//               [--repeat-every R] [--min-explored F]
+//               [--repeat-every R] [--min-explored F] [--check-box X,Y,Z] [--recheck]
 //
 // A Monte Carlo campaign: N generated scenes (io/scene_generator.hpp, seeds S .. S + N - 1) x
 // planners x K mission seeds, each mission a `vsep run` child process (so a crash or a hang
@@ -10,11 +10,10 @@
 //   end          metrics.json names a stated end (endurance spent, exploration done,
 //                saliency-driven phase complete); "stalled (no path)" — the planner found no
 //                path --max-stalls times in a row, hovering between tries — is a violation;
-//   collision    the flown path (paths.csv: every planned path, flown whole along straight
-//                segments) and every frame's position keep the planner's collision box (or
-//                --check-box) inside
-//                the bounds and off every object of the true world, checked every 2 cm
-//                (sim::World::first_collision);
+//   collision    the planned paths (paths.csv: flown whole along straight segments, but for
+//                the last, which the endurance may cut) and every frame's position keep the
+//                planner's collision box (or --check-box) inside the bounds and off every
+//                object of the true world, checked every 2 cm (sim::World::first_collision);
 //   exploration  explored_observable >= --min-explored;
 //   determinism  one mission in R is flown again with another thread count, and its
 //                trajectory.csv, paths.csv and map.vsepmap must be byte-identical and its
@@ -116,6 +115,8 @@ ChildResult run_child(const std::vector<std::string>& argv, const fs::path& log,
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  // Nothing else of ours (another worker's open temporary and its lock) goes to the child.
+  posix_spawn_file_actions_addclosefrom_np(&actions, 3);
   std::vector<char*> args;
   for (const std::string& a : argv)
     args.push_back(const_cast<char*>(a.c_str()));
@@ -130,8 +131,13 @@ ChildResult run_child(const std::vector<std::string>& argv, const fs::path& log,
   for (;;) {
     const pid_t w = ::waitpid(pid, &status, WNOHANG);
     if (w == pid) break;
-    if (w < 0 && errno != EINTR)
-      throw std::runtime_error("waitpid: " + std::string(std::strerror(errno)));
+    if (w < 0 && errno != EINTR) {
+      const std::string why = std::strerror(errno);
+      ::kill(pid, SIGKILL);
+      while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      }
+      throw std::runtime_error("waitpid: " + why);
+    }
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (r.wall_s > timeout_s && !r.timed_out) {
       r.timed_out = true;
@@ -189,7 +195,6 @@ std::string check_collisions(const sim::World& world, const fs::path& dir, const
   std::getline(in, line);
   std::optional<Vec3d> prev;
   long prev_plan = -1;
-  std::size_t segments = 0;
   for (int row = 2; std::getline(in, line); ++row) {
     long plan = 0, waypoint = 0;
     double x = 0, y = 0, z = 0;
@@ -208,7 +213,6 @@ std::string check_collisions(const sim::World& world, const fs::path& dir, const
     }
     prev = p;
     prev_plan = plan;
-    ++segments;
   }
   for (const io::TrajectoryRow& f : io::read_trajectory_csv(dir / "trajectory.csv"))
     if (!world.is_free(f.state.position, box)) {
@@ -392,6 +396,9 @@ void write_summary(const Campaign& c, const std::vector<json>& verdicts, double 
       for (const json& v : verdicts) {
         if (v["planner"] != p) continue;
         if (inv == "determinism" && !v.value("repeated", false)) continue;
+        // A mission that crashed or hung has no outputs to judge: it counts for exit and
+        // hang only.
+        if (inv != "exit" && inv != "hang" && !v.contains("end")) continue;
         ++of;
         n += v["violations"].contains(inv) ? 1 : 0;
       }
@@ -559,6 +566,7 @@ int run_campaign(const CampaignOptions& o) {
   std::vector<json> verdicts(missions.size());
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex print;
+  std::string failure;  // the first verdict that could not be written (under `print`)
   auto verdict_file = [&](const Mission& m) { return c.dir / "verdicts" / (m.id + ".json"); };
   std::size_t resumed = 0, rechecked = 0;
   for (std::size_t i = 0; i < missions.size(); ++i)
@@ -600,8 +608,15 @@ int run_campaign(const CampaignOptions& o) {
         v = c.verdict(m);
         v["violations"]["exit"] = std::string("unreadable outputs: ") + e.what();
       }
-      fs::create_directories(verdict_file(m).parent_path());
-      io::write_file_atomic(verdict_file(m), std::string_view(v.dump(2) + "\n"));
+      try {
+        fs::create_directories(verdict_file(m).parent_path());
+        io::write_file_atomic(verdict_file(m), std::string_view(v.dump(2) + "\n"));
+      } catch (const std::exception& e) {  // e.g. a full disk: stop handing out missions
+        std::lock_guard<std::mutex> lock(print);
+        if (failure.empty()) failure = e.what();
+        next = missions.size();
+        continue;
+      }
       verdicts[i] = v;
       const std::size_t n = ++done;
       std::lock_guard<std::mutex> lock(print);
@@ -622,6 +637,10 @@ int run_campaign(const CampaignOptions& o) {
     threads.emplace_back(worker);
   for (std::thread& t : threads)
     t.join();
+  if (!failure.empty())
+    throw std::runtime_error("a verdict could not be written (" + failure +
+                             "); the missions whose verdicts were written are kept: run the "
+                             "same command again to go on");
 
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -3,7 +3,8 @@
 //          [--cache DIR] [--threads N] [--quiet] [--record-bag FILE]
 //
 // Flies one simulated mission and writes DIR/metrics.json, trajectory.csv, iterations.csv,
-// config.yaml, map.vsepmap, and pictures (see io/mission_report.hpp and print_outputs()).
+// paths.csv, config.yaml, map.vsepmap, and pictures (see io/mission_report.hpp and
+// print_outputs()).
 
 #include <cstdio>
 #include <filesystem>

@@ -54,6 +54,8 @@ struct Hash128 {
 };
 
 constexpr char kObservableMagic[8] = {'V', 'S', 'E', 'P', 'O', 'B', 'S', '1'};
+/// Part of the cache key: raise it when observable_voxels() changes what it computes.
+constexpr int kObservableVersion = 1;
 
 }  // namespace
 
@@ -81,6 +83,13 @@ std::vector<VoxelKey> observable_voxels_cached(const sim::World& world, const Mi
       h.bytes(p.mesh_triangles.data(), sizeof(p.mesh_triangles[0]) * p.mesh_triangles.size());
     }
   }
+  h.add(kObservableVersion);
+  const ObservableConfig estimate;  // the defaults observable_voxels uses
+  h.add(estimate.spacing_m);
+  h.add(estimate.yaws);
+  h.add(estimate.render_scale);
+  const RenderConfig& render = config.render;  // not all of it is in to_yaml
+  h.add(render.max_depth_m);
   MissionConfig normal = config;
   normal.engine.planner.mode = PlannerMode::kVsep;
   normal.engine.planner.seed = 0;
@@ -99,7 +108,7 @@ std::vector<VoxelKey> observable_voxels_cached(const sim::World& world, const Mi
         std::memcpy(&n, data.data() + 8, 8);
         if (data.size() == 16 + n * sizeof(VoxelKey)) {
           std::vector<VoxelKey> keys(n);
-          std::memcpy(keys.data(), data.data() + 16, n * sizeof(VoxelKey));
+          if (n > 0) std::memcpy(keys.data(), data.data() + 16, n * sizeof(VoxelKey));
           if (std::is_sorted(keys.begin(), keys.end())) return keys;
         }
       }

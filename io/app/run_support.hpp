@@ -107,8 +107,10 @@ struct RunOutcome {
 
 /// observable_voxels(world, config), kept in `cache_dir` unless it is empty: the file
 /// observable-<key>.bin there, <key> a 128-bit hash of the world's geometry (bounds, start,
-/// every part's kind, pose, size and mesh) and of the configuration (io::to_yaml without the
-/// planner mode, seed, endurance and thread count, which do not change the estimate). A
+/// every part's kind, pose, size and mesh), of the configuration (io::to_yaml with the
+/// endurance at its default: more than the estimate reads, so other saliency or planner
+/// settings miss the cache, but a mission's endurance does not), of the estimate's own
+/// settings and the renderer's depth range, and of a version of the estimator. A
 /// missing file is computed and written (atomically, so concurrent runs may share a cache); a
 /// malformed one is computed again and replaced, with a warning on stderr.
 [[nodiscard]] std::vector<VoxelKey> observable_voxels_cached(

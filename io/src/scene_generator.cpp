@@ -1,8 +1,10 @@
 #include "vsep/io/scene_generator.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <locale>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -19,14 +21,18 @@ constexpr double kWallThickness = 0.15;  // interior walls, m
 }  // namespace
 
 void SceneGeneratorOptions::validate() const {
-  auto range = [](const char* name, const std::array<double, 2>& r, double lo, double hi) {
+  auto shortest = [](double x) {  // "2", "10.5": the shortest text that reads back as x
+    char buf[32];
+    return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
+  };
+  auto range = [&](const char* name, const std::array<double, 2>& r, double lo, double hi) {
     if (!(std::isfinite(r[0]) && std::isfinite(r[1]) && r[0] <= r[1] && r[0] >= lo && r[1] <= hi))
-      throw std::invalid_argument(std::string(name) + ": need " + std::to_string(lo) +
-                                  " <= min <= max <= " + std::to_string(hi));
+      throw std::invalid_argument(std::string(name) + ": need " + shortest(lo) +
+                                  " <= min <= max <= " + shortest(hi) + " (m)");
   };
   range("corridor_width_m", corridor_width_m, 1.7, 6.0);
   range("door_width_m", door_width_m, 1.7, 4.0);
-  range("height_m", height_m, 1.5, 10.0);
+  range("height_m", height_m, 2.0, 10.0);  // people and cabinets stand up to 2 m
   // The narrowest room holds a door with 0.3 m of wall each side.
   const double room_min = std::max(3.0, door_width_m[1] + 0.6 + 2 * kWallThickness);
   range("length_m", length_m, std::max(4.0, room_min), 200.0);
@@ -85,10 +91,12 @@ class Writer {
     s.append(xy(du, dv)).append(", 0]");
     return s;
   }
+  /// x to the millimetre, the same on every machine and in every locale.
   static std::string num(double x) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.3f", std::abs(x) < 5e-4 ? 0.0 : x);
-    return buf;
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, std::abs(x) < 5e-4 ? 0.0 : x,
+                                 std::chars_format::fixed, 3);
+    return std::string(buf, r.ptr);
   }
   double height() const { return H_; }
 
@@ -142,6 +150,29 @@ int uniform_int(Rng& rng, int lo, int hi) {  // [lo, hi]
   return lo + static_cast<int>(rng.next() % static_cast<uint64_t>(hi - lo + 1));
 }
 
+/// The options as the arguments of vsep generate-scene (all of them, so the line repeats the
+/// scene even when some were not the defaults).
+std::string options_line(const SceneGeneratorOptions& o) {
+  auto pair = [](const std::array<double, 2>& r) {
+    return Writer::num(r[0]) + "," + Writer::num(r[1]);
+  };
+  std::string s = "--seed " + std::to_string(o.seed) + " --length " + pair(o.length_m) +
+                  " --width " + pair(o.width_m) + " --height " + pair(o.height_m) + " --salient " +
+                  std::to_string(o.salient_objects[0]) + "," +
+                  std::to_string(o.salient_objects[1]) + " --clutter " +
+                  std::to_string(o.clutter_per_room[0]) + "," +
+                  std::to_string(o.clutter_per_room[1]);
+  const SceneGeneratorOptions d;
+  if (o.corridor_width_m != d.corridor_width_m || o.door_width_m != d.door_width_m ||
+      o.door_clearance_m != d.door_clearance_m || o.clutter_gap_m != d.clutter_gap_m ||
+      o.start_margin_m != d.start_margin_m)
+    s += " (and corridor " + pair(o.corridor_width_m) + ", doors " + pair(o.door_width_m) +
+         ", door clearance " + Writer::num(o.door_clearance_m) + ", clutter gap " +
+         Writer::num(o.clutter_gap_m) + ", start margin " + Writer::num(o.start_margin_m) +
+         " m: library options)";
+  return s;
+}
+
 struct Generated {
   std::ostringstream objects;
   std::vector<Rect> floor_objects;  // footprints of everything standing on the floor
@@ -164,6 +195,7 @@ std::string generate_scene_yaml(const SceneGeneratorOptions& o) {
   const double t = kWallThickness;
 
   Generated g;
+  g.objects.imbue(std::locale::classic());
   auto object = [&](const std::string& name, const std::string& body) {
     g.objects << "  - name: " << name << "\n" << body;
     ++g.count;
@@ -398,6 +430,7 @@ std::string generate_scene_yaml(const SceneGeneratorOptions& o) {
         const std::string normal = f.along_u ? w.dir(0, f.normal_sign) : w.dir(f.normal_sign, 0);
         const int px = sign ? 192 : 256;
         std::ostringstream body;  // a stream: GCC 12 misreports "literal" + string as -Wrestrict
+        body.imbue(std::locale::classic());
         body << "    salient: true\n    quad: {center: [" << centre << ", " << Writer::num(zc)
              << "], size: [" << Writer::num(pw) << ", " << Writer::num(ph)
              << "], normal: " << normal << "}\n    texture: {pattern: " << pattern << ", size_px: ["
@@ -450,7 +483,8 @@ std::string generate_scene_yaml(const SceneGeneratorOptions& o) {
     bool ok = true;
     for (const Rect& s : g.solid)
       ok = ok && !r.overlaps(s, 0.0);
-    if (ok) start = std::array<double, 3>{u, v, rng.uniform(0.8, 1.4)};
+    const double z_max = std::min(1.4, H - box.z() / 2 - m);
+    if (ok) start = std::array<double, 3>{u, v, rng.uniform(0.8, z_max)};
   }
   if (!start) throw std::logic_error("generate_scene_yaml: no free start position");
   const double yaw = rng.uniform(-180.0, 180.0);
@@ -462,10 +496,12 @@ std::string generate_scene_yaml(const SceneGeneratorOptions& o) {
        at = body.find("salient: true", at + 1))
     ++salient_placed;
   std::ostringstream out;
+  out.imbue(std::locale::classic());
   out << "# Generated by vsep::io::generate_scene_yaml (vsep generate-scene --seed " << o.seed
       << "): " << rooms.size() << " rooms" << (open_hall ? " (one side an open hall)" : "")
       << " along a " << Writer::num(wc) << " m corridor, " << salient_placed << " of " << salient_n
       << " salient objects placed.\n"
+      << "# Options: " << options_line(o) << "\n"
       << "# Format: data/scenes/README.md. Regenerate rather than edit.\n"
       << "vsep_scene: 1\nname: gen_" << o.seed << "\n"
       << "bounds: {min: [0, 0, 0], max: [" << Writer::num(W) << ", " << Writer::num(D) << ", "

@@ -393,7 +393,9 @@ bool World::is_free(const Vec3d& p, const Vec3d& box_size) const {
 
 std::optional<Vec3d> World::first_collision(const Vec3d& a, const Vec3d& b, const Vec3d& box_size,
                                             double step_m, bool skip_a) const {
-  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step_m)));
+  if (!a.allFinite() || !b.allFinite() || !(step_m > 0.0)) return a;  // nothing to fly
+  // At most 10^7 steps (200 km at 2 cm): a bound, so that the count fits an int.
+  const int n = static_cast<int>(std::clamp(std::ceil((b - a).norm() / step_m), 1.0, 1e7));
   for (int k = skip_a ? 1 : 0; k <= n; ++k) {
     const Vec3d q = a + (b - a) * (static_cast<double>(k) / n);
     if (!is_free(q, box_size)) return q;

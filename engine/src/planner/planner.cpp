@@ -242,9 +242,10 @@ void Planner::plan_exploration_phase(PlanIteration& it, PlanResult& out) {
   if (done && vsep) {
     phase_ = PlanPhase::kSaliencyDriven;
     out.path.clear();
-  } else if (!vsep && it.gain_out_of_reach) {
+  } else if (!vsep && it.gain_out_of_reach && !it.deadline_hit) {
     // NBVP has nothing else to do: the mission is over, ended by the endurance (found by
-    // vsep campaign: missions hovered until they counted as stalled instead).
+    // vsep campaign: missions hovered until they counted as stalled instead). A tree the
+    // deadline cut short decides nothing.
     out.status = PlanStatus::kMissionOver;
     out.endurance_limited = true;
     out.message = "the unexplored space left is beyond the endurance left";

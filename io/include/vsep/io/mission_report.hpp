@@ -13,8 +13,9 @@
 //                    time budget, planning times, path length
 //   paths.csv        the path of every iteration that returned one, one row per waypoint:
 //                    plan (the iteration), waypoint, x_m, y_m, z_m, yaw_rad. The robot
-//                    flies each path whole along straight segments, so these polylines are
-//                    the flown path (`vsep scene SCENE --check-path paths.csv` checks it)
+//                    flies each path whole along straight segments, except the last, which
+//                    the endurance may cut short: the flown path is these polylines or less
+//                    (`vsep scene SCENE --check-path paths.csv` checks them)
 //   config.yaml      the effective configuration (io/mission_config.hpp format)
 //
 // Files are written to a temporary name and renamed, so a reader never sees a torn file.

@@ -12,7 +12,8 @@
 //     partition has a door to its neighbour with probability 1/2. One side may be an open hall
 //     (no corridor wall). Doors are openings from floor to ceiling;
 //   - clutter (tables, cabinets against walls, crates, pillars) in the rooms, never in the
-//     corridor or within door_clearance_m of a door, at least clutter_gap_m from each other;
+//     corridor nor in front of a door (door_clearance_m out from the wall on both sides, over
+//     the door's width and 0.3 m beyond each side), at least clutter_gap_m from each other;
 //   - salient objects: posters (painting, landscape, portrait, warning, prohibition and fire
 //     signs) on wall faces, and coloured furniture, people and fire extinguishers on the
 //     floor, placed as the clutter is;
@@ -40,7 +41,7 @@ struct SceneGeneratorOptions {
   std::array<double, 2> height_m{2.4, 3.0};
   std::array<double, 2> corridor_width_m{2.1, 2.7};
   std::array<double, 2> door_width_m{1.9, 2.4};
-  double door_clearance_m = 1.3;  // nothing on the floor this close to a door's gap
+  double door_clearance_m = 1.3;  // nothing on the floor this far out from a door's gap
   double clutter_gap_m = 1.1;     // between floor objects (footprints)
   std::array<int, 2> clutter_per_room{0, 3};
   std::array<int, 2> salient_objects{3, 10};
@@ -52,8 +53,8 @@ struct SceneGeneratorOptions {
 };
 
 /// The scene file's text ("vsep_scene: 1", name "gen_<seed>", the options in its header
-/// comment). Throws std::invalid_argument for invalid options, and std::logic_error if the
-/// result does not load (a defect of the generator).
+/// comment, as vsep generate-scene's arguments). Throws std::invalid_argument for invalid options,
+/// and std::logic_error if the result does not load (a defect of the generator).
 [[nodiscard]] std::string generate_scene_yaml(const SceneGeneratorOptions& options);
 
 }  // namespace vsep::io

@@ -84,7 +84,7 @@ class World {
   /// The first of the points a + (b - a) k / n, k = 0..n, n = ceil(|b - a| / step_m) (at
   /// least 1), at which is_free(·, box_size) is false, or nullopt: the check of a straight
   /// flight from a to b. With `skip_a`, k starts at 1 (a was checked as the previous
-  /// segment's end). step_m > 0.
+  /// segment's end). Non-finite a or b, or step_m <= 0, give a (at most 10^7 steps).
   [[nodiscard]] std::optional<Vec3d> first_collision(const Vec3d& a, const Vec3d& b,
                                                      const Vec3d& box_size, double step_m,
                                                      bool skip_a = false) const;
