@@ -12,6 +12,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "support/sim_frames.hpp"
 #include "vsep/io/scene_file.hpp"
 #include "vsep/io/scene_generator.hpp"
 #include "vsep/sim/camera.hpp"
@@ -145,12 +146,7 @@ TEST_P(Generated, StartsFreeReachesAllFreeSpaceAndShowsEverySalientObject) {
       if (++tried > kMaxCandidates) break;
       const RenderedView view =
           camera.render(camera.T_W_C({p, std::atan2(c.y() - p.y(), c.x() - p.x())}), true);
-      int pixels = 0;
-      for (int v = 0; v < view.object_ids.rows; ++v)
-        for (int u = 0; u < view.object_ids.cols; ++u)
-          pixels += view.object_ids.at<int32_t>(v, u) == static_cast<int32_t>(id) &&
-                    view.depth_m.at<float>(v, u) > 0.0f &&
-                    view.depth_m.at<float>(v, u) <= kSensorRange_m;
+      const int pixels = test::object_pixels(view, id, kSensorRange_m);
       best = std::max(best, pixels);
       if (best >= kMinPixels) break;
     }

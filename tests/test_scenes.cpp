@@ -8,6 +8,7 @@
 #include <numbers>
 #include <opencv2/core.hpp>
 
+#include "support/sim_frames.hpp"
 #include "support/test_paths.hpp"
 #include "vsep/io/scene_file.hpp"
 #include "vsep/sim/camera.hpp"
@@ -84,12 +85,7 @@ TEST_P(Preset, EverySalientObjectIsVisibleFromFreeSpace) {
       if (!world.scene().visible(p, p.cwiseMax(ob.min).cwiseMin(ob.max), 0.05)) continue;
       const State4 xi{p, std::atan2(c.y() - p.y(), c.x() - p.x())};
       const RenderedView view = camera.render(camera.T_W_C(xi), true);
-      int pixels = 0;
-      for (int v = 0; v < view.object_ids.rows; ++v)
-        for (int u = 0; u < view.object_ids.cols; ++u)
-          pixels += view.object_ids.at<int32_t>(v, u) == static_cast<int32_t>(id) &&
-                    view.depth_m.at<float>(v, u) > 0.0f &&
-                    view.depth_m.at<float>(v, u) <= kSensorRange_m;
+      const int pixels = test::object_pixels(view, id, kSensorRange_m);
       if (pixels > best) {
         best = pixels;
         where = p;

@@ -159,13 +159,6 @@ std::string last_line(const fs::path& log) {
   return last;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 json strip_wall_clock(const json& j) {
   json out = j;
   for (const std::string& k : kWallClock)
@@ -351,7 +344,7 @@ struct Campaign {
                std::to_string(v.value("repeat_exit_code", -1)) + ", -1: killed)";
       } else {
         for (const char* f : {"trajectory.csv", "paths.csv", "map.vsepmap"})
-          if (diff.empty() && slurp(out / f) != slurp(again / f))
+          if (diff.empty() && io::read_whole_file(out / f) != io::read_whole_file(again / f))
             diff = std::string(f) + " differs with --threads 2";
         if (diff.empty() &&
             strip_wall_clock(metrics) != strip_wall_clock(io::read_json(again / "metrics.json")))
@@ -362,6 +355,12 @@ struct Campaign {
     }
   }
 };
+
+/// Missions with at least one violation.
+std::size_t violating(const std::vector<json>& verdicts) {
+  return static_cast<std::size_t>(std::count_if(
+      verdicts.begin(), verdicts.end(), [](const json& v) { return !v["violations"].empty(); }));
+}
 
 std::string pct(std::size_t n, std::size_t of) {
   char buf[48];
@@ -406,9 +405,7 @@ void write_summary(const Campaign& c, const std::vector<json>& verdicts, double 
     }
     s << "\n";
   }
-  std::size_t bad = 0;
-  for (const json& v : verdicts)
-    bad += v["violations"].empty() ? 0 : 1;
+  const std::size_t bad = violating(verdicts);
   s << "\nMissions with any violation: " << pct(bad, verdicts.size()) << ".\n";
   // Ends and exploration per planner.
   s << "\n| planner | ends | explored_observable min / mean |\n|---|---|---|\n";
@@ -646,9 +643,7 @@ int run_campaign(const CampaignOptions& o) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   write_summary(c, verdicts, wall_s);
   write_sheet(c, missions, verdicts);
-  std::size_t bad = 0;
-  for (const json& v : verdicts)
-    bad += v["violations"].empty() ? 0 : 1;
+  const std::size_t bad = violating(verdicts);
   std::printf("%zu missions, %zu with a violation; summary: %s\n", verdicts.size(), bad,
               (c.dir / "summary.md").c_str());
   return bad == 0 ? 0 : 1;

@@ -29,4 +29,15 @@ std::vector<State4> turn_on_the_spot(const State4& s) {
   return w;
 }
 
+int object_pixels(const RenderedView& view, uint32_t id, double max_depth_m) {
+  int pixels = 0;
+  for (int v = 0; v < view.object_ids.rows; ++v)
+    for (int u = 0; u < view.object_ids.cols; ++u) {
+      const float d = view.depth_m.at<float>(v, u);
+      pixels += view.object_ids.at<int32_t>(v, u) == static_cast<int32_t>(id) && d > 0.0f &&
+                d <= max_depth_m;
+    }
+  return pixels;
+}
+
 }  // namespace vsep::test

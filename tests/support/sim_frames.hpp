@@ -24,6 +24,10 @@ struct SimSetup {
 [[nodiscard]] std::vector<CameraFrame> fly(const SimSetup& sim, const State4& start,
                                            const std::vector<State4>& waypoints);
 
+/// Pixels of `view` (rendered with object ids) that show object `id` with a depth in
+/// (0, max_depth_m]: how much of the object a camera within that range sees.
+[[nodiscard]] int object_pixels(const RenderedView& view, uint32_t id, double max_depth_m);
+
 /// Waypoints of a full turn on the spot (four quarter turns), starting at yaw `s.yaw_rad`.
 [[nodiscard]] std::vector<State4> turn_on_the_spot(const State4& s);
 
