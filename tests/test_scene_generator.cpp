@@ -11,6 +11,7 @@
 #include <deque>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 #include "support/sim_frames.hpp"
 #include "vsep/io/scene_file.hpp"
@@ -108,10 +109,9 @@ Flood flood(const sim::World& w, const Vec3d& start) {
   return f;
 }
 
-class Generated : public ::testing::TestWithParam<int> {};
-
-TEST_P(Generated, StartsFreeReachesAllFreeSpaceAndShowsEverySalientObject) {
-  const sim::World w = generate(static_cast<uint64_t>(GetParam()));
+/// The start is free, the flood fill reaches every free cell at the start's height, and every
+/// salient object shows kMinPixels to a reachable pose.
+void check_scene(const sim::World& w, const std::string& label) {
   const Vec3d start = w.start().position;
   ASSERT_TRUE(w.is_free(start));
   ASSERT_FALSE(w.salient_objects().empty());
@@ -140,8 +140,15 @@ TEST_P(Generated, StartsFreeReachesAllFreeSpaceAndShowsEverySalientObject) {
     std::sort(candidates.begin(), candidates.end(),
               [&](const Vec3d& p, const Vec3d& q) { return (p - c).norm() < (q - c).norm(); });
     int best = 0, tried = 0;
-    for (const Vec3d& p : candidates) {
+    for (Vec3d p : candidates) {
       if ((p - c).head<2>().norm() < 0.8) continue;
+      // Climb to the object's height where the column above p is free (a warehouse's signs
+      // hang higher than the camera's upper field of view reaches from nearby).
+      const double z = std::clamp(c.z(), start.z(), w.bounds().max.z() - 0.3);
+      bool climb = true;
+      for (double h = start.z(); h < z && climb; h += 0.1)
+        climb = w.is_free({p.x(), p.y(), h});
+      if (climb && w.is_free({p.x(), p.y(), z})) p.z() = z;
       if (!w.scene().visible(p, p.cwiseMax(ob.min).cwiseMin(ob.max), 0.05)) continue;
       if (++tried > kMaxCandidates) break;
       const RenderedView view =
@@ -150,15 +157,68 @@ TEST_P(Generated, StartsFreeReachesAllFreeSpaceAndShowsEverySalientObject) {
       best = std::max(best, pixels);
       if (best >= kMinPixels) break;
     }
-    EXPECT_GE(best, kMinPixels) << w.object(id).name << " of gen_" << GetParam()
+    EXPECT_GE(best, kMinPixels) << w.object(id).name << " of " << label
                                 << " is not visible from a reachable pose";
   }
-  std::printf("gen_%d: %.1f x %.1f x %.1f m, %zu objects, %zu salient, %zu free cells at %.2f m\n",
-              GetParam(), w.bounds().size().x(), w.bounds().size().y(), w.bounds().size().z(),
+  std::printf("%s: %.1f x %.1f x %.1f m, %zu objects, %zu salient, %zu free cells at %.2f m\n",
+              label.c_str(), w.bounds().size().x(), w.bounds().size().y(), w.bounds().size().z(),
               w.num_objects(), w.salient_objects().size(), free, start.z());
 }
 
+class Generated : public ::testing::TestWithParam<int> {};
+
+TEST_P(Generated, StartsFreeReachesAllFreeSpaceAndShowsEverySalientObject) {
+  check_scene(generate(static_cast<uint64_t>(GetParam())), "gen_" + std::to_string(GetParam()));
+}
+
 INSTANTIATE_TEST_SUITE_P(Seeds, Generated, ::testing::Range(1, kSeeds + 1));
+
+// Warehouses (issue 24): the same checks on 30 x 20 x 5 m (one hall) for seeds 1-4 and on
+// 60 x 40 x 5 m (fire walls with doors) for seed 1.
+TEST(Warehouse, TheSameSeedGivesTheSameFileAndBadOptionsAreRefused) {
+  io::WarehouseOptions o;
+  o.seed = 2;
+  const std::string a = io::generate_warehouse_yaml(o);
+  EXPECT_EQ(a, io::generate_warehouse_yaml(o));
+  EXPECT_NE(a.find("name: warehouse_30x20x5_2\n"), std::string::npos);
+  o.seed = 3;
+  EXPECT_NE(a, io::generate_warehouse_yaml(o));
+  o = {};
+  o.aisle_min_m = 1.2;  // narrower than the collision box and two coarse voxels
+  EXPECT_THROW((void)io::generate_warehouse_yaml(o), std::invalid_argument);
+  o = {};
+  o.length_m = 8.0;  // no room for a rack between the perimeter aisles
+  EXPECT_THROW((void)io::generate_warehouse_yaml(o), std::invalid_argument);
+  o = {};
+  o.rack_headroom_m = 4.0;  // racks lower than 2 m in a 5 m hall
+  EXPECT_THROW((void)io::generate_warehouse_yaml(o), std::invalid_argument);
+}
+
+sim::World warehouse(double length, double width, uint64_t seed) {
+  io::WarehouseOptions o;
+  o.length_m = length;
+  o.width_m = width;
+  o.seed = seed;
+  return sim::World(io::parse_scene(io::generate_warehouse_yaml(o), "warehouse.yaml"));
+}
+
+class Warehouses : public ::testing::TestWithParam<int> {};
+
+TEST_P(Warehouses, StartsFreeReachesAllFreeSpaceAndShowsEverySalientObject) {
+  check_scene(warehouse(30.0, 20.0, static_cast<uint64_t>(GetParam())),
+              "warehouse 30 x 20 seed " + std::to_string(GetParam()));
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, Warehouses, ::testing::Range(1, 5));
+
+TEST(Warehouse, TwoHallsWithDoorsAreReachableAndShowEverySalientObject) {
+  const sim::World w = warehouse(60.0, 40.0, 1);
+  std::size_t fire_walls = 0;
+  for (std::size_t i = 0; i < w.num_objects(); ++i)
+    fire_walls += w.object(i).name.rfind("firewall_", 0) == 0 ? 1 : 0;
+  EXPECT_GE(fire_walls, 3u) << "a fire wall with a door and its lintel";
+  check_scene(w, "warehouse 60 x 40 seed 1");
+}
 
 }  // namespace
 }  // namespace vsep

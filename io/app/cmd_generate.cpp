@@ -1,9 +1,12 @@
 // vsep generate-scene --seed N [-o FILE.yaml] [--length A,B] [--width A,B] [--height A,B]
 //                     [--salient A,B] [--clutter A,B]
+// vsep generate-scene --seed N --warehouse LxDxH [--salient-per-100m2 X] [-o FILE.yaml]
 //
 // Writes a generated indoor scene (io/scene_generator.hpp: rooms along a corridor, doors,
-// clutter, salient objects, a free start) as a scene file, and says how to look at it.
+// clutter, salient objects, a free start; or a warehouse of racks, aisles and signs) as a scene
+// file, and says how to look at it.
 
+#include <charconv>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -19,13 +22,44 @@ namespace {
 
 struct GenerateOptions {
   io::SceneGeneratorOptions gen;
-  std::string output;  // default gen_<seed>.yaml
+  std::string warehouse;  // "LxDxH" in metres: a warehouse instead of rooms
+  double salient_per_100m2 = io::WarehouseOptions{}.salient_per_100m2;
+  std::string output;  // default gen_<seed>.yaml or warehouse_<L>x<D>x<H>_<seed>.yaml
 };
 
+/// "120x80x5" -> {120, 80, 5}; throws CLI::ValidationError otherwise.
+io::WarehouseOptions parse_warehouse(const std::string& text) {
+  io::WarehouseOptions w;
+  double* dims[3] = {&w.length_m, &w.width_m, &w.height_m};
+  std::size_t from = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t to = i < 2 ? text.find('x', from) : text.size();
+    const std::string part = to == std::string::npos ? "" : text.substr(from, to - from);
+    const char* end = part.data() + part.size();
+    const auto r = std::from_chars(part.data(), end, *dims[i]);
+    if (part.empty() || r.ec != std::errc() || r.ptr != end)
+      throw CLI::ValidationError(
+          "--warehouse",
+          "expected LENGTHxWIDTHxHEIGHT in metres, e.g. 60x40x5, not '" + text + "'");
+    from = to + 1;
+  }
+  return w;
+}
+
 int run_generate(const GenerateOptions& o) {
-  const std::string text = io::generate_scene_yaml(o.gen);
-  const std::string out =
-      o.output.empty() ? "gen_" + std::to_string(o.gen.seed) + ".yaml" : o.output;
+  std::string text, stem;
+  if (!o.warehouse.empty()) {
+    io::WarehouseOptions w = parse_warehouse(o.warehouse);
+    w.seed = o.gen.seed;
+    w.salient_per_100m2 = o.salient_per_100m2;
+    text = io::generate_warehouse_yaml(w);
+    const std::size_t at = text.find("\nname: ") + 7;
+    stem = text.substr(at, text.find('\n', at) - at);
+  } else {
+    text = io::generate_scene_yaml(o.gen);
+    stem = "gen_" + std::to_string(o.gen.seed);
+  }
+  const std::string out = o.output.empty() ? stem + ".yaml" : o.output;
   io::write_file_atomic(out, std::string_view(text));
   const sim::SceneSpec spec = io::load_scene(out);
   std::size_t salient = 0;
@@ -65,6 +99,16 @@ void add_generate(CLI::App& app, Runner& run) {
   cmd->add_option("--clutter", g.clutter_per_room, "range of the clutter per room")
       ->delimiter(',')
       ->capture_default_str();
+  CLI::Option* wh =
+      cmd->add_option("--warehouse", o->warehouse,
+                      "a warehouse of LENGTHxWIDTHxHEIGHT m instead of rooms, e.g. 120x80x5 "
+                      "(rows of racks, fire walls with doors every ~40 m, signs)");
+  cmd->add_option("--salient-per-100m2", o->salient_per_100m2,
+                  "with --warehouse: salient objects per 100 m^2 of floor")
+      ->capture_default_str()
+      ->needs(wh);
+  for (const char* name : {"--length", "--width", "--height", "--salient", "--clutter"})
+    wh->excludes(cmd->get_option(name));
   cmd->callback([o, &run] { run = [o] { return run_generate(*o); }; });
 }
 

@@ -57,4 +57,34 @@ struct SceneGeneratorOptions {
 /// and std::logic_error if the result does not load (a defect of the generator).
 [[nodiscard]] std::string generate_scene_yaml(const SceneGeneratorOptions& options);
 
+/// A warehouse for large-environment studies (issue 24): one building of L x D x H m, its
+/// length split into halls by fire walls with doors; in each hall, rows of pallet racks along
+/// x with aisles between them and cross aisles that cut the rows into bays; a perimeter aisle
+/// along the walls; salient warning, prohibition and fire signs on rack ends and walls, fire
+/// extinguishers and coloured pallets by the walls; a start in the perimeter aisle.
+///
+/// Sizes are exact (not ranges), so that a scaling study can name them: `vsep
+/// generate-scene --warehouse 120x80x5 --seed 1`. Every aisle, cross aisle and door is at
+/// least aisle_min_m wide, wider than the collision box plus two voxels of the coarsest
+/// map (0.85 + 2 x 0.4 m), and racks stop rack_headroom_m below the ceiling. The same options
+/// give the same text on every machine; the text is checked with io::parse_scene.
+struct WarehouseOptions {
+  uint64_t seed = 1;
+  double length_m = 30.0;          // x
+  double width_m = 20.0;           // y
+  double height_m = 5.0;           // z
+  double hall_length_m = 40.0;     // a fire wall with doors about this often along x
+  double aisle_min_m = 2.4;        // aisles are 2.4-3.2 m, cross aisles 3-3.6 m
+  double perimeter_m = 3.4;        // free strip along the walls (pallets take <= 1 m of it)
+  double rack_headroom_m = 1.0;    // racks end at least this far below the ceiling
+  double salient_per_100m2 = 1.0;  // salient objects per 100 m^2 of floor
+
+  /// Throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// The scene file's text (name "warehouse_<L>x<D>x<H>_<seed>", the options in its header).
+/// Throws as generate_scene_yaml does.
+[[nodiscard]] std::string generate_warehouse_yaml(const WarehouseOptions& options);
+
 }  // namespace vsep::io
