@@ -13,6 +13,7 @@ target_sources(vsep_bench PRIVATE
   bench_saliency_projection.cpp
   bench_saliency.cpp
   bench_perception.cpp
+  bench_observable.cpp
 )
 target_link_libraries(vsep_bench PRIVATE vsep_test_support benchmark::benchmark benchmark::benchmark_main)
 vsep_set_warnings(vsep_bench)

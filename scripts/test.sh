@@ -75,12 +75,12 @@ cmake --build build -j"$jobs"
 
 step "tests (Release)"
 if [ "$fast" -eq 1 ]; then
-  stage 431 --test-dir build -j"$jobs" -LE "slow|known_failure|slurm|bench"
+  stage 437 --test-dir build -j"$jobs" -LE "slow|known_failure|slurm|bench"
   exit 0
 fi
-labels build unit:368 oracle:55 regression:19 mission:11 python:1 package:1 bench:1 tsan:2 \
-  timing:3 slurm:1 ros:14 fault:6 soak:1 campaign:1
-stage 434 --test-dir build -j"$jobs" -LE "known_failure|slurm"
+labels build unit:374 oracle:55 regression:19 mission:11 python:1 package:1 bench:1 tsan:2 \
+  timing:3 slurm:1 ros:14 fault:6 soak:1 campaign:1 slow:10
+stage 450 --test-dir build -j"$jobs" -LE "known_failure|slurm"
 step "vsep compare on a one-node Slurm cluster (label slurm)"
 stage 1 --test-dir build -L slurm
 step "known failures (reported, not counted; see tests/CMakeLists.txt)"
@@ -90,9 +90,9 @@ step "AddressSanitizer + UBSan build"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_SANITIZE=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF -DVSEP_ROS=ON
 cmake --build build-asan -j"$jobs"
 step "unit, oracle, regression and fault tests under ASan + UBSan"
-labels build-asan unit:368 oracle:55 regression:19 ros:14 fault:6
+labels build-asan unit:374 oracle:55 regression:19 ros:14 fault:6
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  stage 416 --test-dir build-asan -j"$jobs" -L "unit|oracle|regression|fault" -LE timing
+  stage 422 --test-dir build-asan -j"$jobs" -L "unit|oracle|regression|fault" -LE timing
 
 step "ThreadSanitizer build"
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVSEP_WERROR=ON -DVSEP_TSAN=ON -DVSEP_BUILD_BENCH=OFF -DVSEP_BUILD_PYTHON=OFF

@@ -177,6 +177,9 @@ add_test(NAME campaign.end_to_end
 set_tests_properties(campaign.end_to_end PROPERTIES LABELS campaign TIMEOUT 1200)
 # The evaluation metrics on analytic scenes counted by hand (N_V, reachable, observable).
 vsep_add_test(test_metrics_analytic SOURCES test_metrics_analytic.cpp LABELS unit)
+# The observable-volume estimate's frontier method against its exhaustive reference (issue 24):
+# small scenes in unit, the six scenes with their presets in slow (about N min).
+vsep_add_test(test_observable_frontier SOURCES test_observable_frontier.cpp LABELS slow)
 vsep_add_test(test_mission_e2e SOURCES test_mission_e2e.cpp LABELS mission)
 target_compile_definitions(test_mission_e2e PRIVATE VSEP_MISSION_E2E_DIR="${VSEP_MISSION_E2E_DIR}")
 vsep_test_properties(test_mission_e2e FIXTURES_REQUIRED mission_e2e)
@@ -274,7 +277,7 @@ if(TARGET vsep_bench)
            COMMAND sh -c "set -e; out=${PROJECT_BINARY_DIR}/bench/bench_smoke.txt; rm -f $out; \
 $<TARGET_FILE:vsep_bench> --benchmark_min_time=0.000001 > $out 2>&1; \
 if grep -q 'ERROR OCCURRED' $out; then grep 'ERROR OCCURRED' $out; exit 1; fi; \
-n=$(grep -c '^BM_' $out); echo \"$n benchmarks ran\"; test $n -ge 111; \
+n=$(grep -c '^BM_' $out); echo \"$n benchmarks ran\"; test $n -ge 114; \
 grep -q '^explo_octomap_nbvp_over_vsep_1thread ' $out; \
 grep -q '^PlanIteration nbvp_octomap / vsep_1thread ' $out; \
 grep -q '^PlanIteration nbvp_mode_octomap / nbvp_mode_vsep_1thread ' $out; \

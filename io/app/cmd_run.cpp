@@ -6,6 +6,7 @@
 // paths.csv, config.yaml, map.vsepmap, and pictures (see io/mission_report.hpp and
 // print_outputs()).
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -70,7 +71,6 @@ int run_mission(const RunOptions& o) {
       c.engine.map.resolution_m, o.configs.empty() ? "" : ", config ", join(o.configs).c_str());
   for (const std::string& set : o.sets)
     std::fprintf(stderr, "  --set %s\n", set.c_str());
-  std::fprintf(stderr, "  the observable volume of the scene (for the explored share)...\n");
 #ifdef VSEP_HAVE_ROS1
   std::unique_ptr<ros1::BagRecorder> recorder;
   if (!o.record_bag.empty()) {
@@ -99,8 +99,27 @@ int run_mission(const RunOptions& o) {
         "--record-bag: this vsep was built without the ROS 1 parts; install them with "
         "scripts/install-deps.sh --ros and rebuild");
 #endif
-  const std::vector<VoxelKey> observable = observable_voxels_cached(world, c, o.cache);
-  const RunOutcome r = run_and_write(run, observable);
+  // The observable volume is needed only for the metrics: estimated once the mission has
+  // flown, so that the robot starts at once (issue 24).
+  std::size_t observable_size = 0;
+  const RunOutcome r = run_and_write(
+      run,
+      [&] {
+        std::fprintf(stderr, "  the observable volume of the scene (for the explored share)...");
+        const auto t0 = std::chrono::steady_clock::now();
+        std::vector<VoxelKey> v =
+            observable_voxels_cached(world, c, o.cache, [&](const ObservableStats& s) {
+              std::fprintf(
+                  stderr,
+                  "\r  the observable volume of the scene (for the explored share): "
+                  "round %d, %zu of %zu lattice views scanned, %.0f s",
+                  s.rounds, s.views_scanned, s.views,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+            });
+        std::fprintf(stderr, "\n");
+        return v;
+      },
+      &observable_size);
 #ifdef VSEP_HAVE_ROS1
   if (recorder) {
     const std::size_t n = recorder->finish();
@@ -110,7 +129,7 @@ int run_mission(const RunOptions& o) {
 #endif
   std::printf("%s after %.1f s (simulated in %.1f s wall)\n",
               r.json["end"].get<std::string>().c_str(), r.metrics.mission_time_s, r.mission_wall_s);
-  print_metrics(r.metrics, observable.size());
+  print_metrics(r.metrics, observable_size);
   std::printf("wrote:\n");
   for (const fs::path& p : r.written)
     std::printf("  %s\n", p.string().c_str());

@@ -54,14 +54,19 @@ struct Hash128 {
 };
 
 constexpr char kObservableMagic[8] = {'V', 'S', 'E', 'P', 'O', 'B', 'S', '1'};
-/// Part of the cache key: raise it when observable_voxels() changes what it computes.
+/// Part of the cache key: raise it when observable_voxels() changes what it computes. (Not
+/// raised for the frontier method, which computes the same union:
+/// docs/kernels/observable_volume.md.)
 constexpr int kObservableVersion = 1;
 
 }  // namespace
 
-std::vector<VoxelKey> observable_voxels_cached(const sim::World& world, const MissionConfig& config,
-                                               const fs::path& cache_dir) {
-  if (cache_dir.empty()) return observable_voxels(world, config);
+std::vector<VoxelKey> observable_voxels_cached(
+    const sim::World& world, const MissionConfig& config, const fs::path& cache_dir,
+    const std::function<void(const ObservableStats&)>& progress) {
+  ObservableConfig oc;
+  oc.progress = progress;
+  if (cache_dir.empty()) return observable_voxels(world, config, oc);
   Hash128 h;
   const sim::SceneSpec& s = world.spec();
   for (const Vec3d& v : {s.bounds.min, s.bounds.max, s.start.position})
@@ -117,7 +122,7 @@ std::vector<VoxelKey> observable_voxels_cached(const sim::World& world, const Mi
     std::fprintf(stderr, "warning: %s is not an observable-volume file; computing it again\n",
                  file.c_str());
   }
-  std::vector<VoxelKey> keys = observable_voxels(world, config);
+  std::vector<VoxelKey> keys = observable_voxels(world, config, oc);
   std::string data(kObservableMagic, 8);
   const uint64_t n = keys.size();
   data.append(reinterpret_cast<const char*>(&n), 8);
@@ -435,6 +440,13 @@ std::vector<fs::path> StagedDirectory::publish(const std::vector<fs::path>& path
 }
 
 RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observable) {
+  return run_and_write(spec,
+                       [&] { return std::vector<VoxelKey>(observable.begin(), observable.end()); });
+}
+
+RunOutcome run_and_write(const RunSpec& spec,
+                         const std::function<std::vector<VoxelKey>()>& estimate,
+                         std::size_t* observable_size) {
   StagedDirectory dir(spec.out, mission_output,
                       "a mission's output");  // refuses a bad --out before the mission
   MissionConfig c = spec.config;
@@ -453,6 +465,8 @@ RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observab
       },
       spec.observer);
   if (spec.progress) std::fprintf(stderr, "\n");
+  const std::vector<VoxelKey> observable = estimate();
+  if (observable_size != nullptr) *observable_size = observable.size();
   RunOutcome out;
   out.metrics = compute_metrics(*spec.world, r, planner_camera(c.engine.camera), observable);
   const io::RunIdentity id{spec.scene_name, spec.scene_file, spec.planner, c.engine.planner.seed};

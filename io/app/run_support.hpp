@@ -104,6 +104,13 @@ struct RunOutcome {
 };
 /// `observable`: observable_voxels() of the scene for this config.
 [[nodiscard]] RunOutcome run_and_write(const RunSpec& spec, std::span<const VoxelKey> observable);
+/// The same with the estimate made after the mission has flown (`estimate` is called once,
+/// on this thread, before the metrics): the robot starts at once, and the estimate does not
+/// share the cores with the mission's planning, whose wall-clock times the metrics report.
+/// `observable_size` (if not null) receives the estimate's size.
+[[nodiscard]] RunOutcome run_and_write(const RunSpec& spec,
+                                       const std::function<std::vector<VoxelKey>()>& estimate,
+                                       std::size_t* observable_size = nullptr);
 
 /// observable_voxels(world, config), kept in `cache_dir` unless it is empty: the file
 /// observable-<key>.bin there, <key> a 128-bit hash of the world's geometry (bounds, start,
@@ -113,8 +120,10 @@ struct RunOutcome {
 /// settings and the renderer's depth range, and of a version of the estimator. A
 /// missing file is computed and written (atomically, so concurrent runs may share a cache); a
 /// malformed one is computed again and replaced, with a warning on stderr.
+/// `progress` (may be empty) is called after each round of the estimate.
 [[nodiscard]] std::vector<VoxelKey> observable_voxels_cached(
-    const sim::World& world, const MissionConfig& config, const std::filesystem::path& cache_dir);
+    const sim::World& world, const MissionConfig& config, const std::filesystem::path& cache_dir,
+    const std::function<void(const ObservableStats&)>& progress = {});
 
 /// The paired protocol of `vsep compare` (the paper's 300 s versus 400 s): VSEP's endurance is
 /// `ratio` x the mission time (s) of the NBVP mission in `nbvp_run_dir` (its metrics.json), the

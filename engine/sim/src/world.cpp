@@ -385,6 +385,25 @@ std::optional<std::size_t> World::colliding_object(const Aabb& box_W) const {
   return std::nullopt;
 }
 
+bool World::inside_solid(const Aabb& box_W) const {
+  const Vec3d c = box_W.center(), h = 0.5 * box_W.size();
+  bool inside = false;
+  for (std::size_t j = 0; j < scene_.num_meshes(); ++j) {
+    const Aabb& b = mesh_bounds_[j];
+    if ((b.max.array() < box_W.min.array()).any() || (b.min.array() > box_W.max.array()).any())
+      continue;
+    const auto [object, part] = mesh_part_[j];
+    inside = inside || solid_contains(spec_.objects[object].parts[part], c);
+    const WorldMesh& m = scene_.mesh(j);
+    for (const auto& t : m.triangles)
+      if (triangle_overlaps_box(m.vertices_W[t[0]].cast<double>(),
+                                m.vertices_W[t[1]].cast<double>(),
+                                m.vertices_W[t[2]].cast<double>(), c, h))
+        return false;
+  }
+  return inside;
+}
+
 bool World::is_free(const Vec3d& p, const Vec3d& box_size) const {
   const Aabb box = box_at(p, box_size);
   if (!spec_.bounds.contains(box.min) || !spec_.bounds.contains(box.max)) return false;

@@ -18,6 +18,7 @@
 // Everything is recomputed from the frame records (camera poses), so the counts can be
 // checked by recounting a stored trajectory.
 
+#include <functional>
 #include <optional>
 #include <span>
 #include <vector>
@@ -42,18 +43,42 @@ namespace vsep {
 [[nodiscard]] std::vector<VoxelKey> reachable_voxels(const sim::World& world, const VoxelGrid& grid,
                                                      const Vec3d& start);
 
+/// What an estimate cost: lattice views in all, views scanned, rounds (kFrontier).
+struct ObservableStats {
+  std::size_t views = 0;
+  std::size_t views_scanned = 0;
+  int rounds = 0;
+};
+
 /// The complement of the paper's residual volume (Definition 1): voxels of V^E that some
 /// collision-free configuration connected to the start can perceive. Estimated by scanning
 /// from a lattice of such configurations (`spacing_m` apart, 8 yaws each) with the mission's
-/// camera at a reduced resolution and marking what the depth integration would mark.
+/// camera at a reduced resolution and marking what the depth integration would mark: the
+/// estimate is the union of the voxels the scans of all lattice views know.
+///
+/// kFrontier (the default) computes the same union without scanning every view
+/// (docs/kernels/observable_volume.md has the proof): it scans a coarse subset of the views,
+/// then, in rounds, only the views whose frustum (range and field of view, grown by a voxel's
+/// half-diagonal) holds a frontier voxel of the union so far: an unknown voxel whose cube
+/// meets V^E, lies not wholly inside a solid, and has a known 26-neighbour. A view that holds
+/// none cannot add a voxel: the first unknown voxel along any of its rays would be one. It
+/// stops when no view is left to scan. kExhaustive scans every view (the reference).
+/// Both are deterministic and independent of the thread count.
 struct ObservableConfig {
+  enum class Method { kFrontier, kExhaustive };
   double spacing_m = 0.5;
   int yaws = 8;
   double render_scale = 0.1;
+  Method method = Method::kFrontier;
+  double coarse_spacing_m = 2.0;  // kFrontier's first round: positions this far apart
+  int views_per_block = 4;        // kFrontier: views a frontier block nominates per round
+  /// Called on the calling thread after each round with the cost so far (may be empty).
+  std::function<void(const ObservableStats&)> progress;
 };
 [[nodiscard]] std::vector<VoxelKey> observable_voxels(const sim::World& world,
                                                       const MissionConfig& mission,
-                                                      const ObservableConfig& config = {});
+                                                      const ObservableConfig& config = {},
+                                                      ObservableStats* stats = nullptr);
 
 /// How well the map's saliency labels match the scene's ground truth. "Ever labelled": a
 /// voxel of the final map that is labelled salient or inhibited, or was salient and is normal
