@@ -150,6 +150,48 @@ int uniform_int(Rng& rng, int lo, int hi) {  // [lo, hi]
   return lo + static_cast<int>(rng.next() % static_cast<uint64_t>(hi - lo + 1));
 }
 
+/// The shell, just outside the bounds [0, W] x [0, D] x [0, H]: floor, ceiling, four walls.
+std::string shell_objects(double W, double D, double H) {
+  std::ostringstream s;
+  s.imbue(std::locale::classic());
+  auto shell = [&](const std::string& name, double cx, double cy, double cz, double sx, double sy,
+                   double sz, const char* tex, double tile) {
+    s << "  - {name: " << name << ", box: {center: [" << Writer::num(cx) << ", " << Writer::num(cy)
+      << ", " << Writer::num(cz) << "], size: [" << Writer::num(sx) << ", " << Writer::num(sy)
+      << ", " << Writer::num(sz) << "]}, texture: " << tex << ", texture_tile_m: [" << tile << ", "
+      << tile << "]}\n";
+  };
+  shell("floor", W / 2, D / 2, -0.05, W + 0.2, D + 0.2, 0.1, "floor", 1.0);
+  shell("ceiling", W / 2, D / 2, H + 0.05, W + 0.2, D + 0.2, 0.1, "ceiling", 2.0);
+  shell("wall_south", W / 2, -0.05, H / 2, W + 0.2, 0.1, H, "wall", 1.5);
+  shell("wall_north", W / 2, D + 0.05, H / 2, W + 0.2, 0.1, H, "wall", 1.5);
+  shell("wall_west", -0.05, D / 2, H / 2, 0.1, D, H, "wall", 1.5);
+  shell("wall_east", W + 0.05, D / 2, H / 2, 0.1, D, H, "wall", 1.5);
+  return s.str();
+}
+
+/// The textures of the shell ("textures:" and the wall, floor and ceiling lines), drawn from
+/// rng in that order.
+std::string shell_textures(Rng& rng) {
+  std::ostringstream s;
+  s.imbue(std::locale::classic());
+  s << "textures:\n  wall: {pattern: noise, colour: " << dull_colour(rng, 0.78, 0.9)
+    << ", amplitude: 0.05, feature_px: 24, size_px: [128, 128], seed: " << rng.next() % 1000
+    << "}\n  floor: {pattern: noise, colour: " << dull_colour(rng, 0.55, 0.7)
+    << ", amplitude: 0.07, feature_px: 12, size_px: [128, 128], seed: " << rng.next() % 1000
+    << "}\n  ceiling: {pattern: noise, colour: " << dull_colour(rng, 0.85, 0.92)
+    << ", amplitude: 0.03, feature_px: 32, size_px: [64, 64], seed: " << rng.next() % 1000 << "}\n";
+  return s.str();
+}
+
+/// A fire extinguisher standing at (u, v): a red body and a black valve.
+std::string extinguisher(const Writer& w, double u, double v) {
+  return "    salient: true\n    parts:\n      - {cylinder: {center: [" + w.xy(u, v) +
+         ", 0.300], radius: 0.09, height: 0.6}, colour: " + colour_hex(0.82, 0.06, 0.06) +
+         "}\n      - {cylinder: {center: [" + w.xy(u, v) +
+         ", 0.640], radius: 0.03, height: 0.08}, colour: " + colour_hex(0.08, 0.08, 0.08) + "}\n";
+}
+
 /// The options as the arguments of vsep generate-scene (all of them, so the line repeats the
 /// scene even when some were not the defaults).
 std::string options_line(const SceneGeneratorOptions& o) {
@@ -206,21 +248,7 @@ std::string generate_scene_yaml(const SceneGeneratorOptions& o) {
   // The shell, just outside the bounds.
   const double W = swap ? Dv : L, D = swap ? L : Dv;
   {
-    std::ostringstream s;
-    auto shell = [&](const std::string& name, double cx, double cy, double cz, double sx, double sy,
-                     double sz, const char* tex, double tile) {
-      s << "  - {name: " << name << ", box: {center: [" << Writer::num(cx) << ", "
-        << Writer::num(cy) << ", " << Writer::num(cz) << "], size: [" << Writer::num(sx) << ", "
-        << Writer::num(sy) << ", " << Writer::num(sz) << "]}, texture: " << tex
-        << ", texture_tile_m: [" << tile << ", " << tile << "]}\n";
-    };
-    shell("floor", W / 2, D / 2, -0.05, W + 0.2, D + 0.2, 0.1, "floor", 1.0);
-    shell("ceiling", W / 2, D / 2, H + 0.05, W + 0.2, D + 0.2, 0.1, "ceiling", 2.0);
-    shell("wall_south", W / 2, -0.05, H / 2, W + 0.2, 0.1, H, "wall", 1.5);
-    shell("wall_north", W / 2, D + 0.05, H / 2, W + 0.2, 0.1, H, "wall", 1.5);
-    shell("wall_west", -0.05, D / 2, H / 2, 0.1, D, H, "wall", 1.5);
-    shell("wall_east", W + 0.05, D / 2, H / 2, 0.1, D, H, "wall", 1.5);
-    g.objects << s.str();
+    g.objects << shell_objects(W, D, H);
     g.count += 6;
     faces.push_back({true, 0.0, 0.0, L, +1, {}});
     faces.push_back({true, Dv, 0.0, L, -1, {}});
@@ -462,11 +490,7 @@ std::string generate_scene_yaml(const SceneGeneratorOptions& o) {
     } else {  // a fire extinguisher against a wall
       if (const auto r = place(0.3, 0.3, true)) {
         const double cu = 0.5 * (r->u0 + r->u1), cv = 0.5 * (r->v0 + r->v1);
-        object(name, "    salient: true\n    parts:\n      - {cylinder: {center: [" + w.xy(cu, cv) +
-                         ", 0.300], radius: 0.09, height: 0.6}, colour: " +
-                         colour_hex(0.82, 0.06, 0.06) + "}\n      - {cylinder: {center: [" +
-                         w.xy(cu, cv) + ", 0.640], radius: 0.03, height: 0.08}, colour: " +
-                         colour_hex(0.08, 0.08, 0.08) + "}\n");
+        object(name, extinguisher(w, cu, cv));
       }
     }
   }
@@ -508,16 +532,7 @@ std::string generate_scene_yaml(const SceneGeneratorOptions& o) {
       << Writer::num(H) << "]}\n"
       << "start: {position: [" << w.xy((*start)[0], (*start)[1]) << ", " << Writer::num((*start)[2])
       << "], yaw_deg: " << Writer::num(yaw) << "}\n\n"
-      << "textures:\n"
-      << "  wall: {pattern: noise, colour: " << dull_colour(rng, 0.78, 0.9)
-      << ", amplitude: 0.05, feature_px: 24, size_px: [128, 128], seed: " << rng.next() % 1000
-      << "}\n"
-      << "  floor: {pattern: noise, colour: " << dull_colour(rng, 0.55, 0.7)
-      << ", amplitude: 0.07, feature_px: 12, size_px: [128, 128], seed: " << rng.next() % 1000
-      << "}\n"
-      << "  ceiling: {pattern: noise, colour: " << dull_colour(rng, 0.85, 0.92)
-      << ", amplitude: 0.03, feature_px: 32, size_px: [64, 64], seed: " << rng.next() % 1000
-      << "}\n\nobjects:\n"
+      << shell_textures(rng) << "\nobjects:\n"
       << body;
   std::string text = out.str();
   try {
@@ -576,19 +591,7 @@ std::string generate_warehouse_yaml(const WarehouseOptions& o) {
   auto object = [&](const std::string& name, const std::string& body) {
     objects << "  - name: " << name << "\n" << body;
   };
-  auto shell = [&](const std::string& name, double cx, double cy, double cz, double sx, double sy,
-                   double sz, const char* tex, double tile) {
-    objects << "  - {name: " << name << ", box: {center: [" << Writer::num(cx) << ", "
-            << Writer::num(cy) << ", " << Writer::num(cz) << "], size: [" << Writer::num(sx) << ", "
-            << Writer::num(sy) << ", " << Writer::num(sz) << "]}, texture: " << tex
-            << ", texture_tile_m: [" << tile << ", " << tile << "]}\n";
-  };
-  shell("floor", L / 2, D / 2, -0.05, L + 0.2, D + 0.2, 0.1, "floor", 1.0);
-  shell("ceiling", L / 2, D / 2, H + 0.05, L + 0.2, D + 0.2, 0.1, "ceiling", 2.0);
-  shell("wall_south", L / 2, -0.05, H / 2, L + 0.2, 0.1, H, "wall", 1.5);
-  shell("wall_north", L / 2, D + 0.05, H / 2, L + 0.2, 0.1, H, "wall", 1.5);
-  shell("wall_west", -0.05, D / 2, H / 2, 0.1, D, H, "wall", 1.5);
-  shell("wall_east", L + 0.05, D / 2, H / 2, 0.1, D, H, "wall", 1.5);
+  objects << shell_objects(L, D, H);
 
   // Faces that can carry signs: rack ends and walls, up to z_max.
   struct SignFace {
@@ -765,11 +768,7 @@ std::string generate_warehouse_yaml(const WarehouseOptions& o) {
       } else if (kind < 0.9) {
         if (const auto r = place_by_wall(0.3, 0.3)) {
           const double cu = 0.5 * (r->u0 + r->u1), cv = 0.5 * (r->v0 + r->v1);
-          object(name, "    salient: true\n    parts:\n      - {cylinder: {center: [" +
-                           w.xy(cu, cv) + ", 0.300], radius: 0.09, height: 0.6}, colour: " +
-                           colour_hex(0.82, 0.06, 0.06) + "}\n      - {cylinder: {center: [" +
-                           w.xy(cu, cv) + ", 0.640], radius: 0.03, height: 0.08}, colour: " +
-                           colour_hex(0.08, 0.08, 0.08) + "}\n");
+          object(name, extinguisher(w, cu, cv));
           ++placed;
         }
       } else if (pallet_out >= 0.6) {
@@ -815,17 +814,7 @@ std::string generate_warehouse_yaml(const WarehouseOptions& o) {
       << Writer::num(H) << "]}\n"
       << "start: {position: [" << w.xy((*start)[0], (*start)[1]) << ", " << Writer::num((*start)[2])
       << "], yaw_deg: " << Writer::num(yaw) << "}\n\n"
-      << "textures:\n"
-      << "  wall: {pattern: noise, colour: " << dull_colour(rng, 0.78, 0.9)
-      << ", amplitude: 0.05, feature_px: 24, size_px: [128, 128], seed: " << rng.next() % 1000
-      << "}\n"
-      << "  floor: {pattern: noise, colour: " << dull_colour(rng, 0.55, 0.7)
-      << ", amplitude: 0.07, feature_px: 12, size_px: [128, 128], seed: " << rng.next() % 1000
-      << "}\n"
-      << "  ceiling: {pattern: noise, colour: " << dull_colour(rng, 0.85, 0.92)
-      << ", amplitude: 0.03, feature_px: 32, size_px: [64, 64], seed: " << rng.next() % 1000
-      << "}\n"
-      << "  rack: {pattern: noise, colour: " << dull_colour(rng, 0.45, 0.6)
+      << shell_textures(rng) << "  rack: {pattern: noise, colour: " << dull_colour(rng, 0.45, 0.6)
       << ", amplitude: 0.08, feature_px: 16, size_px: [128, 128], seed: " << rng.next() % 1000
       << "}\n\nobjects:\n"
       << objects.str();
