@@ -11,6 +11,7 @@
 
 #include <memory>
 #include <string>
+#include <tuple>
 
 #include "vsep/io/mission_config.hpp"
 #include "vsep/io/scene_file.hpp"

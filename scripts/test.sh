@@ -79,8 +79,8 @@ if [ "$fast" -eq 1 ]; then
   exit 0
 fi
 labels build unit:374 oracle:55 regression:19 mission:11 python:1 package:1 bench:1 tsan:2 \
-  timing:3 slurm:1 ros:14 fault:6 soak:1 campaign:1 slow:10
-stage 450 --test-dir build -j"$jobs" -LE "known_failure|slurm"
+  timing:3 slurm:1 ros:14 fault:6 soak:1 campaign:1 slow:12
+stage 456 --test-dir build -j"$jobs" -LE "known_failure|slurm"
 step "vsep compare on a one-node Slurm cluster (label slurm)"
 stage 1 --test-dir build -L slurm
 step "known failures (reported, not counted; see tests/CMakeLists.txt)"

@@ -178,7 +178,7 @@ set_tests_properties(campaign.end_to_end PROPERTIES LABELS campaign TIMEOUT 1200
 # The evaluation metrics on analytic scenes counted by hand (N_V, reachable, observable).
 vsep_add_test(test_metrics_analytic SOURCES test_metrics_analytic.cpp LABELS unit)
 # The observable-volume estimate's frontier method against its exhaustive reference (issue 24):
-# small scenes in unit, the six scenes with their presets in slow (about N min).
+# a generated room, a small warehouse and the six scenes with their presets (about 45 s).
 vsep_add_test(test_observable_frontier SOURCES test_observable_frontier.cpp LABELS slow)
 vsep_add_test(test_mission_e2e SOURCES test_mission_e2e.cpp LABELS mission)
 target_compile_definitions(test_mission_e2e PRIVATE VSEP_MISSION_E2E_DIR="${VSEP_MISSION_E2E_DIR}")

@@ -1,17 +1,20 @@
 // The observable-volume estimate (sim/metrics.hpp, issue 24): the frontier-driven method must
 // give the union of the exhaustive one, which scans every lattice view (to 0.05 %), while
 // scanning far fewer views.
-//   - unit: an analytic room with a pillar, a table and a sealed crate, at both map
-//     resolutions; a generated scene with rooms and doors;
-//   - slow: the repository's six scenes with the presets their studies use (sim.yaml for the
+//   - a generated room scene and a small warehouse, the latter also on one thread (the same
+//     union for any thread count);
+//   - the repository's six scenes with the presets their studies use (sim.yaml for the
 //     rooms, table1.yaml for the arena and the machine shop, and sim.yaml for those two too).
+// All label slow: the exhaustive reference takes seconds per scene.
 
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iterator>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -106,6 +109,28 @@ TEST(ObservableFrontier, ASmallWarehouseGivesTheExhaustiveUnion) {
   o.perimeter_m = 2.6;
   const sim::World world(io::parse_scene(io::generate_warehouse_yaml(o), "wh.yaml"));
   expect_same_union(world, preset("sim.yaml"), "warehouse 16 x 12 x 4, sim.yaml");
+}
+
+TEST(ObservableFrontier, OneThreadGivesTheSameUnionAsAll) {
+  io::WarehouseOptions o;
+  o.length_m = 16.0;
+  o.width_m = 12.0;
+  o.height_m = 4.0;
+  o.perimeter_m = 2.6;
+  const sim::World world(io::parse_scene(io::generate_warehouse_yaml(o), "wh.yaml"));
+  const MissionConfig mission = preset("sim.yaml");
+  const std::vector<VoxelKey> all = observable_voxels(world, mission);
+  std::vector<VoxelKey> one;
+  tbb::task_arena(1).execute([&] { one = observable_voxels(world, mission); });
+  EXPECT_EQ(one.size(), all.size());
+  EXPECT_TRUE(one == all);
+}
+
+TEST(ObservableFrontier, RefusesYawsItCannotTrack) {
+  const sim::World world(scene("e_x"));
+  ObservableConfig oc;
+  oc.yaws = 9;
+  EXPECT_THROW((void)observable_voxels(world, preset("sim.yaml"), oc), std::invalid_argument);
 }
 
 class SixScenes : public ::testing::TestWithParam<std::pair<const char*, const char*>> {};

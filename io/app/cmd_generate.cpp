@@ -23,6 +23,7 @@ namespace {
 struct GenerateOptions {
   io::SceneGeneratorOptions gen;
   std::string warehouse;  // "LxDxH" in metres: a warehouse instead of rooms
+  bool warehouse_given = false;
   double salient_per_100m2 = io::WarehouseOptions{}.salient_per_100m2;
   std::string output;  // default gen_<seed>.yaml or warehouse_<L>x<D>x<H>_<seed>.yaml
 };
@@ -48,7 +49,7 @@ io::WarehouseOptions parse_warehouse(const std::string& text) {
 
 int run_generate(const GenerateOptions& o) {
   std::string text, stem;
-  if (!o.warehouse.empty()) {
+  if (o.warehouse_given) {
     io::WarehouseOptions w = parse_warehouse(o.warehouse);
     w.seed = o.gen.seed;
     w.salient_per_100m2 = o.salient_per_100m2;
@@ -109,7 +110,11 @@ void add_generate(CLI::App& app, Runner& run) {
       ->needs(wh);
   for (const char* name : {"--length", "--width", "--height", "--salient", "--clutter"})
     wh->excludes(cmd->get_option(name));
-  cmd->callback([o, &run] { run = [o] { return run_generate(*o); }; });
+  cmd->callback([o, wh, &run] {
+    o->warehouse_given = wh->count() > 0;
+    if (o->warehouse_given) (void)parse_warehouse(o->warehouse);  // refused before any work
+    run = [o] { return run_generate(*o); };
+  });
 }
 
 }  // namespace vsep::cli

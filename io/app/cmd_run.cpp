@@ -100,7 +100,18 @@ int run_mission(const RunOptions& o) {
         "scripts/install-deps.sh --ros and rebuild");
 #endif
   // The observable volume is needed only for the metrics: estimated once the mission has
-  // flown, so that the robot starts at once (issue 24).
+  // flown, so that the robot starts at once (issue 24). A --cache that cannot be made is
+  // refused before the flight.
+  if (!o.cache.empty()) {
+    std::error_code ec;
+    fs::create_directories(o.cache, ec);
+    if (ec || !fs::is_directory(o.cache)) {
+      std::string m = "--cache ";  // appended: GCC 12's -Wrestrict false positive
+      m.append(o.cache).append(": cannot create it as a directory");
+      if (ec) m.append(": ").append(ec.message());
+      throw std::runtime_error(m);
+    }
+  }
   std::size_t observable_size = 0;
   const RunOutcome r = run_and_write(
       run,

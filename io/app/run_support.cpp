@@ -57,7 +57,7 @@ constexpr char kObservableMagic[8] = {'V', 'S', 'E', 'P', 'O', 'B', 'S', '1'};
 /// Part of the cache key: raise it when observable_voxels() changes what it computes. (Not
 /// raised for the frontier method, which computes the same union:
 /// docs/kernels/observable_volume.md.)
-constexpr int kObservableVersion = 1;
+constexpr int kObservableVersion = 2;
 
 }  // namespace
 
@@ -93,6 +93,9 @@ std::vector<VoxelKey> observable_voxels_cached(
   h.add(estimate.spacing_m);
   h.add(estimate.yaws);
   h.add(estimate.render_scale);
+  h.add(estimate.method);
+  h.add(estimate.coarse_spacing_m);
+  h.add(estimate.views_per_block);
   const RenderConfig& render = config.render;  // not all of it is in to_yaml
   h.add(render.max_depth_m);
   MissionConfig normal = config;
@@ -127,11 +130,16 @@ std::vector<VoxelKey> observable_voxels_cached(
   const uint64_t n = keys.size();
   data.append(reinterpret_cast<const char*>(&n), 8);
   data.append(reinterpret_cast<const char*>(keys.data()), n * sizeof(VoxelKey));
+  // The estimate is made: a cache that cannot be written costs the next run its time, not
+  // this run its result (vsep run computes it after the mission has flown).
   fs::create_directories(cache_dir, ec);
-  if (ec)
-    throw std::runtime_error("--cache " + cache_dir.string() +
-                             ": cannot create it: " + ec.message());
-  io::write_file_atomic(file, std::string_view(data));
+  try {
+    if (ec) throw std::runtime_error("cannot create it: " + ec.message());
+    io::write_file_atomic(file, std::string_view(data));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "warning: --cache %s: %s; the estimate is not kept\n", cache_dir.c_str(),
+                 e.what());
+  }
   return keys;
 }
 

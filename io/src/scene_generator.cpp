@@ -650,6 +650,7 @@ std::string generate_warehouse_yaml(const WarehouseOptions& o) {
   // Racks: rows along x, single or back to back, aisles between rows, bays cut by cross
   // aisles; the perimeter strip stays free along the walls and the fire walls.
   int racks = 0;
+  const double cross_min = std::max(3.0, o.aisle_min_m);  // cross aisles, m
   for (int k = 0; k < halls; ++k) {
     const double xa = hall_edges[static_cast<std::size_t>(k)] + (k > 0 ? kFireWall / 2 : 0.0) + P;
     const double xb =
@@ -662,14 +663,14 @@ std::string generate_warehouse_yaml(const WarehouseOptions& o) {
       double x = xa;
       while (xb - x >= 3.0) {
         double len = rng.uniform(8.0, 16.0);
-        if (x + len > xb || xb - (x + len) < 3.0 + 3.6) len = xb - x;  // no stub bay
+        if (x + len > xb || xb - (x + len) < 3.0 + cross_min + 0.6) len = xb - x;  // no stub bay
         const Rect r{x, y, x + len, y + depth};
         object("rack_" + std::to_string(racks++),
                "    " + w.box(r, 0.0, h) + "\n    texture: rack\n    texture_tile_m: [2.0, 2.0]\n");
         solid.push_back(r);
         rack_ends.push_back({false, x, y, y + depth, h - 0.2, -1, {}});
         rack_ends.push_back({false, x + len, y, y + depth, h - 0.2, +1, {}});
-        x += len + rng.uniform(3.0, 3.6);
+        x += len + rng.uniform(cross_min, cross_min + 0.6);
       }
       y += depth + rng.uniform(o.aisle_min_m, o.aisle_min_m + 0.8);
     }
@@ -711,7 +712,8 @@ std::string generate_warehouse_yaml(const WarehouseOptions& o) {
     return std::nullopt;
   };
   const double floor_m2 = L * D;
-  const double pallet_out = std::min(1.2, P - o.aisle_min_m);  // deepest a pallet may be
+  // The deepest a wall object may be: it stands 0.02 m off the wall and leaves aisle_min_m.
+  const double pallet_out = std::min(1.2, P - o.aisle_min_m - 0.02);
   const int pallets = pallet_out >= 0.6 ? static_cast<int>(floor_m2 / 150.0) : 0;
   for (int k = 0; k < pallets; ++k) {
     const double h = rng.uniform(0.15, 1.2);
@@ -766,6 +768,7 @@ std::string generate_warehouse_yaml(const WarehouseOptions& o) {
           break;
         }
       } else if (kind < 0.9) {
+        if (pallet_out < 0.3) continue;  // no room by the walls
         if (const auto r = place_by_wall(0.3, 0.3)) {
           const double cu = 0.5 * (r->u0 + r->u1), cv = 0.5 * (r->v0 + r->v1);
           object(name, extinguisher(w, cu, cv));
@@ -806,8 +809,8 @@ std::string generate_warehouse_yaml(const WarehouseOptions& o) {
       << "# Options: --warehouse " << Writer::num(L) << "x" << Writer::num(D) << "x"
       << Writer::num(H) << " --seed " << o.seed << " (hall " << Writer::num(o.hall_length_m)
       << ", aisle " << Writer::num(o.aisle_min_m) << ", perimeter " << Writer::num(P)
-      << ", rack headroom " << Writer::num(o.rack_headroom_m) << " m, "
-      << Writer::num(o.salient_per_100m2) << " salient per 100 m^2)\n"
+      << ", rack headroom " << Writer::num(o.rack_headroom_m) << " m) --salient-per-100m2 "
+      << Writer::num(o.salient_per_100m2) << "\n"
       << "# Format: data/scenes/README.md. Regenerate rather than edit.\n"
       << "vsep_scene: 1\nname: " << name << "\n"
       << "bounds: {min: [0, 0, 0], max: [" << Writer::num(L) << ", " << Writer::num(D) << ", "

@@ -10,6 +10,7 @@
 #include <deque>
 #include <numbers>
 #include <set>
+#include <stdexcept>
 
 namespace vsep {
 
@@ -180,6 +181,10 @@ std::vector<VoxelKey> observable_voxels(const sim::World& world, const MissionCo
   const IntegrationConfig& ic = modules.perception.integration;
   const Lattice lattice = reachable_lattice(world, oc.spacing_m);
   const std::size_t n_pos = lattice.positions.size();
+  if (oc.yaws < 1 || oc.yaws > 8)  // the views' yaws are kept as 8-bit masks
+    throw std::invalid_argument("ObservableConfig.yaws: need 1 <= yaws <= 8");
+  if (!(oc.spacing_m > 0.0) || !(oc.render_scale > 0.0))
+    throw std::invalid_argument("ObservableConfig: spacing_m and render_scale must be > 0");
   const int yaws = oc.yaws;
   auto yaw_of = [&](int y) { return -std::numbers::pi + 2.0 * std::numbers::pi * y / yaws; };
 
@@ -192,7 +197,9 @@ std::vector<VoxelKey> observable_voxels(const sim::World& world, const MissionCo
       const State4 s{lattice.positions[views[i].first], yaw_of(views[i].second)};
       const Pose T = camera.T_W_C(s);
       const RenderedView v = camera.render(T);
-      (void)integrate_depth(grid, v.depth_m, camera.intrinsics(), T, ic);
+      const IntegrationResult res = integrate_depth(grid, v.depth_m, camera.intrinsics(), T, ic);
+      if (!res.ok())  // a rejected scan would leave the union short, silently
+        throw std::runtime_error("observable_voxels: a lattice scan was rejected: " + res.message);
     });
   };
   ObservableStats st;
@@ -372,9 +379,12 @@ std::vector<VoxelKey> observable_voxels(const sim::World& world, const MissionCo
         if (!next_to_known) continue;
         const VoxelKey k = voxel_of(bk, i);
         if (!probe.in_extent(k)) continue;
-        const Aabb cube = cube_of(k);
-        if (!meets_bounds(cube)) continue;
-        if (!next_to_known || interior.count(k)) continue;
+        const Aabb cube = cube_of(k);  // shrunk by 1e-6 r
+        if (!meets_bounds(cube) || interior.count(k)) continue;
+        // The shrunk cube: a face lying on the voxel's boundary does not count as meeting it.
+        // Rays that end on such a face mark this voxel or its neighbour by rounding alone;
+        // chasing those would scan every view that sees the face (docs/kernels/
+        // observable_volume.md), so the estimate may miss them.
         if (world.inside_solid(cube)) {
           new_interior.local().push_back(k);
           continue;

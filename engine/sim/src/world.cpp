@@ -393,6 +393,8 @@ bool World::inside_solid(const Aabb& box_W) const {
     if ((b.max.array() < box_W.min.array()).any() || (b.min.array() > box_W.max.array()).any())
       continue;
     const auto [object, part] = mesh_part_[j];
+    // (A cylinder's or a sphere's mesh lies inside the exact shape, by a sliver thinner than
+    // the voxels the estimate asks about: such a box meets the mesh, so it is not inside.)
     inside = inside || solid_contains(spec_.objects[object].parts[part], c);
     const WorldMesh& m = scene_.mesh(j);
     for (const auto& t : m.triangles)

@@ -56,14 +56,17 @@ struct ObservableStats {
 /// camera at a reduced resolution and marking what the depth integration would mark: the
 /// estimate is the union of the voxels the scans of all lattice views know.
 ///
-/// kFrontier (the default) computes the same union without scanning every view
-/// (docs/kernels/observable_volume.md has the proof): it scans a coarse subset of the views,
+/// kFrontier (the default) computes that union, or a subset missing a few voxels, without
+/// scanning every view (docs/kernels/observable_volume.md: the proof, and where the subset can
+/// fall short; on the six scenes 3 voxels of 11747 in one case): it scans a coarse subset,
 /// then, in rounds, only the views whose frustum (range and field of view, grown by a voxel's
 /// half-diagonal) holds a frontier voxel of the union so far: an unknown voxel whose cube
 /// meets V^E, lies not wholly inside a solid, and has a known 26-neighbour. A view that holds
 /// none cannot add a voxel: the first unknown voxel along any of its rays would be one. It
 /// stops when no view is left to scan. kExhaustive scans every view (the reference).
-/// Both are deterministic and independent of the thread count.
+/// Both are deterministic and independent of the thread count. Throws std::invalid_argument
+/// for yaws outside [1, 8] or a non-positive spacing or scale, std::runtime_error if a scan is
+/// rejected (e.g. the grid's memory cap).
 struct ObservableConfig {
   enum class Method { kFrontier, kExhaustive };
   double spacing_m = 0.5;

@@ -79,9 +79,10 @@ class World {
 
   /// First object colliding with the box, or nullopt.
   [[nodiscard]] std::optional<std::size_t> colliding_object(const Aabb& box_W) const;
-  /// True if the box lies wholly inside one solid part: its centre is inside the part and no
-  /// triangle of the scene meets the box. (A quad has no inside.) No ray from outside the
-  /// solids can reach such a box.
+  /// True if the box lies wholly inside one solid part: its centre is inside the part (the
+  /// exact shape) and no triangle of the scene meets the box. (A quad has no inside.) No ray
+  /// from outside the solids can reach such a box, unless it is thinner than the sliver
+  /// between a curved part's mesh and its exact shape.
   [[nodiscard]] bool inside_solid(const Aabb& box_W) const;
   /// True if the robot's collision box at p lies inside the bounds and touches nothing.
   [[nodiscard]] bool is_free(const Vec3d& p, const Vec3d& box_size = kCollisionBoxSize_m) const;
