@@ -8,6 +8,7 @@ target_sources(vsep_io PRIVATE
   src/scan_dataset.cpp
   src/scene_file.cpp
   src/scene_generator.cpp
+  src/warehouse_generator.cpp
 )
 target_sources(vsep_io PRIVATE src/atomic_file.cpp src/mission_config.cpp src/mission_report.cpp)
 target_include_directories(vsep_io PUBLIC

@@ -94,6 +94,16 @@ sim::World scene(const char* name) {
   return sim::World(io::load_scene(test::data_path(std::string("scenes/") + name + ".yaml")));
 }
 
+/// A 16 x 12 x 4 m warehouse (one hall, a narrower perimeter aisle).
+sim::World small_warehouse() {
+  io::WarehouseOptions o;
+  o.length_m = 16.0;
+  o.width_m = 12.0;
+  o.height_m = 4.0;
+  o.perimeter_m = 2.6;
+  return sim::World(io::parse_scene(io::generate_warehouse_yaml(o), "wh.yaml"));
+}
+
 TEST(ObservableFrontier, AGeneratedSceneGivesTheExhaustiveUnion) {
   io::SceneGeneratorOptions o;
   o.seed = 3;
@@ -102,22 +112,12 @@ TEST(ObservableFrontier, AGeneratedSceneGivesTheExhaustiveUnion) {
 }
 
 TEST(ObservableFrontier, ASmallWarehouseGivesTheExhaustiveUnion) {
-  io::WarehouseOptions o;
-  o.length_m = 16.0;
-  o.width_m = 12.0;
-  o.height_m = 4.0;
-  o.perimeter_m = 2.6;
-  const sim::World world(io::parse_scene(io::generate_warehouse_yaml(o), "wh.yaml"));
+  const sim::World world = small_warehouse();
   expect_same_union(world, preset("sim.yaml"), "warehouse 16 x 12 x 4, sim.yaml");
 }
 
 TEST(ObservableFrontier, OneThreadGivesTheSameUnionAsAll) {
-  io::WarehouseOptions o;
-  o.length_m = 16.0;
-  o.width_m = 12.0;
-  o.height_m = 4.0;
-  o.perimeter_m = 2.6;
-  const sim::World world(io::parse_scene(io::generate_warehouse_yaml(o), "wh.yaml"));
+  const sim::World world = small_warehouse();
   const MissionConfig mission = preset("sim.yaml");
   const std::vector<VoxelKey> all = observable_voxels(world, mission);
   std::vector<VoxelKey> one;

@@ -163,6 +163,19 @@ bool triangle_overlaps_box(Vec3d v0, Vec3d v1, Vec3d v2, const Vec3d& centre, co
   return true;
 }
 
+/// Whether a triangle of the mesh meets the box of centre c and half-size h.
+bool mesh_meets_box(const WorldMesh& m, const Vec3d& c, const Vec3d& h) {
+  for (const auto& t : m.triangles)
+    if (triangle_overlaps_box(m.vertices_W[t[0]].cast<double>(), m.vertices_W[t[1]].cast<double>(),
+                              m.vertices_W[t[2]].cast<double>(), c, h))
+      return true;
+  return false;
+}
+
+[[nodiscard]] bool boxes_overlap(const Aabb& a, const Aabb& b) {
+  return !((a.max.array() < b.min.array()).any() || (a.min.array() > b.max.array()).any());
+}
+
 bool solid_contains(const PartSpec& s, const Vec3d& p_W) {
   const Vec3d p = s.T_W_P.inverse() * p_W;
   switch (s.kind) {
@@ -311,13 +324,7 @@ Aabb object_bounds(const ObjectSpec& object) {
 
 bool part_collides(const PartSpec& part, const Aabb& box_W) {
   if (solid_contains(part, box_W.center())) return true;
-  const WorldMesh m = tessellate(part, 0);
-  const Vec3d c = box_W.center(), h = 0.5 * box_W.size();
-  for (const auto& t : m.triangles)
-    if (triangle_overlaps_box(m.vertices_W[t[0]].cast<double>(), m.vertices_W[t[1]].cast<double>(),
-                              m.vertices_W[t[2]].cast<double>(), c, h))
-      return true;
-  return false;
+  return mesh_meets_box(tessellate(part, 0), box_W.center(), 0.5 * box_W.size());
 }
 
 std::optional<std::size_t> first_colliding_object(std::span<const ObjectSpec> objects,
@@ -370,17 +377,11 @@ World::World(SceneSpec spec) : spec_(std::move(spec)), scene_(build_meshes(spec_
 std::optional<std::size_t> World::colliding_object(const Aabb& box_W) const {
   const Vec3d c = box_W.center(), h = 0.5 * box_W.size();
   for (std::size_t j = 0; j < scene_.num_meshes(); ++j) {
-    const Aabb& b = mesh_bounds_[j];
-    if ((b.max.array() < box_W.min.array()).any() || (b.min.array() > box_W.max.array()).any())
-      continue;
+    if (!boxes_overlap(mesh_bounds_[j], box_W)) continue;
     const auto [object, part] = mesh_part_[j];
-    if (solid_contains(spec_.objects[object].parts[part], c)) return object;
-    const WorldMesh& m = scene_.mesh(j);
-    for (const auto& t : m.triangles)
-      if (triangle_overlaps_box(m.vertices_W[t[0]].cast<double>(),
-                                m.vertices_W[t[1]].cast<double>(),
-                                m.vertices_W[t[2]].cast<double>(), c, h))
-        return object;
+    if (solid_contains(spec_.objects[object].parts[part], c) ||
+        mesh_meets_box(scene_.mesh(j), c, h))
+      return object;
   }
   return std::nullopt;
 }
@@ -389,19 +390,12 @@ bool World::inside_solid(const Aabb& box_W) const {
   const Vec3d c = box_W.center(), h = 0.5 * box_W.size();
   bool inside = false;
   for (std::size_t j = 0; j < scene_.num_meshes(); ++j) {
-    const Aabb& b = mesh_bounds_[j];
-    if ((b.max.array() < box_W.min.array()).any() || (b.min.array() > box_W.max.array()).any())
-      continue;
-    const auto [object, part] = mesh_part_[j];
+    if (!boxes_overlap(mesh_bounds_[j], box_W)) continue;
+    if (mesh_meets_box(scene_.mesh(j), c, h)) return false;
     // (A cylinder's or a sphere's mesh lies inside the exact shape, by a sliver thinner than
     // the voxels the estimate asks about: such a box meets the mesh, so it is not inside.)
+    const auto [object, part] = mesh_part_[j];
     inside = inside || solid_contains(spec_.objects[object].parts[part], c);
-    const WorldMesh& m = scene_.mesh(j);
-    for (const auto& t : m.triangles)
-      if (triangle_overlaps_box(m.vertices_W[t[0]].cast<double>(),
-                                m.vertices_W[t[1]].cast<double>(),
-                                m.vertices_W[t[2]].cast<double>(), c, h))
-        return false;
   }
   return inside;
 }
